@@ -1,0 +1,18 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>drum_description</name>
+  <version>0.1.0</version>
+  <description>The drummer robot (Baxter kinematics, two drumsticks), its head camera and the six-piece drum kit;
+    a ROS-free library that parses the kit and solves stick-tip kinematics with KDL.</description>
+  <maintainer email="maintainers@users.noreply.drumsim.example">drumsim maintainers</maintainer>
+  <license>BSD</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <depend>kdl_parser</depend>
+  <depend>orocos_kdl</depend>
+  <depend>urdfdom</depend>
+  <depend>yaml-cpp</depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+</package>

@@ -1,0 +1,132 @@
+#include "drum_description/stick_chain.h"
+
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolverpos_lma.hpp>
+#include <kdl/tree.hpp>
+#include <kdl_parser/kdl_parser.hpp>
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace drum_description
+{
+
+KDL::Frame stickFrame(const KDL::Vector& tip, const StickAttitude& a)
+{
+  const KDL::Vector x(std::cos(a.tilt) * std::cos(a.heading), std::cos(a.tilt) * std::sin(a.heading),
+                      -std::sin(a.tilt));
+  // The hand's approach axis: perpendicular to the stick in its vertical plane, pointing down.
+  const KDL::Vector up(std::sin(a.tilt) * std::cos(a.heading), std::sin(a.tilt) * std::sin(a.heading),
+                       std::cos(a.tilt));
+  KDL::Vector z = -up;
+  z = KDL::Rotation::Rot(x, a.roll) * z;
+  const KDL::Vector y = z * x;
+  return KDL::Frame(KDL::Rotation(x, y, z), tip);
+}
+
+StickChain::StickChain(const std::string& urdf_xml, const std::string& side, const std::string& source,
+                       const std::string& base_link)
+{
+  if (side != "left" && side != "right")
+    throw ChainError(source + ": side must be 'left' or 'right', got '" + side + "'");
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(urdf_xml);
+  if (!model)
+    throw ChainError(source + ": not a valid URDF (urdfdom could not parse it)");
+  KDL::Tree tree;
+  if (!kdl_parser::treeFromUrdfModel(*model, tree))
+    throw ChainError(source + ": kdl_parser could not build a tree from the URDF");
+  const std::string tip = side + "_stick_tip";
+  if (!tree.getChain(base_link, tip, chain_))
+    throw ChainError(source + ": no chain from '" + base_link + "' to '" + tip + "'");
+  for (const KDL::Segment& segment : chain_.segments)
+  {
+    const KDL::Joint& joint = segment.getJoint();
+    if (joint.getType() == KDL::Joint::None)
+      continue;
+    const urdf::JointConstSharedPtr urdf_joint = model->getJoint(joint.getName());
+    if (!urdf_joint || !urdf_joint->limits)
+      throw ChainError(source + ": joint '" + joint.getName() + "' has no <limit>");
+    joint_names_.push_back(joint.getName());
+    limits_.push_back({ urdf_joint->limits->lower, urdf_joint->limits->upper, urdf_joint->limits->velocity,
+                        urdf_joint->limits->effort });
+  }
+}
+
+KDL::Frame StickChain::forward(const KDL::JntArray& q) const
+{
+  KDL::ChainFkSolverPos_recursive fk(chain_);
+  KDL::Frame frame;
+  fk.JntToCart(q, frame);
+  return frame;
+}
+
+KDL::JntArray StickChain::midRange() const
+{
+  KDL::JntArray q(size());
+  for (unsigned int i = 0; i < size(); ++i)
+    q(i) = 0.5 * (limits_[i].lower + limits_[i].upper);
+  return q;
+}
+
+double StickChain::limitClearance(const KDL::JntArray& q) const
+{
+  double clearance = std::numeric_limits<double>::infinity();
+  for (unsigned int i = 0; i < size(); ++i)
+    clearance = std::min({ clearance, q(i) - limits_[i].lower, limits_[i].upper - q(i) });
+  return clearance;
+}
+
+std::optional<KDL::JntArray> StickChain::inverse(const KDL::Frame& target, const KDL::JntArray& seed, double margin,
+                                                 int tries) const
+{
+  KDL::ChainIkSolverPos_LMA solver(chain_, 1e-6, 500, 1e-15);
+  std::mt19937 rng(12345);  // fixed: the same target always gives the same answer
+  std::optional<KDL::JntArray> best;
+  double best_distance = std::numeric_limits<double>::infinity();
+  KDL::JntArray start = seed;
+  for (int attempt = 0; attempt < tries; ++attempt)
+  {
+    if (attempt > 0)
+      for (unsigned int i = 0; i < size(); ++i)
+        start(i) = std::uniform_real_distribution<double>(limits_[i].lower, limits_[i].upper)(rng);
+    KDL::JntArray q(size());
+    if (solver.CartToJnt(start, target, q) < 0)
+      continue;
+    for (unsigned int i = 0; i < size(); ++i)  // every Baxter joint spans less than 2 pi
+      q(i) = std::remainder(q(i), 2.0 * M_PI);
+    const KDL::Twist error = KDL::diff(forward(q), target);
+    if (error.vel.Norm() > 1e-4 || error.rot.Norm() > 1e-3 || limitClearance(q) < margin)
+      continue;
+    double distance = 0.0;
+    for (unsigned int i = 0; i < size(); ++i)
+      distance += (q(i) - seed(i)) * (q(i) - seed(i));
+    if (distance < best_distance)
+    {
+      best_distance = distance;
+      best = q;
+    }
+  }
+  return best;
+}
+
+std::optional<StrikePose> mostComfortableStrike(const StickChain& chain, const KDL::Vector& tip, double margin)
+{
+  std::optional<StrikePose> best;
+  const double toward = std::atan2(tip.y(), tip.x());
+  for (double tilt : { 0.3, 0.5, 0.7 })
+    for (double dh = -0.9; dh <= 0.91; dh += 0.3)
+      for (double roll : { -0.3, 0.0, 0.3 })
+      {
+        const StickAttitude attitude{ tilt, toward + dh, roll };
+        const auto q = chain.inverse(stickFrame(tip, attitude), chain.midRange(), margin, 8);
+        if (q && (!best || chain.limitClearance(*q) > best->clearance))
+          best = StrikePose{ attitude, *q, chain.limitClearance(*q) };
+      }
+  return best;
+}
+
+}  // namespace drum_description
