@@ -6,6 +6,8 @@
 
   <param name="robot_description" textfile="$(arg model)"/>
   <param name="kit_description" textfile="$(arg kit)"/>
+  <rosparam command="load" ns="ready_pose" file="$(find drum_description)/config/ready_pose.yaml"/>
+  <rosparam command="load" file="$(find drum_description)/config/joint_limits.yaml"/>
 
   <node if="$(arg state_publisher)" name="robot_state_publisher" pkg="robot_state_publisher"
         type="robot_state_publisher">
