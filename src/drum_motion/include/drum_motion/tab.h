@@ -29,6 +29,11 @@ enum class Mark
 float velocityOf(Mark mark);
 const char* nameOf(Mark mark);
 
+// The downward stick-tip speed at impact that the planner aims for at a loudness (0..1), so that the
+// synth can render a tab's ideal audio (synth_score) with the impacts the robot will produce.
+constexpr double kFullStrikeSpeed = 1.5;  // m/s, an accent
+inline double impactSpeedOf(float velocity) { return kFullStrikeSpeed * velocity; }
+
 struct TabBeat
 {
   double time = 0.0;      // seconds after the trial starts
