@@ -14,7 +14,7 @@ APT_PACKAGES=(
   libros-rosgraph-msgs-dev python3-rosgraph-msgs libtf2-ros-dev python3-tf2-ros libtf2-msgs-dev python3-tf2-msgs
   librosbag-dev python3-rosbag python3-rospy python3-roslaunch python3-rosmaster python3-rostopic
   python3-rosnode python3-rosparam rosout rosbash ros-robot-state-publisher
-  libgtest-dev librostest-dev python3-rostest python3-pytest
+  libgtest-dev librostest-dev python3-rostest python3-pytest libtopic-tools-dev
   liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev liburdfdom-tools libyaml-cpp-dev
   libode-dev libopencv-dev libosmesa6-dev libsndfile1-dev
   python3-numpy python3-yaml python3-torch python3-scipy python3-matplotlib python3-tqdm

@@ -1,0 +1,52 @@
+// One trial's bag for a long-lived recorder: topics of any type (ShapeShifter) are written as they come,
+// the last message of each latched topic is re-written at the start of every bag (a latched publisher
+// sends it only once per connection), and the coverage of the sim-time streams is tracked so the
+// recorder knows when everything up to a trial's end has arrived. Needs no ROS master.
+#pragma once
+
+#include <ros/time.h>
+#include <rosbag/bag.h>
+#include <topic_tools/shape_shifter.h>
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+
+namespace drum_sim_ode
+{
+
+class TrialBag
+{
+public:
+  explicit TrialBag(std::set<std::string> latched_topics);
+
+  // Opens a new bag and writes the cached latched messages to it; throws rosbag::BagException.
+  void open(const std::string& path, const ros::Time& now);
+  // Writes when a bag is open; always updates the latched cache and the coverage.
+  void write(const std::string& topic, const ros::Time& receipt, const topic_tools::ShapeShifter::ConstPtr& msg);
+  // Closes the bag; returns the number of messages written to it.
+  std::uint64_t close();
+
+  bool isOpen() const { return bag_ != nullptr; }
+  const std::string& path() const { return path_; }
+  // Sim time up to which every DrumHits window and every audio sample has been received.
+  ros::Time hitsCoverage() const { return hits_end_; }
+  ros::Time audioCoverage() const;
+  bool covers(const ros::Time& until) const { return hits_end_ >= until && audioCoverage() >= until; }
+
+private:
+  void track(const std::string& datatype, const topic_tools::ShapeShifter& msg);
+
+  std::set<std::string> latched_topics_;
+  std::map<std::string, topic_tools::ShapeShifter::ConstPtr> latched_;
+  std::unique_ptr<rosbag::Bag> bag_;
+  std::string path_;
+  std::uint64_t written_ = 0;
+  ros::Time hits_end_;
+  std::uint64_t audio_end_sample_ = 0;
+  std::uint32_t sample_rate_ = 0;
+};
+
+}  // namespace drum_sim_ode

@@ -1,0 +1,108 @@
+#include "drum_sim_ode/trial_bag.h"
+
+#include <drum_msgs/AudioChunk.h>
+#include <drum_msgs/DrumHits.h>
+#include <rosbag/view.h>
+#include <std_msgs/String.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <unistd.h>
+
+using drum_sim_ode::TrialBag;
+
+namespace
+{
+template <typename M>
+topic_tools::ShapeShifter::ConstPtr shapeShift(const M& message)
+{
+  const uint32_t size = ros::serialization::serializationLength(message);
+  std::vector<uint8_t> buffer(size);
+  ros::serialization::OStream out(buffer.data(), size);
+  ros::serialization::serialize(out, message);
+  auto shifter = boost::make_shared<topic_tools::ShapeShifter>();
+  shifter->morph(ros::message_traits::md5sum<M>(), ros::message_traits::datatype<M>(),
+                 ros::message_traits::definition<M>(), "");
+  ros::serialization::IStream in(buffer.data(), size);
+  shifter->read(in);
+  return shifter;
+}
+
+drum_msgs::DrumHits window(double start)
+{
+  drum_msgs::DrumHits w;
+  w.window_start = ros::Time(start);
+  w.window_end = ros::Time(start + 0.01);
+  w.header.stamp = w.window_end;
+  return w;
+}
+
+drum_msgs::AudioChunk chunk(uint64_t first, std::size_t n)
+{
+  drum_msgs::AudioChunk a;
+  a.sample_rate = 44100;
+  a.first_sample = first;
+  a.samples.assign(n, 0.25f);
+  return a;
+}
+
+std::vector<std::string> topicsIn(const std::string& path)
+{
+  rosbag::Bag bag(path, rosbag::bagmode::Read);
+  std::vector<std::string> topics;
+  for (const auto& m : rosbag::View(bag))
+    topics.push_back(m.getTopic());
+  std::sort(topics.begin(), topics.end());  // messages of one time come in no particular order
+  return topics;
+}
+
+std::string tempPath(const char* name)
+{
+  return "/tmp/test_trial_bag_" + std::to_string(getpid()) + "_" + name + ".bag";
+}
+}  // namespace
+
+TEST(TrialBag, WritesOnlyWhileOpenAndRewritesLatchedTopics)
+{
+  TrialBag bag({ "/tf_static" });
+  std_msgs::String tf;
+  tf.data = "static";
+  bag.write("/tf_static", ros::Time(0), shapeShift(tf));  // before any bag: cached, not written
+  bag.write("/drum/hits", ros::Time(1), shapeShift(window(0.0)));
+  EXPECT_FALSE(bag.isOpen());
+
+  const std::string first = tempPath("first"), second = tempPath("second");
+  bag.open(first, ros::Time(1));
+  bag.write("/drum/hits", ros::Time(1), shapeShift(window(0.01)));
+  EXPECT_EQ(bag.close(), 2u);
+  bag.open(second, ros::Time(2));
+  EXPECT_EQ(bag.close(), 1u);
+  EXPECT_EQ(topicsIn(first), (std::vector<std::string>{ "/drum/hits", "/tf_static" }));
+  EXPECT_EQ(topicsIn(second), (std::vector<std::string>{ "/tf_static" }));
+  std::remove(first.c_str());
+  std::remove(second.c_str());
+}
+
+TEST(TrialBag, CoverageFollowsHitsWindowsAndAudioSamples)
+{
+  TrialBag bag({});
+  const ros::Time end(0.02);
+  EXPECT_FALSE(bag.covers(end));
+  bag.write("/drum/hits", ros::Time(0), shapeShift(window(0.0)));
+  bag.write("/drum/hits", ros::Time(0), shapeShift(window(0.01)));
+  EXPECT_EQ(bag.hitsCoverage(), end);
+  bag.write("/drum/audio", ros::Time(0), shapeShift(chunk(0, 441)));
+  EXPECT_FALSE(bag.covers(end));  // the audio reaches only 10 ms
+  bag.write("/drum/audio", ros::Time(0), shapeShift(chunk(441, 441)));
+  EXPECT_EQ(bag.audioCoverage(), end);
+  EXPECT_TRUE(bag.covers(end));
+}
+
+TEST(TrialBag, UnwritablePathThrows)
+{
+  TrialBag bag({});
+  EXPECT_THROW(bag.open("/nonexistent/dir/x.bag", ros::Time(1)), rosbag::BagException);
+  EXPECT_FALSE(bag.isOpen());
+}
