@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# Verifies a recorded trial against SPEC.md's quality bars (drum_learning.check_bag; rosbags, no master).
+set -euo pipefail
+source "$(dirname "$0")/env.sh"
+drumsim_source_workspace
+exec python -m drum_learning.check_bag "$@"

@@ -1,0 +1,180 @@
+"""Verify a recorded trial against SPEC.md's quality bars: complete streams, every beat struck once on
+time by the right stick on the right drum, and audio onsets at their hits' samples.
+
+    scripts/check_bag.sh BAG [--json] [--sync-tolerance SAMPLES]
+
+Prints a table (or JSON with --json) and exits 1 when a bar fails, 2 when the bag cannot be read.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import mir_eval
+import numpy as np
+
+from drum_learning.bagreader import NS, AudioStream, BagError, TrialStreams, check_streams, read_bag
+
+WINDOWS_S = (0.002, 0.050)        # onset F-measure tolerances
+TIMING_BAR_S = 0.002              # every beat within 2 ms
+MEAN_ERROR_BAR_S = 0.001          # mean |error| at most 1 ms
+SYNC_SEARCH = 441                 # samples either side of a hit's sample searched for its onset
+
+
+@dataclass
+class ClassScore:
+    """Onsets of one drum (or stick, or all) against the score."""
+    beats: int
+    hits: int
+    f1_2ms: float
+    f1_50ms: float
+    missing: int                   # beats with no hit within 50 ms
+    extra: int                     # hits with no beat within 50 ms
+    mean_abs_error_ms: float       # over the pairs matched within 50 ms
+    max_abs_error_ms: float
+
+
+@dataclass
+class BagReport:
+    path: str
+    topics: Dict[str, Tuple[str, int]]
+    stream_problems: List[str]
+    overall: ClassScore
+    per_drum: Dict[str, ClassScore]
+    per_stick: Dict[str, ClassScore]
+    sync_lags: List[int]           # samples from round(hit time * rate) to the detected onset, per hit
+    failures: List[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.failures
+
+
+def _f1(matched: int, beats: int, hits: int) -> float:
+    if beats == 0 and hits == 0:
+        return 1.0
+    return 2.0 * matched / (beats + hits)
+
+
+def score_class(beats: np.ndarray, hits: np.ndarray) -> ClassScore:
+    """beats, hits: onset times in seconds of one class; matched one-to-one (mir_eval's matching)."""
+    beats, hits = np.sort(beats), np.sort(hits)
+    matched = {w: mir_eval.util.match_events(beats, hits, w) for w in WINDOWS_S}
+    wide = matched[WINDOWS_S[-1]]
+    errors = np.array([hits[j] - beats[i] for i, j in wide]) if wide else np.zeros(0)
+    return ClassScore(
+        beats=len(beats), hits=len(hits),
+        f1_2ms=_f1(len(matched[0.002]), len(beats), len(hits)),
+        f1_50ms=_f1(len(wide), len(beats), len(hits)),
+        missing=len(beats) - len(wide), extra=len(hits) - len(wide),
+        mean_abs_error_ms=float(np.abs(errors).mean() * 1e3) if errors.size else 0.0,
+        max_abs_error_ms=float(np.abs(errors).max() * 1e3) if errors.size else 0.0)
+
+
+def score_labelled(beat_t: np.ndarray, beat_label: np.ndarray, hit_t: np.ndarray, hit_label: np.ndarray
+                   ) -> Tuple[ClassScore, Dict[str, ClassScore]]:
+    """Per label, and overall where a hit only counts for a beat of its own label."""
+    labels = sorted(set(beat_label.tolist()) | set(hit_label.tolist()))
+    per = {lab: score_class(beat_t[beat_label == lab], hit_t[hit_label == lab]) for lab in labels}
+    pairs = [(mir_eval.util.match_events(np.sort(beat_t[beat_label == lab]), np.sort(hit_t[hit_label == lab]), w), lab)
+             for lab in labels for w in WINDOWS_S]
+    n_b, n_h = len(beat_t), len(hit_t)
+    m2 = sum(len(p) for p, _ in pairs[0::2])
+    m50 = sum(len(p) for p, _ in pairs[1::2])
+    weights = [per[lab].beats - per[lab].missing for lab in labels]
+    mean_err = (sum(per[lab].mean_abs_error_ms * w for lab, w in zip(labels, weights)) / max(1, sum(weights)))
+    overall = ClassScore(beats=n_b, hits=n_h, f1_2ms=_f1(m2, n_b, n_h), f1_50ms=_f1(m50, n_b, n_h),
+                         missing=n_b - m50, extra=n_h - m50, mean_abs_error_ms=mean_err,
+                         max_abs_error_ms=max((per[lab].max_abs_error_ms for lab in labels), default=0.0))
+    return overall, per
+
+
+def onset_lag(audio: AudioStream, t_ns: int, search: int = SYNC_SEARCH) -> Optional[int]:
+    """Samples from round(t * rate) to the first sample where the signal's second difference (its attack)
+    rises above the level of the 10 ms before the search window; None when no onset is found."""
+    rate = audio.sample_rate
+    expected = (t_ns * rate + NS // 2) // NS
+    lo, hi = expected - search - audio.start_sample, expected + search - audio.start_sample
+    if lo - rate // 100 < 2 or hi > audio.samples.size:
+        return None
+    x = audio.samples[lo - rate // 100 - 2:hi].astype(np.float64)
+    d = np.abs(x[2:] - 2.0 * x[1:-1] + x[:-2])
+    baseline, window = d[: rate // 100], d[rate // 100:]
+    threshold = 8.0 * float(np.median(baseline)) + 4.0 * float(baseline.std()) + 1e-7
+    above = np.flatnonzero(window > threshold)
+    return int(above[0]) - search if above.size else None
+
+
+def check(streams: TrialStreams, sync_tolerance: int) -> BagReport:
+    score, hits = streams.score, streams.hits
+    beat_t, hit_t = score.beat_stamp_ns / NS, hits.hit_stamp_ns / NS
+    overall, per_drum = score_labelled(beat_t, np.char.add(np.char.add(score.beat_drum.astype(str), "/"),
+                                                           score.beat_stick.astype(str)),
+                                       hit_t, np.char.add(np.char.add(hits.hit_drum.astype(str), "/"),
+                                                          hits.hit_stick.astype(str)))
+    _, per_stick = score_labelled(beat_t, score.beat_stick.astype(str), hit_t, hits.hit_stick.astype(str))
+    lags = [onset_lag(streams.audio, int(t)) for t in hits.hit_stamp_ns]
+    report = BagReport(path=str(streams.path), topics=streams.topics,
+                       stream_problems=[str(p) for p in check_streams(streams)], overall=overall,
+                       per_drum=per_drum, per_stick=per_stick,
+                       sync_lags=[-999999 if lag is None else lag for lag in lags])
+    report.failures = bars_failed(report, sync_tolerance)
+    return report
+
+
+def bars_failed(r: BagReport, sync_tolerance: int) -> List[str]:
+    failed = [f"completeness: {p}" for p in r.stream_problems]
+    o = r.overall
+    if o.f1_2ms < 1.0 or o.missing or o.extra:
+        failed.append(f"timing: onset F1 at 2 ms is {o.f1_2ms:.3f} ({o.missing} missing, {o.extra} extra hits, "
+                      "drum and stick must match)")
+    if o.max_abs_error_ms > TIMING_BAR_S * 1e3:
+        failed.append(f"timing: the worst hit is {o.max_abs_error_ms:.2f} ms off its beat (bar 2 ms)")
+    if o.mean_abs_error_ms > MEAN_ERROR_BAR_S * 1e3:
+        failed.append(f"timing: mean |error| {o.mean_abs_error_ms:.2f} ms (bar 1 ms)")
+    bad = [lag for lag in r.sync_lags if abs(lag) > sync_tolerance]
+    if bad:
+        failed.append(f"sync: {len(bad)} of {len(r.sync_lags)} audio onsets are more than {sync_tolerance} "
+                      f"sample(s) from their hit's sample (worst {max(bad, key=abs)})")
+    return failed
+
+
+def format_table(r: BagReport) -> str:
+    rows = [f"bag {r.path}", "", f"{'topic':<32} {'type':<34} {'messages':>8}"]
+    rows += [f"{t:<32} {ty:<34} {n:>8}" for t, (ty, n) in sorted(r.topics.items())]
+    rows += ["", f"{'class':<10} {'beats':>5} {'hits':>5} {'F1@2ms':>7} {'F1@50ms':>8} {'miss':>5} {'extra':>5} "
+                 f"{'mean|e| ms':>10} {'max|e| ms':>9}"]
+    for name, c in [("all", r.overall)] + sorted(r.per_drum.items()) + sorted(r.per_stick.items()):
+        rows.append(f"{name:<10} {c.beats:>5} {c.hits:>5} {c.f1_2ms:>7.3f} {c.f1_50ms:>8.3f} {c.missing:>5} "
+                    f"{c.extra:>5} {c.mean_abs_error_ms:>10.3f} {c.max_abs_error_ms:>9.3f}")
+    lags = np.array(r.sync_lags)
+    rows += ["", f"audio sync: {lags.size} onsets, lag in samples min {lags.min() if lags.size else 0} "
+                 f"max {lags.max() if lags.size else 0}"]
+    rows += ["", "streams: " + ("complete" if not r.stream_problems else "; ".join(r.stream_problems))]
+    rows += ["", "PASS: every bar met" if r.ok else "FAIL:\n  " + "\n  ".join(r.failures)]
+    return "\n".join(rows)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("bag", type=Path, help="a recorded trial (.bag)")
+    parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    parser.add_argument("--sync-tolerance", type=int, default=0, metavar="SAMPLES",
+                        help="largest |lag| between a hit's sample and its audio onset (default 0: exact)")
+    args = parser.parse_args(argv)
+    try:
+        report = check(read_bag(args.bag), args.sync_tolerance)
+    except BagError as err:
+        print(f"check_bag: {err}", file=sys.stderr)
+        return 2
+    print(json.dumps(dict(asdict(report), ok=report.ok), indent=2) if args.json else format_table(report))
+    return 0 if report.ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,267 @@
+"""Generate a dataset of recorded drumming trials with parallel workers.
+
+    scripts/generate_dataset.sh --out DIR --trials N -j J [--seed S] [--tabs GLOB] [--shard K/N]
+    scripts/generate_dataset.sh --merge DIR [DIR ...] --out DIR
+
+Trial i is fully determined by (seed, i, the tab list): it is either a tab of --tabs (in turn) or a tab
+generated from the trial's seed, in the original paper's scheme (each stick striking every 0.4-0.9 s over
+its drums for 3 s) or as a random groove. Each of the J workers runs its own ROS master and ONE long-lived
+set of nodes, trial after trial. A trial's bag is written as `trials/NAME.bag.partial`, checked against
+SPEC's bars (check_bag), and renamed to `trials/NAME.bag` with its record `trials/NAME.json` only when it
+passes. A rerun skips trials that have both and redoes the others; a worker killed mid-trial is restarted
+and its trial redone. `--shard K/N` keeps the trials i with i % N == K-1, so job arrays split one dataset
+into disjoint parts; `--merge` joins their manifests.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import glob
+import hashlib
+import json
+import multiprocessing as mp
+import os
+import queue
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence, Tuple
+
+from tqdm import tqdm
+
+MANIFEST_FIELDS = ["index", "name", "kind", "source", "seed", "duration_s", "beats", "hits", "f1_2ms",
+                   "mean_abs_error_ms", "ok", "bag", "problems"]
+KINDS = ("tab", "paper", "groove")
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    index: int
+    name: str
+    kind: str           # tab | paper | groove
+    source: str         # the tab file, or the generator and its seed
+    seed: int
+
+
+def trial_seed(seed: int, index: int) -> int:
+    return int.from_bytes(hashlib.sha256(f"{seed}:{index}".encode()).digest()[:4], "little")
+
+
+def plan_trials(count: int, seed: int, tabs: Sequence[Path]) -> List[TrialSpec]:
+    """A third each of given tabs, paper-scheme and groove tabs (only generated ones without --tabs)."""
+    kinds = KINDS if tabs else KINDS[1:]
+    specs = []
+    for i in range(count):
+        kind, s = kinds[i % len(kinds)], trial_seed(seed, i)
+        if kind == "tab":
+            tab = tabs[(i // len(kinds)) % len(tabs)]
+            specs.append(TrialSpec(i, f"{i:05d}_{tab.stem}", kind, str(tab), s))
+        else:
+            specs.append(TrialSpec(i, f"{i:05d}_{kind}_{s:08x}", kind, f"random_tab --scheme {kind} --seed {s}", s))
+    return specs
+
+
+def tab_text(spec: TrialSpec) -> str:
+    if spec.kind == "tab":
+        return Path(spec.source).read_text()
+    from drum_learning.random_tabs import random_tab  # the generator of drum_motion, see random_tabs
+    return random_tab(spec.kind, spec.seed)
+
+
+# ---------------------------------------------------------------------- one worker process
+
+def record_path(out: Path, spec: TrialSpec) -> Tuple[Path, Path]:
+    return out / "trials" / f"{spec.name}.bag", out / "trials" / f"{spec.name}.json"
+
+
+def is_complete(out: Path, spec: TrialSpec) -> bool:
+    bag, record = record_path(out, spec)
+    return bag.is_file() and record.is_file()
+
+
+def run_trial(worker, out: Path, spec: TrialSpec) -> Dict:
+    from drum_learning import check_bag
+    from drum_learning.bagreader import BagError, read_bag
+    bag, record = record_path(out, spec)
+    partial = bag.with_name(bag.name + ".partial")
+    partial.unlink(missing_ok=True)
+    outcome = worker.play(tab_text(spec), spec.source, partial)
+    row = dict(index=spec.index, name=spec.name, kind=spec.kind, source=spec.source, seed=spec.seed,
+               duration_s=(outcome.end_ns - outcome.start_ns) / 1e9, bag=str(bag.relative_to(out)))
+    try:
+        report = check_bag.check(read_bag(partial), sync_tolerance=0)
+        row.update(beats=report.overall.beats, hits=report.overall.hits, f1_2ms=report.overall.f1_2ms,
+                   mean_abs_error_ms=report.overall.mean_abs_error_ms, ok=report.ok,
+                   problems="; ".join(report.failures))
+    except BagError as err:
+        row.update(beats=0, hits=0, f1_2ms=0.0, mean_abs_error_ms=0.0, ok=False, problems=str(err))
+    if row["ok"]:
+        os.replace(partial, bag)
+        tmp = record.with_name(record.name + ".partial")
+        tmp.write_text(json.dumps(row, indent=1))
+        os.replace(tmp, record)
+    else:
+        failed = bag.with_name(bag.stem + ".failed.bag")
+        os.replace(partial, failed)
+        row["bag"] = str(failed.relative_to(out))
+    return row
+
+
+def worker_main(worker_id: int, specs: List[TrialSpec], out: str, overrides: Dict, results: "mp.Queue") -> None:
+    from drum_learning.rosworker import DrumWorker, WorkerError
+    out_dir = Path(out)
+    todo = [s for s in specs if not is_complete(out_dir, s)]
+    worker = None
+    try:
+        for spec in todo:
+            for attempt in range(2):
+                try:
+                    if worker is None:
+                        worker = DrumWorker(out_dir / "logs" / f"worker{worker_id}", overrides, seed=spec.seed)
+                        worker.start()
+                    results.put(("row", worker_id, run_trial(worker, out_dir, spec)))
+                    break
+                except WorkerError as err:
+                    if worker is not None:
+                        worker.stop()
+                    worker = None
+                    if attempt == 1:
+                        results.put(("error", worker_id, f"{spec.name}: {err}"))
+    finally:
+        if worker is not None:
+            worker.stop()
+        results.put(("exit", worker_id, None))
+
+
+# ---------------------------------------------------------------------- the parent
+
+def write_manifest(out: Path, specs: Sequence[TrialSpec], name: str) -> Tuple[Path, int]:
+    rows = []
+    for spec in specs:
+        _, record = record_path(out, spec)
+        if record.is_file():
+            rows.append(json.loads(record.read_text()))
+    path = out / name
+    tmp = path.with_name(path.name + ".partial")
+    with open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, MANIFEST_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(tmp, path)
+    return path, len(rows)
+
+
+def generate(out: Path, specs: List[TrialSpec], jobs: int, overrides: Dict) -> Tuple[int, List[str]]:
+    """Runs the trials on `jobs` workers (round-robin, in index order); restarts a worker that dies."""
+    ctx = mp.get_context("spawn")
+    results: "mp.Queue" = ctx.Queue()
+    assigned = {w: specs[w::jobs] for w in range(jobs)}
+    procs = {w: ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, results), daemon=True)
+             for w in range(jobs) if assigned[w]}
+    for p in procs.values():
+        p.start()
+    done = sum(is_complete(out, s) for s in specs)
+    errors: List[str] = []
+    running = set(procs)
+    with tqdm(total=len(specs), initial=done, unit="trial", desc="trials", dynamic_ncols=True) as bar:
+        while running:
+            try:
+                kind, w, payload = results.get(timeout=0.5)
+            except queue.Empty:
+                for w in list(running):  # a worker killed from outside (kill -9) never says "exit"
+                    if not procs[w].is_alive():
+                        bar.write(f"worker {w} died (exit code {procs[w].exitcode}); restarting it")
+                        procs[w] = ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, results),
+                                               daemon=True)
+                        procs[w].start()
+                continue
+            if kind == "row":
+                bar.update(1 if payload["ok"] else 0)
+                if not payload["ok"]:
+                    errors.append(f"{payload['name']}: {payload['problems']}")
+                    bar.write(f"FAILED {payload['name']}: {payload['problems']}")
+            elif kind == "error":
+                errors.append(payload)
+                bar.write(f"FAILED {payload}")
+            elif kind == "exit":
+                procs[w].join()
+                running.discard(w)
+    return sum(is_complete(out, s) for s in specs), errors
+
+
+def merge(dirs: Sequence[Path], out: Path) -> Path:
+    rows: Dict[int, Dict] = {}
+    for d in dirs:
+        for manifest in sorted(d.glob("manifest*.csv")):
+            with open(manifest) as f:
+                for row in csv.DictReader(f):
+                    rows[int(row["index"])] = dict(row, bag=str((manifest.parent / row["bag"]).resolve()))
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "manifest.csv"
+    with open(path.with_suffix(".csv.partial"), "w", newline="") as f:
+        writer = csv.DictWriter(f, MANIFEST_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows[i] for i in sorted(rows))
+    os.replace(path.with_suffix(".csv.partial"), path)
+    return path
+
+
+def parse_shard(text: str) -> Tuple[int, int]:
+    try:
+        k, n = (int(v) for v in text.split("/"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--shard must look like K/N, got '{text}'")
+    if not 1 <= k <= n:
+        raise argparse.ArgumentTypeError(f"--shard {text}: K must lie in 1..N")
+    return k, n
+
+
+def parse_overrides(items: Sequence[str]) -> Dict:
+    import yaml
+    overrides = {}
+    for item in items:
+        if "=" not in item:
+            raise SystemExit(f"--param {item}: expected name=value (e.g. drum_sim/camera/width=120)")
+        key, value = item.split("=", 1)
+        overrides[key] = yaml.safe_load(value)
+    return overrides
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0] + ".",
+                                     epilog=__doc__.split("\n\n", 2)[2],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, required=True, help="dataset folder (created; resumed if it exists)")
+    parser.add_argument("--trials", type=int, help="number of trials in the whole dataset")
+    parser.add_argument("-j", "--jobs", type=int, default=1, help="parallel workers (default 1)")
+    parser.add_argument("--seed", type=int, default=0, help="dataset seed (default 0)")
+    parser.add_argument("--tabs", help="glob of tab files to play besides generated ones, e.g. 'tabs/*.tab'")
+    parser.add_argument("--shard", type=parse_shard, default=(1, 1), metavar="K/N", help="the K-th of N parts")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                        help="a parameter override, e.g. drum_sim/camera/width=120 (repeatable)")
+    parser.add_argument("--merge", type=Path, nargs="+", metavar="DIR", help="merge the manifests of these folders")
+    args = parser.parse_args(argv)
+    if args.merge:
+        print(f"merged manifest: {merge(args.merge, args.out)}")
+        return 0
+    if not args.trials or args.trials < 1 or args.jobs < 1:
+        parser.error("--trials N and -j J must be positive")
+    tabs = sorted(Path(p) for p in glob.glob(args.tabs)) if args.tabs else []
+    if args.tabs and not tabs:
+        parser.error(f"--tabs '{args.tabs}' matches no file")
+    k, n = args.shard
+    specs = [s for s in plan_trials(args.trials, args.seed, tabs) if s.index % n == k - 1]
+    (args.out / "trials").mkdir(parents=True, exist_ok=True)
+    started = time.monotonic()
+    complete, errors = generate(args.out, specs, args.jobs, parse_overrides(args.param))
+    manifest, rows = write_manifest(args.out, specs, "manifest.csv" if n == 1 else f"manifest-{k}-of-{n}.csv")
+    print(f"{complete} of {len(specs)} trials complete in {time.monotonic() - started:.1f} s; manifest {manifest} "
+          f"({rows} rows)")
+    for e in errors:
+        print(f"  {e}", file=sys.stderr)
+    return 0 if complete == len(specs) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,250 @@
+"""A private ROS master with one long-lived set of drumming nodes that plays trial after trial.
+
+`DrumWorker` starts a roscore on a free port bound to 127.0.0.1, loads the description and every node's
+configuration, and starts drum_sim (reset between trials), drum_synth, drum_planner (its /drum_planner/play
+service takes each tab) and trial_recorder (one bag per trial). `play()` records one trial to
+`BAG.partial`; the caller checks it and renames it. Used by the dataset generator and the closed loop, so
+that no process starts per trial. One worker per process: rospy talks to one master per process.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional
+
+import yaml
+
+NODE_CONFIGS = {  # node name -> (package, executable, config file in that package)
+    "drum_sim": ("drum_sim_ode", "drum_sim", "config/sim.yaml"),
+    "drum_synth": ("drum_audio", "drum_synth", "config/synth.yaml"),
+    "drum_planner": ("drum_motion", "drum_planner", "config/planner.yaml"),
+    "trial_recorder": ("drum_sim_ode", "trial_recorder", None),
+}
+
+RECORDED_TOPICS = ["/clock", "/joint_states", "/head_camera/image_raw", "/head_camera/camera_info", "/tf",
+                   "/tf_static", "/drum_sim/joint_trajectory", "/drum/score", "/drum/hits", "/drum/audio",
+                   "/drum_sim/trial_done"]
+
+
+class WorkerError(RuntimeError):
+    """A node died, a service refused, or a trial did not finish."""
+
+
+@dataclass
+class TrialOutcome:
+    start_ns: int
+    end_ns: int
+    messages: int
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def package_path(package: str) -> Path:
+    return Path(subprocess.run(["rospack", "find", package], check=True, capture_output=True,
+                               text=True).stdout.strip())
+
+
+def load_yaml(path: Path) -> Any:
+    with open(path) as f:
+        return yaml.safe_load(f) or {}
+
+
+def set_nested(params: Dict[str, Any], dotted: str, value: Any) -> None:
+    """'drum_sim/camera/width' = 120 into a nested dict."""
+    *parents, leaf = dotted.strip("/").split("/")
+    for p in parents:
+        params = params.setdefault(p, {})
+    params[leaf] = value
+
+
+class ManagedProcess:
+    """A child in its own process group, stopped by PID: SIGINT, then SIGKILL."""
+
+    def __init__(self, name: str, argv: List[str], env: Mapping[str, str], log_dir: Path):
+        self.name = name
+        self.log_path = log_dir / f"{name}.log"
+        self._log = open(self.log_path, "wb")
+        self.proc = subprocess.Popen(argv, env=dict(env), stdout=self._log, stderr=subprocess.STDOUT,
+                                     stdin=subprocess.DEVNULL, start_new_session=True)
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def stop(self, grace_s: float = 5.0) -> None:
+        if self.alive():
+            try:
+                os.killpg(self.proc.pid, signal.SIGINT)
+                self.proc.wait(grace_s)
+            except (subprocess.TimeoutExpired, ProcessLookupError):
+                try:
+                    os.killpg(self.proc.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                self.proc.wait()
+        self._log.close()
+
+    def tail(self, lines: int = 15) -> str:
+        try:
+            return "\n".join(self.log_path.read_text(errors="replace").splitlines()[-lines:])
+        except OSError:
+            return ""
+
+
+class DrumWorker:
+    """roscore + drum_sim + drum_synth + drum_planner + trial_recorder on 127.0.0.1:PORT."""
+
+    def __init__(self, log_dir: Path, overrides: Optional[Mapping[str, Any]] = None, seed: int = 0):
+        self.log_dir = Path(log_dir)
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        self.overrides = dict(overrides or {})
+        self.seed = seed
+        self.port = free_port()
+        self.env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{self.port}", ROS_IP="127.0.0.1",
+                        ROS_HOSTNAME="127.0.0.1", ROS_LOG_DIR=str(self.log_dir / "ros"))
+        self.processes: List[ManagedProcess] = []
+        self._done = threading.Event()
+        self._last_done: Any = None
+
+    # ------------------------------------------------------------------ life cycle
+    def __enter__(self) -> "DrumWorker":
+        self.start()
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.stop()
+
+    def start(self, timeout_s: float = 30.0) -> None:
+        os.environ.update({k: self.env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
+        self.processes.append(ManagedProcess("roscore", ["roscore", "-p", str(self.port)], self.env, self.log_dir))
+        self._wait_for_master(timeout_s)
+        self._upload_params()
+        for name, (package, executable, _) in NODE_CONFIGS.items():
+            self.processes.append(ManagedProcess(name, ["rosrun", package, executable, f"__name:={name}"],
+                                                 self.env, self.log_dir))
+        import rospy  # after ROS_MASTER_URI points at our master
+        from drum_msgs.msg import TrialDone
+        rospy.init_node("drum_worker", anonymous=True, disable_signals=True)
+        rospy.Subscriber("/drum_sim/trial_done", TrialDone, self._on_done, queue_size=10)
+        for service in ("/drum_planner/play", "/trial_recorder/start", "/trial_recorder/stop"):
+            self._wait_for_service(service, timeout_s)
+        # The synth has no service: wait until it hears the simulator and the recorder hears it.
+        self._wait_for_connections("/drum_synth", ["/drum/hits", "/drum/audio"], timeout_s)
+
+    def stop(self) -> None:
+        for p in reversed(self.processes):
+            p.stop()
+        self.processes.clear()
+
+    def check_alive(self) -> None:
+        for p in self.processes:
+            if not p.alive():
+                raise WorkerError(f"{p.name} exited with {p.proc.returncode}; its log ({p.log_path}) ends:\n{p.tail()}")
+
+    # ------------------------------------------------------------------ trials
+    def play(self, tab_text: str, source: str, bag_partial: Path, timeout_s: float = 120.0) -> TrialOutcome:
+        """Records one trial of the tab into bag_partial (left in place even when the trial fails)."""
+        import rospy
+        from drum_msgs.srv import PlayTab, StartRecording, StopRecording
+        self.check_alive()
+        started = rospy.ServiceProxy("/trial_recorder/start", StartRecording)(path=str(bag_partial))
+        if not started.ok:
+            raise WorkerError(started.message)
+        self._done.clear()
+        reply = rospy.ServiceProxy("/drum_planner/play", PlayTab)(tab_text=tab_text, source=source)
+        if not reply.ok:
+            rospy.ServiceProxy("/trial_recorder/stop", StopRecording)(until=rospy.Time(0), timeout=0.0)
+            raise WorkerError(reply.message)
+        deadline = time.monotonic() + timeout_s
+        while not self._done.wait(0.05):
+            self.check_alive()
+            if time.monotonic() > deadline:
+                raise WorkerError(f"{source}: the trial did not finish within {timeout_s:.0f} s of wall time")
+        done = self._last_done
+        stopped = rospy.ServiceProxy("/trial_recorder/stop", StopRecording)(until=done.end, timeout=30.0)
+        if not stopped.ok:
+            raise WorkerError(stopped.message)
+        return TrialOutcome(start_ns=done.start.to_nsec(), end_ns=done.end.to_nsec(), messages=stopped.messages)
+
+    def _on_done(self, msg: Any) -> None:
+        self._last_done = msg
+        self._done.set()
+
+    # ------------------------------------------------------------------ set-up
+    def _wait_for_master(self, timeout_s: float) -> None:
+        import rosgraph
+        master = rosgraph.Master("/drum_worker", master_uri=self.env["ROS_MASTER_URI"])
+        deadline = time.monotonic() + timeout_s
+        while True:
+            try:
+                master.getPid()
+                return
+            except Exception:
+                if time.monotonic() > deadline or not self.processes[0].alive():
+                    raise WorkerError(f"no ROS master on port {self.port}:\n{self.processes[0].tail()}")
+                time.sleep(0.1)
+
+    def _wait_for_service(self, service: str, timeout_s: float) -> None:
+        import rospy
+        deadline = time.monotonic() + timeout_s
+        while True:
+            self.check_alive()
+            try:
+                rospy.wait_for_service(service, timeout=0.5)
+                return
+            except rospy.ROSException:
+                if time.monotonic() > deadline:
+                    raise WorkerError(f"{service} did not come up within {timeout_s:.0f} s")
+
+    def _wait_for_connections(self, node: str, topics: List[str], timeout_s: float) -> None:
+        import rosgraph
+        import rosnode
+        from xmlrpc.client import ServerProxy
+        master = rosgraph.Master("/drum_worker", master_uri=self.env["ROS_MASTER_URI"])
+        deadline = time.monotonic() + timeout_s
+        while True:
+            self.check_alive()
+            try:
+                info = ServerProxy(rosnode.get_api_uri(master, node, skip_cache=True)).getBusInfo("/drum_worker")
+                connected = {c[4] for c in info[2] if c[5]}  # (id, peer, direction, transport, topic, connected)
+            except Exception:
+                connected = set()
+            if all(t in connected for t in topics):
+                return
+            if time.monotonic() > deadline:
+                raise WorkerError(f"{node} did not connect to {' '.join(topics)} within {timeout_s:.0f} s")
+            time.sleep(0.05)
+
+    def parameters(self) -> Dict[str, Any]:
+        description = package_path("drum_description")
+        params: Dict[str, Any] = {
+            "use_sim_time": True,
+            "robot_description": (description / "urdf" / "drummer.urdf").read_text(),
+            "kit_description": (description / "config" / "kit.yaml").read_text(),
+            "ready_pose": load_yaml(description / "config" / "ready_pose.yaml"),
+        }
+        params.update(load_yaml(description / "config" / "joint_limits.yaml"))
+        for name, (package, _, config) in NODE_CONFIGS.items():
+            params[name] = load_yaml(package_path(package) / config) if config else {}
+        params["drum_sim"]["wait_for_subscribers"] = ["/drum/hits", "/joint_states", "/head_camera/image_raw"]
+        params["drum_sim"]["exit_when_done"] = False
+        params["drum_synth"]["seed"] = self.seed
+        params["trial_recorder"] = {"topics": RECORDED_TOPICS, "latched_topics": ["/tf_static"]}
+        for key, value in self.overrides.items():
+            set_nested(params, key, value)
+        return params
+
+    def _upload_params(self) -> None:
+        import rosgraph
+        master = rosgraph.Master("/drum_worker", master_uri=self.env["ROS_MASTER_URI"])
+        for key, value in self.parameters().items():
+            master.setParam("/" + key, value)

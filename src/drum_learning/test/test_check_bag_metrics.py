@@ -1,0 +1,61 @@
+"""check_bag's scoring and audio-sync detection on hand-made inputs with known answers."""
+import numpy as np
+import pytest
+
+from drum_learning import check_bag
+from drum_learning.bagreader import AudioStream, NS
+
+
+def test_perfect_hits_score_one() -> None:
+    beats = np.array([1.0, 1.5, 2.0])
+    c = check_bag.score_class(beats, beats + 0.0005)
+    assert (c.f1_2ms, c.f1_50ms, c.missing, c.extra) == (1.0, 1.0, 0, 0)
+    assert c.mean_abs_error_ms == pytest.approx(0.5)
+    assert c.max_abs_error_ms == pytest.approx(0.5)
+
+
+def test_late_missing_and_extra_hits() -> None:
+    beats = np.array([1.0, 2.0, 3.0, 4.0])
+    hits = np.array([1.0, 2.010, 3.0, 5.0])  # 10 ms late, one missing (4.0), one extra (5.0)
+    c = check_bag.score_class(beats, hits)
+    assert c.f1_2ms == pytest.approx(2 * 2 / 8)
+    assert c.f1_50ms == pytest.approx(2 * 3 / 8)
+    assert (c.missing, c.extra) == (1, 1)
+    assert c.max_abs_error_ms == pytest.approx(10.0)
+    assert c.mean_abs_error_ms == pytest.approx(10.0 / 3)
+
+
+def test_a_hit_on_the_wrong_drum_does_not_count() -> None:
+    t = np.array([1.0, 2.0])
+    overall, per = check_bag.score_labelled(t, np.array(["SD/right", "HH/left"]), t, np.array(["SD/right", "CC/left"]))
+    assert overall.f1_50ms == pytest.approx(0.5)
+    assert (overall.missing, overall.extra) == (1, 1)
+    assert per["HH/left"].missing == 1 and per["CC/left"].extra == 1
+    assert per["SD/right"].f1_2ms == 1.0
+
+
+def audio(samples: np.ndarray, rate: int = 44100) -> AudioStream:
+    n = samples.size
+    return AudioStream(sample_rate=rate, stamp_ns=np.array([0]), first_sample=np.array([0]), length=np.array([n]),
+                       samples=samples.astype(np.float32), sample_rates=np.array([rate]))
+
+
+def test_onset_lag_exact_without_noise() -> None:
+    x = np.zeros(44100)
+    t_ns = 500_000_000 + 3_000  # sample 22050.13 -> 22050
+    n0 = 22050
+    x[n0:] = 0.5 * np.exp(-np.arange(44100 - n0) / 2000.0) * np.sin(2 * np.pi * 200 * np.arange(44100 - n0) / 44100 + 1)
+    assert check_bag.onset_lag(audio(x), t_ns) == 0
+    assert check_bag.onset_lag(audio(x), t_ns - 10 * NS // 44100) == 10  # a stamp 10 samples early
+
+
+def test_onset_lag_in_white_noise() -> None:
+    rng = np.random.default_rng(0)
+    x = 1e-3 * rng.standard_normal(44100)
+    n0 = 30000
+    x[n0:] += 0.4 * np.exp(-np.arange(44100 - n0) / 3000.0)
+    assert check_bag.onset_lag(audio(x), n0 * NS // 44100 + 1) == 0
+
+
+def test_no_onset_found_is_none() -> None:
+    assert check_bag.onset_lag(audio(np.zeros(44100)), NS // 2) is None

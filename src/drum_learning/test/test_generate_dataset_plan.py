@@ -1,0 +1,52 @@
+"""The dataset plan: deterministic per seed, disjoint shards, manifests merged in order."""
+import csv
+import json
+from pathlib import Path
+
+from drum_learning import generate_dataset as gd
+
+
+def test_plan_is_deterministic_and_mixes_kinds(tmp_path: Path) -> None:
+    tabs = [tmp_path / "a.tab", tmp_path / "b.tab"]
+    plan = gd.plan_trials(7, 3, tabs)
+    assert plan == gd.plan_trials(7, 3, tabs)
+    assert plan != gd.plan_trials(7, 4, tabs)
+    assert [s.kind for s in plan] == ["tab", "paper", "groove"] * 2 + ["tab"]
+    assert [Path(s.source).stem for s in plan if s.kind == "tab"] == ["a", "b", "a"]
+    assert len({s.name for s in plan}) == 7
+    assert all(s.kind != "tab" for s in gd.plan_trials(4, 3, []))
+
+
+def test_shards_are_disjoint_and_cover_the_plan() -> None:
+    plan = gd.plan_trials(10, 1, [])
+    shards = [[s for s in plan if s.index % 3 == k - 1] for k in (1, 2, 3)]
+    assert sorted(s.index for shard in shards for s in shard) == list(range(10))
+
+
+def test_merge_joins_shard_manifests_in_index_order(tmp_path: Path) -> None:
+    for k, indices in ((1, [0, 2]), (2, [1])):
+        d = tmp_path / f"shard{k}"
+        (d / "trials").mkdir(parents=True)
+        specs = [gd.TrialSpec(i, f"{i:05d}_x", "paper", "gen", i) for i in indices]
+        for s in specs:
+            (d / "trials" / f"{s.name}.bag").write_bytes(b"")
+            (d / "trials" / f"{s.name}.json").write_text(json.dumps(
+                dict(index=s.index, name=s.name, kind=s.kind, source=s.source, seed=s.seed, duration_s=3.5, beats=8,
+                     hits=8, f1_2ms=1.0, mean_abs_error_ms=0.1, ok=True, bag=f"trials/{s.name}.bag", problems="")))
+        gd.write_manifest(d, specs, f"manifest-{k}-of-2.csv")
+    merged = gd.merge([tmp_path / "shard1", tmp_path / "shard2"], tmp_path / "all")
+    with open(merged) as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["index"]) for r in rows] == [0, 1, 2]
+    assert all(Path(r["bag"]).is_file() for r in rows)
+
+
+def test_shard_argument_is_checked() -> None:
+    assert gd.parse_shard("2/4") == (2, 4)
+    for bad in ("0/4", "5/4", "x"):
+        try:
+            gd.parse_shard(bad)
+        except Exception as err:
+            assert "--shard" in str(err)
+        else:
+            raise AssertionError(bad)
