@@ -30,6 +30,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 from tqdm import tqdm
 
+from drum_learning.rosworker import parse_overrides
+
 MANIFEST_FIELDS = ["index", "name", "kind", "source", "seed", "duration_s", "beats", "hits", "f1_2ms",
                    "mean_abs_error_ms", "ok", "bag", "problems"]
 KINDS = ("tab", "paper", "groove")
@@ -215,17 +217,6 @@ def parse_shard(text: str) -> Tuple[int, int]:
     if not 1 <= k <= n:
         raise argparse.ArgumentTypeError(f"--shard {text}: K must lie in 1..N")
     return k, n
-
-
-def parse_overrides(items: Sequence[str]) -> Dict:
-    import yaml
-    overrides = {}
-    for item in items:
-        if "=" not in item:
-            raise SystemExit(f"--param {item}: expected name=value (e.g. drum_sim/camera/width=120)")
-        key, value = item.split("=", 1)
-        overrides[key] = yaml.safe_load(value)
-    return overrides
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

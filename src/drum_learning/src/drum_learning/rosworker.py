@@ -224,27 +224,62 @@ class DrumWorker:
                 raise WorkerError(f"{node} did not connect to {' '.join(topics)} within {timeout_s:.0f} s")
             time.sleep(0.05)
 
-    def parameters(self) -> Dict[str, Any]:
-        description = package_path("drum_description")
-        params: Dict[str, Any] = {
-            "use_sim_time": True,
-            "robot_description": (description / "urdf" / "drummer.urdf").read_text(),
-            "kit_description": (description / "config" / "kit.yaml").read_text(),
-            "ready_pose": load_yaml(description / "config" / "ready_pose.yaml"),
-        }
-        params.update(load_yaml(description / "config" / "joint_limits.yaml"))
-        for name, (package, _, config) in NODE_CONFIGS.items():
-            params[name] = load_yaml(package_path(package) / config) if config else {}
-        params["drum_sim"]["wait_for_subscribers"] = ["/drum/hits", "/joint_states", "/head_camera/image_raw"]
-        params["drum_sim"]["exit_when_done"] = False
-        params["drum_synth"]["seed"] = self.seed
-        params["trial_recorder"] = {"topics": RECORDED_TOPICS, "latched_topics": ["/tf_static"]}
-        for key, value in self.overrides.items():
-            set_nested(params, key, value)
-        return params
-
     def _upload_params(self) -> None:
-        import rosgraph
-        master = rosgraph.Master("/drum_worker", master_uri=self.env["ROS_MASTER_URI"])
-        for key, value in self.parameters().items():
-            master.setParam("/" + key, value)
+        upload_parameters(self.env["ROS_MASTER_URI"], drum_parameters(self.seed, self.overrides, one_trial=False))
+
+
+def drum_parameters(seed: int, overrides: Mapping[str, Any], one_trial: bool) -> Dict[str, Any]:
+    """Every parameter of a recording: the description, each node's config file, then the overrides."""
+    description = package_path("drum_description")
+    params: Dict[str, Any] = {
+        "use_sim_time": True,
+        "robot_description": (description / "urdf" / "drummer.urdf").read_text(),
+        "kit_description": (description / "config" / "kit.yaml").read_text(),
+        "ready_pose": load_yaml(description / "config" / "ready_pose.yaml"),
+    }
+    params.update(load_yaml(description / "config" / "joint_limits.yaml"))
+    for name, (package, _, config) in NODE_CONFIGS.items():
+        params[name] = load_yaml(package_path(package) / config) if config else {}
+    params["drum_sim"]["wait_for_subscribers"] = ["/drum/hits", "/joint_states", "/head_camera/image_raw",
+                                                  "/drum_sim/trial_done"]
+    params["drum_sim"]["exit_when_done"] = one_trial
+    params["drum_synth"]["seed"] = seed
+    params["trial_recorder"] = {"topics": RECORDED_TOPICS, "latched_topics": ["/tf_static"]}
+    for key, value in overrides.items():
+        set_nested(params, key, value)
+    return params
+
+
+def upload_parameters(master_uri: str, params: Mapping[str, Any]) -> None:
+    import rosgraph
+    master = rosgraph.Master("/drumsim_params", master_uri=master_uri)
+    for key, value in params.items():
+        master.setParam("/" + key, value)
+
+
+def parse_overrides(items: List[str]) -> Dict[str, Any]:
+    """['drum_sim/camera/width=120', ...] -> {'drum_sim/camera/width': 120}, values read as YAML."""
+    overrides = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"--param {item}: expected name=value, e.g. drum_sim/camera/width=120")
+        overrides[key] = yaml.safe_load(value)
+    return overrides
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """`python -m drum_learning.rosworker --master URI [--seed N] [--param k=v ...]`: load one trial's parameters
+    into a running master (what scripts/record.sh does before it starts the nodes)."""
+    import argparse
+    parser = argparse.ArgumentParser(description=main.__doc__)
+    parser.add_argument("--master", required=True, help="ROS master URI, e.g. http://127.0.0.1:11411")
+    parser.add_argument("--seed", type=int, default=0, help="noise seed of the synth (default 0)")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="override (repeatable)")
+    args = parser.parse_args(argv)
+    upload_parameters(args.master, drum_parameters(args.seed, parse_overrides(args.param), one_trial=True))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
