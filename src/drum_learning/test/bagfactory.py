@@ -41,6 +41,7 @@ class SyntheticTrial:
     record_s: float = 0.1               # streams run this long past the end
     hits: Sequence[Tuple[float, str, float]] = ((0.2, "SD", 2.0), (0.45, "HH", 1.5), (0.7, "T1", 2.5))  # (tab time, drum, speed)
     camera_hz: float = 50.0
+    camera_offset_s: float = 0.0073     # frame k at offset + k / camera_hz: between joint samples
     joint_hz: float = 200.0
     image_size: int = 64
     sample_rate: int = 44100
@@ -56,6 +57,10 @@ class SyntheticTrial:
 
     def hit_times(self) -> List[float]:
         return [self.start_s + t for t, _, _ in self.hits]
+
+
+def frame_time(trial: SyntheticTrial, k: int) -> float:
+    return trial.camera_offset_s + k / trial.camera_hz
 
 
 def joint_angle(t: np.ndarray | float, motion: float = 1.0) -> np.ndarray:
@@ -131,11 +136,11 @@ def write_trial_bag(path: Path, trial: SyntheticTrial = SyntheticTrial()) -> Pat
         js = JointState(name=JOINTS, position=list(q), velocity=[0.0] * len(JOINTS), effort=[0.0] * len(JOINTS))
         js.header.stamp = rtime(t)
         put(t, "/joint_states", js)
-    n_frames = int(np.floor(stop_s * trial.camera_hz)) + 1
+    n_frames = int(np.floor((stop_s - trial.camera_offset_s) * trial.camera_hz)) + 1
     for k in range(n_frames):
         if k in d.drop_frames:
             continue
-        t = k / trial.camera_hz
+        t = frame_time(trial, k)
         img = frame_image(k, t, trial.image_size, trial.motion)
         msg = Image(height=trial.image_size, width=trial.image_size, encoding="rgb8", step=3 * trial.image_size,
                     data=img.tobytes())
