@@ -19,7 +19,7 @@ import torch  # noqa: E402
 
 from bagfactory import Defects, SyntheticTrial, write_trial_bag  # noqa: E402
 
-torch.set_num_threads(2)  # the test machines have 2 cores, shared
+torch.set_num_threads(1)  # 2 cores shared with compilers: more threads only spin
 
 # Small on purpose: 16x16 images, 16 mel bands, narrow layers.
 TINY = {"image_size": 16, "n_mels": 16, "columns_per_frame": 2, "n_fft": 256,
