@@ -2,11 +2,20 @@
 <package format="3">
   <name>drum_learning</name>
   <version>0.1.0</version>
-  <description>Reads drumming bags with rosbags and trains and evaluates the multimodal integration network
-    (torch). (The dataset, model and jobs land with their own issues.)</description>
+  <description>Reads drumming trial bags with rosbags (no master) into per-frame multimodal arrays, and trains the
+    paper's sensory integration network (convolutional image and audio encoders, joint angles, optional tactile,
+    a contractive LSTM autoencoder with modality dropout) with torch; hooks for evaluation and the closed loop.</description>
   <maintainer email="maintainers@users.noreply.drumsim.example">drumsim maintainers</maintainer>
   <license>BSD</license>
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>drum_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-torch</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <!-- rosbags (pip, in the workspace venv made by scripts/setup.sh) has no rosdep key -->
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-rosbag</test_depend>
 </package>

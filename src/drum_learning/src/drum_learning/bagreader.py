@@ -102,6 +102,11 @@ class AudioStream:
     samples: np.ndarray         # (sum(length),) float32, the chunks concatenated in stamp order
     sample_rates: np.ndarray    # (C,) int64, as recorded (checked to be constant)
 
+    def chunk(self, i: int) -> np.ndarray:
+        """The samples of chunk i (in first_sample order), as recorded."""
+        offset = int(self.length[:i].sum())
+        return self.samples[offset:offset + int(self.length[i])]
+
     @property
     def start_sample(self) -> int:
         return int(self.first_sample[0])

@@ -350,21 +350,20 @@ class Normalizer:
 
     @classmethod
     def fit(cls, trials: Sequence[Trial]) -> "Normalizer":
+        """Statistics of the given (training) trials, accumulated trial by trial: no copy of the data set."""
         if not trials:
             raise ValueError("no trials to fit the normaliser on")
-        img = np.concatenate([t.image.reshape(-1, 3) for t in trials]).astype(np.float64) / 255.0
-        aud = np.concatenate([t.audio_logmel.transpose(0, 2, 1).reshape(-1, t.audio_logmel.shape[1]) for t in trials])
-        jnt = np.concatenate([t.joint_position for t in trials])
-        tac = np.concatenate([t.tactile() for t in trials])
-
-        def std(x: np.ndarray, floor: float) -> List[float]:
-            return np.maximum(x.std(axis=0), floor).tolist()
-
-        d = tac.shape[1] // 2
-        speed_scale = np.maximum(tac[:, d:].max(axis=0, initial=0.0), 1.0).max()  # one scale for every drum
-        return cls(img.mean(0).tolist(), std(img, cls.MIN_STD["image"]), aud.mean(0).tolist(),
-                   std(aud, cls.MIN_STD["audio"]), jnt.mean(0).tolist(), std(jnt, cls.MIN_STD["joints"]),
-                   [1.0] * d + [float(speed_scale)] * d)
+        image, audio, joints = _Moments(), _Moments(), _Moments()
+        speed_max = 1.0
+        for t in trials:
+            image.add(t.image.reshape(-1, 3) / 255.0)
+            audio.add(t.audio_logmel.transpose(0, 2, 1).reshape(-1, t.audio_logmel.shape[1]))
+            joints.add(t.joint_position)
+            speed_max = max(speed_max, float(t.impact_speed.max(initial=0.0)))
+        d = len(trials[0].drums)
+        return cls(image.mean().tolist(), image.std(cls.MIN_STD["image"]).tolist(), audio.mean().tolist(),
+                   audio.std(cls.MIN_STD["audio"]).tolist(), joints.mean().tolist(),
+                   joints.std(cls.MIN_STD["joints"]).tolist(), [1.0] * d + [speed_max] * d)  # one speed scale
 
     def to_dict(self) -> Dict[str, List[float]]:
         return dataclasses.asdict(self)
@@ -391,6 +390,26 @@ class Normalizer:
     def denormalize(self, modality: str, x: np.ndarray) -> np.ndarray:
         mean, std = self._stats(modality)
         return (x * std + mean).astype(np.float32)
+
+
+class _Moments:
+    """Per-column mean and standard deviation over rows added in blocks (float64 sums)."""
+
+    def __init__(self) -> None:
+        self.n, self.total, self.squares = 0, 0.0, 0.0
+
+    def add(self, rows: np.ndarray) -> None:
+        rows = rows.astype(np.float64)
+        self.n += rows.shape[0]
+        self.total = self.total + rows.sum(axis=0)
+        self.squares = self.squares + (rows ** 2).sum(axis=0)
+
+    def mean(self) -> np.ndarray:
+        return self.total / self.n
+
+    def std(self, floor: float) -> np.ndarray:
+        var = np.maximum(self.squares / self.n - self.mean() ** 2, 0.0)
+        return np.maximum(np.sqrt(var), floor)
 
 
 def model_inputs(trial: Trial, normalizer: Normalizer, frames: slice = slice(None),
@@ -441,18 +460,24 @@ class TrialDataset:
 # ---------------------------------------------------------------- command line
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    from .config import add_config_arguments, config_from_args
+    from .config import ConfigError, add_config_arguments, config_from_args
 
     parser = argparse.ArgumentParser(
         prog="python -m drum_learning.data",
         description="Reads trial bags into the per-frame cache and prints one line per bag; unusable bags are "
                     "named with their problem (exit 1 when any is).")
+    parser.add_argument("bag_paths", nargs="*", metavar="BAG", help="bag files or folders (added to --bags)")
     add_config_arguments(parser, only=("bags", "cache_dir", "jobs", "progress", "features"))
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s: %(message)s")
-    cfg = config_from_args(args)
+    try:
+        cfg = config_from_args(args)
+    except ConfigError as err:
+        print(f"data: error: {err}", file=sys.stderr)
+        return 2
+    cfg.bags = list(cfg.bags) + list(args.bag_paths)
     if not cfg.bags:
-        parser.error("no bags given (--bags FILE_OR_FOLDER ...)")
+        parser.error("no bags given (BAG ... or --bags)")
     loaded = load_trials(cfg.bags, cfg.cache_dir, cfg.features, cfg.jobs, cfg.progress)
     for t in loaded.trials:
         print(f"ok    {t.bag}: {t.title!r}, {t.n_frames} frames, {t.hit_stamp_ns.size} hits, key {t.key}")

@@ -47,20 +47,28 @@ def column_centres(sample_bounds: np.ndarray, columns_per_frame: int) -> np.ndar
 
 
 def log_mel_frames(samples: np.ndarray, first_sample: int, sample_rate: int, sample_bounds: np.ndarray,
-                   n_mels: int, columns_per_frame: int, n_fft: int, f_min: float, f_max: float) -> np.ndarray:
+                   n_mels: int, columns_per_frame: int, n_fft: int, f_min: float, f_max: float,
+                   block: int = 256) -> np.ndarray:
     """(frames, n_mels, columns_per_frame) float32 log-mel power in dB.
 
     samples: audio whose first element is sample index `first_sample` of the stream.
     sample_bounds: (frames + 1,) absolute sample indices; frame k owns [bounds[k], bounds[k+1]).
+    Frames are processed `block` at a time, which bounds memory for long trials.
     """
-    centres = column_centres(np.asarray(sample_bounds), columns_per_frame)
-    starts = np.floor(centres).astype(np.int64) - n_fft // 2 - first_sample       # (F, C) into `samples`
-    index = starts[..., None] + np.arange(n_fft)                                   # (F, C, n_fft)
-    padded = np.concatenate([np.zeros(n_fft, np.float32), np.asarray(samples, np.float32), np.zeros(n_fft, np.float32)])
-    # Indices past either end land on the zero padding (clipped to its outer sample, also zero).
-    segments = padded[np.clip(index + n_fft, 0, padded.size - 1)]
+    bounds = np.asarray(sample_bounds)
+    bank = mel_filterbank(sample_rate, n_fft, n_mels, float(f_min), float(f_max))
     window = np.hanning(n_fft + 1)[:-1].astype(np.float32)   # periodic Hann
-    power = np.abs(np.fft.rfft(segments * window, axis=-1)) ** 2 / np.sum(window ** 2)
-    mel = power @ mel_filterbank(sample_rate, n_fft, n_mels, f_min, f_max).T      # (F, C, n_mels)
-    db = 10.0 * np.log10(np.maximum(mel, 10.0 ** (LOG_FLOOR_DB / 10.0)))
-    return np.ascontiguousarray(db.transpose(0, 2, 1), dtype=np.float32)
+    padded = np.concatenate([np.zeros(n_fft, np.float32), np.asarray(samples, np.float32), np.zeros(n_fft, np.float32)])
+    out = np.empty((len(bounds) - 1, n_mels, columns_per_frame), np.float32)
+    for lo in range(0, len(bounds) - 1, block):
+        hi = min(lo + block, len(bounds) - 1)
+        centres = column_centres(bounds[lo:hi + 1], columns_per_frame)
+        starts = np.floor(centres).astype(np.int64) - n_fft // 2 - first_sample          # (F, C) into `samples`
+        index = starts[..., None] + np.arange(n_fft) + n_fft                               # (F, C, n_fft) into padded
+        # Indices past either end land on the zero padding (clipped to its outer sample, also zero).
+        segments = padded[np.clip(index, 0, padded.size - 1)]
+        power = np.abs(np.fft.rfft(segments * window, axis=-1)) ** 2 / np.sum(window ** 2)
+        mel = power @ bank.T                                                               # (F, C, n_mels)
+        db = 10.0 * np.log10(np.maximum(mel, 10.0 ** (LOG_FLOOR_DB / 10.0)))
+        out[lo:hi] = db.transpose(0, 2, 1)
+    return out

@@ -244,6 +244,7 @@ def plot_loss_curve(out_dir: Path, history: List[Dict[str, Any]], modalities: Se
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     epochs = [r["epoch"] for r in history]
 
@@ -266,6 +267,7 @@ def plot_loss_curve(out_dir: Path, history: List[Dict[str, Any]], modalities: Se
     axes[2].set(title="validation: joints from audio alone, RMSE (rad)", xlabel="epoch")
     for ax in axes:
         ax.grid(alpha=0.3)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
     fig.tight_layout()
