@@ -158,3 +158,15 @@ def test_cli(tmp_path: Path, capsys, bag_dir: Path) -> None:
     assert "junk.bag" in err and "train: error: no usable trial" in err
     assert train.main(["--print-config", "--epochs", "5"]) == 0
     assert yaml.safe_load(capsys.readouterr().out)["epochs"] == 5
+
+
+def test_tactile_bilstm_trains_and_encodes(bag_dir: Path, tmp_path: Path, good_bags) -> None:
+    cfg = tiny_config(bag_dir, tmp_path / "tactile", epochs=1, max_steps_per_epoch=2, tactile=True,
+                      bidirectional=True, dropout_site="features")
+    summary = train.train(cfg)
+    assert summary["step"] == 2 and "train_tactile" in summary["history"][0]
+    loaded = inference.load_model(tmp_path / "tactile" / train.LAST)
+    assert loaded.modalities == ("image", "audio", "joints", "tactile")
+    trial = data.load_trial(good_bags["Rock A"], None, loaded.config.features)
+    rec = inference.encode_trial(loaded, trial, inputs=("tactile",))
+    assert rec.tactile.shape == (trial.n_frames, 12) and rec.latent.shape == (trial.n_frames, 24)

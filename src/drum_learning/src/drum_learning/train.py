@@ -427,7 +427,9 @@ def parse_args(argv: Optional[Sequence[str]]) -> Tuple[argparse.ArgumentParser, 
         prog="python -m drum_learning.train",
         description="Trains the multimodal integration network (image, audio, joint angles[, tactile]) on trial "
                     "bags. Config: defaults < --config YAML < flags. Run under torchrun for data parallelism.",
-        epilog="Example: scripts/train.sh --bags results/dataset --epochs 30 --out-dir results/train/run1")
+        epilog="Examples: scripts/train.sh --bags results/dataset --epochs 30 --out-dir results/train/run1; "
+               "python -m drum_learning.torchrun --nproc_per_node 2 -m drum_learning.train --bags results/dataset "
+               "(torch.distributed.run itself needs --redirects 1 --tee 1 with torch 1.13 on Python 3.11)")
     parser.add_argument("bag_paths", nargs="*", metavar="BAG", help="bag files or folders (added to --bags)")
     add_config_arguments(parser)
     parser.add_argument("--print-config", action="store_true", help="print the resolved config as YAML and exit")
