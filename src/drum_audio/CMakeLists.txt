@@ -1,4 +1,66 @@
 cmake_minimum_required(VERSION 3.10)
 project(drum_audio)
-find_package(catkin REQUIRED COMPONENTS drum_msgs drum_description)
-catkin_package(CATKIN_DEPENDS drum_msgs drum_description)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+# The synthesis library is ROS-free: it needs only the kit parser. Its include paths and libraries are
+# taken before ROS joins the component list.
+find_package(catkin REQUIRED COMPONENTS drum_description)
+set(KIT_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
+set(KIT_LIBRARIES ${catkin_LIBRARIES})
+find_package(catkin REQUIRED COMPONENTS roscpp roslib rosbag drum_msgs drum_description drum_motion)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES drum_audio
+  CATKIN_DEPENDS drum_msgs drum_description
+  DEPENDS SNDFILE)
+
+add_library(drum_audio
+  src/mode_bank.cpp src/noise_bank.cpp src/modal_voice.cpp src/metal_voice.cpp src/sample_voice.cpp
+  src/wav_io.cpp src/synth_config.cpp src/drum_synth.cpp)
+target_include_directories(drum_audio PUBLIC include ${KIT_INCLUDE_DIRS})
+target_link_libraries(drum_audio PUBLIC ${KIT_LIBRARIES} PRIVATE PkgConfig::SNDFILE PkgConfig::YAMLCPP)
+# Determinism: no fused multiply-adds anywhere (the AVX2 and SSE2 paths must round alike) and no
+# fast-math reassociation.
+target_compile_options(drum_audio PRIVATE -ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-psabi)
+
+add_executable(drum_synth src/drum_synth_node.cpp)
+target_include_directories(drum_synth PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(drum_synth drum_audio ${catkin_LIBRARIES})
+add_dependencies(drum_synth ${catkin_EXPORTED_TARGETS})
+
+add_executable(synth_score src/synth_score.cpp)
+target_include_directories(synth_score PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(synth_score drum_audio ${catkin_LIBRARIES})
+
+add_executable(bag_to_wav src/bag_to_wav.cpp)
+target_include_directories(bag_to_wav PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(bag_to_wav drum_audio ${catkin_LIBRARIES})
+add_dependencies(bag_to_wav ${catkin_EXPORTED_TARGETS})
+
+add_executable(synth_bench src/synth_bench.cpp)
+target_include_directories(synth_bench PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(synth_bench drum_audio ${catkin_LIBRARIES})
+
+install(TARGETS drum_audio drum_synth synth_score bag_to_wav synth_bench
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  foreach(unit timebase mode_bank noise_bank modal_voice metal_voice sample_voice limiter wav_io synth_config
+               drum_synth)
+    catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
+    target_link_libraries(test_${unit} drum_audio PkgConfig::SNDFILE GTest::gtest_main)
+    target_compile_definitions(test_${unit} PRIVATE DRUM_AUDIO_DIR="${PROJECT_SOURCE_DIR}"
+      DRUM_DESCRIPTION_DIR="${drum_description_SOURCE_PREFIX}")
+  endforeach()
+  add_rostest(test/synth_node.test DEPENDENCIES drum_synth synth_score)
+endif()

@@ -2,10 +2,23 @@
 <package format="3">
   <name>drum_audio</name>
   <version>0.1.0</version>
-  <description>Sample-accurate drum synthesis from contacts. (The synthesiser lands with its own issue.)</description>
+  <description>Sample-accurate drum synthesis from contacts: a ROS-free synthesis library (modal membranes,
+    metal partial clusters, WAV samples, a seeded noise floor), the drum_synth node (/drum/hits to
+    /drum/audio), and the synth_score and bag_to_wav tools.</description>
   <maintainer email="maintainers@users.noreply.drumsim.example">drumsim maintainers</maintainer>
   <license>BSD</license>
+
   <buildtool_depend>catkin</buildtool_depend>
+  <depend>roscpp</depend>
+  <depend>roslib</depend>
+  <depend>rosbag</depend>
   <depend>drum_msgs</depend>
   <depend>drum_description</depend>
+  <depend>drum_motion</depend>
+  <depend>libsndfile1-dev</depend>
+  <depend>yaml-cpp</depend>
+  <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>python3-numpy</test_depend>
+  <test_depend>python3-soundfile</test_depend>
 </package>

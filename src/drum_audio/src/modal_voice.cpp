@@ -1,0 +1,179 @@
+#include "drum_audio/modal_voice.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace drum_audio
+{
+
+namespace
+{
+
+double besselZero(int m, int n)
+{
+  // Bracket the n-th sign change of J_m on a fine grid, then bisect.
+  const double step = 0.05;
+  double x = std::max(0.5, static_cast<double>(m));
+  double fx = std::cyl_bessel_j(m, x);
+  int found = 0;
+  while (true)
+  {
+    const double x2 = x + step;
+    const double f2 = std::cyl_bessel_j(m, x2);
+    if ((fx < 0.0) != (f2 < 0.0) && ++found == n)
+    {
+      double lo = x, hi = x2, flo = fx;
+      for (int i = 0; i < 60; ++i)
+      {
+        const double mid = 0.5 * (lo + hi);
+        const double fm = std::cyl_bessel_j(m, mid);
+        if ((fm < 0.0) == (flo < 0.0))
+        {
+          lo = mid;
+          flo = fm;
+        }
+        else
+        {
+          hi = mid;
+        }
+      }
+      return 0.5 * (lo + hi);
+    }
+    x = x2;
+    fx = f2;
+  }
+}
+
+// Share of each mode's excitation that does not depend on where the head is struck: real heads are not
+// ideal (tension, air loading), so no mode vanishes entirely at its nodal lines.
+constexpr double kShapeFloor = 0.15;
+// How fast the upper modes die compared with the fundamental: t60 ~ ratio^-kDecayExponent.
+constexpr double kDecayExponent = 0.8;
+
+}  // namespace
+
+std::vector<MembraneMode> membraneModes(std::size_t count)
+{
+  std::vector<MembraneMode> modes;
+  // Enough candidates that the lowest `count` are all among them.
+  const int max_m = static_cast<int>(count) + 2, max_n = static_cast<int>(count) / 3 + 3;
+  const double j01 = besselZero(0, 1);
+  for (int m = 0; m < max_m; ++m)
+    for (int n = 1; n <= max_n; ++n)
+    {
+      const double z = besselZero(m, n);
+      modes.push_back({ m, n, z, z / j01 });
+    }
+  std::sort(modes.begin(), modes.end(), [](const MembraneMode& a, const MembraneMode& b) { return a.ratio < b.ratio; });
+  modes.resize(std::min(count, modes.size()));
+  return modes;
+}
+
+namespace
+{
+
+struct MembraneTables
+{
+  std::vector<MembraneMode> modes;
+  // Per mode, on kShapePoints radii 0..1: kShapeFloor + (1 - kShapeFloor) |J_m(j_mn r)| / max |J_m|.
+  std::vector<std::array<float, ModalVoice::kShapePoints>> shapes;
+};
+
+// The same for every membrane, so computed once.
+const MembraneTables& membraneTables()
+{
+  static const MembraneTables tables = [] {
+    MembraneTables t;
+    t.modes = membraneModes(ModalVoice::kModes);
+    constexpr std::size_t points = ModalVoice::kShapePoints;
+    for (const MembraneMode& mode : t.modes)
+    {
+      std::array<double, points> raw{};
+      for (std::size_t i = 0; i < points; ++i)
+        raw[i] = std::fabs(std::cyl_bessel_j(mode.m, mode.zero * static_cast<double>(i) / (points - 1)));
+      // Between the grid's points the peak of J_m is a little higher; a finer search keeps the maximum at 1.
+      double peak = 0.0;
+      for (int i = 0; i <= 400; ++i)
+        peak = std::max(peak, std::fabs(std::cyl_bessel_j(mode.m, mode.zero * i / 400.0)));
+      std::array<float, points> s{};
+      for (std::size_t i = 0; i < points; ++i)
+        s[i] = static_cast<float>(kShapeFloor + (1.0 - kShapeFloor) * raw[i] / peak);
+      t.shapes.push_back(s);
+    }
+    return t;
+  }();
+  return tables;
+}
+
+}  // namespace
+
+ModalVoice::ModalVoice(const drum_description::SynthParams& params, double sample_rate, ModeBank& modes,
+                       NoiseBank& noise)
+  : params_(params), bank_(modes), noise_(noise)
+{
+  if (!(params.pitch_hz > 0.0) || !(params.decay_s > 0.0))
+    throw SynthError("membrane voice: pitch_hz and decay_s must be positive");
+  const MembraneTables& tables = membraneTables();
+  first_slot_ = bank_.beginVoice();
+  for (std::size_t k = 0; k < tables.modes.size(); ++k)
+  {
+    const MembraneMode& mode = tables.modes[k];
+    if (!bank_.addMode(params.pitch_hz * mode.ratio, params.decay_s * std::pow(mode.ratio, -kDecayExponent),
+                       sample_rate))
+      break;
+    shape_modes_.push_back(mode);
+    shape_.push_back(&tables.shapes[k]);
+  }
+  scratch_.assign(shape_modes_.size(), 0.0f);
+
+  // Normalise on a full strike at the centre.
+  norm_ = 1.0;
+  peaks(Strike{ 1.0f, 1.0f, 0.0f }, scratch_.data());
+  double sum = 0.0, energy = 0.0;
+  for (float p : scratch_)
+    sum += p;
+  norm_ = 1.0 / sum;
+  for (float p : scratch_)
+    energy += 0.5 * (p * norm_) * (p * norm_);
+  // noise_level is relative to the tonal part: the RMS of the noise at the onset of a full strike is
+  // noise_level times the RMS of the modes.
+  noise_rms_ = params.noise_level * std::sqrt(energy);
+  const bool wires = params.voice == "snare";
+  // The snare's wires buzz in a wide band a few kHz up; on a tom, the same lane is the stick's click.
+  lane_ = wires ? noise.addLane(4000.0, 5000.0, params.noise_decay_s, sample_rate)
+                : noise.addLane(1500.0, 3000.0, params.noise_decay_s, sample_rate);
+}
+
+void ModalVoice::peaks(const Strike& strike, float* out) const
+{
+  // Harder strikes excite more high modes: each mode's peak rolls off above a cutoff that rises with the
+  // hardness of the hit, as far up as the drum's brightness lets it.
+  const double cutoff = 1.0 + 7.0 * params_.brightness * strike.hardness;
+  const double r = std::clamp(static_cast<double>(strike.radius), 0.0, 1.0) * (kShapePoints - 1);
+  const std::size_t i0 = std::min(static_cast<std::size_t>(r), kShapePoints - 2);
+  const double frac = r - static_cast<double>(i0);
+  for (std::size_t k = 0; k < shape_modes_.size(); ++k)
+  {
+    const auto& table = *shape_[k];
+    const double shape = table[i0] + frac * (table[i0 + 1] - table[i0]);
+    const double q = shape_modes_[k].ratio / cutoff;
+    out[k] = static_cast<float>(strike.amplitude * norm_ * shape / (1.0 + q * q));
+  }
+}
+
+std::vector<double> ModalVoice::frequencies() const
+{
+  std::vector<double> f;
+  for (const MembraneMode& mode : shape_modes_)
+    f.push_back(params_.pitch_hz * mode.ratio);
+  return f;
+}
+
+void ModalVoice::strike(const Strike& strike)
+{
+  peaks(strike, scratch_.data());
+  bank_.strike(first_slot_, scratch_.data(), scratch_.size());
+  noise_.excite(lane_, static_cast<float>(strike.amplitude * noise_rms_ * (0.5 + 0.5 * strike.hardness)));
+}
+
+}  // namespace drum_audio
