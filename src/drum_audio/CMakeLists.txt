@@ -58,7 +58,8 @@ if(CATKIN_ENABLE_TESTING)
   foreach(unit timebase mode_bank noise_bank modal_voice metal_voice sample_voice limiter wav_io synth_config
                drum_synth)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
-    target_link_libraries(test_${unit} drum_audio PkgConfig::SNDFILE GTest::gtest_main)
+    target_link_libraries(test_${unit} drum_audio PkgConfig::SNDFILE PkgConfig::YAMLCPP GTest::gtest_main)
+    target_compile_options(test_${unit} PRIVATE -Wno-psabi)
     target_compile_definitions(test_${unit} PRIVATE DRUM_AUDIO_DIR="${PROJECT_SOURCE_DIR}"
       DRUM_DESCRIPTION_DIR="${drum_description_SOURCE_PREFIX}")
   endforeach()

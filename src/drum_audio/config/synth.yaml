@@ -17,7 +17,7 @@ loudness_exponent: 1.0
 # ... up to this multiple of the reference level (a harder hit is no louder).
 max_level: 2.0
 # Headroom: the level of a reference hit. Several drums at once add up; the limiter takes the rest.
-master_gain: 0.5
+master_gain: 0.4
 # The mix never exceeds this (a peak limiter with no look-ahead: it adds no latency and leaves everything
 # below the threshold untouched).
 limiter_threshold: 0.98

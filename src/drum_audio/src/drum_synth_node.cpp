@@ -40,8 +40,9 @@ class SynthNode
 public:
   SynthNode() : pnh_("~")
   {
-    std::string kit_text;
-    if (!nh_.getParam("kit_description", kit_text))
+    // Searched upwards from the node's namespace, as robot_description is.
+    std::string kit_key, kit_text;
+    if (!nh_.searchParam("kit_description", kit_key) || !nh_.getParam(kit_key, kit_text))
       throw drum_audio::SynthError("the parameter kit_description is not set (description.launch loads it)");
     const auto kit = drum_description::Kit::fromString(kit_text, "kit_description");
     const auto config = readConfig();

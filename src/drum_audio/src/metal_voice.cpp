@@ -88,14 +88,10 @@ MetalVoice::MetalVoice(const drum_description::SynthParams& params, double sampl
     if (bank_.addMode(p.frequency_hz, p.t60_s, sample_rate))
       partials_.push_back(p);
   scratch_.assign(partials_.size(), 0.0f);
-  norm_ = 1.0;
   peaks(Strike{ 1.0f, 1.0f, 0.0f }, scratch_.data());
-  double sum = 0.0, energy = 0.0;
+  double energy = 0.0;
   for (float p : scratch_)
-    sum += p;
-  norm_ = 1.0 / sum;
-  for (float p : scratch_)
-    energy += 0.5 * (p * norm_) * (p * norm_);
+    energy += 0.5 * p * p;
   noise_rms_ = params.noise_level * std::sqrt(energy);
   lane_ = noise.addLane(c.noise_hz, c.noise_width_hz, params.noise_decay_s, sample_rate);
 }
@@ -105,15 +101,22 @@ void MetalVoice::peaks(const Strike& strike, float* out) const
   // Soft strikes are dark: the cutoff above which partials roll off climbs with hardness, up to
   // 7 octaves over the pitch for a fully bright cymbal.
   const double cutoff = params_.pitch_hz * std::exp2(1.5 + 5.5 * params_.brightness * strike.hardness);
+  const double full_cutoff = params_.pitch_hz * std::exp2(1.5 + 5.5 * params_.brightness);
   const double r = std::clamp(static_cast<double>(strike.radius), 0.0, 1.0);
   // Near the bell the ping speaks; towards the edge, the wash.
   const double ping_gain = 1.3 - 0.6 * r, wash_gain = 0.7 + 0.6 * r;
+  // As on a membrane, the place changes the timbre, not the level: a full strike sums to a peak of 1.
+  double full = 0.0;
   for (std::size_t k = 0; k < partials_.size(); ++k)
   {
-    const double q = partials_[k].frequency_hz / cutoff;
-    const double place = partials_[k].ping ? ping_gain : wash_gain;
-    out[k] = static_cast<float>(strike.amplitude * norm_ * partials_[k].weight * place / (1.0 + q * q));
+    const double f = partials_[k].frequency_hz;
+    const double weight = partials_[k].weight * (partials_[k].ping ? ping_gain : wash_gain);
+    out[k] = static_cast<float>(weight / (1.0 + (f / cutoff) * (f / cutoff)));
+    full += weight / (1.0 + (f / full_cutoff) * (f / full_cutoff));
   }
+  const double scale = strike.amplitude / full;
+  for (std::size_t k = 0; k < partials_.size(); ++k)
+    out[k] = static_cast<float>(out[k] * scale);
 }
 
 void MetalVoice::strike(const Strike& strike)
@@ -121,7 +124,7 @@ void MetalVoice::strike(const Strike& strike)
   peaks(strike, scratch_.data());
   bank_.strike(first_slot_, scratch_.data(), scratch_.size());
   const double r = std::clamp(static_cast<double>(strike.radius), 0.0, 1.0);
-  noise_.excite(lane_, static_cast<float>(strike.amplitude * noise_rms_ * (0.4 + 0.6 * strike.hardness) *
+  noise_.excite(lane_, static_cast<float>(strike.amplitude * noise_rms_ * (0.25 + 0.75 * strike.hardness) *
                                           (0.8 + 0.4 * r)));
 }
 

@@ -126,15 +126,11 @@ ModalVoice::ModalVoice(const drum_description::SynthParams& params, double sampl
   }
   scratch_.assign(shape_modes_.size(), 0.0f);
 
-  // Normalise on a full strike at the centre.
-  norm_ = 1.0;
+  // The tonal part's RMS at the onset of a full strike at the centre (it sums to a peak of 1).
   peaks(Strike{ 1.0f, 1.0f, 0.0f }, scratch_.data());
-  double sum = 0.0, energy = 0.0;
+  double energy = 0.0;
   for (float p : scratch_)
-    sum += p;
-  norm_ = 1.0 / sum;
-  for (float p : scratch_)
-    energy += 0.5 * (p * norm_) * (p * norm_);
+    energy += 0.5 * p * p;
   // noise_level is relative to the tonal part: the RMS of the noise at the onset of a full strike is
   // noise_level times the RMS of the modes.
   noise_rms_ = params.noise_level * std::sqrt(energy);
@@ -149,16 +145,24 @@ void ModalVoice::peaks(const Strike& strike, float* out) const
   // Harder strikes excite more high modes: each mode's peak rolls off above a cutoff that rises with the
   // hardness of the hit, as far up as the drum's brightness lets it.
   const double cutoff = 1.0 + 7.0 * params_.brightness * strike.hardness;
+  const double full_cutoff = 1.0 + 7.0 * params_.brightness;
   const double r = std::clamp(static_cast<double>(strike.radius), 0.0, 1.0) * (kShapePoints - 1);
   const std::size_t i0 = std::min(static_cast<std::size_t>(r), kShapePoints - 2);
   const double frac = r - static_cast<double>(i0);
+  // Where the head is struck changes which modes sound, not how loud the drum is: the peaks are scaled
+  // so that a full strike anywhere sums to a peak of 1 (times the strike's amplitude).
+  double full = 0.0;
   for (std::size_t k = 0; k < shape_modes_.size(); ++k)
   {
     const auto& table = *shape_[k];
     const double shape = table[i0] + frac * (table[i0 + 1] - table[i0]);
-    const double q = shape_modes_[k].ratio / cutoff;
-    out[k] = static_cast<float>(strike.amplitude * norm_ * shape / (1.0 + q * q));
+    const double q = shape_modes_[k].ratio / cutoff, q_full = shape_modes_[k].ratio / full_cutoff;
+    out[k] = static_cast<float>(shape / (1.0 + q * q));
+    full += shape / (1.0 + q_full * q_full);
   }
+  const double scale = strike.amplitude / full;
+  for (std::size_t k = 0; k < shape_modes_.size(); ++k)
+    out[k] = static_cast<float>(out[k] * scale);
 }
 
 std::vector<double> ModalVoice::frequencies() const

@@ -41,7 +41,9 @@ public:
     const float gain = threshold_ / env;
     stats_.min_gain = gain < stats_.min_gain ? gain : stats_.min_gain;
     ++stats_.limited;
-    return x * gain;
+    // x * threshold / |x| can round a hair above the threshold.
+    const float y = x * gain;
+    return y > threshold_ ? threshold_ : (y < -threshold_ ? -threshold_ : y);
   }
 
   bool idle() const { return envelope_ == 0.0f; }

@@ -39,7 +39,6 @@ private:
   ModeBank& bank_;
   std::size_t first_slot_ = 0;
   std::vector<float> scratch_;
-  double norm_ = 1.0;
   double noise_rms_ = 0.0;
   NoiseBank& noise_;
   std::size_t lane_ = 0;

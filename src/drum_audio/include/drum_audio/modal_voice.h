@@ -49,7 +49,6 @@ private:
   // How strongly a point force at radius r excites each mode (see membraneShape).
   std::vector<const std::array<float, kShapePoints>*> shape_;
   std::vector<float> scratch_;
-  double norm_ = 1.0;       // makes a full strike at the centre sum to a peak of 1
   double noise_rms_ = 0.0;  // noise RMS per unit amplitude of a full strike
   NoiseBank& noise_;
   std::size_t lane_ = 0;

@@ -17,7 +17,7 @@ struct SynthConfig
   double reference_speed = 2.0;
   double loudness_exponent = 1.0;
   double max_level = 2.0;
-  double master_gain = 0.5;
+  double master_gain = 0.4;
   double limiter_threshold = 0.98;
   double limiter_release_s = 0.08;
   double strike_radius = 0.0;
