@@ -161,7 +161,8 @@ int main(int argc, char** argv)
   }
   catch (const rosbag::BagException& e)
   {
-    std::cerr << "bag_to_wav: " << bag_path << ": cannot read the bag: " << e.what() << "\n";
+    std::cerr << "bag_to_wav: " << bag_path << ": cannot read the bag (truncated, corrupt or not a bag?): " << e.what()
+              << "\n";
   }
   catch (const std::exception& e)
   {
