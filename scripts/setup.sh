@@ -12,7 +12,7 @@ APT_PACKAGES=(
   libstd-msgs-dev python3-std-msgs libgeometry-msgs-dev python3-geometry-msgs
   libsensor-msgs-dev python3-sensor-msgs libtrajectory-msgs-dev python3-trajectory-msgs
   libros-rosgraph-msgs-dev python3-rosgraph-msgs libtf2-ros-dev python3-tf2-ros libtf2-msgs-dev python3-tf2-msgs
-  librosbag-dev python3-rosbag python3-rospy python3-roslaunch python3-rosmaster python3-rostopic
+  librosbag-dev libroslib-dev python3-rosbag python3-rospy python3-roslaunch python3-rosmaster python3-rostopic
   python3-rosnode python3-rosparam rosout rosbash ros-robot-state-publisher
   libgtest-dev librostest-dev python3-rostest python3-pytest
   liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev liburdfdom-tools libyaml-cpp-dev
