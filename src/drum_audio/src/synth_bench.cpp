@@ -172,6 +172,8 @@ int main(int argc, char** argv)
     const std::size_t window = config.sample_rate / 100;
 
     std::vector<Case> cases;
+    // Untimed, so that the first timed case does not pay for warming caches and clocks.
+    run("warm-up", kit, config, hits, std::min(seconds, 20.0), window, 1);
     cases.push_back(run("dense groove, 10 ms windows (as the node)", kit, config, hits, seconds, window, runs));
     cases.push_back(run("dense groove, one call", kit, config, hits, seconds, 1u << 30, runs));
     cases.push_back(run("dense groove, noise floor off", kit, quiet, hits, seconds, window, runs));
