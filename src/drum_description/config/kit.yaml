@@ -68,7 +68,7 @@ drums:
     shell_depth: 0.20
     colour: [0.05, 0.85, 0.10]    # green
     restitution: 0.50
-    synth: {voice: membrane, pitch_hz: 160.0, decay_s: 0.6, noise_level: 0.05, brightness: 0.45, gain: 1.0}
+    synth: {voice: membrane, pitch_hz: 160.0, decay_s: 0.6, noise_level: 0.05, noise_decay_s: 0.04, brightness: 0.45, gain: 1.0}
   - code: T2
     name: tom2
     stick: right
@@ -77,4 +77,4 @@ drums:
     shell_depth: 0.22
     colour: [0.05, 0.85, 0.90]    # cyan
     restitution: 0.50
-    synth: {voice: membrane, pitch_hz: 120.0, decay_s: 0.7, noise_level: 0.05, brightness: 0.45, gain: 1.0}
+    synth: {voice: membrane, pitch_hz: 120.0, decay_s: 0.7, noise_level: 0.05, noise_decay_s: 0.04, brightness: 0.45, gain: 1.0}
