@@ -171,11 +171,11 @@ TEST(DrumSynth, TheDrumsSoundDifferent)
 
 TEST(DrumSynth, EveryDrumAtOnceAtFullSpeedNeverClips)
 {
-  for (double speed : { 2.0, 2.5, 6.0 })
+  for (const auto& [speed, reps] : std::vector<std::pair<double, int>>{ { 2.0, 1 }, { 2.0, 8 }, { 2.5, 8 }, { 6.0, 8 } })
   {
     std::vector<Hit> hits;
     for (std::size_t drum = 0; drum < 6; ++drum)
-      for (int rep = 0; rep < 8; ++rep)  // and again every 20 ms, to pile up
+      for (int rep = 0; rep < reps; ++rep)  // and again every 20 ms, to pile up
         hits.push_back({ 1000 + 882u * rep, drum, speed, 0.3 });
     DrumSynth synth(kit(), SynthConfig{});
     for (const Hit& h : hits)
@@ -186,8 +186,8 @@ TEST(DrumSynth, EveryDrumAtOnceAtFullSpeedNeverClips)
     for (float v : out)
       peak = std::max(peak, std::fabs(v));
     EXPECT_LE(peak, static_cast<float>(synth.config().limiter_threshold));
-    std::printf("[ measure  ] every drum at once, 8 times at %.1f m/s: peak before the limiter %.3f, after %.3f\n",
-                speed, static_cast<double>(synth.limiterStats().peak_in), static_cast<double>(peak));
+    std::printf("[ measure  ] every drum at once, %d times at %.1f m/s: peak before the limiter %.3f, after %.3f\n",
+                reps, speed, static_cast<double>(synth.limiterStats().peak_in), static_cast<double>(peak));
   }
 }
 
