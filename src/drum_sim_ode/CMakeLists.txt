@@ -1,4 +1,68 @@
 cmake_minimum_required(VERSION 3.10)
 project(drum_sim_ode)
-find_package(catkin REQUIRED COMPONENTS drum_msgs drum_description)
-catkin_package(CATKIN_DEPENDS drum_msgs drum_description)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_package(catkin REQUIRED COMPONENTS roscpp rosgraph_msgs std_msgs geometry_msgs sensor_msgs trajectory_msgs
+  tf2_msgs drum_msgs drum_description)
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES drum_sim_ode
+  CATKIN_DEPENDS drum_msgs drum_description
+  DEPENDS orocos_kdl urdfdom)
+
+# The ROS-free simulator: world, controller, trajectories, contacts, camera, trial protocol.
+add_library(drum_sim_ode
+  src/robot_world.cpp
+  src/joint_position_controller.cpp
+  src/contact_detector.cpp
+  src/simulation.cpp
+  src/head_camera_renderer.cpp
+  src/trial_runner.cpp
+  src/demo_trajectory.cpp)
+target_include_directories(drum_sim_ode PUBLIC include ${catkin_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS}
+  ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(drum_sim_ode PUBLIC ${catkin_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
+  PkgConfig::ODE PRIVATE PkgConfig::OSMESA)
+target_compile_options(drum_sim_ode PRIVATE -Wall -Wextra)
+
+# The node: parameters and topics only.
+add_executable(drum_sim src/drum_sim_node.cpp)
+target_link_libraries(drum_sim drum_sim_ode ${catkin_LIBRARIES})
+add_dependencies(drum_sim ${catkin_EXPORTED_TARGETS})
+
+# Benchmark driver (bench/sim runs it): physics, physics + camera, and the node seen by a subscriber.
+add_executable(sim_bench src/sim_bench.cpp)
+target_link_libraries(sim_bench drum_sim_ode ${catkin_LIBRARIES})
+add_dependencies(sim_bench ${catkin_EXPORTED_TARGETS})
+
+# Saves one head-camera frame as a PNG (docs/head_camera_64.png).
+add_executable(save_head_camera src/save_head_camera.cpp)
+target_include_directories(save_head_camera PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(save_head_camera drum_sim_ode ${OpenCV_LIBS})
+
+install(TARGETS drum_sim_ode drum_sim sim_bench save_head_camera
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  foreach(unit joint_trajectory_spline robot_world joint_position_controller contact_detector simulation
+          head_camera_renderer trial_runner)
+    catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
+    target_link_libraries(test_${unit} drum_sim_ode GTest::gtest_main)
+    target_compile_definitions(test_${unit} PRIVATE
+      DRUM_DESCRIPTION_DIR="${PROJECT_SOURCE_DIR}/../drum_description" DRUM_SIM_ODE_DIR="${PROJECT_SOURCE_DIR}")
+  endforeach()
+  add_rostest(test/sim.test)
+endif()

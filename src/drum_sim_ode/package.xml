@@ -2,11 +2,27 @@
 <package format="3">
   <name>drum_sim_ode</name>
   <version>0.1.0</version>
-  <description>The ODE simulator that replaces Gazebo: physics of the drummer and kit, drum contacts,
-    OSMesa head camera and the simulation clock. (The node lands with its own issue.)</description>
+  <description>The ODE simulator that replaces Gazebo: physics of the drummer and kit, stiff joint position
+    control, stick-on-drum contact onsets, an OSMesa head camera and the simulation clock. A ROS-free library
+    (Simulation, RobotWorld, JointTrajectorySpline, ContactDetector, HeadCameraRenderer, TrialRunner) and a
+    thin node, drum_sim.</description>
   <maintainer email="maintainers@users.noreply.drumsim.example">drumsim maintainers</maintainer>
   <license>BSD</license>
   <buildtool_depend>catkin</buildtool_depend>
+  <depend>roscpp</depend>
+  <depend>rosgraph_msgs</depend>
+  <depend>std_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>trajectory_msgs</depend>
+  <depend>tf2_msgs</depend>
   <depend>drum_msgs</depend>
   <depend>drum_description</depend>
+  <depend>orocos_kdl</depend>
+  <depend>urdfdom</depend>
+  <depend>libode-dev</depend>
+  <depend>libosmesa6-dev</depend>
+  <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>rospy</test_depend>
 </package>

@@ -1,0 +1,176 @@
+// The ODE world of the drummer and its kit, built from the URDF and the kit description. ROS-free.
+//
+// Every revolute (or continuous) joint becomes an ODE hinge with its URDF limits. A link fixed to its parent is
+// merged into its parent's body (masses and inertias added with the parallel-axis theorem), so one ODE body
+// stands for each moving group of links and links fixed to the base are the static environment. Each body's
+// frame has the orientation of the link its joint moves and its origin at the merged centre of mass (as ODE
+// requires). The drums are static: each playing surface is a thin ODE cylinder whose top face is the
+// surface, at its kit pose. Only the stick tips (the collision spheres at `left_stick_tip` and
+// `right_stick_tip`) collide, and only with the playing surfaces: that is all drumming needs.
+#pragma once
+
+#include <drum_description/kit.h>
+#include <kdl/frames.hpp>
+#include <ode/ode.h>
+
+#include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace drum_sim_ode
+{
+
+// A problem in the robot or kit description or a parameter; what() names the source.
+class ModelError : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+struct WorldParams
+{
+  double gravity = -9.81;                 // m/s^2 along the base z axis
+  double erp = 0.2;                       // share of a joint's position error corrected per step
+  double cfm = 1e-9;                      // constraint force mixing: softness of every constraint
+  std::string solver = "dantzig";         // dantzig: dWorldStep (exact LCP) | quick: dWorldQuickStep
+  int quick_iterations = 50;              // iterations of the quick solver
+  double contact_friction = 0.6;          // Coulomb friction between stick tip and drum surface
+  double contact_bounce_velocity = 0.05;  // m/s: slower impacts do not bounce
+  double surface_thickness = 0.02;        // m: depth of a playing surface's collision cylinder
+};
+
+struct VisualShape
+{
+  enum class Type
+  {
+    Box,       // size = x, y, z
+    Cylinder,  // size = radius, length (along z)
+    Sphere     // size = radius
+  };
+  Type type = Type::Box;
+  std::array<double, 3> size{};
+  KDL::Frame origin;              // in the link frame
+  std::array<float, 4> rgba{ 0.6f, 0.6f, 0.6f, 1.0f };
+};
+
+struct LinkInfo
+{
+  std::string name;
+  int body = -1;      // index into bodies(); -1 for a link fixed to the base
+  KDL::Frame pose;    // in its body's frame, or in the base frame when static
+  std::string parent; // parent link ("" for the root)
+  int joint = -1;     // index into joints() of the revolute joint that moves it; -1 when fixed to its parent
+  KDL::Frame origin;  // parent link frame to this link's frame (at angle 0)
+  std::vector<VisualShape> visuals;
+};
+
+struct BodyInfo
+{
+  std::string link;                // the link its joint moves
+  std::vector<std::string> links;  // that link and every link fixed to it
+  double mass = 0.0;
+  KDL::Vector com;                 // centre of mass in `link`'s frame (the body's origin)
+};
+
+struct JointInfo
+{
+  std::string name;
+  std::string parent_link;
+  std::string child_link;
+  KDL::Frame origin;     // parent link frame to joint frame at angle 0
+  KDL::Vector axis;      // unit axis in the joint frame
+  bool continuous = false;
+  double lower = 0.0;    // rad (continuous: -inf)
+  double upper = 0.0;    // rad (continuous: +inf)
+  double velocity_limit = 0.0;
+  double effort_limit = 0.0;  // N m
+  int body = -1;          // the body it moves
+  int parent_body = -1;   // the body it hangs from; -1 for the static base
+};
+
+struct StickTip
+{
+  std::string stick;  // left | right
+  std::string link;   // <stick>_stick_tip
+  int body = -1;
+  KDL::Vector position;  // centre of the tip sphere in its body's frame
+  double radius = 0.0;
+};
+
+struct DrumSurface
+{
+  std::string code;
+  KDL::Frame pose;  // the drum frame in the base frame: origin at the surface centre, z the surface normal
+  double radius = 0.0;
+  double restitution = 0.0;
+  std::array<double, 3> colour{};
+  double shell_depth = 0.0;
+};
+
+class RobotWorld
+{
+public:
+  // `source` names the URDF in error messages.
+  RobotWorld(const std::string& urdf_xml, const drum_description::Kit& kit, const WorldParams& params,
+             const std::string& source = "robot_description");
+  ~RobotWorld();
+  RobotWorld(const RobotWorld&) = delete;
+  RobotWorld& operator=(const RobotWorld&) = delete;
+
+  const std::string& baseLink() const { return base_link_; }
+  // Revolute joints, the longest chains first: left arm, right arm, head.
+  const std::vector<JointInfo>& joints() const { return joints_; }
+  int jointIndex(const std::string& name) const;  // -1 when unknown
+  const std::vector<BodyInfo>& bodies() const { return bodies_; }
+  const std::vector<LinkInfo>& links() const { return links_; }
+  int linkIndex(const std::string& name) const;   // -1 when unknown
+  const std::vector<StickTip>& tips() const { return tips_; }
+  const std::vector<DrumSurface>& drums() const { return drums_; }
+  const WorldParams& params() const { return params_; }
+
+  // Puts every body where the joint angles q (one per joints()) place it, at rest, with no contacts.
+  void setPositions(const std::vector<double>& q);
+  // Joint angles and rates as the ODE hinges measure them.
+  void readJoints(double* q, double* qd) const;
+  // The torque the hinge's motor and limit put on its body about the axis during the last step (N m).
+  double constraintTorque(int joint) const;
+  // The torque gravity puts on every joint about its axis in the current state (N m), one per joints().
+  void gravityTorques(double* tau) const;
+  // Velocity motor of a joint for the next step: reach `velocity` (rad/s) with at most `max_torque` (N m).
+  void setMotor(int joint, double velocity, double max_torque);
+  // Adds a torque (N m) between the joint's body and its parent for the next step.
+  void addTorque(int joint, double torque);
+  // One physics step of dt seconds: contacts of the stick tips with the playing surfaces, then the solver.
+  void step(double dt);
+  int contactsInLastStep() const { return contacts_last_step_; }
+
+  KDL::Frame bodyPose(int body) const;
+  KDL::Frame linkPose(int link) const;
+  KDL::Vector tipPosition(int tip) const;
+  // Parent link to child link of a joint at angle q (what /tf carries).
+  KDL::Frame jointTransform(int joint, double q) const;
+
+private:
+  void build(const std::string& urdf_xml, const drum_description::Kit& kit, const std::string& source);
+
+  WorldParams params_;
+  std::string base_link_;
+  std::vector<JointInfo> joints_;
+  std::vector<BodyInfo> bodies_;
+  std::vector<LinkInfo> links_;
+  std::vector<StickTip> tips_;
+  std::vector<DrumSurface> drums_;
+  std::vector<std::vector<int>> downstream_;  // per joint: the bodies it carries
+
+  dWorldID world_ = nullptr;
+  dJointGroupID contact_group_ = nullptr;
+  std::vector<dBodyID> ode_bodies_;
+  std::vector<dJointID> hinges_;
+  std::vector<dJointFeedback> feedback_;
+  std::vector<dGeomID> tip_geoms_;
+  std::vector<dGeomID> drum_geoms_;
+  int contacts_last_step_ = 0;
+};
+
+}  // namespace drum_sim_ode
