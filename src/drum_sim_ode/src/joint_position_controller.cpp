@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 
 namespace drum_sim_ode
 {
@@ -31,8 +30,7 @@ void JointPositionController::command(RobotWorld& world, const double* q, const 
   for (std::size_t j = 0; j < n; ++j)
   {
     const double velocity = (q_ref_next[j] - q_ref[j]) / dt + gain * (q_ref[j] - q[j]);
-    static const char* mode = getenv("FMAX_MODE"); double fm = effort_limit_[j] - std::abs(gravity_[j]); if (mode && mode[0]=='0') fm = 0; if (mode && mode[0]=='i') fm = dInfinity;
-    world.setMotor(static_cast<int>(j), velocity, fm);
+    world.setMotor(static_cast<int>(j), velocity, effort_limit_[j] - std::abs(gravity_[j]));
     if (gravity_[j] != 0.0)
       world.addTorque(static_cast<int>(j), gravity_[j]);
   }
