@@ -15,9 +15,22 @@ struct Arm
 {
   drum_description::StickChain chain;
   KDL::JntArray ready;
-  KDL::Rotation attitude;  // the tip frame's orientation in the ready pose
-  KDL::JntArray top;       // where the arm waits now
+  KDL::Rotation attitude;     // the tip frame's orientation in the ready pose
+  JointTrajectory timeline;   // this arm's own rest points
+  std::string at = "ready";   // where the stick waits: a drum code or "ready"
+  KDL::JntArray top;          // ... with these angles
 };
+
+TrajectoryPoint restPoint(double t, const KDL::JntArray& q)
+{
+  TrajectoryPoint p;
+  p.time_from_start_ns = std::llround(t * 1e9);
+  for (unsigned int i = 0; i < q.rows(); ++i)
+    p.positions.push_back(q(i));
+  p.velocities.assign(q.rows(), 0.0);
+  p.accelerations.assign(q.rows(), 0.0);
+  return p;
+}
 
 }  // namespace
 
@@ -25,11 +38,10 @@ JointTrajectory makeDemoTrajectory(const std::string& urdf_xml, const drum_descr
                                    const std::map<std::string, double>& ready_pose,
                                    const std::vector<DemoStroke>& strokes, const DemoStrokeShape& shape)
 {
-  std::map<std::string, Arm> arms;
-  JointTrajectory out;
+  std::vector<Arm> arms;
   for (const std::string side : { "left", "right" })
   {
-    Arm arm{ drum_description::StickChain(urdf_xml, side), {}, {}, {} };
+    Arm arm{ drum_description::StickChain(urdf_xml, side), {}, {}, {}, "ready", {} };
     arm.ready.resize(arm.chain.size());
     for (unsigned int i = 0; i < arm.chain.size(); ++i)
     {
@@ -37,60 +49,116 @@ JointTrajectory makeDemoTrajectory(const std::string& urdf_xml, const drum_descr
       if (it == ready_pose.end())
         throw TrajectoryError("ready pose has no joint '" + arm.chain.jointNames()[i] + "'");
       arm.ready(i) = it->second;
-      out.joint_names.push_back(arm.chain.jointNames()[i]);
     }
     arm.attitude = arm.chain.forward(arm.ready).M;
     arm.top = arm.ready;
-    arms.emplace(side, std::move(arm));
+    arm.timeline.joint_names = arm.chain.jointNames();
+    arm.timeline.points.push_back(restPoint(0.0, arm.ready));
+    arms.push_back(std::move(arm));
   }
 
-  auto solve = [&](Arm& arm, const KDL::Vector& tip, const std::string& what) {
-    const auto q = arm.chain.inverse(KDL::Frame(arm.attitude, tip), arm.top, 0.0);
-    if (!q)
-      throw TrajectoryError("demo stroke: no inverse kinematics for " + what);
-    return *q;
-  };
-  auto point = [&](double t, const std::string& striker, const KDL::JntArray& striker_q) {
-    TrajectoryPoint p;
-    p.time_from_start_ns = std::llround(t * 1e9);
-    for (const std::string side : { "left", "right" })
-    {
-      const KDL::JntArray& q = side == striker ? striker_q : arms.at(side).top;
-      for (unsigned int i = 0; i < q.rows(); ++i)
-        p.positions.push_back(q(i));
-    }
-    p.velocities.assign(p.positions.size(), 0.0);
-    p.accelerations.assign(p.positions.size(), 0.0);
-    if (!out.points.empty() && p.time_from_start_ns <= out.points.back().time_from_start_ns)
+  auto add = [](Arm& arm, double t, const KDL::JntArray& q, const std::string& what) {
+    TrajectoryPoint p = restPoint(t, q);
+    if (p.time_from_start_ns <= arm.timeline.points.back().time_from_start_ns)
     {
       std::ostringstream msg;
-      msg << "demo stroke at " << t << " s comes too soon after the one before";
+      msg << "demo " << what << " at " << t << " s comes too soon after the " << arm.chain.jointNames()[0]
+          << " arm's previous point";
       throw TrajectoryError(msg.str());
     }
-    out.points.push_back(p);
+    arm.timeline.points.push_back(p);
   };
-
+  // A quintic from rest to rest over T peaks at 10/sqrt(3) d/T^2 of acceleration.
+  auto travelTime = [&](const KDL::JntArray& a, const KDL::JntArray& b) {
+    double d = 0.0;
+    for (unsigned int i = 0; i < a.rows(); ++i)
+      d = std::max(d, std::abs(a(i) - b(i)));
+    return std::max(shape.min_travel_time, std::sqrt(10.0 / std::sqrt(3.0) * d / shape.max_acceleration));
+  };
   for (const DemoStroke& stroke : strokes)
   {
     const drum_description::Drum* drum = kit.find(stroke.drum);
     if (!drum)
       throw TrajectoryError("demo stroke: no drum '" + stroke.drum + "' in the kit");
-    Arm& arm = arms.at(drum->stick);
+    Arm& arm = arms[drum->stick == "left" ? 0 : 1];
     const KDL::Frame surface(KDL::Rotation::RPY(drum->rpy[0], drum->rpy[1], drum->rpy[2]),
                              KDL::Vector(drum->position[0], drum->position[1], drum->position[2]));
     const std::string what = drum->stick + " stick on " + drum->code;
-    const KDL::JntArray top = solve(arm, surface * KDL::Vector(0, 0, shape.lift), what);
-    arm.top = top;
-    const KDL::JntArray bottom = solve(arm, surface * KDL::Vector(0, 0, -shape.depth), what);
-    point(stroke.time - shape.down_time, drum->stick, top);
-    point(stroke.time, drum->stick, bottom);
-    point(stroke.time + shape.up_time, drum->stick, top);
+    const auto bottom = arm.chain.inverse(KDL::Frame(arm.attitude, surface * KDL::Vector(0, 0, -shape.depth)),
+                                          arm.top, 0.0);
+    if (!bottom)
+      throw TrajectoryError("demo stroke: no inverse kinematics for the " + what);
+    // The top: the wrist raised, whichever way lifts the tip.
+    KDL::JntArray top = *bottom;
+    const unsigned int w1 = 5;
+    top(w1) = bottom->data(w1) + shape.lift_angle;
+    KDL::JntArray other = *bottom;
+    other(w1) = bottom->data(w1) - shape.lift_angle;
+    if (arm.chain.forward(other).p.z() > arm.chain.forward(top).p.z())
+      top = other;
+    if (arm.chain.limitClearance(top) < 0.0)
+      throw TrajectoryError("demo stroke: the wrist cannot lift for the " + what);
+    const double top_time = stroke.time - shape.down_time;
+    if (arm.at != drum->code)
+    {
+      // Between drums through the ready pose, which holds the tip above every surface.
+      if (arm.at != "ready")
+      {
+        const double left_at = arm.timeline.points.back().time_from_start_ns * 1e-9;
+        add(arm, left_at + travelTime(arm.top, arm.ready), arm.ready, "move to " + drum->code);
+        arm.top = arm.ready;
+      }
+      const double left_at = arm.timeline.points.back().time_from_start_ns * 1e-9;
+      add(arm, std::max(top_time, left_at + travelTime(arm.top, top)), top, "move to " + drum->code);
+      arm.at = drum->code;
+      arm.top = top;
+    }
+    if (arm.timeline.points.back().time_from_start_ns < std::llround(top_time * 1e9))
+      add(arm, top_time, arm.top, "stroke on " + drum->code);
+    add(arm, stroke.time, *bottom, "stroke on " + drum->code);
+    add(arm, stroke.time + shape.up_time, arm.top, "stroke on " + drum->code);
   }
-  if (!strokes.empty())
+  double end = 0.0;
+  for (Arm& arm : arms)
   {
-    for (auto& entry : arms)
-      entry.second.top = entry.second.ready;
-    point(strokes.back().time + shape.up_time + shape.settle_time, "", KDL::JntArray());
+    if (arm.at != "ready")
+      add(arm, arm.timeline.points.back().time_from_start_ns * 1e-9 + travelTime(arm.top, arm.ready), arm.ready,
+          "return");
+    end = std::max(end, arm.timeline.points.back().time_from_start_ns * 1e-9);
+  }
+
+  // Merge: every knot time of either arm, each arm's state there sampled from its own quintic spline.
+  std::vector<int64_t> times;
+  for (const Arm& arm : arms)
+    for (const TrajectoryPoint& p : arm.timeline.points)
+      times.push_back(p.time_from_start_ns);
+  times.push_back(std::llround(end * 1e9));
+  std::sort(times.begin(), times.end());
+  times.erase(std::unique(times.begin(), times.end()), times.end());
+  JointTrajectory out;
+  for (const Arm& arm : arms)
+    out.joint_names.insert(out.joint_names.end(), arm.timeline.joint_names.begin(), arm.timeline.joint_names.end());
+  std::vector<JointTrajectorySpline> splines;
+  for (const Arm& arm : arms)
+  {
+    std::vector<double> start(arm.ready.data.data(), arm.ready.data.data() + arm.ready.rows());
+    splines.emplace_back(arm.timeline, start);
+  }
+  for (int64_t t : times)
+  {
+    if (t == 0)
+      continue;  // the trajectory starts from the held ready pose
+    TrajectoryPoint p;
+    p.time_from_start_ns = t;
+    for (const JointTrajectorySpline& s : splines)
+    {
+      std::vector<double> q(s.size()), qd(s.size()), qdd(s.size());
+      s.sample(t, q.data(), qd.data(), qdd.data());
+      p.positions.insert(p.positions.end(), q.begin(), q.end());
+      p.velocities.insert(p.velocities.end(), qd.begin(), qd.end());
+      p.accelerations.insert(p.accelerations.end(), qdd.begin(), qdd.end());
+    }
+    out.points.push_back(std::move(p));
   }
   return out;
 }

@@ -299,6 +299,7 @@ void RobotWorld::build(const std::string& urdf_xml, const drum_description::Kit&
     }
     body.mass = m;
     body.com = c;
+    body_inertia_.push_back(inertia);
 
     dMass mass;
     dMassSetParameters(&mass, m, 0, 0, 0, inertia[0], inertia[4], inertia[8], inertia[1], inertia[2], inertia[5]);
@@ -359,6 +360,38 @@ void RobotWorld::build(const std::string& urdf_xml, const drum_description::Kit&
       j = parent_joint_of_body[parent_body];
     }
 
+  upstream_.assign(bodies_.size(), {});
+  for (std::size_t j = 0; j < joints_.size(); ++j)
+    for (int b : downstream_[j])
+      upstream_[b].push_back(static_cast<int>(j));  // joints come parent first, so base first
+  child_joints_.assign(bodies_.size(), {});
+  for (std::size_t j = 0; j < joints_.size(); ++j)
+  {
+    if (joints_[j].parent_body >= 0)
+      child_joints_[joints_[j].parent_body].push_back(static_cast<int>(j));
+    parent_link_index_.push_back(link_index[joints_[j].parent_link]);
+  }
+
+  // Groups: every joint on the static base starts one; the rest join their parent's.
+  joint_group_.assign(joints_.size(), -1);
+  body_group_.assign(bodies_.size(), -1);
+  for (std::size_t j = 0; j < joints_.size(); ++j)
+  {
+    const int parent = joints_[j].parent_body;
+    int g;
+    if (parent < 0)
+    {
+      g = static_cast<int>(groups_.size());
+      groups_.push_back({});
+    }
+    else
+      g = body_group_[parent];
+    joint_group_[j] = g;
+    body_group_[joints_[j].body] = g;
+    groups_[g].joints.push_back(static_cast<int>(j));
+    groups_[g].bodies.push_back(joints_[j].body);
+  }
+
   // Stick tips: the collision sphere centred on each <stick>_stick_tip link.
   for (const std::string stick : { "left", "right" })
   {
@@ -390,6 +423,7 @@ void RobotWorld::build(const std::string& urdf_xml, const drum_description::Kit&
     dGeomSetBody(geom, ode_bodies_[tip.body]);
     dGeomSetOffsetPosition(geom, tip.position.x(), tip.position.y(), tip.position.z());
     tip_geoms_.push_back(geom);
+    groups_[body_group_[tip.body]].tips.push_back(static_cast<int>(tips_.size()));
     tips_.push_back(tip);
   }
 
@@ -449,30 +483,53 @@ KDL::Frame RobotWorld::jointTransform(int joint, double q) const
 
 void RobotWorld::setPositions(const std::vector<double>& q)
 {
-  if (q.size() != joints_.size())
-    throw ModelError("setPositions: " + std::to_string(q.size()) + " angles for " + std::to_string(joints_.size()) +
+  setState(q, std::vector<double>(q.size(), 0.0));
+  for (dJointFeedback& f : feedback_)
+    f = dJointFeedback{};
+  dJointGroupEmpty(contact_group_);
+}
+
+void RobotWorld::setState(const std::vector<double>& q, const std::vector<double>& qd, const std::vector<char>* only)
+{
+  if (q.size() != joints_.size() || qd.size() != joints_.size())
+    throw ModelError("setState: " + std::to_string(q.size()) + " angles for " + std::to_string(joints_.size()) +
                      " joints");
   // Joints come parent before child, so each parent body is placed before its children.
-  std::vector<KDL::Frame> body_pose(bodies_.size());
+  std::vector<KDL::Frame>& body_pose = kinematics_.body_pose;
+  std::vector<KDL::Vector>& axis = kinematics_.axis;
+  std::vector<KDL::Vector>& anchor = kinematics_.anchor;
+  body_pose.resize(bodies_.size());
+  axis.resize(joints_.size());
+  anchor.resize(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j)
   {
+    if (only && !(*only)[joint_group_[j]])
+      continue;
     const JointInfo& info = joints_[j];
-    const LinkInfo& parent = links_[linkIndex(info.parent_link)];
+    const LinkInfo& parent = links_[parent_link_index_[j]];
     const KDL::Frame parent_pose = parent.body < 0 ? parent.pose : body_pose[parent.body] * parent.pose;
-    const KDL::Frame child_link = parent_pose * jointTransform(static_cast<int>(j), q[j]);
+    const KDL::Frame joint_frame = parent_pose * info.origin;
+    axis[j] = joint_frame.M * info.axis;
+    anchor[j] = joint_frame.p;
+    const KDL::Frame child_link = joint_frame * KDL::Frame(KDL::Rotation::Rot2(info.axis, q[j]));
     body_pose[info.body] = child_link * KDL::Frame(bodies_[info.body].com);
   }
   for (std::size_t b = 0; b < bodies_.size(); ++b)
   {
+    if (only && !(*only)[body_group_[b]])
+      continue;
+    KDL::Vector w = KDL::Vector::Zero(), v = KDL::Vector::Zero();
+    for (int j : upstream_[b])
+    {
+      w += qd[j] * axis[j];
+      v += qd[j] * (axis[j] * (body_pose[b].p - anchor[j]));
+    }
     setOdePose(ode_bodies_[b], body_pose[b]);
-    dBodySetLinearVel(ode_bodies_[b], 0, 0, 0);
-    dBodySetAngularVel(ode_bodies_[b], 0, 0, 0);
+    dBodySetLinearVel(ode_bodies_[b], v.x(), v.y(), v.z());
+    dBodySetAngularVel(ode_bodies_[b], w.x(), w.y(), w.z());
     dBodySetForce(ode_bodies_[b], 0, 0, 0);
     dBodySetTorque(ode_bodies_[b], 0, 0, 0);
   }
-  for (dJointFeedback& f : feedback_)
-    f = dJointFeedback{};
-  dJointGroupEmpty(contact_group_);
 }
 
 void RobotWorld::readJoints(double* q, double* qd) const
@@ -527,12 +584,121 @@ void RobotWorld::addTorque(int joint, double torque)
   dJointAddHingeTorque(hinges_[joint], torque);
 }
 
-void RobotWorld::step(double dt)
+bool RobotWorld::contactPossible(int group) const
 {
+  for (std::size_t t = 0; t < tips_.size(); ++t)
+  {
+    if (group >= 0 && body_group_[tips_[t].body] != group)
+      continue;
+    const KDL::Vector tip = tipPosition(static_cast<int>(t));
+    const double r = tips_[t].radius;
+    for (const DrumSurface& d : drums_)
+    {
+      const KDL::Vector local = d.pose.Inverse(tip);
+      if (local.z() <= r && local.z() >= -params_.surface_thickness - r &&
+          local.x() * local.x() + local.y() * local.y() <= (d.radius + r) * (d.radius + r))
+        return true;
+    }
+  }
+  return false;
+}
+
+void RobotWorld::inverseDynamics(const double* qd, const double* qdd, double* tau) const
+{
+  // World-frame recursive Newton-Euler. The base accelerates upwards at g, which puts gravity on every body.
+  const std::size_t nb = bodies_.size(), nj = joints_.size();
+  Dynamics& d = dynamics_;
+  d.w.resize(nb);
+  d.alpha.resize(nb);
+  d.acc.resize(nb);
+  d.com.resize(nb);
+  d.rot.resize(nb);
+  d.f.resize(nj);
+  d.n.resize(nj);
+  d.u.resize(nj);
+  d.anchor.resize(nj);
+  auto& w = d.w;
+  auto& alpha = d.alpha;
+  auto& acc = d.acc;
+  auto& com = d.com;
+  auto& rot = d.rot;
+  auto& f = d.f;
+  auto& n = d.n;
+  auto& u = d.u;
+  auto& anchor = d.anchor;
+  for (std::size_t b = 0; b < nb; ++b)
+  {
+    const dReal* p = dBodyGetPosition(ode_bodies_[b]);
+    const dReal* r = dBodyGetRotation(ode_bodies_[b]);
+    com[b] = KDL::Vector(p[0], p[1], p[2]);
+    rot[b] = KDL::Rotation(r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10]);
+  }
+  const KDL::Vector base_acc(0, 0, -params_.gravity);
+  for (std::size_t j = 0; j < nj; ++j)
+  {
+    dVector3 a, x;
+    dJointGetHingeAnchor(hinges_[j], a);
+    dJointGetHingeAxis(hinges_[j], x);
+    anchor[j] = KDL::Vector(a[0], a[1], a[2]);
+    u[j] = KDL::Vector(x[0], x[1], x[2]);
+    const int p = joints_[j].parent_body, b = joints_[j].body;
+    const KDL::Vector wp = p >= 0 ? w[p] : KDL::Vector::Zero();
+    const KDL::Vector ap = p >= 0 ? alpha[p] : KDL::Vector::Zero();
+    // Acceleration of the anchor as a point of the parent body.
+    KDL::Vector a_anchor = base_acc;
+    if (p >= 0)
+    {
+      const KDL::Vector r = anchor[j] - com[p];
+      a_anchor = acc[p] + ap * r + wp * (wp * r);
+    }
+    w[b] = wp + qd[j] * u[j];
+    alpha[b] = ap + qdd[j] * u[j] + wp * (qd[j] * u[j]);
+    const KDL::Vector r = com[b] - anchor[j];
+    acc[b] = a_anchor + alpha[b] * r + w[b] * (w[b] * r);
+  }
+  for (std::size_t jj = nj; jj-- > 0;)
+  {
+    const int b = joints_[jj].body;
+    const std::array<double, 9>& I = body_inertia_[b];
+    // Inertia in the world frame applied to a vector: R I R^T v.
+    auto inertiaTimes = [&](const KDL::Vector& v) {
+      const KDL::Vector local = rot[b].Inverse(v);
+      const KDL::Vector out(I[0] * local.x() + I[1] * local.y() + I[2] * local.z(),
+                            I[3] * local.x() + I[4] * local.y() + I[5] * local.z(),
+                            I[6] * local.x() + I[7] * local.y() + I[8] * local.z());
+      return rot[b] * out;
+    };
+    const KDL::Vector force = bodies_[b].mass * acc[b];
+    KDL::Vector moment = inertiaTimes(alpha[b]) + w[b] * inertiaTimes(w[b]) + (com[b] - anchor[jj]) * force;
+    KDL::Vector total = force;
+    for (int k : child_joints_[b])
+    {
+      total += f[k];
+      moment += n[k] + (anchor[k] - anchor[jj]) * f[k];
+    }
+    f[jj] = total;
+    n[jj] = moment;
+    tau[jj] = KDL::dot(u[jj], moment);
+  }
+}
+
+void RobotWorld::step(double dt, const std::vector<char>* solve)
+{
+  // Groups left out are disabled for this step, so that ODE skips their islands.
+  if (solve)
+    for (std::size_t b = 0; b < bodies_.size(); ++b)
+    {
+      if ((*solve)[body_group_[b]])
+        dBodyEnable(ode_bodies_[b]);
+      else
+        dBodyDisable(ode_bodies_[b]);
+    }
   contacts_last_step_ = 0;
   dContactGeom contacts[4];
   for (std::size_t t = 0; t < tips_.size(); ++t)
   {
+    if (solve && !(*solve)[body_group_[tips_[t].body]])
+      continue;
     const KDL::Vector tip = tipPosition(static_cast<int>(t));
     const double r = tips_[t].radius;
     for (std::size_t d = 0; d < drums_.size(); ++d)
@@ -562,6 +728,9 @@ void RobotWorld::step(double dt)
   else
     dWorldStep(world_, dt);
   dJointGroupEmpty(contact_group_);
+  if (solve)
+    for (dBodyID b : ode_bodies_)
+      dBodyEnable(b);
 }
 
 KDL::Frame RobotWorld::bodyPose(int body) const

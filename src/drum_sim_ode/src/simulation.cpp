@@ -50,6 +50,12 @@ Simulation::Simulation(const std::string& urdf_xml, const drum_description::Kit&
   effort_.assign(n, 0.0);
   q_ref_.assign(n, 0.0);
   q_ref_next_.assign(n, 0.0);
+  qdd_.assign(n, 0.0);
+  tau_.assign(n, 0.0);
+  q_next_.assign(n, 0.0);
+  solved_effort_.assign(n, 0.0);
+  solve_.assign(world_->groups().size(), 0);
+  fast_.assign(world_->groups().size(), 0);
   reset();
 }
 
@@ -116,13 +122,68 @@ void Simulation::step()
   const int64_t next_ns = time_ns_ + params_.step_ns;
   const double dt = params_.step_ns * 1e-9;
   reference(next_ns, q_ref_next_.data());
-  controller_->command(*world_, q_.data(), q_ref_.data(), q_ref_next_.data(), dt);
-  world_->step(dt);
+  controller_->plan(*world_, q_.data(), q_ref_.data(), q_ref_next_.data(), dt);
+  const std::vector<double>& velocity = controller_->motorVelocities();
+  const std::size_t n = q_.size();
+
+  // Each group (arm, head) is an island of its own: decide for each whether ODE has anything to solve.
+  const std::vector<RobotWorld::Group>& groups = world_->groups();
+  bool inverse_dynamics_done = false;
+  bool any_fast = false, any_slow = false;
+  for (std::size_t g = 0; g < groups.size(); ++g)
+  {
+    uint64_t* slow = nullptr;  // why ODE solves this group now
+    if (!params_.fast_path)
+      slow = &counts_.disabled;
+    else if (world_->contactPossible(static_cast<int>(g)))
+      slow = &counts_.contact;
+    for (int j : groups[g].joints)
+      if (!slow && !(q_[j] > bounds_[j].lower && q_[j] < bounds_[j].upper))  // ODE adds a limit row at a stop
+        slow = &counts_.limit;
+    if (!slow)
+    {
+      if (!inverse_dynamics_done)
+      {
+        for (std::size_t j = 0; j < n; ++j)
+          qdd_[j] = (velocity[j] - qd_[j]) / dt;
+        world_->inverseDynamics(qd_.data(), qdd_.data(), tau_.data());
+        inverse_dynamics_done = true;
+      }
+      const std::vector<double>& gravity = controller_->gravityTorques();
+      const std::vector<double>& budget = controller_->motorTorqueLimits();
+      for (int j : groups[g].joints)
+        if (!slow && std::abs(tau_[j] - gravity[j]) > params_.fast_path_torque_share * budget[j])
+          slow = &counts_.torque;
+    }
+    solve_[g] = slow != nullptr;
+    if (slow)
+      ++*slow;
+    else
+      ++counts_.fast;
+    any_fast = any_fast || !slow;
+    any_slow = any_slow || slow;
+  }
+  if (any_slow)
+  {
+    controller_->apply(*world_);
+    world_->step(dt, &solve_);
+  }
+  if (any_fast)
+  {
+    for (std::size_t j = 0; j < n; ++j)
+      q_next_[j] = q_[j] + dt * velocity[j];
+    for (std::size_t g = 0; g < groups.size(); ++g)
+      fast_[g] = !solve_[g];
+    world_->setState(q_next_, velocity, &fast_);
+  }
   ++steps_;
   time_ns_ = next_ns;
   q_ref_.swap(q_ref_next_);
   readState();
-  controller_->efforts(*world_, effort_.data());
+  if (any_slow)
+    controller_->efforts(*world_, solved_effort_.data());
+  for (std::size_t j = 0; j < n; ++j)
+    effort_[j] = solve_[world_->groupOfJoint(static_cast<int>(j))] ? solved_effort_[j] : tau_[j];
   detector_->update(tipPositions(), time_ns_, hits_);
 }
 

@@ -1,7 +1,8 @@
-// A simple drumming exercise for tests and benchmarks (the real strike planner is drum_motion's): strokes of
-// the stick that plays each drum, straight down onto the centre of its surface and back up, the stick keeping
-// the attitude it has in the ready pose. Built with KDL inverse kinematics (drum_description::StickChain).
-// ROS-free.
+// A simple drumming exercise for tests and benchmarks (the real strike planner is drum_motion's): wrist
+// strokes of the stick that plays each drum onto the centre of its surface. The lowest point of a stroke puts
+// the tip `depth` below the surface centre with the stick's ready-pose attitude (KDL inverse kinematics,
+// drum_description::StickChain); the top of the stroke is the same pose with the wrist (w1) raised by
+// `lift_angle`. ROS-free.
 #pragma once
 
 #include "drum_sim_ode/joint_trajectory_spline.h"
@@ -23,16 +24,19 @@ struct DemoStroke
 
 struct DemoStrokeShape
 {
-  double lift = 0.06;       // m: the tip waits this high above the surface centre before and after a stroke
-  double depth = 0.01;      // m: the reference goes this far below the surface (the drum stops the tip)
-  double down_time = 0.10;  // s from the top to the lowest point
-  double up_time = 0.10;    // s from the lowest point back to the top
-  double settle_time = 0.4; // s from the last stroke's top back to the ready pose
+  double lift_angle = 0.3;        // rad the wrist (w1) is raised at the top of a stroke
+  double depth = 0.01;            // m: the reference goes this far below the surface (the drum stops the tip)
+  double down_time = 0.1;         // s from the top to the lowest point
+  double up_time = 0.1;           // s from the lowest point back to the top
+  double max_acceleration = 4.0;  // rad/s^2 of any joint when a stick moves between drums (sets the time)
+  double min_travel_time = 0.3;   // s at least for such a move
 };
 
-// Joint trajectory of both arms (the 14 arm joints, at rest at every point) playing `strokes` in time order.
-// ready_pose maps joint names to angles. Throws TrajectoryError when a stroke is unreachable or too close to
-// the one before on the same stick.
+// Joint trajectory of both arms (the 14 arm joints) playing `strokes`: each stick rests (zero velocity) at the
+// top of a stroke, at the bottom and in the ready pose, through which it moves from one drum to another and to
+// which it returns after its last stroke; the two sticks' timelines are merged exactly (a quintic
+// split at a point is the same quintic). ready_pose maps joint names to angles. Throws TrajectoryError when a
+// stroke is unreachable or comes too soon after the one before on the same stick.
 JointTrajectory makeDemoTrajectory(const std::string& urdf_xml, const drum_description::Kit& kit,
                                    const std::map<std::string, double>& ready_pose,
                                    const std::vector<DemoStroke>& strokes, const DemoStrokeShape& shape = {});

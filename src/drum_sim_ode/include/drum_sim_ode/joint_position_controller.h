@@ -3,9 +3,11 @@
 //     (q_ref(t + dt) - q_ref(t)) / dt + position_gain * (q_ref(t) - q(t))
 // which the constraint solver reaches within the step unless that needs more than the joint's effort limit.
 // The first term is the reference's own motion over the step (feedforward), the second removes a share
-// position_gain * dt of the error per step, so an unsaturated joint follows any reference with no lag. Gravity
-// compensation, like Baxter's, adds the torque that holds the arm against gravity, and the motor may use only
-// what of the URDF effort limit is left. ROS-free.
+// position_gain * dt of the error per step, so an unsaturated joint follows any reference with no lag. The
+// motor's torque is bounded by the joint's URDF effort limit. Gravity compensation, as on Baxter (whose gravity
+// model runs underneath its joint controllers), adds the torque that holds the arm against gravity on top of
+// it: without it the shoulders would spend up to 47 of their 50 N m holding the arm over the far drums.
+// ROS-free.
 #pragma once
 
 #include "drum_sim_ode/robot_world.h"
@@ -26,18 +28,25 @@ class JointPositionController
 public:
   JointPositionController(const RobotWorld& world, const ControllerParams& params);
 
-  // Sets every joint's motor (and gravity torque) for the step of dt seconds from angles q, with the
-  // reference q_ref now and q_ref_next at the end of the step.
-  void command(RobotWorld& world, const double* q, const double* q_ref, const double* q_ref_next, double dt);
-  // Actuator torque of each joint during the last commanded step: motor and limit plus gravity compensation.
+  // Works out, for the step of dt seconds from angles q with the reference q_ref now and q_ref_next at the
+  // end of the step, every joint's motor velocity, its torque budget and the gravity compensation torque.
+  void plan(const RobotWorld& world, const double* q, const double* q_ref, const double* q_ref_next, double dt);
+  // Hands the plan to the ODE motors (and adds the gravity torques) for RobotWorld::step.
+  void apply(RobotWorld& world) const;
+  // Actuator torque of each joint during a step ODE solved: motor and limit plus gravity compensation.
   void efforts(const RobotWorld& world, double* effort) const;
 
+  const std::vector<double>& motorVelocities() const { return velocity_; }
+  const std::vector<double>& motorTorqueLimits() const { return max_torque_; }
+  const std::vector<double>& gravityTorques() const { return gravity_; }
   const ControllerParams& params() const { return params_; }
 
 private:
   ControllerParams params_;
   std::vector<double> effort_limit_;
-  std::vector<double> gravity_;  // compensation torque per joint, last step
+  std::vector<double> velocity_;
+  std::vector<double> max_torque_;
+  std::vector<double> gravity_;  // compensation torque per joint
 };
 
 }  // namespace drum_sim_ode

@@ -141,8 +141,28 @@ public:
   void setMotor(int joint, double velocity, double max_torque);
   // Adds a torque (N m) between the joint's body and its parent for the next step.
   void addTorque(int joint, double torque);
+  // The independent parts of the robot: each chain hanging from the static base (left arm, right arm, head),
+  // its joints, bodies and stick tips. ODE solves each as its own island.
+  struct Group
+  {
+    std::vector<int> joints;
+    std::vector<int> bodies;
+    std::vector<int> tips;
+  };
+  const std::vector<Group>& groups() const { return groups_; }
+  int groupOfJoint(int joint) const { return joint_group_[joint]; }
+
   // One physics step of dt seconds: contacts of the stick tips with the playing surfaces, then the solver.
-  void step(double dt);
+  // With `solve` (one flag per group) only those groups are stepped; the others are left where they are.
+  void step(double dt, const std::vector<char>* solve = nullptr);
+  // Whether a stick tip of `group` (-1: any) is close enough to a playing surface for step() to make a contact.
+  bool contactPossible(int group = -1) const;
+  // Joint torques (N m, about each axis) that give joint accelerations qdd at joint rates qd in the current
+  // pose, gravity included: recursive Newton-Euler over the bodies (the merged URDF inertias).
+  void inverseDynamics(const double* qd, const double* qdd, double* tau) const;
+  // Puts every body (of the groups flagged in `only`, when given) where angles q place it, moving as joint
+  // rates qd make it move; clears the forces applied to them.
+  void setState(const std::vector<double>& q, const std::vector<double>& qd, const std::vector<char>* only = nullptr);
   int contactsInLastStep() const { return contacts_last_step_; }
 
   KDL::Frame bodyPose(int body) const;
@@ -161,7 +181,26 @@ private:
   std::vector<LinkInfo> links_;
   std::vector<StickTip> tips_;
   std::vector<DrumSurface> drums_;
+  std::vector<Group> groups_;
+  std::vector<int> joint_group_;
+  std::vector<int> body_group_;
   std::vector<std::vector<int>> downstream_;  // per joint: the bodies it carries
+  std::vector<std::vector<int>> upstream_;    // per body: the joints that move it, base first
+  std::vector<std::vector<int>> child_joints_;  // per body: the joints that hang from it
+  std::vector<int> parent_link_index_;        // per joint: index of its parent link
+  std::vector<std::array<double, 9>> body_inertia_;  // per body: inertia about the COM in the body frame
+  struct Dynamics  // inverse dynamics work space, kept to spare allocations
+  {
+    std::vector<KDL::Vector> w, alpha, acc, com, f, n, u, anchor;
+    std::vector<KDL::Rotation> rot;
+  };
+  mutable Dynamics dynamics_;
+  struct Kinematics  // setState work space
+  {
+    std::vector<KDL::Frame> body_pose;
+    std::vector<KDL::Vector> axis, anchor;
+  };
+  Kinematics kinematics_;
 
   dWorldID world_ = nullptr;
   dJointGroupID contact_group_ = nullptr;

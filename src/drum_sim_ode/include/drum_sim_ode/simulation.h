@@ -26,6 +26,10 @@ struct SimulationParams
   WorldParams world;
   ControllerParams controller;
   double rearm_height = 0.005; // m a tip must rise above a surface before it can strike it again
+  // Steps in which ODE's solver has nothing to decide are computed directly (see step()).
+  bool fast_path = true;
+  // The fast path is taken only while every motor needs less than this share of its torque budget.
+  double fast_path_torque_share = 0.95;
 };
 
 class Simulation
@@ -55,7 +59,28 @@ public:
   int64_t trajectoryEndNs() const { return start_ns_ + (spline_ ? spline_->durationNs() : 0); }
 
   // One physics step of params().step_ns.
+  //
+  // With every hinge's velocity motor engaged, each body has exactly six constraint rows (five of its hinge,
+  // one of its motor), so whenever no motor is at its torque limit, no joint is at a stop and no contact is
+  // made, ODE's constraint solution is fixed by the kinematics alone: every joint moves at its motor velocity,
+  // and the masses only decide the torques. The fast path computes that solution directly (angles advance by
+  // dt times the motor velocities, bodies are placed by forward kinematics, torques come from recursive
+  // Newton-Euler on the same inertias) and hands every other step (a tip near a surface, a joint at a stop, a
+  // motor needing more than fast_path_torque_share of its budget) to dWorldStep. Each arm and the head is an
+  // island of its own (they meet only in the static base), so the choice is made for each: ODE solves only
+  // the islands that need it. Both give the same motion (tested); the fast path costs a fraction of ODE's.
   void step();
+  // Group steps (one per arm and head per step) since construction, by how they were computed.
+  struct StepCounts
+  {
+    uint64_t fast = 0;      // by the fast path
+    uint64_t contact = 0;   // by ODE: a tip near a surface
+    uint64_t limit = 0;     // by ODE: a joint at a stop
+    uint64_t torque = 0;    // by ODE: a motor near its torque limit
+    uint64_t disabled = 0;  // by ODE: fast_path off
+  };
+  const StepCounts& stepCounts() const { return counts_; }
+  uint64_t fastSteps() const { return counts_.fast; }
   // Back to the ready pose at rest, no trajectory, tips re-armed; time goes on from where it is.
   void reset();
 
@@ -92,7 +117,10 @@ private:
 
   int64_t time_ns_ = 0;
   uint64_t steps_ = 0;
+  StepCounts counts_;
   std::vector<double> q_, qd_, effort_, q_ref_, q_ref_next_;
+  std::vector<double> qdd_, tau_, q_next_, solved_effort_;
+  std::vector<char> solve_, fast_;  // per group: ODE solves it / the fast path moves it
   mutable std::vector<double> scratch_q_, scratch_qd_, scratch_qdd_;
   std::vector<DrumHit> hits_;
 };
