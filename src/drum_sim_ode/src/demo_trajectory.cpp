@@ -84,20 +84,22 @@ JointTrajectory makeDemoTrajectory(const std::string& urdf_xml, const drum_descr
     const KDL::Frame surface(KDL::Rotation::RPY(drum->rpy[0], drum->rpy[1], drum->rpy[2]),
                              KDL::Vector(drum->position[0], drum->position[1], drum->position[2]));
     const std::string what = drum->stick + " stick on " + drum->code;
-    const auto bottom = arm.chain.inverse(KDL::Frame(arm.attitude, surface * KDL::Vector(0, 0, -shape.depth)),
-                                          arm.top, 0.0);
-    if (!bottom)
+    const auto touch = arm.chain.inverse(
+        KDL::Frame(arm.attitude, surface * KDL::Vector(0, 0, shape.tip_radius)), arm.top, 0.0);
+    if (!touch)
       throw TrajectoryError("demo stroke: no inverse kinematics for the " + what);
-    // The top: the wrist raised, whichever way lifts the tip.
-    KDL::JntArray top = *bottom;
+    // The wrist lifts the tip one way and lowers it the other; how far the tip drops per radian there.
     const unsigned int w1 = 5;
-    top(w1) = bottom->data(w1) + shape.lift_angle;
-    KDL::JntArray other = *bottom;
-    other(w1) = bottom->data(w1) - shape.lift_angle;
-    if (arm.chain.forward(other).p.z() > arm.chain.forward(top).p.z())
-      top = other;
-    if (arm.chain.limitClearance(top) < 0.0)
-      throw TrajectoryError("demo stroke: the wrist cannot lift for the " + what);
+    const double eps = 1e-4;
+    KDL::JntArray probe = *touch;
+    probe(w1) += eps;
+    const double rate = (arm.chain.forward(probe).p.z() - arm.chain.forward(*touch).p.z()) / eps;
+    const double up = rate > 0 ? 1.0 : -1.0;
+    KDL::JntArray top = *touch, bottom = *touch;
+    top(w1) += up * shape.lift_angle;
+    bottom(w1) -= up * shape.depth / std::max(std::abs(rate), 0.05);
+    if (arm.chain.limitClearance(top) < 0.0 || arm.chain.limitClearance(bottom) < 0.0)
+      throw TrajectoryError("demo stroke: the wrist cannot swing far enough for the " + what);
     const double top_time = stroke.time - shape.down_time;
     if (arm.at != drum->code)
     {
@@ -115,7 +117,7 @@ JointTrajectory makeDemoTrajectory(const std::string& urdf_xml, const drum_descr
     }
     if (arm.timeline.points.back().time_from_start_ns < std::llround(top_time * 1e9))
       add(arm, top_time, arm.top, "stroke on " + drum->code);
-    add(arm, stroke.time, *bottom, "stroke on " + drum->code);
+    add(arm, stroke.time, bottom, "stroke on " + drum->code);
     add(arm, stroke.time + shape.up_time, arm.top, "stroke on " + drum->code);
   }
   double end = 0.0;

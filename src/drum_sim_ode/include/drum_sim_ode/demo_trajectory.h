@@ -1,8 +1,8 @@
 // A simple drumming exercise for tests and benchmarks (the real strike planner is drum_motion's): wrist
-// strokes of the stick that plays each drum onto the centre of its surface. The lowest point of a stroke puts
-// the tip `depth` below the surface centre with the stick's ready-pose attitude (KDL inverse kinematics,
-// drum_description::StickChain); the top of the stroke is the same pose with the wrist (w1) raised by
-// `lift_angle`. ROS-free.
+// strokes of the stick that plays each drum onto the centre of its surface. The stick touches the centre in
+// its ready-pose attitude (KDL inverse kinematics, drum_description::StickChain); the top of the stroke is that
+// pose with the wrist (w1) raised by `lift_angle`, the bottom that pose with the wrist lowered so far that the
+// reference tip would be `depth` below the surface. ROS-free.
 #pragma once
 
 #include "drum_sim_ode/joint_trajectory_spline.h"
@@ -25,6 +25,7 @@ struct DemoStroke
 struct DemoStrokeShape
 {
   double lift_angle = 0.3;        // rad the wrist (w1) is raised at the top of a stroke
+  double tip_radius = 0.009;      // m, the stick's tip sphere in the URDF
   double depth = 0.01;            // m: the reference goes this far below the surface (the drum stops the tip)
   double down_time = 0.1;         // s from the top to the lowest point
   double up_time = 0.1;           // s from the lowest point back to the top

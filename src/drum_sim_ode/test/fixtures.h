@@ -1,0 +1,47 @@
+// The drummer's description files, loaded once per test program.
+#pragma once
+
+#include "drum_sim_ode/demo_trajectory.h"
+
+#include <drum_description/kit.h>
+
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace drum_sim_ode_test
+{
+
+inline std::string readFile(const std::string& path)
+{
+  std::ifstream in(path);
+  if (!in)
+    throw std::runtime_error(path + ": cannot open");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Description
+{
+  std::string urdf;
+  drum_description::Kit kit;
+  std::map<std::string, double> ready;
+};
+
+inline const Description& description()
+{
+  static const Description d = [] {
+    const std::string dir = DRUM_DESCRIPTION_DIR;
+    Description out;
+    out.urdf = readFile(dir + "/urdf/drummer.urdf");
+    out.kit = drum_description::Kit::fromFile(dir + "/config/kit.yaml");
+    out.ready = drum_sim_ode::readyPoseFromYaml(readFile(dir + "/config/ready_pose.yaml"), "ready_pose.yaml");
+    return out;
+  }();
+  return d;
+}
+
+}  // namespace drum_sim_ode_test
