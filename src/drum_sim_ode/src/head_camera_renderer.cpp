@@ -3,6 +3,7 @@
 #include <GL/osmesa.h>
 #include <GL/gl.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace drum_sim_ode
@@ -32,96 +33,129 @@ void multiply(const KDL::Frame& f)
   glMultMatrixd(m);
 }
 
-void colour(const std::array<float, 4>& c) { glColor4f(c[0], c[1], c[2], c[3]); }
-
-void drawBox(double sx, double sy, double sz)
+// Triangles with a normal and a colour per vertex, in one frame: a body's whole geometry becomes one draw call
+// (llvmpipe spends most of a small frame on per-draw overhead, not on pixels).
+class Mesh
 {
-  const double x = sx / 2, y = sy / 2, z = sz / 2;
-  glBegin(GL_QUADS);
-  glNormal3d(1, 0, 0);  glVertex3d(x, -y, -z); glVertex3d(x, y, -z); glVertex3d(x, y, z); glVertex3d(x, -y, z);
-  glNormal3d(-1, 0, 0); glVertex3d(-x, -y, -z); glVertex3d(-x, -y, z); glVertex3d(-x, y, z); glVertex3d(-x, y, -z);
-  glNormal3d(0, 1, 0);  glVertex3d(-x, y, -z); glVertex3d(-x, y, z); glVertex3d(x, y, z); glVertex3d(x, y, -z);
-  glNormal3d(0, -1, 0); glVertex3d(-x, -y, -z); glVertex3d(x, -y, -z); glVertex3d(x, -y, z); glVertex3d(-x, -y, z);
-  glNormal3d(0, 0, 1);  glVertex3d(-x, -y, z); glVertex3d(x, -y, z); glVertex3d(x, y, z); glVertex3d(-x, y, z);
-  glNormal3d(0, 0, -1); glVertex3d(-x, -y, -z); glVertex3d(-x, y, -z); glVertex3d(x, y, -z); glVertex3d(x, -y, -z);
-  glEnd();
-}
+public:
+  std::vector<float> data;  // per vertex: x y z nx ny nz r g b
 
-// A cylinder along z from z0 to z1; the top cap may have its own colour.
-void drawCylinder(double r, double z0, double z1, int sides, const std::array<float, 4>& side_colour,
-                  const std::array<float, 4>& top_colour)
-{
-  colour(side_colour);
-  glBegin(GL_QUAD_STRIP);
-  for (int i = 0; i <= sides; ++i)
-  {
-    const double a = 2 * M_PI * i / sides;
-    glNormal3d(std::cos(a), std::sin(a), 0);
-    glVertex3d(r * std::cos(a), r * std::sin(a), z1);
-    glVertex3d(r * std::cos(a), r * std::sin(a), z0);
-  }
-  glEnd();
-  glBegin(GL_TRIANGLE_FAN);
-  glNormal3d(0, 0, -1);
-  glVertex3d(0, 0, z0);
-  for (int i = sides; i >= 0; --i)
-  {
-    const double a = 2 * M_PI * i / sides;
-    glVertex3d(r * std::cos(a), r * std::sin(a), z0);
-  }
-  glEnd();
-  colour(top_colour);
-  glBegin(GL_TRIANGLE_FAN);
-  glNormal3d(0, 0, 1);
-  glVertex3d(0, 0, z1);
-  for (int i = 0; i <= sides; ++i)
-  {
-    const double a = 2 * M_PI * i / sides;
-    glVertex3d(r * std::cos(a), r * std::sin(a), z1);
-  }
-  glEnd();
-}
+  std::size_t vertices() const { return data.size() / 9; }
 
-void drawSphere(double r, int sides)
-{
-  const int rings = std::max(3, sides / 2);
-  for (int i = 0; i < rings; ++i)
+  void triangle(const KDL::Frame& f, const KDL::Vector (&p)[3], const KDL::Vector (&n)[3], const std::array<float, 4>& c)
   {
-    const double t0 = M_PI * i / rings - M_PI / 2, t1 = M_PI * (i + 1) / rings - M_PI / 2;
-    glBegin(GL_QUAD_STRIP);
-    for (int k = 0; k <= sides; ++k)
+    for (int i = 0; i < 3; ++i)
     {
-      const double a = 2 * M_PI * k / sides;
-      for (double t : { t1, t0 })
-      {
-        const double nx = std::cos(t) * std::cos(a), ny = std::cos(t) * std::sin(a), nz = std::sin(t);
-        glNormal3d(nx, ny, nz);
-        glVertex3d(r * nx, r * ny, r * nz);
-      }
+      const KDL::Vector v = f * p[i];
+      const KDL::Vector m = f.M * n[i];
+      data.insert(data.end(), { static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()),
+                                static_cast<float>(m.x()), static_cast<float>(m.y()), static_cast<float>(m.z()), c[0],
+                                c[1], c[2] });
     }
-    glEnd();
   }
-}
 
-void drawShape(const VisualShape& s, int sides)
-{
-  glPushMatrix();
-  multiply(s.origin);
-  switch (s.type)
+  void quad(const KDL::Frame& f, const KDL::Vector& a, const KDL::Vector& b, const KDL::Vector& c, const KDL::Vector& d,
+            const KDL::Vector& na, const KDL::Vector& nb, const KDL::Vector& nc, const KDL::Vector& nd,
+            const std::array<float, 4>& col)
   {
-    case VisualShape::Type::Box:
-      colour(s.rgba);
-      drawBox(s.size[0], s.size[1], s.size[2]);
-      break;
-    case VisualShape::Type::Cylinder:
-      drawCylinder(s.size[0], -s.size[1] / 2, s.size[1] / 2, sides, s.rgba, s.rgba);
-      break;
-    case VisualShape::Type::Sphere:
-      colour(s.rgba);
-      drawSphere(s.size[0], sides);
-      break;
+    triangle(f, { a, b, c }, { na, nb, nc }, col);
+    triangle(f, { a, c, d }, { na, nc, nd }, col);
   }
-  glPopMatrix();
+
+  void box(const KDL::Frame& f, double sx, double sy, double sz, const std::array<float, 4>& col)
+  {
+    const double x = sx / 2, y = sy / 2, z = sz / 2;
+    for (int axis = 0; axis < 3; ++axis)
+      for (int sign : { -1, 1 })
+      {
+        // The face whose normal is +-axis, counter-clockwise seen from outside.
+        KDL::Vector n(0, 0, 0);
+        n[axis] = sign;
+        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+        const double half[3] = { x, y, z };
+        auto corner = [&](double su, double sv) {
+          KDL::Vector p(0, 0, 0);
+          p[axis] = sign * half[axis];
+          p[u] = su * half[u];
+          p[v] = sv * half[v];
+          return p;
+        };
+        if (sign > 0)
+          quad(f, corner(-1, -1), corner(1, -1), corner(1, 1), corner(-1, 1), n, n, n, n, col);
+        else
+          quad(f, corner(-1, -1), corner(-1, 1), corner(1, 1), corner(1, -1), n, n, n, n, col);
+      }
+  }
+
+  // Along z from z0 to z1; the top cap may have its own colour.
+  void cylinder(const KDL::Frame& f, double r, double z0, double z1, int sides, const std::array<float, 4>& side,
+                const std::array<float, 4>& top)
+  {
+    const KDL::Vector up(0, 0, 1), down(0, 0, -1);
+    for (int i = 0; i < sides; ++i)
+    {
+      const double a0 = 2 * M_PI * i / sides, a1 = 2 * M_PI * (i + 1) / sides;
+      const KDL::Vector n0(std::cos(a0), std::sin(a0), 0), n1(std::cos(a1), std::sin(a1), 0);
+      const KDL::Vector b0 = r * n0 + z0 * up, b1 = r * n1 + z0 * up, t0 = r * n0 + z1 * up, t1 = r * n1 + z1 * up;
+      quad(f, b0, b1, t1, t0, n0, n1, n1, n0, side);
+      triangle(f, { KDL::Vector(0, 0, z1), t0, t1 }, { up, up, up }, top);
+      triangle(f, { KDL::Vector(0, 0, z0), b1, b0 }, { down, down, down }, side);
+    }
+  }
+
+  void sphere(const KDL::Frame& f, double r, int sides, const std::array<float, 4>& col)
+  {
+    const int rings = std::max(3, sides / 2);
+    auto point = [&](int ring, int k) {
+      const double t = M_PI * ring / rings - M_PI / 2, a = 2 * M_PI * k / sides;
+      return KDL::Vector(std::cos(t) * std::cos(a), std::cos(t) * std::sin(a), std::sin(t));
+    };
+    for (int i = 0; i < rings; ++i)
+      for (int k = 0; k < sides; ++k)
+      {
+        const KDL::Vector a = point(i, k), b = point(i, k + 1), c = point(i + 1, k + 1), d = point(i + 1, k);
+        quad(f, r * a, r * b, r * c, r * d, a, b, c, d, col);
+      }
+  }
+
+  void shape(const KDL::Frame& link, const VisualShape& s, int sides)
+  {
+    const KDL::Frame f = link * s.origin;
+    switch (s.type)
+    {
+      case VisualShape::Type::Box:
+        box(f, s.size[0], s.size[1], s.size[2], s.rgba);
+        break;
+      case VisualShape::Type::Cylinder:
+        cylinder(f, s.size[0], -s.size[1] / 2, s.size[1] / 2, sides, s.rgba, s.rgba);
+        break;
+      case VisualShape::Type::Sphere:
+        sphere(f, s.size[0], std::max(6, sides / 2), s.rgba);
+        break;
+    }
+  }
+};
+
+// Compiles a mesh into a display list of a single draw; 0 for an empty mesh.
+GLuint compile(const Mesh& mesh)
+{
+  if (mesh.vertices() == 0)
+    return 0;
+  const GLuint list = glGenLists(1);
+  glEnableClientState(GL_VERTEX_ARRAY);
+  glEnableClientState(GL_NORMAL_ARRAY);
+  glEnableClientState(GL_COLOR_ARRAY);
+  const GLsizei stride = 9 * sizeof(float);
+  glVertexPointer(3, GL_FLOAT, stride, mesh.data.data());
+  glNormalPointer(GL_FLOAT, stride, mesh.data.data() + 3);
+  glColorPointer(3, GL_FLOAT, stride, mesh.data.data() + 6);
+  glNewList(list, GL_COMPILE);
+  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(mesh.vertices()));
+  glEndList();
+  glDisableClientState(GL_VERTEX_ARRAY);
+  glDisableClientState(GL_NORMAL_ARRAY);
+  glDisableClientState(GL_COLOR_ARRAY);
+  return list;
 }
 
 }  // namespace
@@ -189,65 +223,43 @@ HeadCameraRenderer::HeadCameraRenderer(const RobotWorld& world, const CameraPara
   glFrustum(-n * tx, n * tx, -n * ty, n * ty, n, f);
   glMatrixMode(GL_MODELVIEW);
 
-  const int sides = std::max(6, params_.cylinder_sides);
-  // Everything fixed to the base, the drums and the floor in one list.
-  impl_->static_list = glGenLists(1);
-  glNewList(impl_->static_list, GL_COMPILE);
+  // About one cylinder side per 6 pixels of image width is as round as the image can show.
+  const int sides = params_.cylinder_sides > 0 ? std::max(6, params_.cylinder_sides) :
+                                                 std::clamp(params_.width / 6, 8, 32);
+  // Everything fixed to the base, the drums and the floor in one draw.
+  Mesh fixed;
   {
-    const float fc[] = { static_cast<float>(params_.floor_colour[0]), static_cast<float>(params_.floor_colour[1]),
-                         static_cast<float>(params_.floor_colour[2]) };
-    glColor3fv(fc);
-    glBegin(GL_QUADS);
-    glNormal3d(0, 0, 1);
     const double s = 4.0, z = params_.floor_height;
-    glVertex3d(-s, -s, z);
-    glVertex3d(s, -s, z);
-    glVertex3d(s, s, z);
-    glVertex3d(-s, s, z);
-    glEnd();
+    const std::array<float, 4> floor = { static_cast<float>(params_.floor_colour[0]),
+                                         static_cast<float>(params_.floor_colour[1]),
+                                         static_cast<float>(params_.floor_colour[2]), 1.0f };
+    const KDL::Vector up(0, 0, 1);
+    fixed.quad(KDL::Frame::Identity(), KDL::Vector(-s, -s, z), KDL::Vector(s, -s, z), KDL::Vector(s, s, z),
+               KDL::Vector(-s, s, z), up, up, up, up, floor);
   }
   for (const LinkInfo& link : world.links())
     if (link.body < 0)
       for (const VisualShape& s : link.visuals)
-      {
-        glPushMatrix();
-        multiply(link.pose);
-        drawShape(s, sides);
-        glPopMatrix();
-      }
+        fixed.shape(link.pose, s, sides);
   for (const DrumSurface& d : world.drums())
   {
     const std::array<float, 4> top = { static_cast<float>(d.colour[0]), static_cast<float>(d.colour[1]),
                                        static_cast<float>(d.colour[2]), 1.0f };
     const std::array<float, 4> shell = { 0.55f * top[0], 0.55f * top[1], 0.55f * top[2], 1.0f };
-    glPushMatrix();
-    multiply(d.pose);
-    drawCylinder(d.radius, -d.shell_depth, 0.0, 2 * sides, shell, top);
-    glPopMatrix();
+    fixed.cylinder(d.pose, d.radius, -d.shell_depth, 0.0, 2 * sides, shell, top);
   }
-  glEndList();
+  impl_->static_list = compile(fixed);
 
-  // One list per moving body, in the body's frame.
+  // One draw per moving body, in the body's frame.
   impl_->body_lists.assign(world.bodies().size(), 0);
   for (std::size_t b = 0; b < world.bodies().size(); ++b)
   {
-    bool any = false;
-    for (const LinkInfo& link : world.links())
-      any = any || (link.body == static_cast<int>(b) && !link.visuals.empty());
-    if (!any)
-      continue;
-    impl_->body_lists[b] = glGenLists(1);
-    glNewList(impl_->body_lists[b], GL_COMPILE);
+    Mesh mesh;
     for (const LinkInfo& link : world.links())
       if (link.body == static_cast<int>(b))
         for (const VisualShape& s : link.visuals)
-        {
-          glPushMatrix();
-          multiply(link.pose);
-          drawShape(s, sides);
-          glPopMatrix();
-        }
-    glEndList();
+          mesh.shape(link.pose, s, sides);
+    impl_->body_lists[b] = compile(mesh);
   }
   impl_->body_poses.resize(world.bodies().size());
 }
@@ -290,7 +302,8 @@ void HeadCameraRenderer::render(const KDL::Frame& camera, const std::vector<KDL:
   glLoadMatrixd(view);
   const GLfloat light[] = { 0.25f, 0.15f, 1.0f, 0.0f };  // directional, from above and in front
   glLightfv(GL_LIGHT0, GL_POSITION, light);
-  glCallList(impl_->static_list);
+  if (impl_->static_list)
+    glCallList(impl_->static_list);
   for (std::size_t b = 0; b < impl_->body_lists.size() && b < body_poses.size(); ++b)
     if (impl_->body_lists[b])
     {

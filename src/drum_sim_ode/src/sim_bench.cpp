@@ -1,1 +1,260 @@
-int main() { return 0; }
+// Benchmark driver for bench/sim, and a source of demo trajectories for tests.
+//
+//   sim_bench physics URDF KIT READY_POSE [--seconds S] [--render] [--size N]
+//       Simulation (and HeadCameraRenderer at 50 Hz with --render) on the bench groove; prints one JSON line.
+//   sim_bench node [--seconds S] [--timeout S]
+//       A ROS node: reads the descriptions from the parameter server, subscribes to every topic drum_sim
+//       publishes, sends it the bench groove, waits for /drum_sim/trial_done; prints one JSON line with the
+//       real-time factor seen by the subscriber and what arrived.
+//   sim_bench trajectory URDF KIT READY_POSE DRUM:TIME...
+//       Prints a demo trajectory (makeDemoTrajectory) as JSON.
+#include "drum_sim_ode/demo_trajectory.h"
+#include "drum_sim_ode/head_camera_renderer.h"
+#include "drum_sim_ode/simulation.h"
+
+#include <drum_msgs/DrumHits.h>
+#include <drum_msgs/TrialDone.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+#include <tf2_msgs/TFMessage.h>
+#include <trajectory_msgs/JointTrajectory.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+using namespace drum_sim_ode;
+
+namespace
+{
+
+std::string readFile(const std::string& path)
+{
+  std::ifstream in(path);
+  if (!in)
+    throw std::runtime_error(path + ": cannot open");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+double option(int argc, char** argv, const char* name, double fallback)
+{
+  for (int i = 0; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], name) == 0)
+      return std::stod(argv[i + 1]);
+  return fallback;
+}
+
+bool flag(int argc, char** argv, const char* name)
+{
+  for (int i = 0; i < argc; ++i)
+    if (std::strcmp(argv[i], name) == 0)
+      return true;
+  return false;
+}
+
+// The bench groove: each stick plays four strokes on a drum, 4 strokes a second, then moves on through the kit
+// while the other stick plays; a group every 1.7 s, about `seconds` long.
+std::vector<DemoStroke> groove(double seconds)
+{
+  std::vector<DemoStroke> strokes;
+  const char* order[] = { "SD", "HH", "T2", "T1", "RC", "CC" };
+  double t = 1.5;
+  for (int k = 0; t + 1.5 < seconds; ++k)
+  {
+    for (int s = 0; s < 4; ++s)
+      strokes.push_back({ t + 0.25 * s, order[k % 6] });
+    t += 1.7;
+  }
+  std::sort(strokes.begin(), strokes.end(), [](const DemoStroke& a, const DemoStroke& b) { return a.time < b.time; });
+  return strokes;
+}
+
+int physics(int argc, char** argv)
+{
+  const std::string urdf = readFile(argv[2]);
+  const auto kit = drum_description::Kit::fromFile(argv[3]);
+  const auto ready = readyPoseFromYaml(readFile(argv[4]), argv[4]);
+  const double seconds = option(argc, argv, "--seconds", 10.0);
+  const bool render = flag(argc, argv, "--render");
+  Simulation sim(urdf, kit, ready, {}, argv[2]);
+  const JointTrajectory trajectory = makeDemoTrajectory(urdf, kit, ready, groove(seconds));
+  sim.setTrajectory(trajectory, 0);
+  std::unique_ptr<HeadCameraRenderer> camera;
+  if (render)
+  {
+    CameraParams params;
+    params.width = params.height = static_cast<int>(option(argc, argv, "--size", 64));
+    camera = std::make_unique<HeadCameraRenderer>(sim.world(), params);
+  }
+  std::vector<uint8_t> rgb;
+  const int64_t end = std::llround(seconds * 1e9), frame = 20000000;
+  double frame_wall = 0.0;
+  int frames = 0;
+  const auto start = std::chrono::steady_clock::now();
+  while (sim.timeNs() < end)
+  {
+    sim.step();
+    if (camera && sim.timeNs() % frame == 0)
+    {
+      const auto f0 = std::chrono::steady_clock::now();
+      camera->render(sim.world(), rgb);
+      frame_wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
+      ++frames;
+    }
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto& c = sim.stepCounts();
+  const double group_steps = static_cast<double>(c.fast + c.contact + c.limit + c.torque + c.disabled);
+  std::printf("{\"sim_s\": %.3f, \"wall_s\": %.4f, \"rtf\": %.2f, \"step_us\": %.3f, \"frame_us\": %.1f, "
+              "\"frames\": %d, \"hits\": %zu, \"strokes\": %zu, \"fast_share\": %.3f}\n",
+              sim.timeNs() * 1e-9, wall, sim.timeNs() * 1e-9 / wall,
+              (wall - frame_wall) / static_cast<double>(sim.stepCount()) * 1e6,
+              frames ? frame_wall / frames * 1e6 : 0.0, frames, sim.hits().size(), groove(seconds).size(),
+              group_steps > 0 ? c.fast / group_steps : 0.0);
+  return 0;
+}
+
+int trajectory(int argc, char** argv)
+{
+  const std::string urdf = readFile(argv[2]);
+  const auto kit = drum_description::Kit::fromFile(argv[3]);
+  const auto ready = readyPoseFromYaml(readFile(argv[4]), argv[4]);
+  std::vector<DemoStroke> strokes;
+  for (int i = 5; i < argc; ++i)
+  {
+    const std::string arg = argv[i];
+    const auto colon = arg.find(':');
+    if (colon == std::string::npos)
+      throw std::runtime_error("strokes are DRUM:TIME, got '" + arg + "'");
+    strokes.push_back({ std::stod(arg.substr(colon + 1)), arg.substr(0, colon) });
+  }
+  const JointTrajectory t = makeDemoTrajectory(urdf, kit, ready, strokes);
+  std::printf("{\"joint_names\": [");
+  for (std::size_t j = 0; j < t.joint_names.size(); ++j)
+    std::printf("%s\"%s\"", j ? ", " : "", t.joint_names[j].c_str());
+  std::printf("], \"points\": [");
+  auto list = [](const std::vector<double>& v) {
+    std::string out = "[";
+    char buf[32];
+    for (std::size_t i = 0; i < v.size(); ++i)
+    {
+      std::snprintf(buf, sizeof(buf), "%s%.17g", i ? ", " : "", v[i]);
+      out += buf;
+    }
+    return out + "]";
+  };
+  for (std::size_t k = 0; k < t.points.size(); ++k)
+    std::printf("%s{\"time_from_start_ns\": %lld, \"positions\": %s, \"velocities\": %s, \"accelerations\": %s}",
+                k ? ", " : "", static_cast<long long>(t.points[k].time_from_start_ns),
+                list(t.points[k].positions).c_str(), list(t.points[k].velocities).c_str(),
+                list(t.points[k].accelerations).c_str());
+  std::printf("]}\n");
+  return 0;
+}
+
+int node(int argc, char** argv)
+{
+  ros::init(argc, argv, "sim_bench", ros::init_options::AnonymousName);
+  ros::NodeHandle nh;
+  const double seconds = option(argc, argv, "--seconds", 10.0);
+  const double timeout = option(argc, argv, "--timeout", 120.0);
+  std::string urdf, kit_text;
+  XmlRpc::XmlRpcValue ready_param;
+  if (!nh.getParam("robot_description", urdf) || !nh.getParam("kit_description", kit_text) ||
+      !nh.getParam("ready_pose", ready_param))
+    throw std::runtime_error("robot_description, kit_description and ready_pose must be on the parameter server");
+  std::map<std::string, double> ready;
+  for (auto& entry : ready_param)
+    ready[entry.first] = entry.second.getType() == XmlRpc::XmlRpcValue::TypeInt ?
+                             static_cast<double>(static_cast<int>(entry.second)) :
+                             static_cast<double>(entry.second);
+  const auto kit = drum_description::Kit::fromString(kit_text, "kit_description");
+  const JointTrajectory t = makeDemoTrajectory(urdf, kit, ready, groove(seconds));
+
+  std::size_t clocks = 0, states = 0, images = 0, infos = 0, tfs = 0, windows = 0, hits = 0;
+  int64_t last_window_end = 0;
+  bool tiled = true;
+  drum_msgs::TrialDone done;
+  bool finished = false;
+  ros::Subscriber s1 = nh.subscribe<rosgraph_msgs::Clock>("/clock", 0, [&](const rosgraph_msgs::Clock::ConstPtr&) { ++clocks; });
+  ros::Subscriber s2 = nh.subscribe<sensor_msgs::JointState>("/joint_states", 0, [&](const sensor_msgs::JointState::ConstPtr&) { ++states; });
+  ros::Subscriber s3 = nh.subscribe<sensor_msgs::Image>("/head_camera/image_raw", 0, [&](const sensor_msgs::Image::ConstPtr&) { ++images; });
+  ros::Subscriber s4 = nh.subscribe<sensor_msgs::CameraInfo>("/head_camera/camera_info", 0, [&](const sensor_msgs::CameraInfo::ConstPtr&) { ++infos; });
+  ros::Subscriber s5 = nh.subscribe<tf2_msgs::TFMessage>("/tf", 0, [&](const tf2_msgs::TFMessage::ConstPtr&) { ++tfs; });
+  ros::Subscriber s6 = nh.subscribe<drum_msgs::DrumHits>("/drum/hits", 0, [&](const drum_msgs::DrumHits::ConstPtr& m) {
+    ++windows;
+    hits += m->hits.size();
+    tiled = tiled && static_cast<int64_t>(m->window_start.toNSec()) == last_window_end;
+    last_window_end = static_cast<int64_t>(m->window_end.toNSec());
+  });
+  ros::Subscriber s7 = nh.subscribe<drum_msgs::TrialDone>("/drum_sim/trial_done", 10, [&](const drum_msgs::TrialDone::ConstPtr& m) {
+    done = *m;
+    finished = true;
+  });
+  ros::Publisher pub = nh.advertise<trajectory_msgs::JointTrajectory>("/drum_sim/joint_trajectory", 1, true);
+
+  trajectory_msgs::JointTrajectory msg;
+  msg.joint_names = t.joint_names;
+  for (const TrajectoryPoint& p : t.points)
+  {
+    trajectory_msgs::JointTrajectoryPoint q;
+    q.positions = p.positions;
+    q.velocities = p.velocities;
+    q.accelerations = p.accelerations;
+    q.time_from_start.fromNSec(p.time_from_start_ns);
+    msg.points.push_back(q);
+  }
+  // Wait until drum_sim hears us, then send (stamp 0: start now).
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(timeout);
+  while (ros::ok() && pub.getNumSubscribers() == 0 && ros::WallTime::now() < give_up)
+    ros::WallDuration(0.01).sleep();
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  const ros::WallTime sent = ros::WallTime::now();
+  pub.publish(msg);
+  while (ros::ok() && !finished && ros::WallTime::now() < give_up)
+    ros::WallDuration(0.001).sleep();
+  const double wall = (ros::WallTime::now() - sent).toSec();
+  ros::WallDuration(0.3).sleep();  // stragglers
+  spinner.stop();
+  if (!finished)
+    throw std::runtime_error("no trial_done before the timeout");
+  const double sim_s = done.end.toSec();
+  std::printf("{\"sim_s\": %.3f, \"wall_s\": %.4f, \"rtf\": %.2f, \"trial_ok\": %s, \"hits\": %u, "
+              "\"received\": {\"clock\": %zu, \"joint_states\": %zu, \"image_raw\": %zu, \"camera_info\": %zu, "
+              "\"tf\": %zu, \"hits_windows\": %zu, \"hits\": %zu}, \"windows_tile\": %s}\n",
+              sim_s, wall, sim_s / wall, done.ok ? "true" : "false", done.hits, clocks, states, images, infos, tfs,
+              windows, hits, tiled && last_window_end == static_cast<int64_t>(done.end.toNSec()) ? "true" : "false");
+  return done.ok ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  try
+  {
+    const std::string mode = argc > 1 ? argv[1] : "";
+    if (mode == "physics" && argc >= 5)
+      return physics(argc, argv);
+    if (mode == "trajectory" && argc >= 5)
+      return trajectory(argc, argv);
+    if (mode == "node")
+      return node(argc, argv);
+    std::fprintf(stderr, "usage: sim_bench physics|trajectory URDF KIT READY_POSE ... | sim_bench node [--seconds S]\n");
+    return 2;
+  }
+  catch (const std::exception& e)
+  {
+    std::fprintf(stderr, "sim_bench: %s\n", e.what());
+    return 1;
+  }
+}

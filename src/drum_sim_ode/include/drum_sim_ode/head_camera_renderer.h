@@ -26,7 +26,7 @@ struct CameraParams
   double floor_height = -0.93;   // m in the base frame (Baxter's pedestal stands on it)
   std::array<double, 3> floor_colour{ 0.45, 0.42, 0.38 };
   std::array<double, 3> sky_colour{ 0.75, 0.80, 0.86 };
-  int cylinder_sides = 16;       // tessellation of cylinders (spheres: half as many rings)
+  int cylinder_sides = 0;        // tessellation of cylinders (spheres: half); 0: from the image width
 };
 
 // Pinhole intrinsics of the rendered image, as sensor_msgs/CameraInfo K holds them (pixel centres at integers).
