@@ -64,5 +64,5 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(test_${unit} PRIVATE
       DRUM_DESCRIPTION_DIR="${PROJECT_SOURCE_DIR}/../drum_description" DRUM_SIM_ODE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
-  add_rostest(test/sim.test)
+  add_rostest(test/sim.test DEPENDENCIES drum_sim sim_bench)
 endif()

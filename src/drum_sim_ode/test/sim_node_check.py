@@ -1,0 +1,187 @@
+#!/usr/bin/env python3
+"""rostest of drum_sim: paused start, every topic at its rate, /clock monotone, hits windows tiling sim time,
+a bad trajectory rejected with the node staying up, and two trials in a row without a restart."""
+import json
+import os
+import subprocess
+import threading
+import time
+import unittest
+
+import rospkg
+import rospy
+import rostest
+from drum_msgs.msg import DrumHits, TrialDone
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, JointState
+from tf2_msgs.msg import TFMessage
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+ARM = ["s0", "s1", "e0", "e1", "w0", "w1", "w2"]
+JOINTS = [f"{side}_{j}" for side in ("left", "right") for j in ARM] + ["head_pan"]
+MS = 1000000
+
+
+class Recorder:
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.msgs = {}
+        topics = [("/clock", Clock), ("/joint_states", JointState), ("/head_camera/image_raw", Image),
+                  ("/head_camera/camera_info", CameraInfo), ("/tf", TFMessage), ("/tf_static", TFMessage),
+                  ("/drum/hits", DrumHits), ("/drum_sim/trial_done", TrialDone)]
+        self.subs = [rospy.Subscriber(t, c, self._cb, callback_args=t, queue_size=None) for t, c in topics]
+
+    def _cb(self, msg, topic):
+        with self.lock:
+            self.msgs.setdefault(topic, []).append(msg)
+
+    def get(self, topic):
+        with self.lock:
+            return list(self.msgs.get(topic, []))
+
+    def count(self):
+        with self.lock:
+            return sum(len(v) for k, v in self.msgs.items() if k != "/clock")
+
+    def wait_done(self, n, timeout=60.0):
+        """Wall-clock wait for the n-th TrialDone, then until every stream has stopped growing."""
+        deadline = time.time() + timeout
+        while time.time() < deadline and len(self.get("/drum_sim/trial_done")) < n:
+            time.sleep(0.02)
+        last, still = -1, 0
+        while time.time() < deadline and still < 10:
+            now = self.count()
+            still = still + 1 if now == last else 0
+            last = now
+            time.sleep(0.05)
+        return self.get("/drum_sim/trial_done")
+
+
+def demo_trajectory(strokes):
+    share = rospkg.RosPack().get_path("drum_description")
+    out = subprocess.run(["rosrun", "drum_sim_ode", "sim_bench", "trajectory", os.path.join(share, "urdf/drummer.urdf"),
+                          os.path.join(share, "config/kit.yaml"), os.path.join(share, "config/ready_pose.yaml")]
+                         + strokes, check=True, capture_output=True, text=True).stdout
+    data = json.loads(out)
+    msg = JointTrajectory(joint_names=data["joint_names"])
+    for p in data["points"]:
+        point = JointTrajectoryPoint(positions=p["positions"], velocities=p["velocities"],
+                                     accelerations=p["accelerations"])
+        point.time_from_start = rospy.Duration(0, p["time_from_start_ns"])
+        msg.points.append(point)
+    return msg
+
+
+def stamps(msgs):
+    return [m.header.stamp.to_nsec() for m in msgs]
+
+
+class SimNode(unittest.TestCase):
+    def check_every(self, values, period, end, what, start=0):
+        expected = list(range(start, end + 1, period))
+        self.assertEqual(values, expected, f"{what}: not every {period / MS} ms from {start / 1e9} s to {end / 1e9} s")
+
+    def test_trials(self):
+        rec = Recorder()
+        pub = rospy.Publisher("/drum_sim/joint_trajectory", JointTrajectory, queue_size=10)
+        deadline = time.time() + 20
+        while time.time() < deadline and (pub.get_num_connections() == 0 or len(rec.get("/clock")) < 2):
+            time.sleep(0.05)
+        # Paused at 0: /clock repeats, nothing else moves.
+        time.sleep(0.5)
+        clocks = rec.get("/clock")
+        self.assertGreaterEqual(len(clocks), 3, "/clock is not repeated while paused")
+        self.assertTrue(all(c.clock.to_nsec() == 0 for c in clocks))
+        self.assertEqual(rec.get("/joint_states"), [])
+        self.assertEqual(rec.get("/drum/hits"), [])
+        static = rec.get("/tf_static")
+        self.assertTrue(static, "/tf_static is not latched")
+        frames = {t.child_frame_id for t in static[0].transforms}
+        self.assertTrue({"drum_SD", "drum_HH", "head_camera_optical", "left_stick_tip"} <= frames, frames)
+
+        # A bad trajectory: refused with the reason, and the node stays up.
+        bad = JointTrajectory(joint_names=["elbow"], points=[JointTrajectoryPoint(positions=[0.1])])
+        bad.points[0].time_from_start = rospy.Duration(0.5)
+        pub.publish(bad)
+        done = rec.wait_done(1, timeout=10)
+        self.assertEqual(len(done), 1)
+        self.assertFalse(done[0].ok)
+        self.assertIn("unknown joint 'elbow'", done[0].message)
+        before = len(rec.get("/clock"))
+        time.sleep(0.4)
+        self.assertGreater(len(rec.get("/clock")), before, "the node stopped after a bad trajectory")
+
+        # Trial 0, starting now.
+        pub.publish(demo_trajectory(["SD:1.5", "HH:1.8"]))
+        done = rec.wait_done(2)
+        self.assertEqual(len(done), 2, "no trial_done for the first trial")
+        first = done[1]
+        self.assertTrue(first.ok, first.message)
+        self.assertEqual(first.trial, 0)
+        self.assertEqual(first.start.to_nsec(), 0)
+        end1 = first.end.to_nsec()
+        self.assertEqual(end1 % (10 * MS), 0)
+        self.assertEqual(first.hits, 2)
+
+        # Trial 1 starts 0.2 s after the pause, by an absolute stamp.
+        start2 = end1 + 200 * MS
+        second_traj = demo_trajectory(["SD:1.5"])
+        second_traj.header.stamp = rospy.Time(start2 // 10**9, start2 % 10**9)
+        pub.publish(second_traj)
+        done = rec.wait_done(3)
+        self.assertEqual(len(done), 3, "no trial_done for the second trial")
+        second = done[2]
+        self.assertTrue(second.ok, second.message)
+        self.assertEqual(second.trial, 1)
+        self.assertEqual(second.start.to_nsec(), start2)
+        self.assertEqual(second.hits, 1)
+        end2 = second.end.to_nsec()
+
+        # Every stream at its rate, from 0 to the end of the second trial, no gap, no repeat.
+        states = rec.get("/joint_states")
+        self.check_every(stamps(states), 5 * MS, end2, "/joint_states")
+        self.assertEqual(list(states[0].name), JOINTS)
+        self.assertTrue(all(len(s.position) == len(s.velocity) == len(s.effort) == 15 for s in states))
+        images = rec.get("/head_camera/image_raw")
+        self.check_every(stamps(images), 20 * MS, end2, "/head_camera/image_raw")
+        self.assertEqual((images[0].width, images[0].height, images[0].encoding, images[0].step), (64, 64, "rgb8", 192))
+        self.assertEqual(len(images[0].data), 64 * 64 * 3)
+        infos = rec.get("/head_camera/camera_info")
+        self.check_every(stamps(infos), 20 * MS, end2, "/head_camera/camera_info")
+        self.assertEqual(infos[0].header.frame_id, "head_camera_optical")
+        self.assertAlmostEqual(infos[0].K[2], 31.5)
+        tfs = rec.get("/tf")
+        self.check_every([m.transforms[0].header.stamp.to_nsec() for m in tfs], 20 * MS, end2, "/tf")
+        self.assertIn("right_wrist", {t.child_frame_id for t in tfs[0].transforms})
+
+        # /clock never goes back, and ticks on its 5 ms grid (rospy's own /clock subscriber in this process keeps
+        # one message queued, so not every tick reaches this checker).
+        clock = [c.clock.to_nsec() for c in rec.get("/clock")]
+        self.assertEqual(clock, sorted(clock), "/clock went backwards")
+        self.assertEqual([c for c in clock if c % (5 * MS)], [], "/clock off its 5 ms grid")
+        self.assertEqual(clock[-1], end2)
+
+        # Hits windows tile [0, end2) exactly; every hit inside its window.
+        windows = rec.get("/drum/hits")
+        edges = [(w.window_start.to_nsec(), w.window_end.to_nsec()) for w in windows]
+        self.assertEqual(edges, [(k, k + 10 * MS) for k in range(0, end2, 10 * MS)])
+        hits = [h for w in windows for h in w.hits]
+        for w in windows:
+            for h in w.hits:
+                self.assertTrue(w.window_start <= h.stamp < w.window_end)
+        self.assertEqual([(h.drum, h.stick) for h in hits], [("SD", "right"), ("HH", "left"), ("SD", "right")])
+        self.assertTrue(all(h.speed > 0.1 for h in hits))
+
+        # A trajectory that starts in the past is refused.
+        past = demo_trajectory(["SD:1.5"])
+        past.header.stamp = rospy.Time(0, 1000)
+        pub.publish(past)
+        done = rec.wait_done(4, timeout=10)
+        self.assertEqual(len(done), 4)
+        self.assertFalse(done[3].ok)
+        self.assertIn("past", done[3].message)
+
+
+if __name__ == "__main__":
+    rospy.init_node("sim_node_check")
+    rostest.rosrun("drum_sim_ode", "sim_node", SimNode)
