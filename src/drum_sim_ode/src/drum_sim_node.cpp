@@ -16,6 +16,8 @@
 #include <trajectory_msgs/JointTrajectory.h>
 
 #include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <optional>
@@ -320,10 +322,18 @@ drum_sim_ode::JointTrajectory fromMessage(const trajectory_msgs::JointTrajectory
   return t;
 }
 
+double cpuSeconds()
+{
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + t.tv_nsec * 1e-9;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
 {
+  setvbuf(stdout, nullptr, _IOLBF, 0);  // log lines reach a pipe (roslaunch, a script) as they happen
   ros::init(argc, argv, "drum_sim");
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
@@ -443,6 +453,7 @@ int main(int argc, char** argv)
   const ros::WallDuration paused_clock_period(1.0 / paused_clock_rate);
   ros::WallTime last_paused_clock;
   ros::WallTime run_wall_start;
+  double run_cpu_start = 0.0;
   int64_t run_sim_start = 0;
   const int64_t spin_every = std::max<int64_t>(1, 10000000 / sim_params.step_ns);  // every 10 ms of sim time
   int64_t steps_since_spin = 0;
@@ -460,6 +471,7 @@ int main(int argc, char** argv)
         {
           runner.start();
           run_wall_start = ros::WallTime::now();
+          run_cpu_start = cpuSeconds();
           run_sim_start = runner.now();
           continue;
         }
@@ -493,9 +505,10 @@ int main(int argc, char** argv)
     if (done)
     {
       const double wall = (ros::WallTime::now() - run_wall_start).toSec();
+      const double cpu = cpuSeconds() - run_cpu_start;
       const double simulated = (runner.now() - run_sim_start) * 1e-9;
-      ROS_INFO("drum_sim: %.3f s of sim time in %.3f s of wall time (%.1fx real time)", simulated, wall,
-               wall > 0 ? simulated / wall : 0.0);
+      ROS_INFO("drum_sim: %.3f s of sim time in %.3f s of wall time (%.1fx real time), %.3f s of CPU time (%.1fx)",
+               simulated, wall, wall > 0 ? simulated / wall : 0.0, cpu, cpu > 0 ? simulated / cpu : 0.0);
       last_paused_clock = ros::WallTime::now();
       if (exit_when_done)
       {

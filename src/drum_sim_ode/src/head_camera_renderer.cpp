@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace drum_sim_ode
 {
@@ -38,28 +39,35 @@ void multiply(const KDL::Frame& f)
 class Mesh
 {
 public:
-  std::vector<float> data;  // per vertex: x y z nx ny nz r g b
+  std::vector<float> data;       // per vertex: x y z nx ny nz r g b
+  std::vector<GLuint> indices;   // three per triangle
 
   std::size_t vertices() const { return data.size() / 9; }
+
+  GLuint vertex(const KDL::Frame& f, const KDL::Vector& p, const KDL::Vector& n, const std::array<float, 4>& c)
+  {
+    const KDL::Vector v = f * p;
+    const KDL::Vector m = f.M * n;
+    data.insert(data.end(), { static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()),
+                              static_cast<float>(m.x()), static_cast<float>(m.y()), static_cast<float>(m.z()), c[0], c[1],
+                              c[2] });
+    return static_cast<GLuint>(vertices() - 1);
+  }
 
   void triangle(const KDL::Frame& f, const KDL::Vector (&p)[3], const KDL::Vector (&n)[3], const std::array<float, 4>& c)
   {
     for (int i = 0; i < 3; ++i)
-    {
-      const KDL::Vector v = f * p[i];
-      const KDL::Vector m = f.M * n[i];
-      data.insert(data.end(), { static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()),
-                                static_cast<float>(m.x()), static_cast<float>(m.y()), static_cast<float>(m.z()), c[0],
-                                c[1], c[2] });
-    }
+      indices.push_back(vertex(f, p[i], n[i], c));
   }
 
+  // Two triangles sharing their diagonal's vertices.
   void quad(const KDL::Frame& f, const KDL::Vector& a, const KDL::Vector& b, const KDL::Vector& c, const KDL::Vector& d,
             const KDL::Vector& na, const KDL::Vector& nb, const KDL::Vector& nc, const KDL::Vector& nd,
             const std::array<float, 4>& col)
   {
-    triangle(f, { a, b, c }, { na, nb, nc }, col);
-    triangle(f, { a, c, d }, { na, nc, nd }, col);
+    const GLuint ia = vertex(f, a, na, col), ib = vertex(f, b, nb, col), ic = vertex(f, c, nc, col),
+                 id = vertex(f, d, nd, col);
+    indices.insert(indices.end(), { ia, ib, ic, ia, ic, id });
   }
 
   void box(const KDL::Frame& f, double sx, double sy, double sz, const std::array<float, 4>& col)
@@ -87,9 +95,9 @@ public:
       }
   }
 
-  // Along z from z0 to z1; the top cap may have its own colour.
+  // Along z from z0 to z1; the top cap may have its own colour; no bottom cap where none can be seen.
   void cylinder(const KDL::Frame& f, double r, double z0, double z1, int sides, const std::array<float, 4>& side,
-                const std::array<float, 4>& top)
+                const std::array<float, 4>& top, bool bottom = true)
   {
     const KDL::Vector up(0, 0, 1), down(0, 0, -1);
     for (int i = 0; i < sides; ++i)
@@ -99,7 +107,8 @@ public:
       const KDL::Vector b0 = r * n0 + z0 * up, b1 = r * n1 + z0 * up, t0 = r * n0 + z1 * up, t1 = r * n1 + z1 * up;
       quad(f, b0, b1, t1, t0, n0, n1, n1, n0, side);
       triangle(f, { KDL::Vector(0, 0, z1), t0, t1 }, { up, up, up }, top);
-      triangle(f, { KDL::Vector(0, 0, z0), b1, b0 }, { down, down, down }, side);
+      if (bottom)
+        triangle(f, { KDL::Vector(0, 0, z0), b1, b0 }, { down, down, down }, side);
     }
   }
 
@@ -136,6 +145,19 @@ public:
   }
 };
 
+void copyOut(const std::vector<uint8_t>& rgba, std::size_t pixels, std::vector<uint8_t>& rgb)
+{
+  rgb.resize(pixels * 3);
+  const uint8_t* src = rgba.data();
+  uint8_t* dst = rgb.data();
+  for (std::size_t i = 0; i < pixels; ++i, src += 4, dst += 3)
+  {
+    dst[0] = src[0];
+    dst[1] = src[1];
+    dst[2] = src[2];
+  }
+}
+
 // Compiles a mesh into a display list of a single draw; 0 for an empty mesh.
 GLuint compile(const Mesh& mesh)
 {
@@ -150,7 +172,7 @@ GLuint compile(const Mesh& mesh)
   glNormalPointer(GL_FLOAT, stride, mesh.data.data() + 3);
   glColorPointer(3, GL_FLOAT, stride, mesh.data.data() + 6);
   glNewList(list, GL_COMPILE);
-  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(mesh.vertices()));
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices.size()), GL_UNSIGNED_INT, mesh.indices.data());
   glEndList();
   glDisableClientState(GL_VERTEX_ARRAY);
   glDisableClientState(GL_NORMAL_ARRAY);
@@ -167,7 +189,10 @@ struct HeadCameraRenderer::Impl
   GLuint static_list = 0;
   std::vector<GLuint> body_lists;  // 0 where a body draws nothing
   std::vector<KDL::Frame> body_poses;
-  double projection[16] = {};
+  // What the last frame showed: an unchanged scene (a robot holding still) is not drawn again.
+  std::vector<KDL::Frame> drawn_poses;
+  KDL::Frame drawn_camera;
+  bool drawn = false;
 };
 
 HeadCameraRenderer::HeadCameraRenderer(const RobotWorld& world, const CameraParams& params)
@@ -246,7 +271,7 @@ HeadCameraRenderer::HeadCameraRenderer(const RobotWorld& world, const CameraPara
     const std::array<float, 4> top = { static_cast<float>(d.colour[0]), static_cast<float>(d.colour[1]),
                                        static_cast<float>(d.colour[2]), 1.0f };
     const std::array<float, 4> shell = { 0.55f * top[0], 0.55f * top[1], 0.55f * top[2], 1.0f };
-    fixed.cylinder(d.pose, d.radius, -d.shell_depth, 0.0, 2 * sides, shell, top);
+    fixed.cylinder(d.pose, d.radius, -d.shell_depth, 0.0, sides, shell, top, false);  // seen from above
   }
   impl_->static_list = compile(fixed);
 
@@ -292,6 +317,18 @@ void HeadCameraRenderer::render(const RobotWorld& world, std::vector<uint8_t>& r
 void HeadCameraRenderer::render(const KDL::Frame& camera, const std::vector<KDL::Frame>& body_poses,
                                 std::vector<uint8_t>& rgb)
 {
+  const std::size_t pixels = static_cast<std::size_t>(params_.width) * params_.height;
+  // Bit for bit the same poses draw bit for bit the same image.
+  if (impl_->drawn && body_poses.size() == impl_->drawn_poses.size() &&
+      std::memcmp(&camera, &impl_->drawn_camera, sizeof(KDL::Frame)) == 0 &&
+      std::memcmp(body_poses.data(), impl_->drawn_poses.data(), body_poses.size() * sizeof(KDL::Frame)) == 0)
+  {
+    copyOut(impl_->rgba, pixels, rgb);
+    return;
+  }
+  impl_->drawn_poses = body_poses;
+  impl_->drawn_camera = camera;
+  impl_->drawn = true;
   if (OSMesaGetCurrentContext() != impl_->context)
     OSMesaMakeCurrent(impl_->context, impl_->rgba.data(), GL_UNSIGNED_BYTE, params_.width, params_.height);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -313,16 +350,7 @@ void HeadCameraRenderer::render(const KDL::Frame& camera, const std::vector<KDL:
       glPopMatrix();
     }
   glFinish();
-  const std::size_t pixels = static_cast<std::size_t>(params_.width) * params_.height;
-  rgb.resize(pixels * 3);
-  const uint8_t* src = impl_->rgba.data();
-  uint8_t* dst = rgb.data();
-  for (std::size_t i = 0; i < pixels; ++i, src += 4, dst += 3)
-  {
-    dst[0] = src[0];
-    dst[1] = src[1];
-    dst[2] = src[2];
-  }
+  copyOut(impl_->rgba, pixels, rgb);
 }
 
 }  // namespace drum_sim_ode

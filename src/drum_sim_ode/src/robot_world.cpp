@@ -456,6 +456,23 @@ void RobotWorld::build(const std::string& urdf_xml, const drum_description::Kit&
   dWorldSetAutoDisableFlag(world_, 0);
   dWorldSetContactSurfaceLayer(world_, 0.0);
 
+  // Where each hinge sits on the body it moves (to follow it when ODE has moved the body).
+  for (std::size_t j = 0; j < joints_.size(); ++j)
+  {
+    const KDL::Frame joint_frame = zero_pose[link_index[joints_[j].child_link]];
+    const KDL::Frame body = joint_frame * KDL::Frame(bodies_[joints_[j].body].com);
+    anchor_in_body_.push_back(body.Inverse(joint_frame.p));
+    axis_in_body_.push_back(body.M.Inverse(joint_frame.M * joints_[j].axis));
+  }
+  pose_.assign(bodies_.size(), KDL::Frame::Identity());
+  linear_velocity_.assign(bodies_.size(), KDL::Vector::Zero());
+  angular_velocity_.assign(bodies_.size(), KDL::Vector::Zero());
+  axis_.assign(joints_.size(), KDL::Vector::Zero());
+  anchor_.assign(joints_.size(), KDL::Vector::Zero());
+  q_.assign(joints_.size(), 0.0);
+  qd_.assign(joints_.size(), 0.0);
+  pending_torque_.assign(joints_.size(), 0.0);
+  ode_stale_.assign(groups_.size(), 1);
   setPositions(std::vector<double>(joints_.size(), 0.0));
 }
 
@@ -486,6 +503,7 @@ void RobotWorld::setPositions(const std::vector<double>& q)
   setState(q, std::vector<double>(q.size(), 0.0));
   for (dJointFeedback& f : feedback_)
     f = dJointFeedback{};
+  std::fill(pending_torque_.begin(), pending_torque_.end(), 0.0);
   dJointGroupEmpty(contact_group_);
 }
 
@@ -495,24 +513,19 @@ void RobotWorld::setState(const std::vector<double>& q, const std::vector<double
     throw ModelError("setState: " + std::to_string(q.size()) + " angles for " + std::to_string(joints_.size()) +
                      " joints");
   // Joints come parent before child, so each parent body is placed before its children.
-  std::vector<KDL::Frame>& body_pose = kinematics_.body_pose;
-  std::vector<KDL::Vector>& axis = kinematics_.axis;
-  std::vector<KDL::Vector>& anchor = kinematics_.anchor;
-  body_pose.resize(bodies_.size());
-  axis.resize(joints_.size());
-  anchor.resize(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j)
   {
     if (only && !(*only)[joint_group_[j]])
       continue;
     const JointInfo& info = joints_[j];
     const LinkInfo& parent = links_[parent_link_index_[j]];
-    const KDL::Frame parent_pose = parent.body < 0 ? parent.pose : body_pose[parent.body] * parent.pose;
+    const KDL::Frame parent_pose = parent.body < 0 ? parent.pose : pose_[parent.body] * parent.pose;
     const KDL::Frame joint_frame = parent_pose * info.origin;
-    axis[j] = joint_frame.M * info.axis;
-    anchor[j] = joint_frame.p;
-    const KDL::Frame child_link = joint_frame * KDL::Frame(KDL::Rotation::Rot2(info.axis, q[j]));
-    body_pose[info.body] = child_link * KDL::Frame(bodies_[info.body].com);
+    axis_[j] = joint_frame.M * info.axis;
+    anchor_[j] = joint_frame.p;
+    pose_[info.body] = joint_frame * KDL::Frame(KDL::Rotation::Rot2(info.axis, q[j])) * KDL::Frame(bodies_[info.body].com);
+    q_[j] = q[j];
+    qd_[j] = qd[j];
   }
   for (std::size_t b = 0; b < bodies_.size(); ++b)
   {
@@ -521,24 +534,57 @@ void RobotWorld::setState(const std::vector<double>& q, const std::vector<double
     KDL::Vector w = KDL::Vector::Zero(), v = KDL::Vector::Zero();
     for (int j : upstream_[b])
     {
-      w += qd[j] * axis[j];
-      v += qd[j] * (axis[j] * (body_pose[b].p - anchor[j]));
+      w += qd[j] * axis_[j];
+      v += qd[j] * (axis_[j] * (pose_[b].p - anchor_[j]));
     }
-    setOdePose(ode_bodies_[b], body_pose[b]);
-    dBodySetLinearVel(ode_bodies_[b], v.x(), v.y(), v.z());
-    dBodySetAngularVel(ode_bodies_[b], w.x(), w.y(), w.z());
+    angular_velocity_[b] = w;
+    linear_velocity_[b] = v;
+  }
+  for (std::size_t g = 0; g < groups_.size(); ++g)
+    if (!only || (*only)[g])
+      ode_stale_[g] = 1;
+}
+
+void RobotWorld::syncToOde(int group)
+{
+  for (int b : groups_[group].bodies)
+  {
+    setOdePose(ode_bodies_[b], pose_[b]);
+    dBodySetLinearVel(ode_bodies_[b], linear_velocity_[b].x(), linear_velocity_[b].y(), linear_velocity_[b].z());
+    dBodySetAngularVel(ode_bodies_[b], angular_velocity_[b].x(), angular_velocity_[b].y(), angular_velocity_[b].z());
     dBodySetForce(ode_bodies_[b], 0, 0, 0);
     dBodySetTorque(ode_bodies_[b], 0, 0, 0);
+  }
+  ode_stale_[group] = 0;
+}
+
+void RobotWorld::syncFromOde(int group)
+{
+  for (int b : groups_[group].bodies)
+  {
+    const dReal* p = dBodyGetPosition(ode_bodies_[b]);
+    const dReal* r = dBodyGetRotation(ode_bodies_[b]);
+    const dReal* v = dBodyGetLinearVel(ode_bodies_[b]);
+    const dReal* w = dBodyGetAngularVel(ode_bodies_[b]);
+    pose_[b] = KDL::Frame(KDL::Rotation(r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10]),
+                          KDL::Vector(p[0], p[1], p[2]));
+    linear_velocity_[b] = KDL::Vector(v[0], v[1], v[2]);
+    angular_velocity_[b] = KDL::Vector(w[0], w[1], w[2]);
+  }
+  for (int j : groups_[group].joints)
+  {
+    const KDL::Frame& child = pose_[joints_[j].body];
+    anchor_[j] = child * anchor_in_body_[j];
+    axis_[j] = child.M * axis_in_body_[j];
+    q_[j] = dJointGetHingeAngle(hinges_[j]);
+    qd_[j] = dJointGetHingeAngleRate(hinges_[j]);
   }
 }
 
 void RobotWorld::readJoints(double* q, double* qd) const
 {
-  for (std::size_t j = 0; j < hinges_.size(); ++j)
-  {
-    q[j] = dJointGetHingeAngle(hinges_[j]);
-    qd[j] = dJointGetHingeAngleRate(hinges_[j]);
-  }
+  std::copy(q_.begin(), q_.end(), q);
+  std::copy(qd_.begin(), qd_.end(), qd);
 }
 
 double RobotWorld::constraintTorque(int joint) const
@@ -546,30 +592,19 @@ double RobotWorld::constraintTorque(int joint) const
   // Feedback gives the force and the torque about the body's centre of mass; the hinge's point force acts at
   // the anchor, so the torque about the anchor leaves the pure torques of the motor and the limit.
   const dJointFeedback& f = feedback_[joint];
-  dVector3 anchor, axis;
-  dJointGetHingeAnchor(hinges_[joint], anchor);
-  dJointGetHingeAxis(hinges_[joint], axis);
-  const dReal* com = dBodyGetPosition(ode_bodies_[joints_[joint].body]);
-  const KDL::Vector r(com[0] - anchor[0], com[1] - anchor[1], com[2] - anchor[2]);
+  const KDL::Vector r = pose_[joints_[joint].body].p - anchor_[joint];
   const KDL::Vector torque = KDL::Vector(f.t1[0], f.t1[1], f.t1[2]) + r * KDL::Vector(f.f1[0], f.f1[1], f.f1[2]);
-  return torque.x() * axis[0] + torque.y() * axis[1] + torque.z() * axis[2];
+  return KDL::dot(torque, axis_[joint]);
 }
 
 void RobotWorld::gravityTorques(double* tau) const
 {
-  for (std::size_t j = 0; j < hinges_.size(); ++j)
+  for (std::size_t j = 0; j < joints_.size(); ++j)
   {
-    dVector3 anchor, axis;
-    dJointGetHingeAnchor(hinges_[j], anchor);
-    dJointGetHingeAxis(hinges_[j], axis);
-    const KDL::Vector a(anchor[0], anchor[1], anchor[2]), u(axis[0], axis[1], axis[2]);
     KDL::Vector moment = KDL::Vector::Zero();
     for (int b : downstream_[j])
-    {
-      const dReal* c = dBodyGetPosition(ode_bodies_[b]);
-      moment += (KDL::Vector(c[0], c[1], c[2]) - a) * KDL::Vector(0, 0, bodies_[b].mass * params_.gravity);
-    }
-    tau[j] = KDL::dot(moment, u);
+      moment += (pose_[b].p - anchor_[j]) * KDL::Vector(0, 0, bodies_[b].mass * params_.gravity);
+    tau[j] = KDL::dot(moment, axis_[j]);
   }
 }
 
@@ -581,7 +616,7 @@ void RobotWorld::setMotor(int joint, double velocity, double max_torque)
 
 void RobotWorld::addTorque(int joint, double torque)
 {
-  dJointAddHingeTorque(hinges_[joint], torque);
+  pending_torque_[joint] += torque;
 }
 
 bool RobotWorld::contactPossible(int group) const
@@ -611,93 +646,80 @@ void RobotWorld::inverseDynamics(const double* qd, const double* qdd, double* ta
   d.w.resize(nb);
   d.alpha.resize(nb);
   d.acc.resize(nb);
-  d.com.resize(nb);
-  d.rot.resize(nb);
   d.f.resize(nj);
   d.n.resize(nj);
-  d.u.resize(nj);
-  d.anchor.resize(nj);
-  auto& w = d.w;
-  auto& alpha = d.alpha;
-  auto& acc = d.acc;
-  auto& com = d.com;
-  auto& rot = d.rot;
-  auto& f = d.f;
-  auto& n = d.n;
-  auto& u = d.u;
-  auto& anchor = d.anchor;
-  for (std::size_t b = 0; b < nb; ++b)
-  {
-    const dReal* p = dBodyGetPosition(ode_bodies_[b]);
-    const dReal* r = dBodyGetRotation(ode_bodies_[b]);
-    com[b] = KDL::Vector(p[0], p[1], p[2]);
-    rot[b] = KDL::Rotation(r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10]);
-  }
   const KDL::Vector base_acc(0, 0, -params_.gravity);
   for (std::size_t j = 0; j < nj; ++j)
   {
-    dVector3 a, x;
-    dJointGetHingeAnchor(hinges_[j], a);
-    dJointGetHingeAxis(hinges_[j], x);
-    anchor[j] = KDL::Vector(a[0], a[1], a[2]);
-    u[j] = KDL::Vector(x[0], x[1], x[2]);
     const int p = joints_[j].parent_body, b = joints_[j].body;
-    const KDL::Vector wp = p >= 0 ? w[p] : KDL::Vector::Zero();
-    const KDL::Vector ap = p >= 0 ? alpha[p] : KDL::Vector::Zero();
+    const KDL::Vector& u = axis_[j];
+    const KDL::Vector wp = p >= 0 ? d.w[p] : KDL::Vector::Zero();
+    const KDL::Vector ap = p >= 0 ? d.alpha[p] : KDL::Vector::Zero();
     // Acceleration of the anchor as a point of the parent body.
     KDL::Vector a_anchor = base_acc;
     if (p >= 0)
     {
-      const KDL::Vector r = anchor[j] - com[p];
-      a_anchor = acc[p] + ap * r + wp * (wp * r);
+      const KDL::Vector r = anchor_[j] - pose_[p].p;
+      a_anchor = d.acc[p] + ap * r + wp * (wp * r);
     }
-    w[b] = wp + qd[j] * u[j];
-    alpha[b] = ap + qdd[j] * u[j] + wp * (qd[j] * u[j]);
-    const KDL::Vector r = com[b] - anchor[j];
-    acc[b] = a_anchor + alpha[b] * r + w[b] * (w[b] * r);
+    d.w[b] = wp + qd[j] * u;
+    d.alpha[b] = ap + qdd[j] * u + wp * (qd[j] * u);
+    const KDL::Vector r = pose_[b].p - anchor_[j];
+    d.acc[b] = a_anchor + d.alpha[b] * r + d.w[b] * (d.w[b] * r);
   }
   for (std::size_t jj = nj; jj-- > 0;)
   {
     const int b = joints_[jj].body;
     const std::array<double, 9>& I = body_inertia_[b];
+    const KDL::Rotation& R = pose_[b].M;
     // Inertia in the world frame applied to a vector: R I R^T v.
     auto inertiaTimes = [&](const KDL::Vector& v) {
-      const KDL::Vector local = rot[b].Inverse(v);
-      const KDL::Vector out(I[0] * local.x() + I[1] * local.y() + I[2] * local.z(),
-                            I[3] * local.x() + I[4] * local.y() + I[5] * local.z(),
-                            I[6] * local.x() + I[7] * local.y() + I[8] * local.z());
-      return rot[b] * out;
+      const KDL::Vector local = R.Inverse(v);
+      return R * KDL::Vector(I[0] * local.x() + I[1] * local.y() + I[2] * local.z(),
+                             I[3] * local.x() + I[4] * local.y() + I[5] * local.z(),
+                             I[6] * local.x() + I[7] * local.y() + I[8] * local.z());
     };
-    const KDL::Vector force = bodies_[b].mass * acc[b];
-    KDL::Vector moment = inertiaTimes(alpha[b]) + w[b] * inertiaTimes(w[b]) + (com[b] - anchor[jj]) * force;
+    const KDL::Vector force = bodies_[b].mass * d.acc[b];
+    KDL::Vector moment = inertiaTimes(d.alpha[b]) + d.w[b] * inertiaTimes(d.w[b]) + (pose_[b].p - anchor_[jj]) * force;
     KDL::Vector total = force;
     for (int k : child_joints_[b])
     {
-      total += f[k];
-      moment += n[k] + (anchor[k] - anchor[jj]) * f[k];
+      total += d.f[k];
+      moment += d.n[k] + (anchor_[k] - anchor_[jj]) * d.f[k];
     }
-    f[jj] = total;
-    n[jj] = moment;
-    tau[jj] = KDL::dot(u[jj], moment);
+    d.f[jj] = total;
+    d.n[jj] = moment;
+    tau[jj] = KDL::dot(axis_[jj], moment);
   }
 }
 
 void RobotWorld::step(double dt, const std::vector<char>* solve)
 {
-  // Groups left out are disabled for this step, so that ODE skips their islands.
-  if (solve)
-    for (std::size_t b = 0; b < bodies_.size(); ++b)
+  auto solved = [&](int group) { return !solve || (*solve)[group]; };
+  // Bring ODE's bodies up to date where the fast path moved them; leave the other islands out of the step.
+  for (std::size_t g = 0; g < groups_.size(); ++g)
+  {
+    if (solved(static_cast<int>(g)) && ode_stale_[g])
+      syncToOde(static_cast<int>(g));
+    for (int b : groups_[g].bodies)
     {
-      if ((*solve)[body_group_[b]])
+      if (solved(static_cast<int>(g)))
         dBodyEnable(ode_bodies_[b]);
       else
         dBodyDisable(ode_bodies_[b]);
     }
+  }
+  for (std::size_t j = 0; j < joints_.size(); ++j)
+  {
+    if (pending_torque_[j] != 0.0 && solved(joint_group_[j]))
+      dJointAddHingeTorque(hinges_[j], pending_torque_[j]);
+    pending_torque_[j] = 0.0;
+  }
   contacts_last_step_ = 0;
   dContactGeom contacts[4];
   for (std::size_t t = 0; t < tips_.size(); ++t)
   {
-    if (solve && !(*solve)[body_group_[tips_[t].body]])
+    if (!solved(body_group_[tips_[t].body]))
       continue;
     const KDL::Vector tip = tipPosition(static_cast<int>(t));
     const double r = tips_[t].radius;
@@ -728,31 +750,25 @@ void RobotWorld::step(double dt, const std::vector<char>* solve)
   else
     dWorldStep(world_, dt);
   dJointGroupEmpty(contact_group_);
-  if (solve)
-    for (dBodyID b : ode_bodies_)
-      dBodyEnable(b);
+  for (std::size_t g = 0; g < groups_.size(); ++g)
+    if (solved(static_cast<int>(g)))
+      syncFromOde(static_cast<int>(g));
 }
 
 KDL::Frame RobotWorld::bodyPose(int body) const
 {
-  const dReal* p = dBodyGetPosition(ode_bodies_[body]);
-  const dReal* r = dBodyGetRotation(ode_bodies_[body]);
-  return KDL::Frame(KDL::Rotation(r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10]),
-                    KDL::Vector(p[0], p[1], p[2]));
+  return pose_[body];
 }
 
 KDL::Frame RobotWorld::linkPose(int link) const
 {
   const LinkInfo& l = links_[link];
-  return l.body < 0 ? l.pose : bodyPose(l.body) * l.pose;
+  return l.body < 0 ? l.pose : pose_[l.body] * l.pose;
 }
 
 KDL::Vector RobotWorld::tipPosition(int tip) const
 {
-  dVector3 p;
-  const KDL::Vector& local = tips_[tip].position;
-  dBodyGetRelPointPos(ode_bodies_[tips_[tip].body], local.x(), local.y(), local.z(), p);
-  return KDL::Vector(p[0], p[1], p[2]);
+  return pose_[tips_[tip].body] * tips_[tip].position;
 }
 
 }  // namespace drum_sim_ode

@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -42,6 +43,13 @@ std::string readFile(const std::string& path)
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+double cpuSeconds()
+{
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + t.tv_nsec * 1e-9;
 }
 
 double option(int argc, char** argv, const char* name, double fallback)
@@ -99,6 +107,7 @@ int physics(int argc, char** argv)
   double frame_wall = 0.0;
   int frames = 0;
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = cpuSeconds();
   while (sim.timeNs() < end)
   {
     sim.step();
@@ -111,11 +120,13 @@ int physics(int argc, char** argv)
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu = cpuSeconds() - cpu_start;
   const auto& c = sim.stepCounts();
   const double group_steps = static_cast<double>(c.fast + c.contact + c.limit + c.torque + c.disabled);
-  std::printf("{\"sim_s\": %.3f, \"wall_s\": %.4f, \"rtf\": %.2f, \"step_us\": %.3f, \"frame_us\": %.1f, "
-              "\"frames\": %d, \"hits\": %zu, \"strokes\": %zu, \"fast_share\": %.3f}\n",
-              sim.timeNs() * 1e-9, wall, sim.timeNs() * 1e-9 / wall,
+  std::printf("{\"sim_s\": %.3f, \"wall_s\": %.4f, \"rtf\": %.2f, \"cpu_s\": %.4f, \"rtf_cpu\": %.2f, "
+              "\"step_us\": %.3f, \"frame_us\": %.1f, \"frames\": %d, \"hits\": %zu, \"strokes\": %zu, "
+              "\"fast_share\": %.3f}\n",
+              sim.timeNs() * 1e-9, wall, sim.timeNs() * 1e-9 / wall, cpu, sim.timeNs() * 1e-9 / cpu,
               (wall - frame_wall) / static_cast<double>(sim.stepCount()) * 1e6,
               frames ? frame_wall / frames * 1e6 : 0.0, frames, sim.hits().size(), groove(seconds).size(),
               group_steps > 0 ? c.fast / group_steps : 0.0);
@@ -180,7 +191,7 @@ int node(int argc, char** argv)
   const JointTrajectory t = makeDemoTrajectory(urdf, kit, ready, groove(seconds));
 
   std::size_t clocks = 0, states = 0, images = 0, infos = 0, tfs = 0, windows = 0, hits = 0;
-  int64_t last_window_end = 0;
+  int64_t first_window_start = -1, last_window_end = -1;
   bool tiled = true;
   drum_msgs::TrialDone done;
   bool finished = false;
@@ -192,7 +203,10 @@ int node(int argc, char** argv)
   ros::Subscriber s6 = nh.subscribe<drum_msgs::DrumHits>("/drum/hits", 0, [&](const drum_msgs::DrumHits::ConstPtr& m) {
     ++windows;
     hits += m->hits.size();
-    tiled = tiled && static_cast<int64_t>(m->window_start.toNSec()) == last_window_end;
+    if (first_window_start < 0)
+      first_window_start = static_cast<int64_t>(m->window_start.toNSec());
+    else
+      tiled = tiled && static_cast<int64_t>(m->window_start.toNSec()) == last_window_end;
     last_window_end = static_cast<int64_t>(m->window_end.toNSec());
   });
   ros::Subscriber s7 = nh.subscribe<drum_msgs::TrialDone>("/drum_sim/trial_done", 10, [&](const drum_msgs::TrialDone::ConstPtr& m) {
@@ -227,12 +241,16 @@ int node(int argc, char** argv)
   spinner.stop();
   if (!finished)
     throw std::runtime_error("no trial_done before the timeout");
-  const double sim_s = done.end.toSec();
+  const double sim_s = (done.end - done.start).toSec();  // the trial started when it was sent (stamp 0)
   std::printf("{\"sim_s\": %.3f, \"wall_s\": %.4f, \"rtf\": %.2f, \"trial_ok\": %s, \"hits\": %u, "
               "\"received\": {\"clock\": %zu, \"joint_states\": %zu, \"image_raw\": %zu, \"camera_info\": %zu, "
               "\"tf\": %zu, \"hits_windows\": %zu, \"hits\": %zu}, \"windows_tile\": %s}\n",
               sim_s, wall, sim_s / wall, done.ok ? "true" : "false", done.hits, clocks, states, images, infos, tfs,
-              windows, hits, tiled && last_window_end == static_cast<int64_t>(done.end.toNSec()) ? "true" : "false");
+              windows, hits,
+              tiled && first_window_start == static_cast<int64_t>(done.start.toNSec()) &&
+                      last_window_end == static_cast<int64_t>(done.end.toNSec()) ?
+                  "true" :
+                  "false");
   return done.ok ? 0 : 1;
 }
 

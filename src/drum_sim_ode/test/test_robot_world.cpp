@@ -94,12 +94,16 @@ TEST(RobotWorld, BodiesSitWhereKdlPutsTheLinksAndHingesMeasureTheAngles)
     for (const JointInfo& j : world.joints())
       q.push_back(std::uniform_real_distribution<double>(j.lower + 0.1, j.upper - 0.1)(rng));
     world.setPositions(q);
+    // One tiny ODE step with every motor holding, then the angles as the ODE hinges measure them.
+    for (std::size_t j = 0; j < q.size(); ++j)
+      world.setMotor(static_cast<int>(j), 0.0, 1e6);
+    world.step(1e-9);
     std::vector<double> measured(q.size()), rate(q.size());
     world.readJoints(measured.data(), rate.data());
     for (std::size_t j = 0; j < q.size(); ++j)
     {
       EXPECT_NEAR(measured[j], q[j], 1e-9) << world.joints()[j].name;
-      EXPECT_NEAR(rate[j], 0.0, 1e-12);
+      EXPECT_NEAR(rate[j], 0.0, 1e-6);
     }
     for (const drum_description::StickChain* chain : { &left, &right })
     {

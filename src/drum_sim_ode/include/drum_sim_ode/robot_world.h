@@ -131,7 +131,7 @@ public:
 
   // Puts every body where the joint angles q (one per joints()) place it, at rest, with no contacts.
   void setPositions(const std::vector<double>& q);
-  // Joint angles and rates as the ODE hinges measure them.
+  // Joint angles and rates: as set, or as the ODE hinges measured them after a step ODE solved.
   void readJoints(double* q, double* qd) const;
   // The torque the hinge's motor and limit put on its body about the axis during the last step (N m).
   double constraintTorque(int joint) const;
@@ -139,7 +139,7 @@ public:
   void gravityTorques(double* tau) const;
   // Velocity motor of a joint for the next step: reach `velocity` (rad/s) with at most `max_torque` (N m).
   void setMotor(int joint, double velocity, double max_torque);
-  // Adds a torque (N m) between the joint's body and its parent for the next step.
+  // Adds a torque (N m) between the joint's body and its parent for the next step ODE solves.
   void addTorque(int joint, double torque);
   // The independent parts of the robot: each chain hanging from the static base (left arm, right arm, head),
   // its joints, bodies and stick tips. ODE solves each as its own island.
@@ -191,16 +191,22 @@ private:
   std::vector<std::array<double, 9>> body_inertia_;  // per body: inertia about the COM in the body frame
   struct Dynamics  // inverse dynamics work space, kept to spare allocations
   {
-    std::vector<KDL::Vector> w, alpha, acc, com, f, n, u, anchor;
-    std::vector<KDL::Rotation> rot;
+    std::vector<KDL::Vector> w, alpha, acc, f, n;
   };
   mutable Dynamics dynamics_;
-  struct Kinematics  // setState work space
-  {
-    std::vector<KDL::Frame> body_pose;
-    std::vector<KDL::Vector> axis, anchor;
-  };
-  Kinematics kinematics_;
+  void syncToOde(int group);
+  void syncFromOde(int group);
+
+  // The state of every body and joint. The fast path (setState) keeps it up to date by kinematics alone; an
+  // island's ODE bodies are brought up to date from it only when ODE is to solve that island, and it is read
+  // back from them afterwards.
+  std::vector<KDL::Frame> pose_;  // per body: its frame (origin at the centre of mass)
+  std::vector<KDL::Vector> linear_velocity_, angular_velocity_;
+  std::vector<KDL::Vector> axis_, anchor_;  // per joint, in the base frame
+  std::vector<double> q_, qd_;
+  std::vector<char> ode_stale_;             // per group: ODE's bodies lag behind the state
+  std::vector<double> pending_torque_;      // per joint, for the next step ODE solves
+  std::vector<KDL::Vector> anchor_in_body_, axis_in_body_;  // per joint, in the frame of the body it moves
 
   dWorldID world_ = nullptr;
   dJointGroupID contact_group_ = nullptr;
