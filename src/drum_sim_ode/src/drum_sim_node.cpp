@@ -384,15 +384,23 @@ int main(int argc, char** argv)
     camera_params.horizontal_fov = param.number("camera/horizontal_fov", 1.3, 0.01, 3.0);
     camera_params.optical_frame = param.text("camera/frame", "head_camera_optical");
     camera_params.floor_height = param.number("camera/floor_height", -0.93, -100.0, 100.0);
-    drum_sim_ode::validateRunnerParams(runner_params, sim_params.step_ns);
+    try
+    {
+      drum_sim_ode::validateRunnerParams(runner_params, sim_params.step_ns);
+    }
+    catch (const ModelError& e)  // "name: problem", the name relative to this node's namespace
+    {
+      throw ParamError("parameter " + pnh.resolveName(std::string(e.what()).substr(0, std::string(e.what()).find(':'))) +
+                       std::string(e.what()).substr(std::string(e.what()).find(':')));
+    }
 
     std::string urdf, kit_text;
     if (!nh.getParam("robot_description", urdf))
       throw ParamError("parameter " + nh.resolveName("robot_description") +
-                       " is missing (drum_description/launch/description.launch loads it)");
+                       " is missing or not a string (drum_description/launch/description.launch loads it)");
     if (!nh.getParam("kit_description", kit_text))
       throw ParamError("parameter " + nh.resolveName("kit_description") +
-                       " is missing (drum_description/launch/description.launch loads it)");
+                       " is missing or not a string (drum_description/launch/description.launch loads it)");
     const drum_description::Kit kit = drum_description::Kit::fromString(kit_text, "kit_description");
     XmlRpc::XmlRpcValue ready_param;
     std::map<std::string, double> ready;
@@ -409,7 +417,8 @@ int main(int argc, char** argv)
       else
         throw ParamError("parameter " + nh.resolveName("ready_pose/" + entry.first) + " must be a number");
     }
-    sim = std::make_unique<drum_sim_ode::Simulation>(urdf, kit, ready, sim_params, "robot_description");
+    sim = std::make_unique<drum_sim_ode::Simulation>(urdf, kit, ready, sim_params, "parameter " +
+                                                                                           nh.resolveName("robot_description"));
     if (camera_enabled)
       camera = std::make_unique<drum_sim_ode::HeadCameraRenderer>(sim->world(), camera_params);
   }
@@ -428,8 +437,10 @@ int main(int argc, char** argv)
     const ros::Publisher* p = outputs.publisher(nh.resolveName(topic));
     if (!p)
     {
-      ROS_FATAL("drum_sim: parameter %s names '%s', which is not a topic this node publishes",
+      ROS_FATAL("drum_sim: %s names '%s', which is not a topic this node publishes",
                 param.where("wait_for_subscribers").c_str(), topic.c_str());
+      std::fprintf(stderr, "drum_sim: %s names '%s', which is not a topic this node publishes\n",
+                   param.where("wait_for_subscribers").c_str(), topic.c_str());
       return 2;
     }
     waited.push_back(p);
