@@ -12,6 +12,8 @@ cfm: 1.0e-9                   # constraint force mixing (softness of every const
 contact_friction: 0.6         # Coulomb friction of a stick tip on a drum surface
 contact_bounce_velocity: 0.05 # m/s: slower impacts do not bounce (restitution per drum is in the kit)
 surface_thickness: 0.02       # m, depth of each playing surface's collision cylinder (more than a step's travel)
+fast_path: true               # compute directly the steps ODE's solver has nothing to decide (no contact, no joint
+                              # at a stop, no motor near its effort limit); false: dWorldStep for every step
 
 # --- joint position control --------------------------------------------------------------------------------------
 position_gain: 200.0          # 1/s: share of the tracking error a joint motor removes per second (at most 1/step)

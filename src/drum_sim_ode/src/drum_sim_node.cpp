@@ -364,6 +364,7 @@ int main(int argc, char** argv)
     sim_params.controller.position_gain = param.number("position_gain", 200.0, 0.0, 1e6);
     sim_params.controller.gravity_compensation = param.flag("gravity_compensation", true);
     sim_params.rearm_height = param.number("rearm_height", 0.005, 0.0, 1.0);
+    sim_params.fast_path = param.flag("fast_path", true);
 
     real_time_factor = param.number("real_time_factor", 0.0, 0.0, 1000.0);
     runner_params.clock_period_ns = period(param.number("clock_rate", 200.0, 0.0, 1e6));

@@ -246,3 +246,16 @@ TEST(Simulation, BadReadyPoseIsNamed)
   ready["left_e1"] = 3.0;
   EXPECT_THROW(Simulation(description().urdf, description().kit, ready, {}), ModelError);
 }
+
+TEST(Simulation, QuickSolverStrikesToo)
+{
+  SimulationParams params;
+  params.world.solver = "quick";
+  params.fast_path = false;
+  Simulation sim(description().urdf, description().kit, description().ready, params);
+  sim.setTrajectory(makeDemoTrajectory(description().urdf, description().kit, description().ready, { { 1.5, "SD" } }),
+                    0);
+  runUntil(sim, 2.0);
+  ASSERT_EQ(sim.hits().size(), 1u);
+  EXPECT_NEAR(sim.hits()[0].stamp_ns * 1e-9, 1.4596, 1e-3);
+}

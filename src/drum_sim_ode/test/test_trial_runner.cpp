@@ -137,6 +137,35 @@ TEST(TrialRunner, TrialsTileTimeAndEveryStreamRunsOnWithoutGapOrRepeat)
   EXPECT_NEAR(out.positions[after][0], sim.readyPose()[0], 1e-9);
 }
 
+TEST(TrialRunner, IdenticalRunsPublishIdenticalData)
+{
+  std::vector<Recorder> runs(2);
+  for (Recorder& out : runs)
+  {
+    Simulation sim(description().urdf, description().kit, description().ready, {});
+    TrialRunner runner(sim, params(), out);
+    ASSERT_EQ(runner.submit(makeDemoTrajectory(description().urdf, description().kit, description().ready,
+                                               { { 1.5, "SD" }, { 1.6, "HH" } }),
+                            0),
+              "");
+    runTrial(runner);
+  }
+  EXPECT_EQ(runs[0].joint_states, runs[1].joint_states);
+  EXPECT_EQ(runs[0].positions, runs[1].positions);  // exact: operator== on doubles
+  ASSERT_EQ(runs[0].windows.size(), runs[1].windows.size());
+  std::size_t hits = 0;
+  for (std::size_t k = 0; k < runs[0].windows.size(); ++k)
+  {
+    ASSERT_EQ(runs[0].windows[k].hits.size(), runs[1].windows[k].hits.size());
+    for (std::size_t h = 0; h < runs[0].windows[k].hits.size(); ++h, ++hits)
+    {
+      EXPECT_EQ(runs[0].windows[k].hits[h].stamp_ns, runs[1].windows[k].hits[h].stamp_ns);
+      EXPECT_EQ(runs[0].windows[k].hits[h].speed, runs[1].windows[k].hits[h].speed);
+    }
+  }
+  EXPECT_EQ(hits, 2u);
+}
+
 TEST(TrialRunner, BadTrajectoriesAreRefusedAndSaySo)
 {
   Simulation sim(description().urdf, description().kit, description().ready, {});
