@@ -22,6 +22,7 @@
   <depend>urdfdom</depend>
   <depend>libode-dev</depend>
   <depend>libosmesa6-dev</depend>
+  <depend>libopencv-dev</depend>  <!-- save_head_camera writes PNGs -->
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>
