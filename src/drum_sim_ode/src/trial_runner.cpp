@@ -1,6 +1,7 @@
 #include "drum_sim_ode/trial_runner.h"
 
 #include <algorithm>
+#include <numeric>
 #include <sstream>
 
 namespace drum_sim_ode
@@ -28,10 +29,20 @@ void validateRunnerParams(const RunnerParams& p, int64_t step_ns)
     throw ModelError("tail must not be negative");
 }
 
+int64_t streamPhasePeriod(const RunnerParams& p)
+{
+  int64_t lcm = p.hits_window_ns;
+  for (int64_t period : { p.clock_period_ns, p.joint_state_period_ns, p.tf_period_ns, p.camera_period_ns })
+    if (period > 0)
+      lcm = std::lcm(lcm, period);
+  return lcm;
+}
+
 TrialRunner::TrialRunner(Simulation& sim, const RunnerParams& params, RunnerOutputs& outputs)
   : sim_(sim), params_(params), outputs_(outputs)
 {
   validateRunnerParams(params_, sim_.params().step_ns);
+  alignment_ns_ = streamPhasePeriod(params_);
 }
 
 std::string TrialRunner::submit(const JointTrajectory& trajectory, int64_t stamp_ns)
@@ -62,8 +73,7 @@ std::string TrialRunner::submit(const JointTrajectory& trajectory, int64_t stamp
   }
   state_ = State::Ready;
   const int64_t wanted = std::max(sim_.trajectoryEndNs() + params_.tail_ns, sim_.timeNs() + sim_.params().step_ns);
-  const int64_t w = params_.hits_window_ns;
-  end_ns_ = (wanted + w - 1) / w * w;
+  end_ns_ = (wanted + alignment_ns_ - 1) / alignment_ns_ * alignment_ns_;
   return "";
 }
 

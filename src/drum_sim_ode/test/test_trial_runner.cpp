@@ -92,9 +92,10 @@ TEST(TrialRunner, TrialsTileTimeAndEveryStreamRunsOnWithoutGapOrRepeat)
   EXPECT_EQ(one.trial, 0u);
   EXPECT_EQ(one.start_ns, 0);
   EXPECT_EQ(one.end_ns, first_end);
-  EXPECT_EQ(one.end_ns % p.hits_window_ns, 0);
+  EXPECT_EQ(streamPhasePeriod(p), 20000000);  // lcm of 5 ms states/clock, 10 ms windows, 20 ms frames/tf
+  EXPECT_EQ(one.end_ns % streamPhasePeriod(p), 0);
   EXPECT_GE(one.end_ns, stroke(1.5).points.back().time_from_start_ns + p.tail_ns);
-  EXPECT_LT(one.end_ns, stroke(1.5).points.back().time_from_start_ns + p.tail_ns + p.hits_window_ns);
+  EXPECT_LT(one.end_ns, stroke(1.5).points.back().time_from_start_ns + p.tail_ns + streamPhasePeriod(p));
   EXPECT_EQ(one.hits, 1u);
   EXPECT_EQ(runner.state(), TrialRunner::State::Paused);
   EXPECT_EQ(runner.now(), one.end_ns);  // paused where it ended; the world is back in the ready pose
@@ -135,6 +136,33 @@ TEST(TrialRunner, TrialsTileTimeAndEveryStreamRunsOnWithoutGapOrRepeat)
   // Right after the pause the arm is back at the ready pose; nothing is published twice for one time.
   const std::size_t after = (one.end_ns / p.joint_state_period_ns) + 1;
   EXPECT_NEAR(out.positions[after][0], sim.readyPose()[0], 1e-9);
+}
+
+TEST(TrialRunner, ATrialStartedWhereTheLastEndedRepeatsItRelativeToItsStart)
+{
+  Simulation sim(description().urdf, description().kit, description().ready, {});
+  Recorder out;
+  TrialRunner runner(sim, params(), out);
+  for (int trial = 0; trial < 2; ++trial)
+  {
+    ASSERT_EQ(runner.submit(stroke(1.5), 0), "");
+    runTrial(runner);
+  }
+  const int64_t start1 = out.done[1].start_ns;
+  ASSERT_EQ(start1, out.done[0].end_ns);
+  const auto first = std::find(out.joint_states.begin(), out.joint_states.end(), start1) - out.joint_states.begin();
+  ASSERT_EQ(static_cast<std::size_t>(first) * 2, out.joint_states.size() - 1);  // two trials of the same length
+  for (std::size_t k = 0; k < static_cast<std::size_t>(first); ++k)
+  {
+    ASSERT_EQ(out.joint_states[first + 1 + k] - start1, out.joint_states[k + 1]);
+    ASSERT_EQ(out.positions[first + 1 + k], out.positions[k + 1]) << "state " << k + 1;
+  }
+  std::vector<int64_t> onsets;
+  for (const HitsWindow& w : out.windows)
+    for (const DrumHit& h : w.hits)
+      onsets.push_back(h.stamp_ns);
+  ASSERT_EQ(onsets.size(), 2u);
+  EXPECT_EQ(onsets[1] - start1, onsets[0]);
 }
 
 TEST(TrialRunner, IdenticalRunsPublishIdenticalData)

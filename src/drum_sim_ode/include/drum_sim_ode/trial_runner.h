@@ -3,8 +3,8 @@
 //
 // Time starts at 0, paused. A trajectory is accepted only while paused; its start is an absolute sim time
 // (0: now) that must not be in the past. start() lets time run: the robot holds until the start, follows the
-// trajectory, holds the last point for the tail, and at the end (rounded up to a hits window so that every
-// window of the trial is out) the trial is reported done, the world is reset to the ready pose and time pauses
+// trajectory, holds the last point for the tail, and at the end (rounded up to streamPhasePeriod(), so that
+// every window of the trial is out and the next trial starts in phase with every stream) the trial is reported done, the world is reset to the ready pose and time pauses
 // again, never going back. Everything is published at multiples of its period from sim time 0, and a sim
 // time's messages are published once, when time first reaches it, so consecutive trials continue every stream
 // without a gap or a repeat. Hits windows [k W, (k + 1) W) go out when time reaches (k + 1) W.
@@ -32,6 +32,11 @@ struct RunnerParams
 // Throws ModelError naming the parameter (as in config/sim.yaml) when a period is not a whole, positive
 // number of physics steps or the tail is negative.
 void validateRunnerParams(const RunnerParams& params, int64_t step_ns);
+
+// The least common multiple of every stream's period. Trials end (and the next one starts) on a multiple
+// of it, so every trial sees every stream in the same phase: the same trajectory and seed give the same
+// data relative to the trial's start, whichever trials came before it on the same simulator.
+int64_t streamPhasePeriod(const RunnerParams& params);
 
 struct HitsWindow
 {
@@ -98,6 +103,7 @@ private:
   State state_ = State::Paused;
   uint32_t trials_ = 0;
   int64_t end_ns_ = 0;
+  int64_t alignment_ns_ = 0;  // streamPhasePeriod(params_)
   int64_t published_until_ns_ = -1;  // latest sim time whose messages are out
   std::size_t hits_taken_ = 0;       // of sim_.hits()
   std::vector<DrumHit> pending_;     // found, not yet in a published window
