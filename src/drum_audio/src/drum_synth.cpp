@@ -116,6 +116,12 @@ void DrumSynth::reset(std::uint64_t position)
   last_housekeeping_ = std::numeric_limits<std::uint64_t>::max();
 }
 
+void DrumSynth::startTrial(std::uint64_t position)
+{
+  reset(position);
+  origin_ = position;
+}
+
 bool DrumSynth::silent() const
 {
   if (!limiter_.idle() || noise_.active() || noise_.floorOn() || modes_.active())
@@ -187,7 +193,7 @@ __attribute__((target_clones("avx2", "default"))) float reduceLanes(const v8f* a
 void DrumSynth::finish(std::size_t n, float* out)
 {
   std::memset(out, 0, n * sizeof(float));
-  noise_.renderFloor(position_, n, out);
+  noise_.renderFloor(position_ - origin_, n, out);
   const float peak = reduceLanes(acc_, n, out);
   // Below the threshold, with no gain reduction under way, the limiter is exactly the identity.
   if (limiter_.idle() && !(peak > static_cast<float>(config_.limiter_threshold)))
@@ -206,7 +212,7 @@ void DrumSynth::render(float* out, std::size_t n)
 {
   while (n > 0)
   {
-    if (position_ % kBlock == 0 && position_ != last_housekeeping_)
+    if ((position_ - origin_) % kBlock == 0 && position_ != last_housekeeping_)
     {
       housekeeping();
       last_housekeeping_ = position_;
@@ -216,7 +222,7 @@ void DrumSynth::render(float* out, std::size_t n)
       const Hit& h = pending_[head_++];
       voices_[h.drum]->strike(strikeOf(h.drum, h.speed, h.radius));
     }
-    std::size_t len = std::min<std::size_t>(n, kBlock - position_ % kBlock);
+    std::size_t len = std::min<std::size_t>(n, kBlock - (position_ - origin_) % kBlock);
     if (head_ < pending_.size())
       len = std::min<std::uint64_t>(len, pending_[head_].sample - position_);
 
@@ -231,7 +237,7 @@ void DrumSynth::render(float* out, std::size_t n)
       for (Voice* v : rendering_)
         v->render(len, acc_);
       modes_.render(len, acc_);
-      noise_.render(position_, len, acc_);
+      noise_.render(position_ - origin_, len, acc_);
       finish(len, out);
     }
     out += len;

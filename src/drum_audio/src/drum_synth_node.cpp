@@ -15,7 +15,10 @@
 
 #include <drum_msgs/AudioChunk.h>
 #include <drum_msgs/DrumHits.h>
+#include <drum_msgs/TrialDone.h>
 #include <ros/ros.h>
+
+#include <optional>
 
 #include <memory>
 #include <string>
@@ -50,6 +53,9 @@ public:
     pub_ = nh_.advertise<drum_msgs::AudioChunk>("drum/audio", 1000);
     // A deep queue: the simulator runs much faster than real time, and a dropped window would be a gap.
     sub_ = nh_.subscribe("drum/hits", 10000, &SynthNode::onHits, this, ros::TransportHints().tcpNoDelay());
+    // Each trial's audio starts afresh (silence, noise from its own origin), so that it depends on the trial
+    // alone and not on the trials a long-lived simulator ran before it.
+    done_sub_ = nh_.subscribe("drum_sim/trial_done", 100, &SynthNode::onTrialDone, this);
     ROS_INFO("drum_synth: %zu drums at %u Hz, noise floor %g RMS, seed %llu", synth_->drumCount(),
              synth_->sampleRate(), config.noise_level, static_cast<unsigned long long>(config.seed));
   }
@@ -90,6 +96,16 @@ private:
     pub_.publish(chunk);
   }
 
+  void onTrialDone(const drum_msgs::TrialDone::ConstPtr& msg)
+  {
+    if (!msg->ok)
+      return;
+    next_trial_sample_ = drum_audio::sampleAtNanos(msg->end.toNSec(), synth_->sampleRate());
+    if (synth_->position() > *next_trial_sample_)
+      ROS_WARN("drum_synth: the trial that ended at %.6f s was reported after its audio went on; the next trial's "
+               "audio will not start afresh", msg->end.toSec());
+  }
+
   void onHits(const drum_msgs::DrumHits::ConstPtr& msg)
   {
     const std::uint64_t start_ns = msg->window_start.toNSec(), end_ns = msg->window_end.toNSec();
@@ -101,10 +117,11 @@ private:
       return;
     }
     const std::uint64_t s0 = drum_audio::sampleAtNanos(start_ns, rate), s1 = drum_audio::sampleAtNanos(end_ns, rate);
-    if (!started_)
+    if (!started_ || (next_trial_sample_ && s0 == *next_trial_sample_))
     {
-      synth_->reset(s0);
+      synth_->startTrial(s0);
       started_ = true;
+      next_trial_sample_.reset();
     }
     else if (start_ns > last_end_ns_)
     {
@@ -155,7 +172,8 @@ private:
   ros::NodeHandle nh_, pnh_;
   std::unique_ptr<drum_audio::DrumSynth> synth_;
   ros::Publisher pub_;
-  ros::Subscriber sub_;
+  ros::Subscriber sub_, done_sub_;
+  std::optional<std::uint64_t> next_trial_sample_;  // where the next trial's audio starts afresh
   bool started_ = false;
   std::uint64_t last_end_ns_ = 0;
   Occurrences unknown_drum_, outside_, invalid_;

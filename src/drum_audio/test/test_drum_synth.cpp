@@ -240,6 +240,27 @@ TEST(DrumSynth, ResetContinuesTheStreamAnywhere)
   ASSERT_EQ(std::memcmp(a.data() + 20000, b.data(), b.size() * sizeof(float)), 0);
 }
 
+TEST(DrumSynth, ATrialSoundsTheSameWhereverItStarts)
+{
+  // startTrial: the same hits, relative to the trial's first sample, give the same samples (noise floor
+  // and drum noise included) whatever came before in the stream.
+  SynthConfig config;
+  DrumSynth first(kit(), config), later(kit(), config);
+  std::vector<float> a(20000), b(20000), before(7000);
+  first.startTrial(0);
+  later.addHit({ 100, 2, 2.0, 0.0 });  // a crash still ringing when the next trial starts
+  later.render(before.data(), before.size());
+  later.startTrial(7000);
+  for (std::size_t drum = 0; drum < 6; ++drum)
+  {
+    first.addHit({ 500 + 1000 * drum, drum, 1.2, 0.3 });
+    later.addHit({ 7000 + 500 + 1000 * drum, drum, 1.2, 0.3 });
+  }
+  first.render(a.data(), a.size());
+  later.render(b.data(), b.size());
+  ASSERT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
+}
+
 TEST(DrumSynth, RefusesHitsInThePastAndBadHits)
 {
   DrumSynth synth(kit(), quiet());

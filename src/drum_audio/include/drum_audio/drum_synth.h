@@ -57,6 +57,9 @@ public:
   // Silences everything, forgets pending hits, and continues the stream at `position` (the noise floor
   // there is what it would have been anyway: it depends on the sample index only).
   void reset(std::uint64_t position);
+  // Like reset(), and the stream's sample grid (noise, housekeeping blocks) starts over as at sample 0: what
+  // follows depends only on the hits from here on and the seed, wherever in the stream a trial starts.
+  void startTrial(std::uint64_t position);
 
   // Schedules a hit. false (and nothing scheduled) when its onset is before position(), the drum index is
   // out of range or the speed is not finite; a speed <= 0 is a silent touch and is accepted.
@@ -89,6 +92,7 @@ private:
   std::vector<Hit> pending_;  // by onset; hits of one onset in the order they were added
   std::size_t head_ = 0;
   std::uint64_t position_ = 0;
+  std::uint64_t origin_ = 0;  // the trial's first sample: noise and housekeeping blocks count from it
   std::uint64_t last_housekeeping_ = std::numeric_limits<std::uint64_t>::max();
   alignas(32) v8f acc_[kBlock];
 };
