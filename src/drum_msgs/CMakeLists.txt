@@ -5,6 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 find_package(catkin REQUIRED COMPONENTS message_generation std_msgs geometry_msgs)
 
 add_message_files(FILES Beat.msg Score.msg DrumHit.msg DrumHits.msg AudioChunk.msg TrialDone.msg)
+add_service_files(FILES PlayTab.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs)
