@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """One summary over every JUnit XML under a results folder (gtest, rostest, pytest); non-zero on failure.
 
-rostest writes each test node's results twice (rosunit-*.xml and the rostest-*.xml that wraps it);
-only the wrapper is counted.
+rostest writes each test node's results in rosunit-*.xml and wraps them in a rostest-*.xml whose one
+test case passes even when test cases of the node fail; so the rosunit files are counted, and a wrapper
+only when it failed itself (a test node that crashed or never reported).
 """
 import sys
 import xml.etree.ElementTree as ET
@@ -35,9 +36,11 @@ def count(path: Path) -> Tuple[int, int, int, List[str]]:
 def main(results: Path) -> int:
     totals: Dict[str, int] = {"passed": 0, "failed": 0, "skipped": 0}
     failures: List[str] = []
-    files = sorted(p for p in results.rglob("*.xml") if not p.name.startswith("rosunit-"))
+    files = sorted(results.rglob("*.xml"))
     for path in files:
         p, f, s, names = count(path)
+        if path.name.startswith("rostest-"):
+            p = s = 0
         totals["passed"] += p
         totals["failed"] += f
         totals["skipped"] += s
