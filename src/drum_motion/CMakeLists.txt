@@ -4,26 +4,52 @@ project(drum_motion)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-find_package(catkin REQUIRED COMPONENTS drum_msgs drum_description)
+find_package(catkin REQUIRED COMPONENTS drum_msgs drum_description roscpp roslib std_msgs trajectory_msgs
+  rosgraph_msgs)
+find_package(orocos_kdl REQUIRED)
+find_package(Eigen3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES drum_motion
-  CATKIN_DEPENDS drum_msgs drum_description)
+  CATKIN_DEPENDS drum_msgs drum_description roscpp roslib std_msgs trajectory_msgs rosgraph_msgs)
 
-# ROS-free: tabs, primitives and the strike planner.
-add_library(drum_motion src/tab.cpp)
-target_include_directories(drum_motion PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(drum_motion PUBLIC ${catkin_LIBRARIES})
+# ROS-free: tabs, the robot model, motion primitives, the strike planner and its forward-kinematics check.
+add_library(drum_motion src/tab.cpp src/drummer_model.cpp src/motion_primitives.cpp src/strike_planner.cpp
+  src/plan_check.cpp)
+target_include_directories(drum_motion PUBLIC include ${drum_description_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
+target_link_libraries(drum_motion PUBLIC ${drum_description_LIBRARIES} PRIVATE PkgConfig::YAMLCPP)
 
-install(TARGETS drum_motion LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+# Command-line tools: they find drum_description's and this package's files through roslib, else here.
+set(PACKAGE_DIRS DRUM_DESCRIPTION_DIR="${drum_description_SOURCE_PREFIX}" DRUM_MOTION_DIR="${PROJECT_SOURCE_DIR}")
+foreach(tool drum_tab make_primitives)
+  add_executable(${tool} src/${tool}.cpp)
+  target_include_directories(${tool} PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(${tool} drum_motion ${roslib_LIBRARIES})
+  target_compile_definitions(${tool} PRIVATE ${PACKAGE_DIRS})
+endforeach()
+
+# The node: parameters, topics and the play service around the library.
+add_executable(drum_planner src/drum_planner_node.cpp)
+target_include_directories(drum_planner PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(drum_planner drum_motion ${catkin_LIBRARIES})
+add_dependencies(drum_planner ${catkin_EXPORTED_TARGETS})
+
+catkin_install_python(PROGRAMS scripts/midi_to_tab scripts/random_tab DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS drum_motion drum_tab make_primitives drum_planner
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(unit tab)
+  find_package(rostest REQUIRED)
+  foreach(unit tab quintic motion_primitives strike_planner tabs_in_repository)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
     target_link_libraries(test_${unit} drum_motion GTest::gtest_main)
     target_compile_definitions(test_${unit} PRIVATE FIXTURES="${PROJECT_SOURCE_DIR}/test/fixtures"
-      DRUM_DESCRIPTION_DIR="${drum_description_SOURCE_PREFIX}")
+      TABS_DIR="${PROJECT_SOURCE_DIR}/../../tabs" ${PACKAGE_DIRS})
   endforeach()
+  add_rostest(test/planner_node.test DEPENDENCIES drum_planner)
 endif()

@@ -31,7 +31,11 @@ const char* nameOf(Mark mark);
 
 // The downward stick-tip speed at impact that the planner aims for at a loudness (0..1), so that the
 // synth can render a tab's ideal audio (synth_score) with the impacts the robot will produce.
-constexpr double kFullStrikeSpeed = 1.5;  // m/s, an accent
+// 0.4 m/s for an accent: within joint_limits.yaml's accelerations the arm turns the tip around at the
+// surface at only 4-7 m/s^2, so the planned tip dips v^2/2a below the surface after each beat (the drum
+// stops the real one there): 1-2 mm for a ghost, 6-9 mm for a normal hit, 12-18 mm for an accent. Faster
+// strikes would press deeper and longer and make every stroke slower (drum_tab limits prints both).
+constexpr double kFullStrikeSpeed = 0.4;  // m/s, an accent
 inline double impactSpeedOf(float velocity) { return kFullStrikeSpeed * velocity; }
 
 struct TabBeat

@@ -1,0 +1,102 @@
+// The robot and kit as the planner sees them: both arms' KDL chains to their stick tips, every joint's
+// position, velocity and acceleration limits, the ready pose, the drums' frames and the tip sphere.
+// ROS-free: built from the same texts the node reads from the parameter server.
+#pragma once
+
+#include "drum_description/kit.h"
+#include "drum_description/stick_chain.h"
+
+#include <kdl/frames.hpp>
+#include <kdl/jacobian.hpp>
+#include <kdl/jntarray.hpp>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace drum_motion
+{
+
+// The length of a vector. (KDL::Vector::Norm returns 0 for vectors shorter than a micrometre, too
+// coarse for the sub-micrometre tip positions the planner works with.)
+inline double length(const KDL::Vector& v) { return std::sqrt(KDL::dot(v, v)); }
+
+class ModelError : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+struct JointLimits
+{
+  std::string name;
+  double lower = 0.0;
+  double upper = 0.0;
+  double velocity = 0.0;      // rad/s, from the URDF
+  double acceleration = 0.0;  // rad/s^2, from joint_limits/<joint>/max_acceleration
+};
+
+// One arm from the base to its stick tip.
+class Arm
+{
+public:
+  Arm(const std::string& urdf_xml, const std::string& side, const std::string& source,
+      const std::map<std::string, double>& ready_pose, const std::map<std::string, double>& max_acceleration);
+
+  const std::string& side() const { return side_; }
+  const drum_description::StickChain& chain() const { return chain_; }
+  unsigned int size() const { return chain_.size(); }
+  const std::vector<JointLimits>& limits() const { return limits_; }
+  const KDL::JntArray& ready() const { return ready_; }
+  double tipRadius() const { return tip_radius_; }
+
+  KDL::Frame tipFrame(const KDL::JntArray& q) const { return chain_.forward(q); }
+  // 6 x n Jacobian of the tip (base frame, reference point at the tip).
+  KDL::Jacobian jacobian(const KDL::JntArray& q) const;
+  // The tip's linear acceleration not caused by q̈: J̇(q, q̇) q̇.
+  KDL::Vector biasAcceleration(const KDL::JntArray& q, const KDL::JntArray& qd) const;
+
+private:
+  std::string side_;
+  drum_description::StickChain chain_;
+  std::vector<JointLimits> limits_;
+  KDL::JntArray ready_;
+  double tip_radius_ = 0.0;
+};
+
+class DrummerModel
+{
+public:
+  // `ready_pose` maps joint names to radians, `max_acceleration` joint names to rad/s^2; every arm joint
+  // must be in both. Sources name the texts in error messages.
+  DrummerModel(const std::string& urdf_xml, const std::string& urdf_source, const drum_description::Kit& kit,
+               const std::map<std::string, double>& ready_pose, const std::map<std::string, double>& max_acceleration);
+
+  // The files of drum_description: urdf/drummer.urdf, config/kit.yaml, config/ready_pose.yaml,
+  // config/joint_limits.yaml (any path may be replaced).
+  static DrummerModel fromFiles(const std::string& urdf_path, const std::string& kit_path,
+                                const std::string& ready_pose_path, const std::string& joint_limits_path);
+
+  const drum_description::Kit& kit() const { return kit_; }
+  const Arm& arm(const std::string& side) const;
+  const Arm& left() const { return *left_; }
+  const Arm& right() const { return *right_; }
+
+  // The drum's frame in the base frame: origin at the surface centre, z along the surface normal.
+  KDL::Frame drumFrame(const drum_description::Drum& drum) const;
+
+private:
+  drum_description::Kit kit_;
+  std::shared_ptr<const Arm> left_, right_;
+};
+
+// Readers of drum_description's YAML files: ready_pose.yaml (joint: radians) and joint_limits.yaml
+// (MoveIt's layout; max_acceleration per joint). Errors name the file.
+std::map<std::string, double> readReadyPoseFile(const std::string& path);
+std::map<std::string, double> readAccelerationLimitsFile(const std::string& path);
+std::string readTextFile(const std::string& path, const std::string& what);
+
+}  // namespace drum_motion

@@ -1,0 +1,83 @@
+// Forward-kinematics checks of planned trajectories, without a simulator: where the tip sphere touches
+// the drums, and whether a plan hits every beat once, on its drum, on time, inside the joint limits.
+// ROS-free; the planner uses DrumContacts on every candidate motion, the tests and `drum_tab check`
+// use checkPlan on whole plans.
+#pragma once
+
+#include "drum_motion/drummer_model.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace drum_motion
+{
+
+struct StrikePlan;
+
+// The drums as solids the tip sphere can touch: each playing surface with its shell below it, a cylinder
+// of the drum's radius from the surface down to shell_depth, grown by the tip radius.
+class DrumContacts
+{
+public:
+  DrumContacts(const DrummerModel& model, double tip_radius);
+
+  // Bit k is set when the tip sphere centred at `tip` (base frame) touches drum k (kit order).
+  std::uint32_t touching(const KDL::Vector& tip) const;
+  // Height of the tip centre above drum k's surface plane, in that drum's frame.
+  double height(std::size_t k, const KDL::Vector& tip) const;
+  std::size_t size() const { return drums_.size(); }
+  const std::string& code(std::size_t k) const { return drums_[k].code; }
+  // Kit index of a code, or size() when there is none.
+  std::size_t indexOf(const std::string& code) const;
+  double tipRadius() const { return tip_radius_; }
+
+private:
+  struct Solid
+  {
+    std::string code;
+    KDL::Frame to_drum;  // base -> drum frame
+    double radius = 0.0, depth = 0.0;
+  };
+  std::vector<Solid> drums_;
+  double tip_radius_ = 0.0;
+};
+
+// One contact of a tip with a drum found along a plan.
+struct DetectedHit
+{
+  double time = 0.0;          // when the tip sphere first touches
+  std::string drum, stick;
+  bool through_surface = false;  // entered through the playing surface (not the side)
+  double speed = 0.0;         // downward tip speed along the surface normal at that moment (m/s)
+  double depth = 0.0;         // how far the planned tip centre then dips below the touching height (m)
+  double time_inside = 0.0;   // how long the planned tip stays in the drum (s)
+};
+
+struct PlanCheckResult
+{
+  std::vector<DetectedHit> hits;
+  std::size_t beats = 0;
+  std::size_t matched = 0;                 // beats with exactly one hit, on their drum, by their stick, in time
+  double max_timing_error = 0.0;           // |hit - planned contact| over matched beats (s)
+  double mean_timing_error = 0.0;
+  double max_speed_error = 0.0;            // |speed - planned speed| (m/s)
+  double max_depth = 0.0, max_time_inside = 0.0;
+  double min_position_clearance = 1e9;     // rad to the nearest position limit over the whole plan
+  std::string min_position_joint;
+  double max_velocity_ratio = 0.0;         // max |q̇| / velocity limit
+  std::string max_velocity_joint;
+  double max_acceleration_ratio = 0.0;     // max |q̈| / acceleration limit
+  std::string max_acceleration_joint;
+  std::vector<std::string> problems;       // one line per missing, extra, wrong or late hit or broken limit
+
+  bool ok() const { return problems.empty(); }
+};
+
+// Scans both sticks every `time_step` seconds (refining each contact by bisection to well under a
+// microsecond) and compares the contacts with the plan's beats; a beat's hit must lie within `tolerance`
+// of its planned contact time. Joint extremes come from the quintic segments exactly.
+PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, double time_step = 5e-4,
+                          double tolerance = 5e-4);
+
+}  // namespace drum_motion

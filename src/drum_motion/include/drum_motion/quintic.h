@@ -1,0 +1,174 @@
+// Quintic polynomial segments: the spline maths of the strike planner. ROS-free, header-only.
+//
+// A QuinticSegment joins two states (position, velocity, acceleration) of one joint over a duration T.
+// Chained segments that share their boundary states give a trajectory whose position, velocity and
+// acceleration are continuous; the simulator interpolates a JointTrajectory with the same quintic
+// Hermite rule, so a trajectory sampled at every segment boundary is reproduced there exactly.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace drum_motion
+{
+
+// Position, velocity and acceleration of one joint.
+struct JointState1
+{
+  double q = 0.0;
+  double qd = 0.0;
+  double qdd = 0.0;
+};
+
+// The largest |value| of a polynomial in t on [0, T], from its end values and the real roots of its
+// derivative (found by bracketing on a fine partition, then bisection: robust for degree <= 4).
+template <std::size_t N>
+double maxAbsOnInterval(const std::array<double, N>& c, double T);
+
+class QuinticSegment
+{
+public:
+  QuinticSegment() = default;
+
+  // The unique quintic with the given states at t = 0 and t = T (T > 0).
+  QuinticSegment(double T, const JointState1& from, const JointState1& to) : T_(T)
+  {
+    if (!(T > 0.0) || !std::isfinite(T))
+      throw std::invalid_argument("QuinticSegment: duration must be positive and finite");
+    const double T2 = T * T, T3 = T2 * T, T4 = T3 * T, T5 = T4 * T;
+    // What the quadratic part alone leaves at the end, removed by t^3..t^5 (the standard closed form).
+    const double dp = to.q - (from.q + from.qd * T + 0.5 * from.qdd * T2);
+    const double dv = to.qd - (from.qd + from.qdd * T);
+    const double da = to.qdd - from.qdd;
+    c_ = { from.q,
+           from.qd,
+           0.5 * from.qdd,
+           (10.0 * dp - 4.0 * dv * T + 0.5 * da * T2) / T3,
+           (-15.0 * dp + 7.0 * dv * T - da * T2) / T4,
+           (6.0 * dp - 3.0 * dv * T + 0.5 * da * T2) / T5 };
+  }
+
+  double duration() const { return T_; }
+
+  double position(double t) const
+  {
+    return c_[0] + t * (c_[1] + t * (c_[2] + t * (c_[3] + t * (c_[4] + t * c_[5]))));
+  }
+  double velocity(double t) const
+  {
+    return c_[1] + t * (2.0 * c_[2] + t * (3.0 * c_[3] + t * (4.0 * c_[4] + t * 5.0 * c_[5])));
+  }
+  double acceleration(double t) const
+  {
+    return 2.0 * c_[2] + t * (6.0 * c_[3] + t * (12.0 * c_[4] + t * 20.0 * c_[5]));
+  }
+  double jerk(double t) const { return 6.0 * c_[3] + t * (24.0 * c_[4] + t * 60.0 * c_[5]); }
+  JointState1 state(double t) const { return { position(t), velocity(t), acceleration(t) }; }
+
+  // Extremes over the whole segment (exact up to the root finder's tolerance).
+  double maxAbsVelocity() const
+  {
+    return maxAbsOnInterval<5>({ c_[1], 2.0 * c_[2], 3.0 * c_[3], 4.0 * c_[4], 5.0 * c_[5] }, T_);
+  }
+  double maxAbsAcceleration() const
+  {
+    return maxAbsOnInterval<4>({ 2.0 * c_[2], 6.0 * c_[3], 12.0 * c_[4], 20.0 * c_[5] }, T_);
+  }
+  // Smallest and largest position reached.
+  double minPosition() const { return -maxOf({ -c_[0], -c_[1], -c_[2], -c_[3], -c_[4], -c_[5] }); }
+  double maxPosition() const { return maxOf(c_); }
+
+  const std::array<double, 6>& coefficients() const { return c_; }
+
+private:
+  double maxOf(const std::array<double, 6>& c) const;
+
+  double T_ = 0.0;
+  std::array<double, 6> c_{};  // position = sum c_k t^k
+};
+
+// ---- implementation -------------------------------------------------------------------------------
+
+namespace detail
+{
+template <std::size_t N>
+double evalPoly(const std::array<double, N>& c, double t)
+{
+  double v = 0.0;
+  for (std::size_t k = N; k-- > 0;)
+    v = v * t + c[k];
+  return v;
+}
+
+template <std::size_t N>
+std::array<double, (N > 1 ? N - 1 : 1)> derivative(const std::array<double, N>& c)
+{
+  std::array<double, (N > 1 ? N - 1 : 1)> d{};
+  for (std::size_t k = 1; k < N; ++k)
+    d[k - 1] = static_cast<double>(k) * c[k];
+  return d;
+}
+
+// Every point of [0, T] where the polynomial c has a local extreme or the interval ends.
+template <std::size_t N>
+std::vector<double> criticalPoints(const std::array<double, N>& c, double T)
+{
+  std::vector<double> points{ 0.0, T };
+  if constexpr (N > 2)
+  {
+    const auto d = derivative(c);
+    // 64 brackets, whose ends are candidates too: two roots inside one bracket (missed by the sign
+    // test) make a flat spot there whose value the bracket ends already come within rounding of.
+    constexpr int kBrackets = 64;
+    double t0 = 0.0, f0 = evalPoly(d, 0.0);
+    for (int i = 1; i <= kBrackets; ++i)
+    {
+      const double t1 = T * i / kBrackets;
+      const double f1 = evalPoly(d, t1);
+      points.push_back(t1);
+      if ((f0 < 0.0) != (f1 < 0.0))
+      {
+        double a = t0, b = t1, fa = f0;
+        for (int it = 0; it < 60; ++it)
+        {
+          const double m = 0.5 * (a + b);
+          const double fm = evalPoly(d, m);
+          if ((fa < 0.0) == (fm < 0.0))
+          {
+            a = m;
+            fa = fm;
+          }
+          else
+            b = m;
+        }
+        points.push_back(0.5 * (a + b));
+      }
+      t0 = t1;
+      f0 = f1;
+    }
+  }
+  return points;
+}
+}  // namespace detail
+
+template <std::size_t N>
+double maxAbsOnInterval(const std::array<double, N>& c, double T)
+{
+  double m = 0.0;
+  for (double t : detail::criticalPoints(c, T))
+    m = std::max(m, std::abs(detail::evalPoly(c, t)));
+  return m;
+}
+
+inline double QuinticSegment::maxOf(const std::array<double, 6>& c) const
+{
+  double m = -INFINITY;
+  for (double t : detail::criticalPoints(c, T_))
+    m = std::max(m, detail::evalPoly(c, t));
+  return m;
+}
+
+}  // namespace drum_motion

@@ -1,0 +1,213 @@
+// drum_planner: the strike planner as a ROS node; it only wires parameters, topics and a service to the
+// ROS-free drum_motion::StrikePlanner.
+//
+// Reads robot_description, kit_description, ready_pose/<joint>, joint_limits/<joint>/max_acceleration
+// and its private parameters (config/planner.yaml). Publishes the latched drum_msgs/Score on
+// /drum/score and the trajectory of both arms on /drum_sim/joint_trajectory, stamped at the (paused)
+// sim time T read from /clock; every Beat is stamped T + its tab time.
+//   ~tab FILE   play that tab once at start-up, as soon as the simulator subscribes; a bad or
+//               infeasible tab is printed and the node exits 1 before publishing anything.
+//   ~play       drum_msgs/PlayTab service: plan and publish a tab given as text (trial after trial).
+#include "drum_motion/strike_planner.h"
+#include "drum_msgs/PlayTab.h"
+#include "drum_msgs/Score.h"
+
+#include <ros/package.h>
+#include <ros/ros.h>
+#include <ros/topic.h>
+#include <rosgraph_msgs/Clock.h>
+#include <trajectory_msgs/JointTrajectory.h>
+
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+
+using namespace drum_motion;
+
+namespace
+{
+
+class PlannerNode
+{
+public:
+  PlannerNode() : private_("~")
+  {
+    std::string urdf, kit_text;
+    if (!node_.getParam("robot_description", urdf))
+      throw std::runtime_error("no parameter robot_description (load drum_description/launch/description.launch)");
+    if (!node_.getParam("kit_description", kit_text))
+      throw std::runtime_error("no parameter kit_description (load drum_description/launch/description.launch)");
+    const auto kit = drum_description::Kit::fromString(kit_text, "kit_description");
+    std::map<std::string, double> ready, acceleration;
+    node_.getParam("ready_pose", ready);
+    XmlRpc::XmlRpcValue limits;
+    if (node_.getParam("joint_limits", limits) && limits.getType() == XmlRpc::XmlRpcValue::TypeStruct)
+      for (auto& [joint, entry] : limits)
+        if (entry.getType() == XmlRpc::XmlRpcValue::TypeStruct && entry.hasMember("max_acceleration"))
+          acceleration[joint] = static_cast<double>(entry["max_acceleration"]);
+    const auto model = std::make_shared<const DrummerModel>(urdf, "robot_description", kit, ready, acceleration);
+
+    PlannerParams params;
+    for (const std::string& name : PlannerParams::names())
+    {
+      double value;
+      if (private_.getParam(name, value))
+        params.set(name, value);
+    }
+    std::string primitives = private_.param<std::string>("primitives", "");
+    if (primitives.empty())
+      primitives = ros::package::getPath("drum_motion") + "/config/primitives.yaml";
+    wait_timeout_ = private_.param("wait_timeout", 30.0);
+    planner_ = std::make_unique<StrikePlanner>(model, MotionPrimitives::fromFile(primitives), params);
+
+    score_pub_ = node_.advertise<drum_msgs::Score>("/drum/score", 1, true);
+    trajectory_pub_ = node_.advertise<trajectory_msgs::JointTrajectory>("/drum_sim/joint_trajectory", 1);
+    service_ = private_.advertiseService("play", &PlannerNode::play, this);
+  }
+
+  // Plans, then publishes once the simulator listens; throws what the parser or planner says.
+  std::pair<ros::Time, double> playText(const std::string& text, const std::string& source)
+  {
+    const Tab tab = parseTab(text, source, planner_->model().kit());
+    const StrikePlan plan = planner_->plan(tab);
+    std::lock_guard<std::mutex> lock(publishing_);
+    waitForSubscriber();
+    const ros::Time start = currentTime();
+    score_pub_.publish(scoreOf(tab, start));
+    trajectory_pub_.publish(trajectoryOf(plan, start));
+    ROS_INFO("drum_planner: playing %s (%zu beats, %.3f s) from %.3f s", source.c_str(), tab.beats.size(),
+             plan.duration, start.toSec());
+    return { start, plan.duration };
+  }
+
+  static std::string readFile(const std::string& path)
+  {
+    std::ifstream in(path);
+    if (!in)
+      throw TabError(path + ": cannot open the tab");
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }
+
+private:
+  bool play(drum_msgs::PlayTab::Request& request, drum_msgs::PlayTab::Response& response)
+  {
+    try
+    {
+      const auto [start, duration] = playText(request.tab_text, request.source.empty() ? "tab" : request.source);
+      response.ok = true;
+      response.start = start;
+      response.duration = duration;
+      response.message = "playing " + request.source;
+    }
+    catch (const std::exception& e)
+    {
+      response.ok = false;
+      response.message = e.what();
+      ROS_WARN("drum_planner: %s", e.what());
+    }
+    return true;
+  }
+
+  void waitForSubscriber()
+  {
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wait_timeout_);
+    while (trajectory_pub_.getNumSubscribers() == 0)
+    {
+      if (!ros::ok() || ros::WallTime::now() > deadline)
+        throw std::runtime_error("nobody subscribes to /drum_sim/joint_trajectory (is drum_sim running?)");
+      ros::WallDuration(0.01).sleep();
+    }
+  }
+
+  // The sim time now: with /use_sim_time, the next /clock (the simulator holds it still while it waits
+  // for a trajectory, and may sit at 0, which ros::Time::isValid would not accept).
+  ros::Time currentTime()
+  {
+    if (!ros::Time::isSimTime())
+      return ros::Time::now();
+    const auto clock =
+        ros::topic::waitForMessage<rosgraph_msgs::Clock>("/clock", node_, ros::Duration(wait_timeout_));
+    if (!clock)
+      throw std::runtime_error("no /clock within " + std::to_string(wait_timeout_) + " s (is drum_sim running?)");
+    return clock->clock;
+  }
+
+  static drum_msgs::Score scoreOf(const Tab& tab, const ros::Time& start)
+  {
+    drum_msgs::Score score;
+    score.header.stamp = start;
+    score.title = tab.title;
+    for (const TabBeat& b : tab.beats)
+    {
+      drum_msgs::Beat beat;
+      beat.stamp = start + ros::Duration(b.time);
+      beat.drum = b.drum;
+      beat.stick = b.stick;
+      beat.velocity = b.velocity;
+      score.beats.push_back(beat);
+    }
+    return score;
+  }
+
+  trajectory_msgs::JointTrajectory trajectoryOf(const StrikePlan& plan, const ros::Time& start) const
+  {
+    trajectory_msgs::JointTrajectory msg;
+    msg.header.stamp = start;
+    msg.joint_names = plan.jointNames();
+    for (const TrajectorySample& s : plan.sample(planner_->params().sample_period))
+    {
+      trajectory_msgs::JointTrajectoryPoint point;
+      point.positions = s.q;
+      point.velocities = s.qd;
+      point.accelerations = s.qdd;
+      point.time_from_start = ros::Duration(s.t);
+      msg.points.push_back(std::move(point));
+    }
+    return msg;
+  }
+
+  ros::NodeHandle node_, private_;
+  std::unique_ptr<StrikePlanner> planner_;
+  ros::Publisher score_pub_, trajectory_pub_;
+  ros::ServiceServer service_;
+  double wait_timeout_ = 30.0;
+  std::mutex publishing_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  ros::init(argc, argv, "drum_planner");
+  std::unique_ptr<PlannerNode> node;
+  try
+  {
+    node = std::make_unique<PlannerNode>();
+  }
+  catch (const std::exception& e)
+  {
+    ROS_FATAL("drum_planner: %s", e.what());
+    return 1;
+  }
+  // Two threads: a service call waiting for the simulator does not stall the other callbacks.
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  std::string tab;
+  if (ros::param::get("~tab", tab) && !tab.empty())
+  {
+    try
+    {
+      node->playText(PlannerNode::readFile(tab), tab);  // parses and plans before it waits or publishes
+    }
+    catch (const std::exception& e)
+    {
+      ROS_FATAL("%s", e.what());
+      return 1;
+    }
+  }
+  ros::waitForShutdown();
+  return 0;
+}

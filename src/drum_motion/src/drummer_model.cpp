@@ -1,0 +1,164 @@
+#include "drum_motion/drummer_model.h"
+
+#include <kdl/chainjnttojacdotsolver.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <kdl/jntarrayvel.hpp>
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace drum_motion
+{
+
+namespace
+{
+// The tip sphere: the collision sphere on <side>_stick centred where <side>_stick_tip is attached.
+double tipSphereRadius(const std::string& urdf_xml, const std::string& side, const std::string& source)
+{
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(urdf_xml);
+  if (!model)
+    throw ModelError(source + ": not a valid URDF");
+  const std::string stick = side + "_stick";
+  const urdf::LinkConstSharedPtr link = model->getLink(stick);
+  const urdf::JointConstSharedPtr tip = model->getJoint(side + "_stick_tip");
+  if (!link || !tip)
+    throw ModelError(source + ": no link '" + stick + "' with a fixed joint '" + side + "_stick_tip'");
+  const urdf::Vector3& at = tip->parent_to_joint_origin_transform.position;
+  for (const urdf::CollisionSharedPtr& collision : link->collision_array)
+  {
+    if (!collision || !collision->geometry || collision->geometry->type != urdf::Geometry::SPHERE)
+      continue;
+    const urdf::Vector3& c = collision->origin.position;
+    if (std::hypot(c.x - at.x, c.y - at.y, c.z - at.z) < 1e-6)
+      return std::static_pointer_cast<const urdf::Sphere>(collision->geometry)->radius;
+  }
+  throw ModelError(source + ": link '" + stick + "' has no collision sphere centred on '" + side + "_stick_tip'");
+}
+}  // namespace
+
+Arm::Arm(const std::string& urdf_xml, const std::string& side, const std::string& source,
+         const std::map<std::string, double>& ready_pose, const std::map<std::string, double>& max_acceleration)
+  : side_(side), chain_(urdf_xml, side, source)
+{
+  ready_.resize(chain_.size());
+  for (unsigned int i = 0; i < chain_.size(); ++i)
+  {
+    const std::string& name = chain_.jointNames()[i];
+    const auto& urdf_limit = chain_.limits()[i];
+    const auto acc = max_acceleration.find(name);
+    if (acc == max_acceleration.end() || !(acc->second > 0.0))
+      throw ModelError("joint_limits: no positive max_acceleration for joint '" + name + "'");
+    if (!(urdf_limit.velocity > 0.0))
+      throw ModelError(source + ": joint '" + name + "' has no positive velocity limit");
+    limits_.push_back({ name, urdf_limit.lower, urdf_limit.upper, urdf_limit.velocity, acc->second });
+    const auto ready = ready_pose.find(name);
+    if (ready == ready_pose.end())
+      throw ModelError("ready_pose: no value for joint '" + name + "'");
+    if (ready->second < urdf_limit.lower || ready->second > urdf_limit.upper)
+      throw ModelError("ready_pose: " + name + " = " + std::to_string(ready->second) + " is outside its limits");
+    ready_(i) = ready->second;
+  }
+  tip_radius_ = tipSphereRadius(urdf_xml, side, source);
+}
+
+KDL::Jacobian Arm::jacobian(const KDL::JntArray& q) const
+{
+  KDL::ChainJntToJacSolver solver(chain_.chain());
+  KDL::Jacobian jac(size());
+  solver.JntToJac(q, jac);
+  return jac;
+}
+
+KDL::Vector Arm::biasAcceleration(const KDL::JntArray& q, const KDL::JntArray& qd) const
+{
+  KDL::ChainJntToJacDotSolver solver(chain_.chain());  // hybrid: base frame, reference point at the tip
+  KDL::Twist jdot_qdot;
+  solver.JntToJacDot(KDL::JntArrayVel(q, qd), jdot_qdot);
+  return jdot_qdot.vel;
+}
+
+DrummerModel::DrummerModel(const std::string& urdf_xml, const std::string& urdf_source,
+                           const drum_description::Kit& kit, const std::map<std::string, double>& ready_pose,
+                           const std::map<std::string, double>& max_acceleration)
+  : kit_(kit)
+  , left_(std::make_shared<Arm>(urdf_xml, "left", urdf_source, ready_pose, max_acceleration))
+  , right_(std::make_shared<Arm>(urdf_xml, "right", urdf_source, ready_pose, max_acceleration))
+{
+}
+
+DrummerModel DrummerModel::fromFiles(const std::string& urdf_path, const std::string& kit_path,
+                                     const std::string& ready_pose_path, const std::string& joint_limits_path)
+{
+  return DrummerModel(readTextFile(urdf_path, "URDF"), urdf_path, drum_description::Kit::fromFile(kit_path),
+                      readReadyPoseFile(ready_pose_path), readAccelerationLimitsFile(joint_limits_path));
+}
+
+const Arm& DrummerModel::arm(const std::string& side) const
+{
+  if (side == "left")
+    return *left_;
+  if (side == "right")
+    return *right_;
+  throw ModelError("no arm '" + side + "' (left or right)");
+}
+
+KDL::Frame DrummerModel::drumFrame(const drum_description::Drum& drum) const
+{
+  return KDL::Frame(KDL::Rotation::RPY(drum.rpy[0], drum.rpy[1], drum.rpy[2]),
+                    KDL::Vector(drum.position[0], drum.position[1], drum.position[2]));
+}
+
+std::string readTextFile(const std::string& path, const std::string& what)
+{
+  std::ifstream in(path);
+  if (!in)
+    throw ModelError(path + ": cannot open the " + what);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::map<std::string, double> readReadyPoseFile(const std::string& path)
+{
+  std::map<std::string, double> pose;
+  try
+  {
+    const YAML::Node root = YAML::LoadFile(path);
+    if (!root.IsMap())
+      throw ModelError(path + ": expected a map joint name -> radians");
+    for (const auto& entry : root)
+      pose[entry.first.as<std::string>()] = entry.second.as<double>();
+  }
+  catch (const YAML::Exception& e)
+  {
+    throw ModelError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) + ": " +
+                     e.msg);
+  }
+  return pose;
+}
+
+std::map<std::string, double> readAccelerationLimitsFile(const std::string& path)
+{
+  std::map<std::string, double> limits;
+  try
+  {
+    const YAML::Node root = YAML::LoadFile(path)["joint_limits"];
+    if (!root || !root.IsMap())
+      throw ModelError(path + ": expected a 'joint_limits' map");
+    for (const auto& entry : root)
+      if (entry.second["max_acceleration"])
+        limits[entry.first.as<std::string>()] = entry.second["max_acceleration"].as<double>();
+  }
+  catch (const YAML::Exception& e)
+  {
+    throw ModelError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) + ": " +
+                     e.msg);
+  }
+  return limits;
+}
+
+}  // namespace drum_motion

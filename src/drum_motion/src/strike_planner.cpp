@@ -1,0 +1,817 @@
+#include "drum_motion/strike_planner.h"
+
+#include "drum_motion/plan_check.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace drum_motion
+{
+
+// ---- parameters -------------------------------------------------------------------------------------
+
+namespace
+{
+struct ParamSpec
+{
+  const char* name;
+  double PlannerParams::*field;
+  double min, max;
+  bool min_open;  // the minimum itself is not allowed
+};
+
+const std::vector<ParamSpec>& paramSpecs()
+{
+  static const std::vector<ParamSpec> specs{
+    { "sample_period", &PlannerParams::sample_period, 0.0, 0.05, true },
+    { "time_advance", &PlannerParams::time_advance, -0.05, 0.1, false },
+    { "extra_depth", &PlannerParams::extra_depth, 0.0, 0.02, false },
+    { "contact_deceleration", &PlannerParams::contact_deceleration, 0.0, 100.0, false },
+    { "velocity_scale", &PlannerParams::velocity_scale, 0.0, 1.0, true },
+    { "acceleration_scale", &PlannerParams::acceleration_scale, 0.0, 1.0, true },
+    { "position_margin", &PlannerParams::position_margin, 0.0, 0.3, false },
+    { "transition_time", &PlannerParams::transition_time, 0.05, 5.0, false },
+  };
+  return specs;
+}
+
+const ParamSpec& specOf(const std::string& name)
+{
+  for (const ParamSpec& s : paramSpecs())
+    if (name == s.name)
+      return s;
+  std::string known;
+  for (const ParamSpec& s : paramSpecs())
+    known += std::string(known.empty() ? "" : " ") + s.name;
+  throw std::invalid_argument("unknown planner parameter '" + name + "' (" + known + ")");
+}
+}  // namespace
+
+const std::vector<std::string>& PlannerParams::names()
+{
+  static const std::vector<std::string> n = [] {
+    std::vector<std::string> v;
+    for (const ParamSpec& s : paramSpecs())
+      v.push_back(s.name);
+    return v;
+  }();
+  return n;
+}
+
+const std::vector<std::string>& PlannerParams::nodeKeys()
+{
+  static const std::vector<std::string> keys{ "tab", "primitives", "wait_timeout" };
+  return keys;
+}
+
+double PlannerParams::get(const std::string& name) const { return this->*specOf(name).field; }
+
+void PlannerParams::set(const std::string& name, double value)
+{
+  const ParamSpec& s = specOf(name);
+  if (!std::isfinite(value) || value < s.min || (s.min_open && value == s.min) || value > s.max)
+  {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "planner parameter %s = %g is out of range %s%g .. %g]", s.name, value,
+                  s.min_open ? "(" : "[", s.min, s.max);
+    throw std::invalid_argument(buf);
+  }
+  this->*s.field = value;
+}
+
+PlannerParams PlannerParams::fromYaml(const std::string& text, const std::string& source)
+{
+  PlannerParams params;
+  YAML::Mark mark;
+  try
+  {
+    const YAML::Node root = YAML::Load(text);
+    if (root.IsNull())
+      return params;
+    if (!root.IsMap())
+      throw std::invalid_argument("expected a map of planner parameters");
+    for (const auto& entry : root)
+    {
+      mark = entry.first.Mark();
+      const std::string key = entry.first.as<std::string>();
+      const auto& node_keys = nodeKeys();
+      if (std::find(node_keys.begin(), node_keys.end(), key) == node_keys.end())
+        params.set(key, entry.second.as<double>());
+    }
+  }
+  catch (const YAML::Exception& e)
+  {
+    throw std::invalid_argument(source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                                std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    throw std::invalid_argument(source + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1) +
+                                ": " + e.what());
+  }
+  return params;
+}
+
+PlannerParams PlannerParams::fromFile(const std::string& path)
+{
+  std::ifstream in(path);
+  if (!in)
+    throw std::invalid_argument(path + ": cannot open the planner parameters");
+  std::stringstream text;
+  text << in.rdbuf();
+  return fromYaml(text.str(), path);
+}
+
+// ---- trajectories -----------------------------------------------------------------------------------
+
+StickTrajectory::StickTrajectory(std::string side, std::vector<std::string> joints, const Waypoint& first)
+  : side_(std::move(side)), joints_(std::move(joints)), waypoints_{ first }
+{
+}
+
+void StickTrajectory::append(const Waypoint& to)
+{
+  const Waypoint& from = waypoints_.back();
+  const double T = to.t - from.t;
+  if (!(T > 1e-9))
+    throw std::logic_error("StickTrajectory::append: waypoints must follow one another in time");
+  std::vector<QuinticSegment> segment;
+  for (unsigned int j = 0; j < from.q.rows(); ++j)
+    segment.emplace_back(T, JointState1{ from.q(j), from.qd(j), from.qdd(j) },
+                         JointState1{ to.q(j), to.qd(j), to.qdd(j) });
+  segments_.push_back(std::move(segment));
+  waypoints_.push_back(to);
+}
+
+void StickTrajectory::hold(double until)
+{
+  if (until <= waypoints_.back().t + 1e-9)
+    return;
+  Waypoint rest = waypoints_.back();
+  rest.t = until;
+  rest.qd.data.setZero();
+  rest.qdd.data.setZero();
+  append(rest);
+}
+
+void StickTrajectory::state(double t, KDL::JntArray& q, KDL::JntArray& qd, KDL::JntArray& qdd) const
+{
+  const auto at_rest = [&](const Waypoint& w) {
+    q = w.q;
+    qd = w.qd;
+    qdd = w.qdd;
+  };
+  if (t <= waypoints_.front().t)
+    return at_rest(waypoints_.front());
+  if (t >= waypoints_.back().t)
+    return at_rest(waypoints_.back());
+  const auto it = std::upper_bound(waypoints_.begin(), waypoints_.end(), t,
+                                   [](double time, const Waypoint& w) { return time < w.t; });
+  const std::size_t k = static_cast<std::size_t>(it - waypoints_.begin()) - 1;
+  const double tau = t - waypoints_[k].t;
+  const unsigned int n = waypoints_[k].q.rows();
+  q.resize(n);
+  qd.resize(n);
+  qdd.resize(n);
+  for (unsigned int j = 0; j < n; ++j)
+  {
+    const QuinticSegment& s = segments_[k][j];
+    q(j) = s.position(tau);
+    qd(j) = s.velocity(tau);
+    qdd(j) = s.acceleration(tau);
+  }
+}
+
+KDL::JntArray StickTrajectory::position(double t) const
+{
+  KDL::JntArray q, qd, qdd;
+  state(t, q, qd, qdd);
+  return q;
+}
+
+std::vector<std::string> StrikePlan::jointNames() const
+{
+  std::vector<std::string> names = left.jointNames();
+  names.insert(names.end(), right.jointNames().begin(), right.jointNames().end());
+  return names;
+}
+
+std::vector<TrajectorySample> StrikePlan::sample(double period) const
+{
+  // Waypoint times first: between two points every segment of both sticks is then a single quintic,
+  // which the simulator's quintic Hermite interpolation rebuilds exactly from the points' states.
+  // Waypoints closer than 0.1 ms merge (the plan is smooth there to far below a microradian).
+  std::vector<double> waypoint_times{ 0.0, duration };
+  for (const StickTrajectory* s : { &left, &right })
+    for (const Waypoint& w : s->waypoints())
+      if (w.t > 0.0 && w.t < duration)
+        waypoint_times.push_back(w.t);
+  std::sort(waypoint_times.begin(), waypoint_times.end());
+  std::vector<double> kept;
+  for (double t : waypoint_times)
+    if (kept.empty() || t - kept.back() > 1e-4)
+      kept.push_back(t);
+  std::vector<double> times = kept;
+  for (long k = 1; k * period < duration; ++k)
+  {
+    const double t = k * period;
+    const auto it = std::lower_bound(kept.begin(), kept.end(), t);
+    const double gap = std::min(it == kept.end() ? INFINITY : *it - t, it == kept.begin() ? INFINITY : t - *(it - 1));
+    if (gap > 0.25 * period)  // no point crowds a waypoint
+      times.push_back(t);
+  }
+  std::sort(times.begin(), times.end());
+
+  std::vector<TrajectorySample> samples;
+  samples.reserve(times.size());
+  KDL::JntArray q, qd, qdd;
+  for (double t : times)
+  {
+    TrajectorySample s;
+    s.t = t;
+    for (const StickTrajectory* stick : { &left, &right })
+    {
+      stick->state(t, q, qd, qdd);
+      for (unsigned int j = 0; j < q.rows(); ++j)
+      {
+        s.q.push_back(q(j));
+        s.qd.push_back(qd(j));
+        s.qdd.push_back(qdd(j));
+      }
+    }
+    samples.push_back(std::move(s));
+  }
+  return samples;
+}
+
+// ---- the planner ------------------------------------------------------------------------------------
+
+namespace
+{
+
+constexpr double kContactLoad = 0.9;    // share of an acceleration limit the contact acceleration may take
+constexpr double kStrokeLoad = 0.95;    // share of the limits a natural stroke may take
+constexpr double kLiftClearance = 0.02; // m a lifted transition keeps the tip above the drums it passes
+
+// How hard a motion works the joints: the largest share of a velocity or acceleration limit it uses
+// (> 1: infeasible), and what to say about the worst joint.
+struct Load
+{
+  double ratio = 0.0;
+  bool position_ok = true;
+  std::string what;  // "needs 5.10 rad/s at right_w1, limit 4.00"
+
+  bool feasible() const { return position_ok && ratio <= 1.0 + 1e-9; }
+  double badness() const { return position_ok ? ratio : 1e3 + ratio; }
+};
+
+Waypoint restAt(double t, const KDL::JntArray& q)
+{
+  Waypoint w;
+  w.t = t;
+  w.q = q;
+  w.qd = KDL::JntArray(q.rows());
+  w.qdd = KDL::JntArray(q.rows());
+  return w;
+}
+
+std::string format(const char* fmt, double a, const std::string& joint, double b)
+{
+  char buf[160];
+  std::snprintf(buf, sizeof buf, fmt, a, joint.c_str(), b);
+  return buf;
+}
+
+bool samePose(const KDL::JntArray& a, const KDL::JntArray& b)
+{
+  return (a.data - b.data).cwiseAbs().maxCoeff() < 1e-9;
+}
+
+// Waypoints through `poses` from `from` to `to` (both kept as they are, `to` not returned): each pose gets
+// a share of the time that grows with the square root of its largest acceleration-weighted joint move
+// (the shape of a rest-to-rest move's duration), and each joint passes it at the harmonic mean of the
+// chord slopes on either side when it moves the same way on both (monotone cubic interpolation), else at
+// rest, decelerating like a thrown stick at its top by `gamma` of the parabola through its neighbours.
+std::vector<Waypoint> through(const Arm& arm, const Waypoint& from, const std::vector<KDL::JntArray>& poses,
+                              const Waypoint& to, double gamma = 0.0, const std::vector<double>* shares = nullptr,
+                              double pace = 1.0)
+{
+  std::vector<const KDL::JntArray*> chain{ &from.q };
+  for (const KDL::JntArray& p : poses)
+    chain.push_back(&p);
+  chain.push_back(&to.q);
+  std::vector<double> weight;
+  double total = 0.0;
+  for (std::size_t k = 1; k < chain.size(); ++k)
+  {
+    double w = 0.05;
+    for (unsigned int j = 0; j < arm.size(); ++j)
+      w = std::max(w, std::sqrt(std::abs((*chain[k])(j) - (*chain[k - 1])(j)) / arm.limits()[j].acceleration));
+    if (shares)
+      w = (*shares)[k - 1];
+    weight.push_back(w);
+    total += w;
+  }
+  std::vector<double> times{ from.t };
+  for (double w : weight)
+    times.push_back(times.back() + (to.t - from.t) * w / total);
+  std::vector<Waypoint> out;
+  for (std::size_t k = 1; k + 1 < chain.size(); ++k)
+  {
+    Waypoint w = restAt(times[k], *chain[k]);
+    for (unsigned int j = 0; j < arm.size(); ++j)
+    {
+      const double s1 = ((*chain[k])(j) - (*chain[k - 1])(j)) / (times[k] - times[k - 1]);
+      const double s2 = ((*chain[k + 1])(j) - (*chain[k])(j)) / (times[k + 1] - times[k]);
+      if (s1 * s2 > 0.0)
+        w.qd(j) = pace * 2.0 * s1 * s2 / (s1 + s2);
+      else
+      {
+        const double span = times[k + 1] - times[k - 1];
+        w.qdd(j) = -gamma * 8.0 * ((*chain[k])(j) - 0.5 * ((*chain[k - 1])(j) + (*chain[k + 1])(j))) / (span * span);
+      }
+    }
+    out.push_back(w);
+  }
+  return out;
+}
+
+}  // namespace
+
+struct StrikePlanner::Impl
+{
+  const DrummerModel& model;
+  const MotionPrimitives& primitives;
+  const PlannerParams& params;
+  std::map<std::string, std::array<Stroke, 3>> strokes;  // drum -> per Mark
+  std::map<std::string, DrumContacts> contacts;          // side -> the drums as its tip meets them
+
+  Impl(const DrummerModel& m, const MotionPrimitives& p, const PlannerParams& pp) : model(m), primitives(p), params(pp)
+  {
+    for (const std::string side : { "left", "right" })
+      contacts.emplace(side, DrumContacts(model, model.arm(side).tipRadius()));
+    for (const auto& drum : model.kit().drums())
+    {
+      const MotionPrimitive& prim = primitives.of(drum.code);
+      const Arm& arm = model.arm(prim.stick);
+      for (Mark mark : kMarks)
+        strokes[drum.code][indexOf(mark)] = makeStroke(arm, prim, mark);
+    }
+  }
+
+  double velocityLimit(const Arm& arm, unsigned int j) const
+  {
+    return arm.limits()[j].velocity * params.velocity_scale;
+  }
+  double accelerationLimit(const Arm& arm, unsigned int j) const
+  {
+    return arm.limits()[j].acceleration * params.acceleration_scale;
+  }
+
+  // The largest a <= `wanted` with |a u_j - b_j| within kContactLoad of every acceleration limit.
+  double turnAround(const Arm& arm, const KDL::JntArray& u, const KDL::JntArray& b, double wanted) const
+  {
+    double a = wanted;
+    for (unsigned int j = 0; j < arm.size(); ++j)
+    {
+      const double limit = kContactLoad * accelerationLimit(arm, j);
+      if (std::abs(u(j)) > 1e-12)
+        a = std::min(a, u(j) > 0 ? (limit + b(j)) / u(j) : (b(j) - limit) / u(j));
+    }
+    return std::max(a, 0.0);
+  }
+
+  Stroke makeStroke(const Arm& arm, const MotionPrimitive& prim, Mark mark) const
+  {
+    Stroke s;
+    s.speed = impactSpeedOf(velocityOf(mark));
+    KDL::JntArray q = prim.contact;
+    if (params.extra_depth > 0.0)
+      q = MotionPrimitives::alongLine(arm, q, -prim.normal, params.extra_depth);
+    // Through the contact the tip moves down at the impact speed and already accelerates upward at `a`
+    // (q̈ = a u - b, where b cancels J̇q̇), and keeps doing so down to the bottom of a short dip, at rest
+    // v/a later and v²/2a deeper: the sharpest turn-around the joints allow, so that the planned tip
+    // stays below the surface, pressing the real stick onto the drum, as briefly as possible.
+    const KDL::JntArray qd = weightedTipInverse(arm, q, -prim.normal * s.speed);
+    const KDL::JntArray u = weightedTipInverse(arm, q, prim.normal);
+    const KDL::JntArray b = weightedTipInverse(arm, q, arm.biasAcceleration(q, qd));
+    // The quintic from the contact to the bottom only roughly follows the parabola of a constant
+    // acceleration: where it strays past the limits, a gentler turn-around.
+    for (double wanted = params.contact_deceleration;; wanted *= 0.95)
+    {
+      s.deceleration = turnAround(arm, u, b, wanted);
+      s.contact.q = q;
+      s.contact.qd = qd;
+      s.contact.qdd = KDL::JntArray(arm.size());
+      for (unsigned int j = 0; j < arm.size(); ++j)
+        s.contact.qdd(j) = s.deceleration * u(j) - b(j);
+      const double a = std::max(s.deceleration, 0.5);
+      s.dip = s.speed * s.speed / (2.0 * a);
+      s.bottom = restAt(s.speed / a, MotionPrimitives::alongLine(arm, q, -prim.normal, s.dip));
+      const KDL::JntArray u_bottom = weightedTipInverse(arm, s.bottom.q, prim.normal);
+      const double a_bottom = turnAround(arm, u_bottom, KDL::JntArray(arm.size()), s.deceleration);
+      for (unsigned int j = 0; j < arm.size(); ++j)
+        s.bottom.qdd(j) = a_bottom * u_bottom(j);
+      if (load(arm, s.contact, { s.bottom }).ratio <= kStrokeLoad || s.deceleration <= 0.5)
+        break;
+    }
+
+    // The natural stroke durations: the shortest within kStrokeLoad of the limits, else the lightest.
+    const Waypoint start = restAt(0.0, prim.startPose(mark));
+    double best_down = INFINITY, best_up = INFINITY;
+    bool down_found = false, up_found = false;
+    for (double T = 0.04; T <= 1.0 + 1e-9; T += 0.0025)
+    {
+      Waypoint c = s.contact;
+      c.t = T;
+      const double down = load(arm, start, { c }).badness();
+      Waypoint from = s.bottom;
+      from.t = 0.0;
+      Waypoint end = start;
+      end.t = T;
+      const double up = load(arm, from, { end }).badness();
+      if (!down_found && (down < best_down || down <= kStrokeLoad))
+      {
+        best_down = down;
+        s.down_time = T;
+        down_found = down <= kStrokeLoad;
+      }
+      if (!up_found && (up < best_up || up <= kStrokeLoad))
+      {
+        best_up = up;
+        s.up_time = T;
+        up_found = up <= kStrokeLoad;
+      }
+    }
+    return s;
+  }
+
+  // The load of the motion from `from` through `path`.
+  Load load(const Arm& arm, const Waypoint& from, const std::vector<Waypoint>& path) const
+  {
+    Load worst;
+    const Waypoint* a = &from;
+    for (const Waypoint& b : path)
+    {
+      const double T = b.t - a->t;
+      if (!(T > 1e-9))
+      {
+        worst.ratio = INFINITY;
+        worst.position_ok = false;
+        worst.what = "has no time to move";
+        return worst;
+      }
+      for (unsigned int j = 0; j < arm.size(); ++j)
+      {
+        const QuinticSegment s(T, { a->q(j), a->qd(j), a->qdd(j) }, { b.q(j), b.qd(j), b.qdd(j) });
+        const std::string& name = arm.limits()[j].name;
+        const double v = s.maxAbsVelocity(), vl = velocityLimit(arm, j);
+        const double acc = s.maxAbsAcceleration(), al = accelerationLimit(arm, j);
+        if (v / vl > worst.ratio)
+        {
+          worst.ratio = v / vl;
+          if (worst.position_ok)
+            worst.what = format("needs %.2f rad/s at %s, limit %.2f", v, name, vl);
+        }
+        if (acc / al > worst.ratio)
+        {
+          worst.ratio = acc / al;
+          if (worst.position_ok)
+            worst.what = format("needs %.2f rad/s^2 at %s, limit %.2f", acc, name, al);
+        }
+        const double lo = arm.limits()[j].lower + params.position_margin;
+        const double hi = arm.limits()[j].upper - params.position_margin;
+        const double pmin = s.minPosition(), pmax = s.maxPosition();
+        if (worst.position_ok && (pmin < lo || pmax > hi))
+        {
+          worst.position_ok = false;
+          worst.what = pmin < lo ? format("needs %.3f rad at %s, limit %.3f", pmin, name, lo)
+                                 : format("needs %.3f rad at %s, limit %.3f", pmax, name, hi);
+        }
+      }
+      a = &b;
+    }
+    return worst;
+  }
+
+  // Checks by forward kinematics that along the motion the tip enters no drum, except that it may start
+  // inside `from_drum` (just after striking it) and enter `to_drum` in the last `entry_window` seconds
+  // (the contact itself, a little earlier when extra_depth aims below the surface). Empty when fine.
+  std::string touchesElsewhere(const Arm& arm, const Waypoint& from, const std::vector<Waypoint>& path,
+                               std::size_t from_drum, std::size_t to_drum, double entry_window) const
+  {
+    const DrumContacts& drums = contacts.at(arm.side());
+    StickTrajectory motion(arm.side(), {}, from);
+    for (const Waypoint& w : path)
+      motion.append(w);
+    const double t0 = from.t, t1 = path.back().t;
+    constexpr double kStep = 1e-3, kEdge = 1e-6;
+    const std::uint32_t to_bit = to_drum < drums.size() ? (1u << to_drum) : 0u;
+    const std::uint32_t from_bit = from_drum < drums.size() ? (1u << from_drum) : 0u;
+    std::uint32_t previous = 0;
+    const int n = std::max(2, static_cast<int>(std::ceil((t1 - t0) / kStep)));
+    for (int i = 0; i <= n; ++i)
+    {
+      const double t = i == 0 ? t0 + kEdge : i == n ? t1 - kEdge : t0 + (t1 - t0) * i / n;
+      const std::uint32_t now = drums.touching(arm.tipFrame(motion.position(t)).p);
+      // The tip is on the surface of from_drum at t0 (entering it) and may enter to_drum at the end.
+      const std::uint32_t ok = (t <= t0 + 2e-3 ? from_bit : 0u) | (t >= t1 - entry_window ? to_bit : 0u);
+      const std::uint32_t entered = (i == 0 ? now : now & ~previous) & ~ok;
+      for (std::size_t k = 0; k < drums.size(); ++k)
+        if (entered & (1u << k))
+        {
+          char buf[128];
+          std::snprintf(buf, sizeof buf, "the tip would touch %s at %.3f s on the way", drums.code(k).c_str(), t);
+          return buf;
+        }
+      previous = now;
+    }
+    if (previous & ~to_bit)
+      return "the tip would still be in a drum when it should strike";
+    return {};
+  }
+
+  // Poses above `from_pose` and `to_pose` (each only when its tip is lower) at the height of the higher of
+  // the two drums plus a clearance: a transition through them does not pass under or through a drum.
+  std::vector<KDL::JntArray> lifts(const Arm& arm, const KDL::JntArray& from_pose, const KDL::JntArray& to_pose,
+                                   const std::vector<std::string>& drums) const
+  {
+    double top = -INFINITY;
+    for (const std::string& code : drums)
+      top = std::max(top, model.drumFrame(*model.kit().find(code)).p.z() + arm.tipRadius() + kLiftClearance);
+    std::vector<KDL::JntArray> out;
+    for (const KDL::JntArray* q : { &from_pose, &to_pose })
+    {
+      const double z = arm.tipFrame(*q).p.z();
+      if (z < top)
+        out.push_back(MotionPrimitives::alongLine(arm, *q, KDL::Vector(0.0, 0.0, 1.0), top - z));
+    }
+    return out;
+  }
+};
+
+StrikePlanner::StrikePlanner(std::shared_ptr<const DrummerModel> model, MotionPrimitives primitives,
+                             PlannerParams params)
+  : model_(std::move(model)), primitives_(std::move(primitives)), params_(params)
+{
+  for (const std::string& name : PlannerParams::names())
+    params_.set(name, params_.get(name));  // validates every value
+  primitives_.verify(*model_);
+  impl_ = std::make_shared<const Impl>(*model_, primitives_, params_);
+}
+
+const StrikePlanner::Stroke& StrikePlanner::stroke(const std::string& drum, Mark mark) const
+{
+  const auto it = impl_->strokes.find(drum);
+  if (it == impl_->strokes.end())
+    throw PlanError("no drum " + drum + " in the kit");
+  return it->second[indexOf(mark)];
+}
+
+namespace
+{
+struct Candidate
+{
+  std::vector<Waypoint> path;  // after the start state, ending with the contact (or the rest pose)
+  Load load;
+};
+
+std::vector<Waypoint> joined(std::vector<Waypoint> a, const std::vector<Waypoint>& b)
+{
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+}  // namespace
+
+StrikePlan StrikePlanner::plan(const Tab& tab) const
+{
+  const Impl& impl = *impl_;
+  StrikePlan result;
+  result.title = tab.title;
+
+  const auto beatName = [&](std::size_t index) {
+    const TabBeat& b = tab.beats[index];
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s:%d:%d: beat %zu, %s at %.3f s, %s stick: ", tab.source.c_str(), b.line,
+                  b.column, index + 1, b.drum.c_str(), b.time, b.stick.c_str());
+    return std::string(buf);
+  };
+  const auto strokeOf = [&](const TabBeat& b) -> const Stroke& { return impl.strokes.at(b.drum)[indexOf(b.mark)]; };
+
+  for (const std::string side : { "left", "right" })
+  {
+    const Arm& arm = model_->arm(side);
+    const DrumContacts& drums = impl.contacts.at(side);
+    StickTrajectory trajectory(side, arm.chain().jointNames(), restAt(0.0, arm.ready()));
+
+    Waypoint from = trajectory.waypoints().back();
+    const TabBeat* previous = nullptr;
+    std::size_t previous_index = 0;
+    // After a contact the tip dips to the bottom of its stroke: always, whatever comes next.
+    const auto dipAfter = [&](const Waypoint& contact, const TabBeat& beat) {
+      Waypoint bottom = strokeOf(beat).bottom;
+      bottom.t += contact.t;
+      return bottom;
+    };
+    const auto choose = [&](std::vector<Candidate>& candidates, std::size_t canonical, std::size_t from_drum,
+                            std::size_t to_drum, double entry_window, const std::string& name) {
+      for (Candidate& c : candidates)
+        c.load = impl.load(arm, from, c.path);
+      // The canonical motions first when they are feasible, then the rest from the lightest load.
+      std::stable_sort(candidates.begin() + static_cast<long>(std::min(canonical, candidates.size())),
+                       candidates.end(),
+                       [](const Candidate& a, const Candidate& b) { return a.load.badness() < b.load.badness(); });
+      std::string touch;
+      for (const Candidate& c : candidates)
+      {
+        if (!c.load.feasible())
+          continue;
+        const std::string problem = impl.touchesElsewhere(arm, from, c.path, from_drum, to_drum, entry_window);
+        if (problem.empty())
+          return c.path;
+        if (touch.empty())
+          touch = problem;
+      }
+      if (candidates.empty())
+        throw PlanError(name + "has no time to move");
+      const Candidate& best = *std::min_element(
+          candidates.begin(), candidates.end(),
+          [](const Candidate& a, const Candidate& b) { return a.load.badness() < b.load.badness(); });
+      throw PlanError(name + (best.load.feasible() ? touch : best.load.what));
+    };
+
+    for (std::size_t index = 0; index < tab.beats.size(); ++index)
+    {
+      const TabBeat& beat = tab.beats[index];
+      if (beat.stick != side)
+        continue;
+      if (!model_->kit().find(beat.drum))
+        throw PlanError(beatName(index) + "no drum " + beat.drum + " in the kit");
+      const Stroke& stroke = strokeOf(beat);
+      const MotionPrimitive& prim = primitives_.of(beat.drum);
+      Waypoint contact = stroke.contact;
+      contact.t = beat.time - params_.time_advance;
+
+      std::vector<Waypoint> pre;  // the previous stroke's dip
+      if (previous)
+        pre.push_back(dipAfter(from, *previous));
+      const Waypoint& base = pre.empty() ? from : pre.back();
+      if (contact.t <= base.t + 1e-3)
+        throw PlanError(beatName(index) + (previous ? "comes before the stick is back from its previous beat"
+                                                    : "comes before the stick can leave the ready pose"));
+
+      // The poses around this interval: where the previous stroke ends, where this one starts.
+      const KDL::JntArray& start = prim.startPose(beat.mark);
+      const KDL::JntArray& end = previous ? primitives_.of(previous->drum).startPose(previous->mark) : arm.ready();
+      const double up = previous ? strokeOf(*previous).up_time : 0.0;
+      const double down = stroke.down_time;
+      std::vector<std::string> passing{ beat.drum };
+      if (previous)
+        passing.push_back(previous->drum);
+      const std::vector<KDL::JntArray> lifted = samePose(end, start) ? std::vector<KDL::JntArray>{}
+                                                                      : impl.lifts(arm, end, start, passing);
+
+      std::vector<Candidate> candidates;
+      // The paper's primitive: up to the end pose, over to the next start pose, down to the contact.
+      const double spare = contact.t - base.t - up - down;
+      if (spare >= 0.0)
+      {
+        std::vector<double> moves;
+        if (samePose(end, start))
+          moves.push_back(0.0);
+        else if (spare > 0.05)
+          moves = spare > params_.transition_time ? std::vector<double>{ params_.transition_time, spare }
+                                                  : std::vector<double>{ spare };
+        const std::vector<KDL::JntArray> direct;
+        for (const std::vector<KDL::JntArray>* via : { &direct, &lifted })
+        {
+          if (via == &lifted && via->empty())
+            continue;
+          for (double move : moves)
+          {
+            Candidate c;
+            c.path = pre;
+            double t = base.t;
+            if (up > 0.0)
+              c.path.push_back(restAt(t += up, end));
+            if (move > 0.0)
+            {
+              const Waypoint arrive = restAt(t += move, start);
+              c.path = joined(c.path, through(arm, c.path.empty() ? base : c.path.back(), *via, arrive));
+              c.path.push_back(arrive);
+            }
+            if (contact.t - down > t + 1e-6)
+              c.path.push_back(restAt(contact.t - down, start));
+            c.path.push_back(contact);
+            candidates.push_back(std::move(c));
+          }
+        }
+      }
+      const std::size_t canonical = candidates.size();
+      // Beats too close for that: straight from the dip to the next start pose as the apex of a stroke
+      // (through lifted poses when the way passes a higher drum), at a few splits of the time, speeds
+      // through the apex and decelerations at it.
+      for (double gamma : { 0.0, 0.5, 1.0, 1.5 })
+        for (double pace : { 1.0, 1.5 })
+        {
+          for (double share : { 0.5, 0.4, 0.6, 0.3, 0.7 })
+          {
+            const std::vector<double> shares{ share, 1.0 - share };
+            Candidate c;
+            c.path = joined(pre, through(arm, base, { start }, contact, gamma, &shares, pace));
+            c.path.push_back(contact);
+            candidates.push_back(std::move(c));
+          }
+          if (!lifted.empty())
+          {
+            std::vector<KDL::JntArray> poses = lifted;
+            poses.push_back(start);
+            Candidate c;
+            c.path = joined(pre, through(arm, base, poses, contact, gamma, nullptr, pace));
+            c.path.push_back(contact);
+            candidates.push_back(std::move(c));
+          }
+        }
+
+      const std::size_t from_drum = previous ? drums.indexOf(previous->drum) : drums.size();
+      const double entry_window = 1e-3 + params_.extra_depth / std::max(stroke.speed, 1e-3);
+      for (const Waypoint& w :
+           choose(candidates, canonical, from_drum, drums.indexOf(beat.drum), entry_window, beatName(index)))
+        trajectory.append(w);
+
+      PlannedBeat planned;
+      planned.index = index;
+      planned.beat_time = beat.time;
+      planned.contact_time = contact.t;
+      planned.surface_time = contact.t;
+      planned.drum = beat.drum;
+      planned.stick = side;
+      planned.speed = stroke.speed;
+      result.beats.push_back(planned);
+      from = contact;
+      previous = &beat;
+      previous_index = index;
+    }
+
+    // Back to the ready pose: the last dip, up to the end pose, then at rest to the ready pose in the
+    // transition time (longer when the limits ask for it).
+    if (previous)
+    {
+      const Waypoint bottom = dipAfter(from, *previous);
+      const KDL::JntArray& end = primitives_.of(previous->drum).startPose(previous->mark);
+      const Waypoint top = restAt(bottom.t + strokeOf(*previous).up_time, end);
+      const std::vector<KDL::JntArray> lifted = impl.lifts(arm, end, arm.ready(), { previous->drum });
+      std::vector<Candidate> candidates;
+      for (double move = params_.transition_time; move < 10.0; move *= 1.25)
+        for (const bool via : { false, true })
+        {
+          if (via && lifted.empty())
+            continue;
+          Candidate c;
+          c.path = { bottom, top };
+          const Waypoint ready = restAt(top.t + move, arm.ready());
+          if (via)
+            c.path = joined(c.path, through(arm, top, lifted, ready));
+          c.path.push_back(ready);
+          candidates.push_back(std::move(c));
+        }
+      for (const Waypoint& w : choose(candidates, candidates.size(), drums.indexOf(previous->drum), drums.size(), 0.0,
+                                      beatName(previous_index) + "on the way back to the ready pose, "))
+        trajectory.append(w);
+    }
+    (side == std::string("left") ? result.left : result.right) = std::move(trajectory);
+  }
+
+  // With the contact below the surface the planned tip reaches the surface a little before it.
+  if (params_.extra_depth > 0.0)
+    for (PlannedBeat& beat : result.beats)
+    {
+      const Arm& arm = model_->arm(beat.stick);
+      const DrumContacts& drums = impl.contacts.at(beat.stick);
+      const std::size_t k = drums.indexOf(beat.drum);
+      const StickTrajectory& stick = result.stick(beat.stick);
+      const auto above = [&](double t) { return drums.height(k, arm.tipFrame(stick.position(t)).p) > arm.tipRadius(); };
+      double hi = beat.contact_time, lo = hi;  // above at lo, not above at hi
+      while (!above(lo) && lo > hi - 0.2)
+        lo -= 1e-3;
+      for (int it = 0; it < 60; ++it)
+        (above(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
+      beat.surface_time = hi;
+    }
+  std::sort(result.beats.begin(), result.beats.end(),
+            [](const PlannedBeat& a, const PlannedBeat& b) { return a.index < b.index; });
+  result.duration = std::max({ tab.duration(), result.left.endTime(), result.right.endTime() });
+  result.left.hold(result.duration);
+  result.right.hold(result.duration);
+  return result;
+}
+
+}  // namespace drum_motion

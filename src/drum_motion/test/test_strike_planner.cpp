@@ -1,0 +1,225 @@
+// StrikePlanner: every beat hit exactly on time at its impact speed, by forward kinematics; smooth
+// trajectories inside the joint limits from and back to the ready pose; infeasible beats named.
+#include "drum_motion/plan_check.h"
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <regex>
+
+using namespace drum_motion;
+using test_fixtures::model;
+using test_fixtures::planner;
+using test_fixtures::tab;
+
+namespace
+{
+// Both sticks, drum changes, all three marks, a pause.
+const char* kGroove =
+    "title: groove\ntempo: 60\ngrid: 2\nlead_in: 1.0\n"
+    "HH|x-x-X-x-|g-x-----|\n"
+    "T1|--------|----x---|\n"
+    "SD|--o---O-|--g-----|\n"
+    "T2|--------|------x-|\n";
+
+std::string planError(const std::string& text, const PlannerParams& params = test_fixtures::params())
+{
+  const StrikePlanner p(model(), test_fixtures::primitives(), params);
+  try
+  {
+    p.plan(tab(text, "t.tab"));
+  }
+  catch (const PlanError& e)
+  {
+    return e.what();
+  }
+  return "(no error)";
+}
+}  // namespace
+
+TEST(StrikePlanner, HitsEveryBeatOnceOnTimeInsideTheLimits)
+{
+  const Tab t = tab(kGroove);
+  const StrikePlan plan = planner().plan(t);
+  const PlanCheckResult fk = checkPlan(*model(), plan);
+  for (const std::string& problem : fk.problems)
+    ADD_FAILURE() << problem;
+  EXPECT_EQ(fk.beats, t.beats.size());
+  EXPECT_EQ(fk.matched, t.beats.size());
+  EXPECT_EQ(fk.hits.size(), t.beats.size());  // never on a drum between beats
+  EXPECT_LT(fk.max_timing_error, 1e-5);
+  EXPECT_LT(fk.max_speed_error, 1e-6);
+  EXPECT_LE(fk.max_velocity_ratio, 1.0);
+  EXPECT_LE(fk.max_acceleration_ratio, 1.0);
+  EXPECT_GE(fk.min_position_clearance, test_fixtures::params().position_margin - 1e-9);
+  // The planned tip dips below the surface only briefly after each beat.
+  EXPECT_LT(fk.max_depth, 0.015);
+  EXPECT_LT(fk.max_time_inside, 0.15);
+  for (const DetectedHit& hit : fk.hits)
+    EXPECT_TRUE(hit.through_surface) << hit.drum << " at " << hit.time;
+}
+
+TEST(StrikePlanner, ContactMovesTheTipDownAtTheImpactSpeedAndTurnsItUp)
+{
+  for (const auto& drum : model()->kit().drums())
+    for (Mark mark : kMarks)
+    {
+      const auto& stroke = planner().stroke(drum.code, mark);
+      const Arm& arm = model()->arm(drum.stick);
+      const KDL::Jacobian J = arm.jacobian(stroke.contact.q);
+      const Eigen::Vector3d v = J.data.topRows(3) * stroke.contact.qd.data;
+      const Eigen::Vector3d a = J.data.topRows(3) * stroke.contact.qdd.data;
+      const KDL::Vector bias = arm.biasAcceleration(stroke.contact.q, stroke.contact.qd);
+      EXPECT_NEAR(stroke.speed, impactSpeedOf(velocityOf(mark)), 1e-12);
+      EXPECT_NEAR(v.x(), 0.0, 1e-9) << drum.code;
+      EXPECT_NEAR(v.y(), 0.0, 1e-9) << drum.code;
+      EXPECT_NEAR(v.z(), -stroke.speed, 1e-9) << drum.code;
+      EXPECT_NEAR(a.x() + bias.x(), 0.0, 1e-6) << drum.code;
+      EXPECT_NEAR(a.y() + bias.y(), 0.0, 1e-6) << drum.code;
+      EXPECT_NEAR(a.z() + bias.z(), stroke.deceleration, 1e-6) << drum.code;
+      EXPECT_GT(stroke.deceleration, 2.0) << drum.code;
+    }
+}
+
+TEST(StrikePlanner, StartsAndEndsAtRestInTheReadyPose)
+{
+  const StrikePlan plan = planner().plan(tab(kGroove));
+  for (const StickTrajectory* stick : { &plan.left, &plan.right })
+  {
+    const Arm& arm = model()->arm(stick->side());
+    for (double t : { 0.0, plan.duration })
+    {
+      KDL::JntArray q, qd, qdd;
+      stick->state(t, q, qd, qdd);
+      EXPECT_LT((q.data - arm.ready().data).cwiseAbs().maxCoeff(), 1e-12) << stick->side() << " at " << t;
+      EXPECT_LT(qd.data.cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LT(qdd.data.cwiseAbs().maxCoeff(), 1e-12);
+    }
+  }
+  EXPECT_GE(plan.duration, tab(kGroove).duration());
+}
+
+TEST(StrikePlanner, SamplesContainEveryContactAndReproduceThePlanByQuinticHermite)
+{
+  const StrikePlan plan = planner().plan(tab(kGroove));
+  const double period = 0.005;
+  const auto samples = plan.sample(period);
+  ASSERT_GT(samples.size(), 2u);
+  EXPECT_EQ(plan.jointNames().size(), 14u);
+  EXPECT_EQ(plan.jointNames().front(), "left_s0");
+  EXPECT_EQ(plan.jointNames().back(), "right_w2");
+  EXPECT_DOUBLE_EQ(samples.front().t, 0.0);
+  EXPECT_DOUBLE_EQ(samples.back().t, plan.duration);
+  for (const PlannedBeat& beat : plan.beats)
+  {
+    const bool found = std::any_of(samples.begin(), samples.end(),
+                                   [&](const TrajectorySample& s) { return std::abs(s.t - beat.contact_time) < 1e-12; });
+    EXPECT_TRUE(found) << "no point at the contact of beat " << beat.index + 1;
+  }
+  const auto names = plan.jointNames();
+  for (std::size_t i = 1; i < samples.size(); ++i)
+  {
+    const TrajectorySample& a = samples[i - 1];
+    const TrajectorySample& b = samples[i];
+    ASSERT_GT(b.t - a.t, 1e-4);
+    ASSERT_LE(b.t - a.t, 1.25 * period + 1e-9);  // a grid point next to a waypoint gives way to it
+    // What the simulator rebuilds between two points is the plan itself.
+    const double mid = 0.5 * (a.t + b.t);
+    const KDL::JntArray left = plan.left.position(mid), right = plan.right.position(mid);
+    for (std::size_t j = 0; j < names.size(); ++j)
+    {
+      const QuinticSegment hermite(b.t - a.t, { a.q[j], a.qd[j], a.qdd[j] }, { b.q[j], b.qd[j], b.qdd[j] });
+      const double planned = j < 7 ? left(j) : right(j - 7);
+      ASSERT_NEAR(hermite.position(mid - a.t), planned, 1e-9) << names[j] << " at " << mid;
+    }
+  }
+}
+
+TEST(StrikePlanner, WaypointsJoinWithContinuousPositionVelocityAndAcceleration)
+{
+  const StrikePlan plan = planner().plan(tab(kGroove));
+  for (const StickTrajectory* stick : { &plan.left, &plan.right })
+    for (std::size_t k = 1; k < stick->segments().size(); ++k)
+      for (std::size_t j = 0; j < stick->segments()[k].size(); ++j)
+      {
+        const QuinticSegment& before = stick->segments()[k - 1][j];
+        const QuinticSegment& after = stick->segments()[k][j];
+        const double T = before.duration();
+        EXPECT_NEAR(before.position(T), after.position(0.0), 1e-9);
+        EXPECT_NEAR(before.velocity(T), after.velocity(0.0), 1e-8);
+        EXPECT_NEAR(before.acceleration(T), after.acceleration(0.0), 1e-6);
+      }
+}
+
+TEST(StrikePlanner, ABeatTooFastIsNamedWithTheJointAndLimit)
+{
+  // Sixteenth notes at 120 bpm on the hi-hat: 0.125 s per stroke, far faster than the arm.
+  const std::string error = planError("title: fast\ntempo: 120\ngrid: 4\n\nHH|xxxx|\n");
+  const std::regex expected(
+      R"(t\.tab:5:5: beat 2, HH at 1\.125 s, left stick: needs [0-9.]+ rad/s(\^2)? at left_[sew][012], limit [0-9.]+)");
+  EXPECT_TRUE(std::regex_match(error, expected)) << error;
+}
+
+TEST(StrikePlanner, ABeatBeforeTheStickCanGetThereIsNamed)
+{
+  const std::string error = planError("title: early\ntempo: 60\ngrid: 1\nlead_in: 0.1\nSD|x|\n");
+  EXPECT_EQ(error.rfind("t.tab:5:4: beat 1, SD at 0.100 s, right stick: needs ", 0), 0u) << error;
+}
+
+TEST(StrikePlanner, TimeAdvancePlansEveryContactThatMuchEarlier)
+{
+  PlannerParams params = test_fixtures::params();
+  params.time_advance = 0.004;
+  const StrikePlanner early(model(), test_fixtures::primitives(), params);
+  const Tab t = tab(kGroove);
+  const PlanCheckResult fk = checkPlan(*model(), early.plan(t));
+  ASSERT_TRUE(fk.ok()) << fk.problems.front();
+  for (const DetectedHit& hit : fk.hits)
+  {
+    const bool matches = std::any_of(t.beats.begin(), t.beats.end(), [&](const TabBeat& b) {
+      return b.drum == hit.drum && std::abs(hit.time - (b.time - 0.004)) < 1e-5;
+    });
+    EXPECT_TRUE(matches) << hit.drum << " at " << hit.time;
+  }
+}
+
+TEST(StrikePlanner, ExtraDepthAimsTheContactBelowTheSurface)
+{
+  PlannerParams params = test_fixtures::params();
+  params.extra_depth = 0.003;
+  const StrikePlanner deep(model(), test_fixtures::primitives(), params);
+  const auto& stroke = deep.stroke("SD", Mark::Normal);
+  const drum_description::Drum& sd = *model()->kit().find("SD");
+  const KDL::Vector tip = model()->drumFrame(sd).Inverse() * model()->arm("right").tipFrame(stroke.contact.q).p;
+  EXPECT_NEAR(tip.z(), model()->arm("right").tipRadius() - 0.003, 1e-8);
+  const StrikePlan plan = deep.plan(tab(kGroove));
+  const PlanCheckResult fk = checkPlan(*model(), plan);
+  EXPECT_TRUE(fk.ok()) << (fk.problems.empty() ? "" : fk.problems.front());
+  for (const PlannedBeat& beat : plan.beats)
+  {
+    EXPECT_LT(beat.surface_time, beat.contact_time);
+    EXPECT_GT(beat.surface_time, beat.contact_time - 0.03);
+  }
+}
+
+TEST(PlannerParams, BadValuesAndKeysAreNamed)
+{
+  PlannerParams params;
+  EXPECT_THROW(params.set("velocity_scale", 1.5), std::invalid_argument);
+  EXPECT_THROW(params.set("sample_period", 0.0), std::invalid_argument);
+  EXPECT_THROW(params.set("no_such", 1.0), std::invalid_argument);
+  try
+  {
+    PlannerParams::fromYaml("sample_period: 0.005\nswing: 1\n", "planner.yaml");
+    FAIL() << "no error";
+  }
+  catch (const std::invalid_argument& e)
+  {
+    EXPECT_EQ(std::string(e.what()).rfind("planner.yaml:2:1: unknown planner parameter 'swing'", 0), 0u) << e.what();
+  }
+  // The committed file holds every parameter at a valid value, and the node's own keys.
+  const PlannerParams committed = test_fixtures::params();
+  EXPECT_DOUBLE_EQ(committed.time_advance, 0.0);
+  EXPECT_DOUBLE_EQ(committed.extra_depth, 0.0);
+}
