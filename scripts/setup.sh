@@ -7,7 +7,7 @@ cd "$DRUMSIM_ROOT"
 
 APT_PACKAGES=(
   build-essential cmake pkg-config catkin ros-cmake-modules
-  libroscpp-dev librosconsole-dev ros-message-generation ros-message-runtime
+  libroscpp-dev librosconsole-dev libroslib-dev ros-message-generation ros-message-runtime
   python3-genmsg python3-gencpp python3-genpy python3-catkin-pkg
   libstd-msgs-dev python3-std-msgs libgeometry-msgs-dev python3-geometry-msgs
   libsensor-msgs-dev python3-sensor-msgs libtrajectory-msgs-dev python3-trajectory-msgs
