@@ -99,6 +99,13 @@ def test_map_option_adds_the_kick_and_velocity_thresholds_apply(tmp_path, capsys
     assert "the right stick cannot play T2 and SD at once; kept T2" in capsys.readouterr().err
 
 
+def test_gmd_maps_the_td11_edge_notes(tmp_path):
+    midi = write_midi(tmp_path / "gmd.mid", [(0.0, 22, 80), (1.0, 26, 80), (2.0, 58, 80)])
+    assert run([midi, tmp_path / "plain.tab", "--grid", "1"]) == 1  # none of them is General MIDI's
+    assert run([midi, tmp_path / "gmd.tab", "--grid", "1", "--gmd"]) == 0
+    assert rows_of((tmp_path / "gmd.tab").read_text()) == {"HH": "xx--", "T2": "--x-"}
+
+
 def test_bars_selects_a_slice(tmp_path):
     out = tmp_path / "slice.tab"
     assert run([groove(tmp_path), out, "--grid", "2", "--start-bar", "1", "--bars", "1"]) == 0
