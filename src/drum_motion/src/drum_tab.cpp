@@ -88,7 +88,7 @@ int check(const std::string& path, const Files& files, bool verbose)
     else
       std::printf(" %s -", side.c_str());
   }
-  std::printf("\n  plan (by forward kinematics): %zu/%zu beats hit on time, max error %.3f us, mean %.3f us\n",
+  std::printf("\n  plan (by forward kinematics): %zu/%zu beats hit on time, max error %.3g us, mean %.3g us\n",
               fk.matched, fk.beats, 1e6 * fk.max_timing_error, 1e6 * fk.mean_timing_error);
   std::printf("  joint use: position margin %.3f rad (%s), velocity %.0f%% (%s), acceleration %.0f%% (%s)\n",
               fk.min_position_clearance, fk.min_position_joint.c_str(), 100.0 * fk.max_velocity_ratio,

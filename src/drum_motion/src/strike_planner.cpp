@@ -348,13 +348,15 @@ std::vector<Waypoint> through(const Arm& arm, const Waypoint& from, const std::v
 
 struct StrikePlanner::Impl
 {
+  std::shared_ptr<const DrummerModel> model_ptr;
   const DrummerModel& model;
-  const MotionPrimitives& primitives;
-  const PlannerParams& params;
+  const MotionPrimitives primitives;
+  const PlannerParams params;
   std::map<std::string, std::array<Stroke, 3>> strokes;  // drum -> per Mark
   std::map<std::string, DrumContacts> contacts;          // side -> the drums as its tip meets them
 
-  Impl(const DrummerModel& m, const MotionPrimitives& p, const PlannerParams& pp) : model(m), primitives(p), params(pp)
+  Impl(std::shared_ptr<const DrummerModel> m, MotionPrimitives p, const PlannerParams& pp)
+    : model_ptr(std::move(m)), model(*model_ptr), primitives(std::move(p)), params(pp)
   {
     for (const std::string side : { "left", "right" })
       contacts.emplace(side, DrumContacts(model, model.arm(side).tipRadius()));
@@ -560,13 +562,16 @@ struct StrikePlanner::Impl
 
 StrikePlanner::StrikePlanner(std::shared_ptr<const DrummerModel> model, MotionPrimitives primitives,
                              PlannerParams params)
-  : model_(std::move(model)), primitives_(std::move(primitives)), params_(params)
 {
   for (const std::string& name : PlannerParams::names())
-    params_.set(name, params_.get(name));  // validates every value
-  primitives_.verify(*model_);
-  impl_ = std::make_shared<const Impl>(*model_, primitives_, params_);
+    params.set(name, params.get(name));  // validates every value
+  primitives.verify(*model);
+  impl_ = std::make_shared<const Impl>(std::move(model), std::move(primitives), params);
 }
+
+const DrummerModel& StrikePlanner::model() const { return impl_->model; }
+const MotionPrimitives& StrikePlanner::primitives() const { return impl_->primitives; }
+const PlannerParams& StrikePlanner::params() const { return impl_->params; }
 
 const StrikePlanner::Stroke& StrikePlanner::stroke(const std::string& drum, Mark mark) const
 {
@@ -608,7 +613,7 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
 
   for (const std::string side : { "left", "right" })
   {
-    const Arm& arm = model_->arm(side);
+    const Arm& arm = impl.model.arm(side);
     const DrumContacts& drums = impl.contacts.at(side);
     StickTrajectory trajectory(side, arm.chain().jointNames(), restAt(0.0, arm.ready()));
 
@@ -653,12 +658,12 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
       const TabBeat& beat = tab.beats[index];
       if (beat.stick != side)
         continue;
-      if (!model_->kit().find(beat.drum))
+      if (!impl.model.kit().find(beat.drum))
         throw PlanError(beatName(index) + "no drum " + beat.drum + " in the kit");
       const Stroke& stroke = strokeOf(beat);
-      const MotionPrimitive& prim = primitives_.of(beat.drum);
+      const MotionPrimitive& prim = impl.primitives.of(beat.drum);
       Waypoint contact = stroke.contact;
-      contact.t = beat.time - params_.time_advance;
+      contact.t = beat.time - impl.params.time_advance;
 
       std::vector<Waypoint> pre;  // the previous stroke's dip
       if (previous)
@@ -670,7 +675,7 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
 
       // The poses around this interval: where the previous stroke ends, where this one starts.
       const KDL::JntArray& start = prim.startPose(beat.mark);
-      const KDL::JntArray& end = previous ? primitives_.of(previous->drum).startPose(previous->mark) : arm.ready();
+      const KDL::JntArray& end = previous ? impl.primitives.of(previous->drum).startPose(previous->mark) : arm.ready();
       const double up = previous ? strokeOf(*previous).up_time : 0.0;
       const double down = stroke.down_time;
       std::vector<std::string> passing{ beat.drum };
@@ -688,7 +693,7 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
         if (samePose(end, start))
           moves.push_back(0.0);
         else if (spare > 0.05)
-          moves = spare > params_.transition_time ? std::vector<double>{ params_.transition_time, spare }
+          moves = spare > impl.params.transition_time ? std::vector<double>{ impl.params.transition_time, spare }
                                                   : std::vector<double>{ spare };
         const std::vector<KDL::JntArray> direct;
         for (const std::vector<KDL::JntArray>* via : { &direct, &lifted })
@@ -742,7 +747,7 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
         }
 
       const std::size_t from_drum = previous ? drums.indexOf(previous->drum) : drums.size();
-      const double entry_window = 1e-3 + params_.extra_depth / std::max(stroke.speed, 1e-3);
+      const double entry_window = 1e-3 + impl.params.extra_depth / std::max(stroke.speed, 1e-3);
       for (const Waypoint& w :
            choose(candidates, canonical, from_drum, drums.indexOf(beat.drum), entry_window, beatName(index)))
         trajectory.append(w);
@@ -766,11 +771,11 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
     if (previous)
     {
       const Waypoint bottom = dipAfter(from, *previous);
-      const KDL::JntArray& end = primitives_.of(previous->drum).startPose(previous->mark);
+      const KDL::JntArray& end = impl.primitives.of(previous->drum).startPose(previous->mark);
       const Waypoint top = restAt(bottom.t + strokeOf(*previous).up_time, end);
       const std::vector<KDL::JntArray> lifted = impl.lifts(arm, end, arm.ready(), { previous->drum });
       std::vector<Candidate> candidates;
-      for (double move = params_.transition_time; move < 10.0; move *= 1.25)
+      for (double move = impl.params.transition_time; move < 10.0; move *= 1.25)
         for (const bool via : { false, true })
         {
           if (via && lifted.empty())
@@ -791,10 +796,10 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
   }
 
   // With the contact below the surface the planned tip reaches the surface a little before it.
-  if (params_.extra_depth > 0.0)
+  if (impl.params.extra_depth > 0.0)
     for (PlannedBeat& beat : result.beats)
     {
-      const Arm& arm = model_->arm(beat.stick);
+      const Arm& arm = impl.model.arm(beat.stick);
       const DrumContacts& drums = impl.contacts.at(beat.stick);
       const std::size_t k = drums.indexOf(beat.drum);
       const StickTrajectory& stick = result.stick(beat.stick);

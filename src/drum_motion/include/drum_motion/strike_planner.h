@@ -137,9 +137,9 @@ public:
   // Throws PlanError naming the first beat that cannot be played.
   StrikePlan plan(const Tab& tab) const;
 
-  const DrummerModel& model() const { return *model_; }
-  const MotionPrimitives& primitives() const { return primitives_; }
-  const PlannerParams& params() const { return params_; }
+  const DrummerModel& model() const;
+  const MotionPrimitives& primitives() const;
+  const PlannerParams& params() const;
 
   // A drum's stroke at a loudness mark. The contact state: pose, joint velocity (tip moving along
   // -normal at the mark's impact speed) and joint acceleration (tip accelerating up along the normal at
@@ -162,10 +162,7 @@ public:
   struct Impl;
 
 private:
-  std::shared_ptr<const DrummerModel> model_;
-  MotionPrimitives primitives_;
-  PlannerParams params_;
-  std::shared_ptr<const Impl> impl_;
+  std::shared_ptr<const Impl> impl_;  // immutable once built: copies of a planner share it
 };
 
 }  // namespace drum_motion
