@@ -27,7 +27,7 @@ done
 drumsim_source_workspace
 partial="$out.partial"
 mkdir -p "$(dirname "$out")"
-rm -f "$partial"
+rm -f "$partial" "$partial.bag"
 
 # Parse and plan first: a malformed or infeasible tab stops here, with the planner's message.
 rosrun drum_motion drum_tab check "$tab" > /dev/null
@@ -65,11 +65,11 @@ fail() {
     [ -s "$logs/$name.log" ] && { echo "--- $name.log (last lines)" >&2; tail -n 8 "$logs/$name.log" >&2; }
   done
   stop_all
-  rm -f "$partial"
+  rm -f "$partial" "$partial.bag" "$partial.bag.active"
   echo "logs: $logs" >&2
   exit 1
 }
-trap 'stop_all; rm -f "$partial"' INT TERM
+trap 'stop_all; rm -f "$partial" "$partial.bag" "$partial.bag.active"' INT TERM
 trap 'stop_all' EXIT
 
 start roscore roscore -p "$port"
@@ -83,7 +83,9 @@ python -m drum_learning.rosworker --master "$ROS_MASTER_URI" --seed "$seed" "${p
 
 topics=(/clock /joint_states /head_camera/image_raw /head_camera/camera_info /tf /tf_static
         /drum_sim/joint_trajectory /drum/score /drum/hits /drum/audio /drum_sim/trial_done)
-start rosbag rosbag record --no-buffer -O "$partial" "${topics[@]}" __name:=recorder
+# rosbag's C++ recorder (its Python wrapper does not survive SIGINT cleanly) names its file NAME.bag
+# (NAME.bag.active while it records); it becomes OUT.bag.partial once closed.
+start rosbag rosrun rosbag record -O "$partial.bag" "${topics[@]}" __name:=recorder
 start drum_synth rosrun drum_audio drum_synth __name:=drum_synth
 start drum_planner rosrun drum_motion drum_planner __name:=drum_planner _tab:="$(realpath "$tab")"
 # The recorder and the synth subscribe before the simulator exists; it waits for them, then runs the trial.
@@ -101,7 +103,8 @@ done
 wait "$sim_pid" || fail "drum_sim failed"
 sleep 0.3   # the synth renders the last window; the recorder writes it
 stop_all
-[ -s "$partial" ] || fail "rosbag record wrote nothing"
+[ -s "$partial.bag" ] || fail "rosbag record wrote nothing"
+mv "$partial.bag" "$partial"
 
 if python -m drum_learning.check_bag "$partial"; then
   mv "$partial" "$out"

@@ -60,6 +60,7 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
     target_link_libraries(test_${unit} drum_audio PkgConfig::SNDFILE PkgConfig::YAMLCPP GTest::gtest_main)
     target_compile_options(test_${unit} PRIVATE -Wno-psabi)
+    target_include_directories(test_${unit} PRIVATE ${catkin_INCLUDE_DIRS})
     target_compile_definitions(test_${unit} PRIVATE DRUM_AUDIO_DIR="${PROJECT_SOURCE_DIR}"
       DRUM_DESCRIPTION_DIR="${drum_description_SOURCE_PREFIX}")
   endforeach()

@@ -2,6 +2,8 @@
 #include "drum_audio/timebase.h"
 #include "spectrum.h"
 
+#include "drum_motion/tab.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -141,7 +143,7 @@ TEST(DrumSynth, LoudnessGrowsWithImpactSpeed)
   for (std::size_t drum = 0; drum < kit().drums().size(); ++drum)
   {
     double last = 0.0;
-    for (double speed : { 0.3, 0.6, 1.0, 1.5, 2.0, 2.5 })
+    for (double speed : { 0.08, 0.12, 0.2, 0.28, 0.4, 0.6 })  // the planner's ghost to beyond its accent
     {
       const auto x = render(quiet(), { { 100, drum, speed, 0.2 } }, 100 + 4410);
       const double level = rms(x, 100, 4410);
@@ -200,15 +202,15 @@ TEST(DrumSynth, ADenseGrooveStaysClearOfTheLimiter)
   for (int k = 0; k < 64; ++k)
   {
     const std::uint64_t at = 1000 + 5512u * k;
-    hits.push_back({ at, left[k % 3], 1.5, 0.2 });
-    hits.push_back({ at, right[(k / 2) % 3], 1.5, 0.2 });
+    hits.push_back({ at, left[k % 3], drum_motion::impactSpeedOf(1.0f), 0.2 });
+    hits.push_back({ at, right[(k / 2) % 3], drum_motion::impactSpeedOf(1.0f), 0.2 });
   }
   DrumSynth synth(kit(), SynthConfig{});
   for (const Hit& h : hits)
     synth.addHit(h);
   std::vector<float> out(6 * 44100);
   synth.render(out.data(), out.size());
-  std::printf("[ measure  ] dense groove at 1.5 m/s: peak %.3f, limited samples %llu\n",
+  std::printf("[ measure  ] dense groove of accents: peak %.3f, limited samples %llu\n",
               static_cast<double>(synth.limiterStats().peak_in),
               static_cast<unsigned long long>(synth.limiterStats().limited));
   EXPECT_EQ(synth.limiterStats().limited, 0u);
@@ -218,7 +220,7 @@ TEST(DrumSynth, HitsOfOneDrumAddUp)
 {
   // The second of two snare hits 5 ms apart adds to the ringing of the first (linear superposition),
   // with no click: the mix is the sum of the two alone (to float rounding, -100 dB).
-  const std::vector<Hit> a = { { 1000, 0, 1.2, 0.2 } }, b = { { 1220, 0, 0.8, 0.3 } };
+  const std::vector<Hit> a = { { 1000, 0, 0.4, 0.2 } }, b = { { 1220, 0, 0.28, 0.3 } };  // an accent, then a normal hit
   const auto x = render(quiet(), { a[0], b[0] }, 8000), xa = render(quiet(), a, 8000), xb = render(quiet(), b, 8000);
   for (std::size_t i = 0; i < x.size(); ++i)
     ASSERT_NEAR(x[i], xa[i] + xb[i], 1e-5) << i;

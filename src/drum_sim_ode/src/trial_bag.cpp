@@ -2,6 +2,8 @@
 
 #include <drum_msgs/AudioChunk.h>
 #include <drum_msgs/DrumHits.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
 
 #include <algorithm>
 
@@ -66,8 +68,22 @@ ros::Time TrialBag::audioCoverage() const
   return t;
 }
 
+ros::Time TrialBag::stampCoverage() const
+{
+  if (stamped_.empty())
+    return ros::TIME_MAX;
+  ros::Time lowest = ros::TIME_MAX;
+  for (const auto& [datatype, stamp] : stamped_)
+    lowest = std::min(lowest, stamp);
+  return lowest;
+}
+
 void TrialBag::track(const std::string& datatype, const topic_tools::ShapeShifter& msg)
 {
+  if (datatype == "sensor_msgs/JointState")
+    stamped_[datatype] = std::max(stamped_[datatype], msg.instantiate<sensor_msgs::JointState>()->header.stamp);
+  else if (datatype == "sensor_msgs/Image")
+    stamped_[datatype] = std::max(stamped_[datatype], msg.instantiate<sensor_msgs::Image>()->header.stamp);
   if (datatype == "drum_msgs/DrumHits")
     hits_end_ = std::max(hits_end_, msg.instantiate<drum_msgs::DrumHits>()->window_end);
   else if (datatype == "drum_msgs/AudioChunk")

@@ -62,8 +62,8 @@ private:
   bool stop(drum_msgs::StopRecording::Request& req, drum_msgs::StopRecording::Response& res)
   {
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(req.timeout);
-    // Once the synth's audio covers the trial, the simulator's own topics (sent before its trial_done) are in
-    // too, give or take the ordering of separate connections: a short grace takes care of that.
+    // Every tracked stream (hits, audio, joint states, images) reaches the trial's end; the short grace then
+    // lets the rest (tf, camera_info, clock), sent before them, arrive over their own connections.
     std::optional<ros::WallTime> grace_end;
     for (;;)
     {
@@ -83,7 +83,8 @@ private:
           res.ok = covered;
           if (!covered)
             res.message = bag_.path() + ": the streams reached only " + std::to_string(bag_.hitsCoverage().toSec()) +
-                          " s (hits) and " + std::to_string(bag_.audioCoverage().toSec()) + " s (audio) of " +
+                          " s (hits), " + std::to_string(bag_.audioCoverage().toSec()) + " s (audio) and " +
+                          std::to_string(bag_.stampCoverage().toSec()) + " s (joint states, images) of " +
                           std::to_string(req.until.toSec()) + " s";
           res.messages = bag_.close();
           return true;

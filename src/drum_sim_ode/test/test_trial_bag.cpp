@@ -3,6 +3,7 @@
 #include <drum_msgs/AudioChunk.h>
 #include <drum_msgs/DrumHits.h>
 #include <rosbag/view.h>
+#include <sensor_msgs/JointState.h>
 #include <std_msgs/String.h>
 
 #include <gtest/gtest.h>
@@ -97,6 +98,13 @@ TEST(TrialBag, CoverageFollowsHitsWindowsAndAudioSamples)
   EXPECT_FALSE(bag.covers(end));  // the audio reaches only 10 ms
   bag.write("/drum/audio", ros::Time(0), shapeShift(chunk(441, 441)));
   EXPECT_EQ(bag.audioCoverage(), end);
+  EXPECT_TRUE(bag.covers(end));
+  sensor_msgs::JointState state;
+  state.header.stamp = ros::Time(0.015);
+  bag.write("/joint_states", ros::Time(0), shapeShift(state));
+  EXPECT_FALSE(bag.covers(end));  // a joint state of the trial's end is still to come
+  state.header.stamp = end;
+  bag.write("/joint_states", ros::Time(0), shapeShift(state));
   EXPECT_TRUE(bag.covers(end));
 }
 

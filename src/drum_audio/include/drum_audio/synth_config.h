@@ -14,7 +14,7 @@ struct SynthConfig
   std::uint32_t sample_rate = 44100;
   double noise_level = 0.003;
   std::uint64_t seed = 0;
-  double reference_speed = 2.0;
+  double reference_speed = 0.5;
   double loudness_exponent = 1.0;
   double max_level = 2.0;
   double master_gain = 0.4;

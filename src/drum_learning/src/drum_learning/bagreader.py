@@ -14,10 +14,12 @@ fields the SPEC defines: DrumHits windows, AudioChunk first_sample), never the b
 """
 from __future__ import annotations
 
+import contextlib
 import math
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -212,11 +214,23 @@ _KNOWN_TOPICS = (TOPIC_JOINT_STATES, TOPIC_IMAGE, TOPIC_CAMERA_INFO, TOPIC_TRAJE
                  TOPIC_AUDIO, TOPIC_TRIAL_DONE)
 
 
+@contextlib.contextmanager
+def _as_bag_file(path: Path) -> Iterator[Path]:
+    """rosbags recognises a ROS 1 bag by its .bag suffix; a bag being checked is NAME.bag.partial."""
+    if path.suffix == ".bag":
+        yield path
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        link = Path(tmp) / (path.name + ".bag")
+        link.symlink_to(path.resolve())
+        yield link
+
+
 def _read_messages(path: Path) -> Dict[str, Any]:
     from rosbags.highlevel import AnyReader  # imported here: the rest of drum_learning runs without it
 
     messages: Dict[str, List[Any]] = {t: [] for t in _KNOWN_TOPICS}
-    with AnyReader([path]) as reader:
+    with _as_bag_file(path) as readable, AnyReader([readable]) as reader:
         topics = {c.topic: (c.msgtype, 0) for c in reader.connections}
         counts: Dict[str, int] = {}
         for conn in reader.connections:

@@ -23,6 +23,10 @@ WINDOWS_S = (0.002, 0.050)        # onset F-measure tolerances
 TIMING_BAR_S = 0.002              # every beat within 2 ms
 MEAN_ERROR_BAR_S = 0.001          # mean |error| at most 1 ms
 SYNC_SEARCH = 441                 # samples either side of a hit's sample searched for its onset
+# The synth starts every hit exactly at its sample; under the noise floor the detector may first see a soft
+# attack (a tom's ramps up from zero) several samples later, so a bag with noise is held to this many
+# samples (0.18 ms); a bag recorded with the noise off is checked with --sync-tolerance 0.
+SYNC_TOLERANCE = 8
 
 
 @dataclass
@@ -46,7 +50,8 @@ class BagReport:
     overall: ClassScore
     per_drum: Dict[str, ClassScore]
     per_stick: Dict[str, ClassScore]
-    sync_lags: List[int]           # samples from round(hit time * rate) to the detected onset, per hit
+    sync_lags: List[Optional[int]]  # samples from round(hit time * rate) to the detected onset, per hit (None:
+                                    # too soft to find under the noise floor)
     failures: List[str] = field(default_factory=list)
 
     @property
@@ -93,20 +98,26 @@ def score_labelled(beat_t: np.ndarray, beat_label: np.ndarray, hit_t: np.ndarray
     return overall, per
 
 
-def onset_lag(audio: AudioStream, t_ns: int, search: int = SYNC_SEARCH) -> Optional[int]:
-    """Samples from round(t * rate) to the first sample where the signal's second difference (its attack)
-    rises above the level of the 10 ms before the search window; None when no onset is found."""
+def onset_lag(audio: AudioStream, t_ns: int, search: int = SYNC_SEARCH, context: int = 48) -> Optional[int]:
+    """Samples from round(t * rate) to the first sample in +-search where an attack begins: its step
+    |x[n] - x[n-1]| stands out of the steps just before it (five times their median) and the signal from
+    there on is louder than just before it (not a noise spike, nor a drum still ringing). None when no
+    such sample exists (a soft hit under the noise floor)."""
     rate = audio.sample_rate
     expected = (t_ns * rate + NS // 2) // NS
     lo, hi = expected - search - audio.start_sample, expected + search - audio.start_sample
-    if lo - rate // 100 < 2 or hi > audio.samples.size:
+    if lo - context - 1 < 0 or hi + context > audio.samples.size:
         return None
-    x = audio.samples[lo - rate // 100 - 2:hi].astype(np.float64)
-    d = np.abs(x[2:] - 2.0 * x[1:-1] + x[:-2])
-    baseline, window = d[: rate // 100], d[rate // 100:]
-    threshold = 8.0 * float(np.median(baseline)) + 4.0 * float(baseline.std()) + 1e-7
-    above = np.flatnonzero(window > threshold)
-    return int(above[0]) - search if above.size else None
+    x = audio.samples[lo - context - 1:hi + context].astype(np.float64)
+    step = np.abs(np.diff(x))
+    windows = np.lib.stride_tricks.sliding_window_view(step[:-1], context)[: 2 * search]
+    candidates = np.flatnonzero(step[context:context + 2 * search] > 5.0 * np.median(windows, axis=1) + 1e-6)
+    for c in candidates:
+        n = c + context + 1                                   # index of the sample in x
+        before, after = x[n - context:n], x[n:n + context // 2]
+        if np.sqrt(np.mean(after ** 2)) > 2.5 * np.sqrt(np.mean(before ** 2)) + 1e-6:
+            return int(c) - search
+    return None
 
 
 def check(streams: TrialStreams, sync_tolerance: int) -> BagReport:
@@ -121,7 +132,7 @@ def check(streams: TrialStreams, sync_tolerance: int) -> BagReport:
     report = BagReport(path=str(streams.path), topics=streams.topics,
                        stream_problems=[str(p) for p in check_streams(streams)], overall=overall,
                        per_drum=per_drum, per_stick=per_stick,
-                       sync_lags=[-999999 if lag is None else lag for lag in lags])
+                       sync_lags=lags)
     report.failures = bars_failed(report, sync_tolerance)
     return report
 
@@ -136,9 +147,12 @@ def bars_failed(r: BagReport, sync_tolerance: int) -> List[str]:
         failed.append(f"timing: the worst hit is {o.max_abs_error_ms:.2f} ms off its beat (bar 2 ms)")
     if o.mean_abs_error_ms > MEAN_ERROR_BAR_S * 1e3:
         failed.append(f"timing: mean |error| {o.mean_abs_error_ms:.2f} ms (bar 1 ms)")
-    bad = [lag for lag in r.sync_lags if abs(lag) > sync_tolerance]
+    measured = [lag for lag in r.sync_lags if lag is not None]
+    if r.sync_lags and not measured:
+        failed.append("sync: no hit's onset could be found in the audio")
+    bad = [lag for lag in measured if abs(lag) > sync_tolerance]
     if bad:
-        failed.append(f"sync: {len(bad)} of {len(r.sync_lags)} audio onsets are more than {sync_tolerance} "
+        failed.append(f"sync: {len(bad)} of {len(measured)} audio onsets are more than {sync_tolerance} "
                       f"sample(s) from their hit's sample (worst {max(bad, key=abs)})")
     return failed
 
@@ -151,9 +165,9 @@ def format_table(r: BagReport) -> str:
     for name, c in [("all", r.overall)] + sorted(r.per_drum.items()) + sorted(r.per_stick.items()):
         rows.append(f"{name:<10} {c.beats:>5} {c.hits:>5} {c.f1_2ms:>7.3f} {c.f1_50ms:>8.3f} {c.missing:>5} "
                     f"{c.extra:>5} {c.mean_abs_error_ms:>10.3f} {c.max_abs_error_ms:>9.3f}")
-    lags = np.array(r.sync_lags)
-    rows += ["", f"audio sync: {lags.size} onsets, lag in samples min {lags.min() if lags.size else 0} "
-                 f"max {lags.max() if lags.size else 0}"]
+    lags = np.array([lag for lag in r.sync_lags if lag is not None])
+    rows += ["", f"audio sync: {lags.size} of {len(r.sync_lags)} onsets found; lag in samples min "
+                 f"{lags.min() if lags.size else '-'} max {lags.max() if lags.size else '-'}"]
     rows += ["", "streams: " + ("complete" if not r.stream_problems else "; ".join(r.stream_problems))]
     rows += ["", "PASS: every bar met" if r.ok else "FAIL:\n  " + "\n  ".join(r.failures)]
     return "\n".join(rows)
@@ -164,8 +178,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("bag", type=Path, help="a recorded trial (.bag)")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
-    parser.add_argument("--sync-tolerance", type=int, default=0, metavar="SAMPLES",
-                        help="largest |lag| between a hit's sample and its audio onset (default 0: exact)")
+    parser.add_argument("--sync-tolerance", type=int, default=SYNC_TOLERANCE, metavar="SAMPLES",
+                        help="largest |lag| between a hit's sample and its detected audio onset (default "
+                             f"{SYNC_TOLERANCE}; 0 for a bag recorded without the noise floor, where onsets are exact)")
     args = parser.parse_args(argv)
     try:
         report = check(read_bag(args.bag), args.sync_tolerance)

@@ -47,7 +47,7 @@ class TrialSpec:
 
 
 def trial_seed(seed: int, index: int) -> int:
-    return int.from_bytes(hashlib.sha256(f"{seed}:{index}".encode()).digest()[:4], "little")
+    return int.from_bytes(hashlib.sha256(f"{seed}:{index}".encode()).digest()[:4], "little") & 0x7FFFFFFF
 
 
 def plan_trials(count: int, seed: int, tabs: Sequence[Path]) -> List[TrialSpec]:
@@ -64,11 +64,24 @@ def plan_trials(count: int, seed: int, tabs: Sequence[Path]) -> List[TrialSpec]:
     return specs
 
 
-def tab_text(spec: TrialSpec) -> str:
+REDRAWS = 20  # a generated tab the planner refuses is drawn again, from the next seed of the same trial
+
+
+def tab_text(spec: TrialSpec, attempt: int) -> str:
     if spec.kind == "tab":
         return Path(spec.source).read_text()
     from drum_learning.random_tabs import random_tab  # the generator of drum_motion, see random_tabs
-    return random_tab(spec.kind, spec.seed)
+    return random_tab(spec.kind, trial_seed(spec.seed, attempt) if attempt else spec.seed)
+
+
+def play(worker, spec: TrialSpec, partial: Path):
+    from drum_learning.rosworker import TabRejected
+    for attempt in range(REDRAWS if spec.kind != "tab" else 1):
+        try:
+            return worker.play(tab_text(spec, attempt), spec.source, partial)
+        except TabRejected:
+            if attempt == REDRAWS - 1 or spec.kind == "tab":
+                raise
 
 
 # ---------------------------------------------------------------------- one worker process
@@ -88,11 +101,11 @@ def run_trial(worker, out: Path, spec: TrialSpec) -> Dict:
     bag, record = record_path(out, spec)
     partial = bag.with_name(bag.name + ".partial")
     partial.unlink(missing_ok=True)
-    outcome = worker.play(tab_text(spec), spec.source, partial)
+    outcome = play(worker, spec, partial)
     row = dict(index=spec.index, name=spec.name, kind=spec.kind, source=spec.source, seed=spec.seed,
                duration_s=(outcome.end_ns - outcome.start_ns) / 1e9, bag=str(bag.relative_to(out)))
     try:
-        report = check_bag.check(read_bag(partial), sync_tolerance=0)
+        report = check_bag.check(read_bag(partial), sync_tolerance=check_bag.SYNC_TOLERANCE)
         row.update(beats=report.overall.beats, hits=report.overall.hits, f1_2ms=report.overall.f1_2ms,
                    mean_abs_error_ms=report.overall.mean_abs_error_ms, ok=report.ok,
                    problems="; ".join(report.failures))
@@ -110,8 +123,11 @@ def run_trial(worker, out: Path, spec: TrialSpec) -> Dict:
     return row
 
 
-def worker_main(worker_id: int, specs: List[TrialSpec], out: str, overrides: Dict, results: "mp.Queue") -> None:
-    from drum_learning.rosworker import DrumWorker, WorkerError
+def worker_main(worker_id: int, specs: List[TrialSpec], out: str, overrides: Dict, seed: int,
+                results: "mp.Queue") -> None:
+    """Plays its trials in order on one long-lived DrumWorker. The synth's noise seed is the dataset's: each
+    trial's audio starts afresh, so a trial is the same on whichever worker it runs."""
+    from drum_learning.rosworker import DrumWorker, TabRejected, WorkerError
     out_dir = Path(out)
     todo = [s for s in specs if not is_complete(out_dir, s)]
     worker = None
@@ -120,9 +136,12 @@ def worker_main(worker_id: int, specs: List[TrialSpec], out: str, overrides: Dic
             for attempt in range(2):
                 try:
                     if worker is None:
-                        worker = DrumWorker(out_dir / "logs" / f"worker{worker_id}", overrides, seed=spec.seed)
+                        worker = DrumWorker(out_dir / "logs" / f"worker{worker_id}", overrides, seed=seed)
                         worker.start()
                     results.put(("row", worker_id, run_trial(worker, out_dir, spec)))
+                    break
+                except TabRejected as err:
+                    results.put(("error", worker_id, f"{spec.name}: {err}"))
                     break
                 except WorkerError as err:
                     if worker is not None:
@@ -154,12 +173,12 @@ def write_manifest(out: Path, specs: Sequence[TrialSpec], name: str) -> Tuple[Pa
     return path, len(rows)
 
 
-def generate(out: Path, specs: List[TrialSpec], jobs: int, overrides: Dict) -> Tuple[int, List[str]]:
+def generate(out: Path, specs: List[TrialSpec], jobs: int, overrides: Dict, seed: int) -> Tuple[int, List[str]]:
     """Runs the trials on `jobs` workers (round-robin, in index order); restarts a worker that dies."""
     ctx = mp.get_context("spawn")
     results: "mp.Queue" = ctx.Queue()
     assigned = {w: specs[w::jobs] for w in range(jobs)}
-    procs = {w: ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, results), daemon=True)
+    procs = {w: ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, seed, results), daemon=True)
              for w in range(jobs) if assigned[w]}
     for p in procs.values():
         p.start()
@@ -174,7 +193,7 @@ def generate(out: Path, specs: List[TrialSpec], jobs: int, overrides: Dict) -> T
                 for w in list(running):  # a worker killed from outside (kill -9) never says "exit"
                     if not procs[w].is_alive():
                         bar.write(f"worker {w} died (exit code {procs[w].exitcode}); restarting it")
-                        procs[w] = ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, results),
+                        procs[w] = ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, seed, results),
                                                daemon=True)
                         procs[w].start()
                 continue
@@ -245,7 +264,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     specs = [s for s in plan_trials(args.trials, args.seed, tabs) if s.index % n == k - 1]
     (args.out / "trials").mkdir(parents=True, exist_ok=True)
     started = time.monotonic()
-    complete, errors = generate(args.out, specs, args.jobs, parse_overrides(args.param))
+    complete, errors = generate(args.out, specs, args.jobs, parse_overrides(args.param), args.seed)
     manifest, rows = write_manifest(args.out, specs, "manifest.csv" if n == 1 else f"manifest-{k}-of-{n}.csv")
     print(f"{complete} of {len(specs)} trials complete in {time.monotonic() - started:.1f} s; manifest {manifest} "
           f"({rows} rows)")

@@ -36,6 +36,10 @@ class WorkerError(RuntimeError):
     """A node died, a service refused, or a trial did not finish."""
 
 
+class TabRejected(WorkerError):
+    """The planner refused the tab (its message says why); the nodes are fine."""
+
+
 @dataclass
 class TrialOutcome:
     start_ns: int
@@ -163,7 +167,7 @@ class DrumWorker:
         reply = rospy.ServiceProxy("/drum_planner/play", PlayTab)(tab_text=tab_text, source=source)
         if not reply.ok:
             rospy.ServiceProxy("/trial_recorder/stop", StopRecording)(until=rospy.Time(0), timeout=0.0)
-            raise WorkerError(reply.message)
+            raise TabRejected(reply.message)
         deadline = time.monotonic() + timeout_s
         while not self._done.wait(0.05):
             self.check_alive()

@@ -34,7 +34,13 @@ public:
   // Sim time up to which every DrumHits window and every audio sample has been received.
   ros::Time hitsCoverage() const { return hits_end_; }
   ros::Time audioCoverage() const;
-  bool covers(const ros::Time& until) const { return hits_end_ >= until && audioCoverage() >= until; }
+  // The latest header stamp of the simulator's sampled streams (joint states, camera images) seen so far.
+  ros::Time stampCoverage() const;
+  // Whether every tracked stream has reached `until` (the sim publishes its samples at the trial's end too).
+  bool covers(const ros::Time& until) const
+  {
+    return hits_end_ >= until && audioCoverage() >= until && stampCoverage() >= until;
+  }
 
 private:
   void track(const std::string& datatype, const topic_tools::ShapeShifter& msg);
@@ -47,6 +53,7 @@ private:
   ros::Time hits_end_;
   std::uint64_t audio_end_sample_ = 0;
   std::uint32_t sample_rate_ = 0;
+  std::map<std::string, ros::Time> stamped_;  // datatype -> latest header stamp
 };
 
 }  // namespace drum_sim_ode

@@ -1,0 +1,38 @@
+"""Random playable tabs for datasets, from drum_motion's generator (`rosrun drum_motion random_tab`), run
+in this process (a dataset draws hundreds; a process and a planner start per draw would dominate)."""
+from __future__ import annotations
+
+import functools
+import importlib.machinery
+import importlib.util
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+from types import ModuleType
+
+SCHEMES = {  # dataset kind -> random_tab options
+    "paper": [],
+    "groove": ["--marks", "mixed", "--min-interval", "0.35", "--max-interval", "0.7"],
+}
+
+
+@functools.lru_cache(maxsize=1)
+def generator() -> ModuleType:
+    package = Path(subprocess.run(["rospack", "find", "drum_motion"], check=True, capture_output=True,
+                                  text=True).stdout.strip())
+    loader = importlib.machinery.SourceFileLoader("drum_motion_random_tab", str(package / "scripts" / "random_tab"))
+    module = importlib.util.module_from_spec(importlib.util.spec_from_loader(loader.name, loader))
+    sys.modules[loader.name] = module  # its dataclasses look themselves up there
+    loader.exec_module(module)
+    return module
+
+
+def random_tab(kind: str, seed: int) -> str:
+    """The tab random_tab draws for this kind and seed (deterministic). It keeps within the planner's stroke
+    limits but is not planned here: the worker's planner has the last word."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "random.tab"
+        if generator().main([str(out), "--seed", str(seed), "--no-check", *SCHEMES[kind]]) != 0:
+            raise RuntimeError(f"random_tab --seed {seed} ({kind}) failed")
+        return out.read_text()
