@@ -13,7 +13,9 @@ usage() { sed -n '2,3p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 [ $# -ge 2 ] || usage
 tab=$1 out=$2
 shift 2
-seed=0 params=()
+# rosbag record subscribes with a queue of 100 messages per topic, which an unpaced simulator (30x or more)
+# overflows on a busy machine: by default the trial is paced at 10x real time (still a fraction of start-up).
+seed=0 params=(--param drum_sim/real_time_factor=10)
 while [ $# -gt 0 ]; do
   case $1 in
     --seed) seed=${2:?--seed needs a value}; shift 2 ;;

@@ -49,8 +49,8 @@ def test_record_gives_a_bag_that_passes_check_bag(recorded: Path) -> None:
     assert recorded.is_file() and not Path(str(recorded) + ".partial").exists()
     result = run("scripts/check_bag.sh", str(recorded), "--json")
     assert result.returncode == 0, result.stdout + result.stderr
-    report = check_bag.check(read_bag(recorded), sync_tolerance=0)
-    assert report.overall.beats == 4 and report.overall.f1_2ms == 1.0
+    report = check_bag.check(read_bag(recorded), sync_tolerance=check_bag.SYNC_TOLERANCE)
+    assert report.ok and report.overall.beats == 4 and report.overall.f1_2ms == 1.0
     assert report.overall.mean_abs_error_ms <= 1.0
     assert not ros_processes()
 
@@ -136,4 +136,41 @@ def test_a_killed_worker_trial_is_redone(tmp_path: Path) -> None:
     assert len(rows) == 4 and all(r["ok"] == "True" for r in rows)
     assert not list((out / "trials").glob("*.partial"))
     for r in rows:
-        assert check_bag.check(read_bag(out / r["bag"]), 0).ok
+        assert check_bag.check(read_bag(out / r["bag"]), check_bag.SYNC_TOLERANCE).ok
+
+
+def test_noise_free_recording_has_every_onset_at_its_sample(tmp_path: Path) -> None:
+    bag = tmp_path / "quiet.bag"
+    result = run("scripts/record.sh", str(FIXTURES / "short.tab"), str(bag), "--param", "drum_synth/noise_level=0")
+    assert result.returncode == 0, result.stdout + result.stderr
+    report = check_bag.check(read_bag(bag), sync_tolerance=0)
+    assert report.sync_lags == [0] * report.overall.hits and report.ok
+
+
+def test_replaying_the_hits_into_a_fresh_synth_reproduces_the_audio(recorded: Path, tmp_path: Path) -> None:
+    """rosbag play of the bag's /drum/hits (and /drum_sim/trial_done) into a fresh drum_synth, recorded again."""
+    replayed = tmp_path / "replay.bag"
+    script = f"""
+set -euo pipefail
+source scripts/env.sh
+drumsim_source_workspace
+port=$(python -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+export ROS_MASTER_URI=http://127.0.0.1:$port
+roscore -p $port > {tmp_path}/roscore.log 2>&1 & core=$!
+trap 'kill -INT $synth $rec 2>/dev/null; kill -INT $core; wait' EXIT
+until rosparam list > /dev/null 2>&1; do sleep 0.1; done
+python -m drum_learning.rosworker --master $ROS_MASTER_URI --seed 3
+rosrun rosbag record -O {replayed} /drum/audio __name:=replay_recorder > {tmp_path}/rec.log 2>&1 & rec=$!
+rosrun drum_audio drum_synth __name:=drum_synth > {tmp_path}/synth.log 2>&1 & synth=$!
+sleep 2
+rosbag play --quiet --topics /drum/hits /drum_sim/trial_done --bags {recorded} -r 5
+sleep 1
+kill -INT $rec; wait $rec || true
+"""
+    result = subprocess.run(["bash", "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert replayed.is_file(), result.stdout + result.stderr
+    original, again = read_bag(recorded).audio, read_bag(replayed, required=["/drum/audio"]).audio
+    n = min(original.samples.size, again.samples.size)
+    assert again.start_sample == original.start_sample
+    assert n > 0.9 * original.samples.size
+    assert np.array_equal(original.samples[:n], again.samples[:n])

@@ -21,9 +21,10 @@ public:
   explicit TrialRecorderNode(ros::NodeHandle& nh, ros::NodeHandle& pnh)
     : bag_(readTopics(pnh, "latched_topics", false))
   {
+    // queue_size 0: unbounded, so that a simulator far faster than real time never loses a message here.
     for (const std::string& topic : readTopics(pnh, "topics", true))
       subscribers_.push_back(nh.subscribe<topic_tools::ShapeShifter>(
-          topic, 1000, [this, topic](const ros::MessageEvent<topic_tools::ShapeShifter const>& event) {
+          topic, 0, [this, topic](const ros::MessageEvent<topic_tools::ShapeShifter const>& event) {
             std::lock_guard<std::mutex> lock(mutex_);
             bag_.write(topic, ros::Time::now(), event.getConstMessage());
           }));

@@ -64,6 +64,7 @@ def plan_trials(count: int, seed: int, tabs: Sequence[Path]) -> List[TrialSpec]:
     return specs
 
 
+MAX_RESTARTS = 3   # a worker process started again this often after it died, then its trials are given up
 REDRAWS = 20  # a generated tab the planner refuses is drawn again, from the next seed of the same trial
 
 
@@ -126,33 +127,28 @@ def run_trial(worker, out: Path, spec: TrialSpec) -> Dict:
 def worker_main(worker_id: int, specs: List[TrialSpec], out: str, overrides: Dict, seed: int,
                 results: "mp.Queue") -> None:
     """Plays its trials in order on one long-lived DrumWorker. The synth's noise seed is the dataset's: each
-    trial's audio starts afresh, so a trial is the same on whichever worker it runs."""
+    trial's audio starts afresh, so a trial is the same on whichever worker it runs. When a node dies the
+    process exits (rospy cannot move to a new master): the parent starts it again, and it goes on with the
+    trials that are not complete."""
     from drum_learning.rosworker import DrumWorker, TabRejected, WorkerError
     out_dir = Path(out)
-    todo = [s for s in specs if not is_complete(out_dir, s)]
-    worker = None
+    worker = DrumWorker(out_dir / "logs" / f"worker{worker_id}", overrides, seed=seed)
     try:
-        for spec in todo:
-            for attempt in range(2):
-                try:
-                    if worker is None:
-                        worker = DrumWorker(out_dir / "logs" / f"worker{worker_id}", overrides, seed=seed)
-                        worker.start()
-                    results.put(("row", worker_id, run_trial(worker, out_dir, spec)))
-                    break
-                except TabRejected as err:
-                    results.put(("error", worker_id, f"{spec.name}: {err}"))
-                    break
-                except WorkerError as err:
-                    if worker is not None:
-                        worker.stop()
-                    worker = None
-                    if attempt == 1:
-                        results.put(("error", worker_id, f"{spec.name}: {err}"))
+        worker.start()
+        for spec in specs:
+            if is_complete(out_dir, spec):
+                continue
+            try:
+                results.put(("row", worker_id, run_trial(worker, out_dir, spec)))
+            except TabRejected as err:
+                results.put(("error", worker_id, f"{spec.name}: {err}"))
+    except WorkerError as err:
+        results.put(("restart", worker_id, str(err)))
+        worker.stop()
+        os._exit(3)
     finally:
-        if worker is not None:
-            worker.stop()
-        results.put(("exit", worker_id, None))
+        worker.stop()
+    results.put(("exit", worker_id, None))
 
 
 # ---------------------------------------------------------------------- the parent
@@ -185,23 +181,32 @@ def generate(out: Path, specs: List[TrialSpec], jobs: int, overrides: Dict, seed
     done = sum(is_complete(out, s) for s in specs)
     errors: List[str] = []
     running = set(procs)
+    restarts = {w: 0 for w in procs}
     with tqdm(total=len(specs), initial=done, unit="trial", desc="trials", dynamic_ncols=True) as bar:
         while running:
             try:
                 kind, w, payload = results.get(timeout=0.5)
             except queue.Empty:
-                for w in list(running):  # a worker killed from outside (kill -9) never says "exit"
-                    if not procs[w].is_alive():
-                        bar.write(f"worker {w} died (exit code {procs[w].exitcode}); restarting it")
-                        procs[w] = ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, seed, results),
-                                               daemon=True)
-                        procs[w].start()
+                for w in list(running):  # a worker that died (a node failed, or kill -9) never says "exit"
+                    if procs[w].is_alive():
+                        continue
+                    if restarts[w] == MAX_RESTARTS:
+                        errors.append(f"worker {w} died {MAX_RESTARTS + 1} times; its remaining trials are not done")
+                        running.discard(w)
+                        continue
+                    restarts[w] += 1
+                    bar.write(f"worker {w} died (exit code {procs[w].exitcode}); restarting it")
+                    procs[w] = ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, seed, results),
+                                           daemon=True)
+                    procs[w].start()
                 continue
             if kind == "row":
                 bar.update(1 if payload["ok"] else 0)
                 if not payload["ok"]:
                     errors.append(f"{payload['name']}: {payload['problems']}")
                     bar.write(f"FAILED {payload['name']}: {payload['problems']}")
+            elif kind == "restart":
+                bar.write(f"worker {w}: {payload}")
             elif kind == "error":
                 errors.append(payload)
                 bar.write(f"FAILED {payload}")
