@@ -14,8 +14,9 @@ usage() { sed -n '2,3p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 tab=$1 out=$2
 shift 2
 # rosbag record subscribes with a queue of 100 messages per topic, which an unpaced simulator (30x or more)
-# overflows on a busy machine: by default the trial is paced at 10x real time (still a fraction of start-up).
-seed=0 params=(--param drum_sim/real_time_factor=10)
+# overflows on a busy machine: by default the trial is paced at 4x real time (a 3 s trial then takes less
+# than the start-up of the nodes). The dataset generator's own recorder has no such limit.
+seed=0 params=(--param drum_sim/real_time_factor=4)
 while [ $# -gt 0 ]; do
   case $1 in
     --seed) seed=${2:?--seed needs a value}; shift 2 ;;

@@ -72,5 +72,7 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(test_${unit} PRIVATE
       DRUM_DESCRIPTION_DIR="${PROJECT_SOURCE_DIR}/../drum_description" DRUM_SIM_ODE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
+  catkin_add_gtest(test_trial_bag test/test_trial_bag.cpp)
+  target_link_libraries(test_trial_bag drum_trial_bag GTest::gtest_main)
   add_rostest(test/sim.test DEPENDENCIES drum_sim sim_bench)
 endif()

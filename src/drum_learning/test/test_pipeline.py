@@ -152,12 +152,13 @@ def test_replaying_the_hits_into_a_fresh_synth_reproduces_the_audio(recorded: Pa
     replayed = tmp_path / "replay.bag"
     script = f"""
 set -euo pipefail
+set -m  # background jobs in their own process groups, which take SIGINT (ROS_ON_DEBIAN.md, trap 3)
 source scripts/env.sh
 drumsim_source_workspace
 port=$(python -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI=http://127.0.0.1:$port
 roscore -p $port > {tmp_path}/roscore.log 2>&1 & core=$!
-trap 'kill -INT $synth $rec 2>/dev/null; kill -INT $core; wait' EXIT
+trap 'kill -INT -- -$synth -$rec 2>/dev/null; kill -INT -- -$core; wait' EXIT
 until rosparam list > /dev/null 2>&1; do sleep 0.1; done
 python -m drum_learning.rosworker --master $ROS_MASTER_URI --seed 3
 rosrun rosbag record -O {replayed} /drum/audio __name:=replay_recorder > {tmp_path}/rec.log 2>&1 & rec=$!
@@ -165,7 +166,7 @@ rosrun drum_audio drum_synth __name:=drum_synth > {tmp_path}/synth.log 2>&1 & sy
 sleep 2
 rosbag play --quiet --topics /drum/hits /drum_sim/trial_done --bags {recorded} -r 5
 sleep 1
-kill -INT $rec; wait $rec || true
+kill -INT -- -$rec; wait $rec || true
 """
     result = subprocess.run(["bash", "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert replayed.is_file(), result.stdout + result.stderr

@@ -4,6 +4,7 @@
 #include <drum_msgs/DrumHits.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <algorithm>
 
@@ -42,7 +43,7 @@ void TrialBag::write(const std::string& topic, const ros::Time& receipt,
 {
   if (latched_topics_.count(topic))
     latched_[topic] = msg;
-  track(msg->getDataType(), *msg);
+  track(topic, *msg);
   if (!bag_)
     return;
   bag_->write(topic, bagTime(receipt), msg);
@@ -78,12 +79,19 @@ ros::Time TrialBag::stampCoverage() const
   return lowest;
 }
 
-void TrialBag::track(const std::string& datatype, const topic_tools::ShapeShifter& msg)
+void TrialBag::track(const std::string& topic, const topic_tools::ShapeShifter& msg)
 {
+  const std::string& datatype = msg.getDataType();
   if (datatype == "sensor_msgs/JointState")
-    stamped_[datatype] = std::max(stamped_[datatype], msg.instantiate<sensor_msgs::JointState>()->header.stamp);
+    stamped_[topic] = std::max(stamped_[topic], msg.instantiate<sensor_msgs::JointState>()->header.stamp);
   else if (datatype == "sensor_msgs/Image")
-    stamped_[datatype] = std::max(stamped_[datatype], msg.instantiate<sensor_msgs::Image>()->header.stamp);
+    stamped_[topic] = std::max(stamped_[topic], msg.instantiate<sensor_msgs::Image>()->header.stamp);
+  else if (datatype == "tf2_msgs/TFMessage" && !latched_topics_.count(topic))
+  {
+    const auto tf = msg.instantiate<tf2_msgs::TFMessage>();
+    if (!tf->transforms.empty())
+      stamped_[topic] = std::max(stamped_[topic], tf->transforms.front().header.stamp);
+  }
   if (datatype == "drum_msgs/DrumHits")
     hits_end_ = std::max(hits_end_, msg.instantiate<drum_msgs::DrumHits>()->window_end);
   else if (datatype == "drum_msgs/AudioChunk")

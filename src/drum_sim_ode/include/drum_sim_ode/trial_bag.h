@@ -34,7 +34,8 @@ public:
   // Sim time up to which every DrumHits window and every audio sample has been received.
   ros::Time hitsCoverage() const { return hits_end_; }
   ros::Time audioCoverage() const;
-  // The latest header stamp of the simulator's sampled streams (joint states, camera images) seen so far.
+  // The lowest, over the simulator's sampled streams (joint states, camera images, /tf; not latched topics),
+  // of the latest header stamp seen on each.
   ros::Time stampCoverage() const;
   // Whether every tracked stream has reached `until` (the sim publishes its samples at the trial's end too).
   bool covers(const ros::Time& until) const
@@ -43,7 +44,7 @@ public:
   }
 
 private:
-  void track(const std::string& datatype, const topic_tools::ShapeShifter& msg);
+  void track(const std::string& topic, const topic_tools::ShapeShifter& msg);
 
   std::set<std::string> latched_topics_;
   std::map<std::string, topic_tools::ShapeShifter::ConstPtr> latched_;
@@ -53,7 +54,7 @@ private:
   ros::Time hits_end_;
   std::uint64_t audio_end_sample_ = 0;
   std::uint32_t sample_rate_ = 0;
-  std::map<std::string, ros::Time> stamped_;  // datatype -> latest header stamp
+  std::map<std::string, ros::Time> stamped_;  // topic -> latest header stamp
 };
 
 }  // namespace drum_sim_ode
