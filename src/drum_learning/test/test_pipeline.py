@@ -164,14 +164,18 @@ python -m drum_learning.rosworker --master $ROS_MASTER_URI --seed 3
 rosrun rosbag record -O {replayed} /drum/audio __name:=replay_recorder > {tmp_path}/rec.log 2>&1 & rec=$!
 rosrun drum_audio drum_synth __name:=drum_synth > {tmp_path}/synth.log 2>&1 & synth=$!
 sleep 2
-rosbag play --quiet --topics /drum/hits /drum_sim/trial_done --bags {recorded} -r 5
+rosbag play --quiet --clock --topics /drum/hits /drum_sim/trial_done --bags {recorded} -r 5
 sleep 1
 kill -INT -- -$rec; wait $rec || true
 """
     result = subprocess.run(["bash", "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert replayed.is_file(), result.stdout + result.stderr
-    original, again = read_bag(recorded).audio, read_bag(replayed, required=["/drum/audio"]).audio
-    n = min(original.samples.size, again.samples.size)
-    assert again.start_sample == original.start_sample
+    original = read_bag(recorded).audio
+    with rosbag.Bag(str(replayed)) as bag:
+        chunks = sorted((m.first_sample, np.asarray(m.samples, dtype=np.float32))
+                        for _, m, _ in bag.read_messages(topics=["/drum/audio"]))
+    assert chunks and chunks[0][0] == original.start_sample
+    again = np.concatenate([c for _, c in chunks])
+    n = min(original.samples.size, again.size)
     assert n > 0.9 * original.samples.size
-    assert np.array_equal(original.samples[:n], again.samples[:n])
+    assert np.array_equal(original.samples[:n], again[:n])
