@@ -59,3 +59,16 @@ def test_onset_lag_in_white_noise() -> None:
 
 def test_no_onset_found_is_none() -> None:
     assert check_bag.onset_lag(audio(np.zeros(44100)), NS // 2) is None
+
+
+def report_with_lags(lags) -> check_bag.BagReport:
+    perfect = check_bag.score_class(np.array([1.0]), np.array([1.0]))
+    return check_bag.BagReport(path="x.bag", topics={}, stream_problems=[], overall=perfect, per_drum={},
+                               per_stick={}, sync_lags=list(lags))
+
+
+def test_sync_bar_exact_without_noise_majority_under_noise() -> None:
+    assert check_bag.bars_failed(report_with_lags([0, 0, 1]), 0)            # noise off: every onset exact
+    assert not check_bag.bars_failed(report_with_lags([0, 0, 0, None]), 0)  # a hit too soft to find is no fault
+    assert not check_bag.bars_failed(report_with_lags([0, 2, -40, 3]), 8)   # one detection fooled by the noise
+    assert check_bag.bars_failed(report_with_lags([441, 441, 0]), 8)        # most onsets a window late

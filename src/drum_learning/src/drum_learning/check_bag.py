@@ -151,7 +151,9 @@ def bars_failed(r: BagReport, sync_tolerance: int) -> List[str]:
     if r.sync_lags and not measured:
         failed.append("sync: no hit's onset could be found in the audio")
     bad = [lag for lag in measured if abs(lag) > sync_tolerance]
-    if bad:
+    # Without noise (tolerance 0) every onset must be exact. Under the noise floor a detection can be fooled
+    # by a noise spike or a drum still ringing; what a sync fault looks like there is most onsets off.
+    if bad and (sync_tolerance == 0 or 2 * len(bad) > len(measured)):
         failed.append(f"sync: {len(bad)} of {len(measured)} audio onsets are more than {sync_tolerance} "
                       f"sample(s) from their hit's sample (worst {max(bad, key=abs)})")
     return failed
