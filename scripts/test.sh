@@ -18,7 +18,7 @@ grep -E '^\[ *(OK|FAILED|PASSED) *\]|^\[ROSTEST\]|^ \* |FAILURE|ERROR:' build/ru
 
 drumsim_log "pytest"
 mapfile -t pytest_dirs < <(find src -path '*/test' -type d | sort)
-python -m pytest -q -p no:cacheprovider --junitxml="$results/pytest.xml" "${pytest_dirs[@]}"
+python -m pytest -q -p no:cacheprovider -W ignore::DeprecationWarning --junitxml="$results/pytest.xml" "${pytest_dirs[@]}"
 pytest_rc=$?
 [ "$pytest_rc" -eq 5 ] && pytest_rc=0   # no Python tests collected is not a failure
 
