@@ -240,7 +240,7 @@ def _assemble(path: Path, raw: Dict[str, Any]) -> TrialStreams:
         images=_images(path, m[TOPIC_IMAGE]),
         hits=_hit_windows(m[TOPIC_HITS]),
         audio=_audio(m[TOPIC_AUDIO]),
-        score=_score(path, m[TOPIC_SCORE]),
+        score=_score(path, m[TOPIC_SCORE]) if m[TOPIC_SCORE] else _no_score(trial_done[0] if trial_done else None),
         trial_done=trial_done[0] if trial_done else None,
         camera_info=_camera_info(m[TOPIC_CAMERA_INFO][-1]) if m[TOPIC_CAMERA_INFO] else None,
         trajectories=[_trajectory(x) for x in m[TOPIC_TRAJECTORY]],
@@ -337,6 +337,14 @@ def _score(path: Path, msgs: List[Any]) -> Score:
                  beat_stick=np.array([b[2] for b in beats], dtype=str),
                  beat_velocity=np.array([b[3] for b in beats], dtype=np.float32),
                  copies=len(msgs), distinct=len(keys))
+
+
+def _no_score(done: Optional[TrialDone]) -> Score:
+    """The empty score of a trial driven by a raw trajectory (no planner, so no /drum/score): it starts at
+    TrialDone.start (0 without one) and asks for no beat."""
+    empty = np.zeros(0, dtype=str)
+    return Score(stamp_ns=done.start_ns if done is not None else 0, title="", beat_stamp_ns=np.zeros(0, np.int64),
+                 beat_drum=empty, beat_stick=empty, beat_velocity=np.zeros(0, np.float32), copies=0, distinct=0)
 
 
 def _trial_done(msg: Any) -> TrialDone:

@@ -75,16 +75,30 @@ def score_class(beats: np.ndarray, hits: np.ndarray) -> ClassScore:
         max_abs_error_ms=float(np.abs(errors).max() * 1e3) if errors.size else 0.0)
 
 
+def matched_pairs(beat_t: np.ndarray, beat_label: np.ndarray, hit_t: np.ndarray, hit_label: np.ndarray,
+                  window_s: float) -> List[Tuple[float, float, str]]:
+    """(beat time, hit time, label) of the one-to-one matches within window_s (mir_eval's matching), a hit
+    only matching a beat of its own label."""
+    pairs: List[Tuple[float, float, str]] = []
+    for lab in sorted(set(beat_label.tolist()) | set(hit_label.tolist())):
+        b, h = np.sort(beat_t[beat_label == lab]), np.sort(hit_t[hit_label == lab])
+        pairs += [(float(b[i]), float(h[j]), lab) for i, j in mir_eval.util.match_events(b, h, window_s)]
+    return pairs
+
+
+def onset_f1(beat_t: np.ndarray, beat_label: np.ndarray, hit_t: np.ndarray, hit_label: np.ndarray,
+             window_s: float) -> float:
+    """Onset F-measure at any tolerance, a hit only counting for a beat of its own label."""
+    return _f1(len(matched_pairs(beat_t, beat_label, hit_t, hit_label, window_s)), len(beat_t), len(hit_t))
+
+
 def score_labelled(beat_t: np.ndarray, beat_label: np.ndarray, hit_t: np.ndarray, hit_label: np.ndarray
                    ) -> Tuple[ClassScore, Dict[str, ClassScore]]:
     """Per label, and overall where a hit only counts for a beat of its own label."""
     labels = sorted(set(beat_label.tolist()) | set(hit_label.tolist()))
     per = {lab: score_class(beat_t[beat_label == lab], hit_t[hit_label == lab]) for lab in labels}
-    pairs = [(mir_eval.util.match_events(np.sort(beat_t[beat_label == lab]), np.sort(hit_t[hit_label == lab]), w), lab)
-             for lab in labels for w in WINDOWS_S]
     n_b, n_h = len(beat_t), len(hit_t)
-    m2 = sum(len(p) for p, _ in pairs[0::2])
-    m50 = sum(len(p) for p, _ in pairs[1::2])
+    m2, m50 = (len(matched_pairs(beat_t, beat_label, hit_t, hit_label, w)) for w in WINDOWS_S)
     weights = [per[lab].beats - per[lab].missing for lab in labels]
     mean_err = (sum(per[lab].mean_abs_error_ms * w for lab, w in zip(labels, weights)) / max(1, sum(weights)))
     overall = ClassScore(beats=n_b, hits=n_h, f1_2ms=_f1(m2, n_b, n_h), f1_50ms=_f1(m50, n_b, n_h),

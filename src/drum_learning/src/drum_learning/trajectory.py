@@ -1,0 +1,178 @@
+"""Generated joint angles (one row per camera frame) into a trajectory the simulator accepts and can follow.
+
+    limits = kinematics.Description.find(ARM_JOINTS).limits
+    traj = make_trajectory(plan.time_from_start_s, plan.positions, limits, TrajectoryOptions(shift_s=0.04))
+    msg = to_joint_trajectory_msg(traj)      # trajectory_msgs/JointTrajectory, header.stamp 0 = now
+
+The steps, in order: move the motion `shift_s` earlier (the network's lag: a causal LSTM hears a hit only
+after the stroke that made it); smooth it (Gaussian, `smoothing_s`); resample it at `rate_hz`; blend it in from
+the ready pose (and back to it at the end) with a smoothstep; keep it `margin_rad` inside the position limits;
+then bound velocity and acceleration (a forward and a backward limiter averaged, so no lag, then one forward
+pass from rest at the ready pose that guarantees the bounds). Velocities and accelerations per point are the
+central differences of the positions, as the simulator's quintic Hermite interpolation wants them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .kinematics import JointLimits
+
+
+@dataclass
+class TrajectoryOptions:
+    shift_s: float = 0.0            # the motion is played this much earlier than it was generated (may be < 0)
+    smoothing_s: float = 0.02       # standard deviation of the Gaussian smoothing in time; 0: none
+    rate_hz: float = 100.0          # points per second
+    blend_s: float = 0.3            # from the ready pose into the motion, and back at the end
+    margin_rad: float = 0.01        # kept inside each position limit
+    limit_factor: float = 0.95      # share of the velocity and acceleration limits used
+
+
+@dataclass
+class Trajectory:
+    joint_names: Tuple[str, ...]
+    time_from_start_s: np.ndarray   # (P,) strictly increasing, from 0
+    positions: np.ndarray           # (P, J) rad
+    velocities: np.ndarray          # (P, J) rad/s
+    accelerations: np.ndarray       # (P, J) rad/s^2
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.time_from_start_s[-1])
+
+
+def gaussian_smooth(x: np.ndarray, sigma_samples: float) -> np.ndarray:
+    """Along axis 0, edges held (the signal continues at its end values)."""
+    if sigma_samples <= 0:
+        return x.copy()
+    radius = int(np.ceil(4 * sigma_samples))
+    k = np.exp(-0.5 * (np.arange(-radius, radius + 1) / sigma_samples) ** 2)
+    k /= k.sum()
+    padded = np.concatenate([np.repeat(x[:1], radius, 0), x, np.repeat(x[-1:], radius, 0)])
+    return np.stack([np.convolve(padded[:, j], k, mode="valid") for j in range(x.shape[1])], axis=1)
+
+
+def smoothstep(u: np.ndarray) -> np.ndarray:
+    """0 to 1 with zero first and second derivatives at both ends (quintic)."""
+    u = np.clip(u, 0.0, 1.0)
+    return u ** 3 * (10 - 15 * u + 6 * u ** 2)
+
+
+def limit_forward(x: np.ndarray, dt: float, v_max: np.ndarray, a_max: np.ndarray,
+                  y0: Optional[np.ndarray] = None, v0: Optional[np.ndarray] = None) -> np.ndarray:
+    """Follows x (P, J) as closely as each step allows: |step| <= v_max dt, |change of step| <= a_max dt^2.
+    Starts at y0 (default x[0]) moving at v0 (default 0). Always within the bounds; lags behind fast changes."""
+    y = np.empty_like(x)
+    y[0] = x[0] if y0 is None else y0
+    step = np.zeros(x.shape[1]) if v0 is None else v0 * dt
+    dv, vm = a_max * dt * dt, v_max * dt
+    for k in range(1, x.shape[0]):
+        step = np.clip(np.clip(x[k] - y[k - 1], step - dv, step + dv), -vm, vm)
+        y[k] = y[k - 1] + step
+    return y
+
+
+def limit_rates(x: np.ndarray, dt: float, v_max: np.ndarray, a_max: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """x within the velocity and acceleration bounds, starting at rest at `start`: the mean of a forward and a
+    backward limiter (each feasible, so is their mean: the bounds are convex), then a forward pass from rest."""
+    forward = limit_forward(x, dt, v_max, a_max)
+    backward = limit_forward(x[::-1], dt, v_max, a_max)[::-1]
+    return limit_forward(0.5 * (forward + backward), dt, v_max, a_max, y0=start)
+
+
+def derivatives(t: np.ndarray, q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    if len(t) < 2:
+        return np.zeros_like(q), np.zeros_like(q)
+    v = np.gradient(q, t, axis=0)
+    return v, np.gradient(v, t, axis=0)
+
+
+def make_trajectory(time_s: np.ndarray, positions: np.ndarray, limits: JointLimits,
+                    options: TrajectoryOptions = TrajectoryOptions(), joint_names: Optional[Sequence[str]] = None
+                    ) -> Trajectory:
+    """A trajectory for the simulator from joint angles `positions` (N, J) at times `time_s` (N,) from the start
+    of the desired audio. joint_names (default limits.names) name the columns; the result has limits' joints."""
+    names = tuple(joint_names) if joint_names is not None else limits.names
+    lim = limits.subset(names)
+    t = np.asarray(time_s, dtype=np.float64) - options.shift_s
+    q = np.asarray(positions, dtype=np.float64)
+    if q.ndim != 2 or q.shape != (t.size, len(names)):
+        raise ValueError(f"positions of shape {q.shape} for {t.size} times and {len(names)} joints")
+    if t.size < 2 or (np.diff(t) <= 0).any():
+        raise ValueError("the generated motion needs at least 2 frames at increasing times")
+    if not np.isfinite(q).all():
+        raise ValueError("the generated motion has non-finite joint angles")
+    dt = 1.0 / options.rate_hz
+    end = float(t[-1])
+    grid = np.arange(0.0, end + 0.5 * dt, dt)
+    frame_dt = float(np.median(np.diff(t)))
+    q = gaussian_smooth(q, options.smoothing_s / frame_dt)
+    # before the first generated frame (after a shift earlier) the motion holds its first pose
+    q = np.stack([np.interp(grid, t, q[:, j]) for j in range(q.shape[1])], axis=1)
+    if options.blend_s > 0:
+        w_in = smoothstep(grid / options.blend_s)
+        w_out = smoothstep((grid[-1] - grid) / options.blend_s)
+        w = np.minimum(w_in, w_out)[:, None]
+        q = lim.ready + w * (q - lim.ready)
+    lo, hi = lim.lower + options.margin_rad, lim.upper - options.margin_rad
+    q = np.clip(q, lo, hi)
+    q = limit_rates(q, dt, options.limit_factor * lim.velocity, options.limit_factor * lim.acceleration, lim.ready)
+    q = np.clip(q, lim.lower, lim.upper)   # the limiter may overshoot a target by a little; never a limit
+    v, a = derivatives(grid, q)
+    v[0], a[0] = 0.0, 0.0      # it starts at rest (the limiter's first step is within a_max dt^2 of that)
+    return Trajectory(names, grid, q, v, a)
+
+
+def check_trajectory(traj: Trajectory, limits: JointLimits, tolerance: float = 1e-6) -> list:
+    """What breaks the simulator's contract (empty when nothing does): limits, times, names, finite values,
+    the start at rest at the ready pose. Velocities and accelerations are checked by finite differences."""
+    lim = limits.subset(traj.joint_names)
+    problems = []
+    t, q = traj.time_from_start_s, traj.positions
+    if len(set(traj.joint_names)) != len(traj.joint_names):
+        problems.append("repeated joint names")
+    if t[0] < 0 or (np.diff(t) <= 0).any():
+        problems.append("times are negative or not strictly increasing")
+    for name, arr in (("positions", q), ("velocities", traj.velocities), ("accelerations", traj.accelerations)):
+        if not np.isfinite(arr).all():
+            problems.append(f"non-finite {name}")
+    if (q < lim.lower - tolerance).any() or (q > lim.upper + tolerance).any():
+        problems.append("positions outside the joint limits")
+    steps = np.diff(q, axis=0) / np.diff(t)[:, None]
+    if (np.abs(steps) > lim.velocity * (1 + 1e-6) + tolerance).any():
+        j = int(np.argmax((np.abs(steps) / lim.velocity).max(axis=0)))
+        problems.append(f"{traj.joint_names[j]} moves faster than {lim.velocity[j]} rad/s")
+    if len(t) > 2:
+        acc = np.diff(steps, axis=0) / np.diff(t)[1:, None]
+        if (np.abs(acc) > lim.acceleration * (1 + 1e-6) + tolerance).any():
+            j = int(np.argmax((np.abs(acc) / lim.acceleration).max(axis=0)))
+            problems.append(f"{traj.joint_names[j]} accelerates faster than {lim.acceleration[j]} rad/s^2")
+    if np.abs(q[0] - lim.ready).max() > 1e-6:
+        problems.append("does not start at the ready pose")
+    return problems
+
+
+def to_joint_trajectory_msg(traj: Trajectory, stamp_s: float = 0.0) -> Any:
+    """trajectory_msgs/JointTrajectory (genpy): header.stamp = absolute sim start time, 0 = now."""
+    import rospy
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+    msg = JointTrajectory(joint_names=list(traj.joint_names))
+    msg.header.stamp = rospy.Time.from_sec(stamp_s)
+    for k in range(len(traj.time_from_start_s)):
+        ns = int(round(traj.time_from_start_s[k] * 1e9))
+        msg.points.append(JointTrajectoryPoint(positions=traj.positions[k].tolist(),
+                                               velocities=traj.velocities[k].tolist(),
+                                               accelerations=traj.accelerations[k].tolist(),
+                                               time_from_start=rospy.Duration(ns // 10**9, ns % 10**9)))
+    return msg
+
+
+def trajectory_from_msg(msg: Any) -> Trajectory:
+    """The inverse of to_joint_trajectory_msg (for tests and for logging what was sent)."""
+    t = np.array([p.time_from_start.to_sec() for p in msg.points])
+    return Trajectory(tuple(msg.joint_names), t, np.array([p.positions for p in msg.points]),
+                      np.array([p.velocities for p in msg.points]), np.array([p.accelerations for p in msg.points]))
