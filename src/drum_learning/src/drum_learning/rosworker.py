@@ -175,6 +175,51 @@ class DrumWorker:
             raise WorkerError(stopped.message)
         return TrialOutcome(start_ns=done.start.to_nsec(), end_ns=done.end.to_nsec(), messages=stopped.messages)
 
+    def play_trajectory(self, trajectory_msg: Any, bag_partial: Path, timeout_s: float = 120.0,
+                        subscriber_timeout_s: float = 30.0) -> TrialOutcome:
+        """Records one trial driven by a raw trajectory_msgs/JointTrajectory (no planner, so no /drum/score) into
+        bag_partial: published on /drum_sim/joint_trajectory once the simulator and the recorder are subscribed,
+        then the same wait for trial_done as play()."""
+        import rospy
+        from drum_msgs.srv import StartRecording, StopRecording
+        from trajectory_msgs.msg import JointTrajectory
+        self.check_alive()
+        if getattr(self, "_trajectory_pub", None) is None:
+            self._trajectory_pub = rospy.Publisher("/drum_sim/joint_trajectory", JointTrajectory, queue_size=1)
+        started = rospy.ServiceProxy("/trial_recorder/start", StartRecording)(path=str(bag_partial))
+        if not started.ok:
+            raise WorkerError(started.message)
+        import rosgraph
+        master = rosgraph.Master("/drum_worker", master_uri=self.env["ROS_MASTER_URI"])
+        topic = "/drum_sim/joint_trajectory"
+        deadline = time.monotonic() + subscriber_timeout_s
+        while True:  # until drum_sim subscribes and every subscriber the master lists (the recorder too) is connected
+            self.check_alive()
+            try:
+                subscribers = next((s for t, s in master.getSystemState()[1] if t == topic), [])
+            except Exception:
+                subscribers = []
+            if "/drum_sim" in subscribers and self._trajectory_pub.get_num_connections() >= len(subscribers):
+                break
+            if time.monotonic() > deadline:
+                rospy.ServiceProxy("/trial_recorder/stop", StopRecording)(until=rospy.Time(0), timeout=0.0)
+                raise WorkerError(f"/drum_sim did not subscribe to {topic} within {subscriber_timeout_s:.0f} s")
+            time.sleep(0.02)
+        self._done.clear()
+        self._trajectory_pub.publish(trajectory_msg)
+        deadline = time.monotonic() + timeout_s
+        while not self._done.wait(0.05):
+            self.check_alive()
+            if time.monotonic() > deadline:
+                rospy.ServiceProxy("/trial_recorder/stop", StopRecording)(until=rospy.Time(0), timeout=0.0)
+                raise WorkerError(f"{bag_partial.name}: no trial_done within {timeout_s:.0f} s of wall time; was the "
+                                  f"trajectory rejected? ({self.log_dir / 'drum_sim.log'} says why)")
+        done = self._last_done
+        stopped = rospy.ServiceProxy("/trial_recorder/stop", StopRecording)(until=done.end, timeout=30.0)
+        if not stopped.ok:
+            raise WorkerError(stopped.message)
+        return TrialOutcome(start_ns=done.start.to_nsec(), end_ns=done.end.to_nsec(), messages=stopped.messages)
+
     def _on_done(self, msg: Any) -> None:
         self._last_done = msg
         self._done.set()

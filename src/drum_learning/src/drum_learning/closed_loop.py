@@ -1,0 +1,605 @@
+"""The closed loop: desired audio (or video) -> the network -> a motion -> the simulator -> hits -> a score.
+
+For a tab, its desired audio is `rosrun drum_audio synth_score TAB OUT.wav --noise 0` (sim time 0 = the trial
+start) and its reference beats `rosrun drum_motion drum_tab beats TAB` (times from the trial start). A motion
+comes from one of the methods below; the simulator plays it (DrumWorker.play_trajectory for joint angles,
+DrumWorker.play for a tab) and its hits, taken relative to TrialDone.start, are scored by metrics.score_onsets.
+
+Methods (`METHODS`):
+- network:    the joint angles the network generates, smoothed, shifted earlier by its lag (estimated on
+              training trials) and kept inside the joint limits (trajectory.make_trajectory);
+- retrieval:  the recorded joint angles of the training windows nearest in the learned space (mean LSTM output
+              of the same input modality), overlap-added;
+- planner_tactile:    "the planner as a decoder": beats read off the network's tactile output (contact per drum,
+              impact speed), written as a tab that the KDL planner plays;
+- planner_kinematics: the same with beats read off the stick-tip heights that the generated joints imply (FK).
+The decoders' thresholds and time offsets are calibrated on training trials (no simulator needed).
+"""
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import os
+import queue
+import shutil
+import subprocess
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import data, inference, metrics
+from .bagreader import ARM_JOINTS, NS, TOPIC_HITS, TOPIC_JOINT_STATES, TOPIC_TRIAL_DONE, BagError, read_bag
+from .kinematics import Description
+from .trajectory import Trajectory, TrajectoryOptions, make_trajectory
+
+METHODS = ("network", "retrieval", "planner_tactile", "planner_kinematics")
+MARKS = ((0.3, "g"), (0.7, "x"), (1.0, "X"))       # drum_motion's velocityOf(ghost, normal, accent)
+FULL_STRIKE_SPEED = 1.5                            # m/s, drum_motion::kFullStrikeSpeed (an accent)
+TAB_TEMPO, TAB_GRID = 400, 30                      # 5 ms cells: the finest the tab format allows in round numbers
+TRAJECTORY_TRIAL_TOPICS = (TOPIC_JOINT_STATES, TOPIC_HITS, TOPIC_TRIAL_DONE)   # no /drum/score without a planner
+NODES = (("drum_sim_ode", "drum_sim"), ("drum_sim_ode", "trial_recorder"), ("drum_motion", "drum_planner"),
+         ("drum_motion", "drum_tab"), ("drum_audio", "drum_synth"), ("drum_audio", "synth_score"))
+
+
+class ClosedLoopError(RuntimeError):
+    """A tool that failed, a tab without beats, a trial that did not finish: the message says which."""
+
+
+# ---------------------------------------------------------------- the nodes and tools
+
+def _executables(package: str) -> List[Path]:
+    dirs: List[Path] = []
+    for argv in (["catkin_find", "--without_underlays", "--libexec", package], ["rospack", "find", package]):
+        try:
+            out = subprocess.run(argv, capture_output=True, text=True, timeout=30)
+        except (OSError, subprocess.TimeoutExpired):
+            continue
+        if out.returncode == 0:
+            dirs += [Path(line.strip()) for line in out.stdout.splitlines() if line.strip()]
+    return dirs
+
+
+def missing_nodes(nodes: Sequence[Tuple[str, str]] = NODES) -> List[str]:
+    """'package/executable' of every node or tool the closed loop needs that cannot be run (empty: all there)."""
+    missing = []
+    found: Dict[str, List[Path]] = {}
+    for package, exe in nodes:
+        dirs = found.setdefault(package, _executables(package))
+        if not any(os.access(d / exe, os.X_OK) and (d / exe).is_file() for d in dirs):
+            missing.append(f"{package}/{exe}")
+    return missing
+
+
+def run_tool(argv: Sequence[str], timeout_s: float = 120.0) -> str:
+    try:
+        done = subprocess.run(list(argv), capture_output=True, text=True, timeout=timeout_s)
+    except (OSError, subprocess.TimeoutExpired) as err:
+        raise ClosedLoopError(f"{' '.join(argv)}: {err}") from None
+    if done.returncode != 0:
+        raise ClosedLoopError(f"{' '.join(argv)} exited with {done.returncode}: {done.stderr.strip()[-2000:]}")
+    return done.stdout
+
+
+# ---------------------------------------------------------------- beats and tabs
+
+@dataclass
+class Beats:
+    """Beats of a trial, times in s from its start."""
+    time_s: np.ndarray
+    drum: np.ndarray          # str
+    stick: np.ndarray         # str
+    velocity: np.ndarray      # 0..1
+
+    def __len__(self) -> int:
+        return int(self.time_s.size)
+
+    @classmethod
+    def empty(cls) -> "Beats":
+        return cls(np.zeros(0), np.zeros(0, dtype=str), np.zeros(0, dtype=str), np.zeros(0))
+
+    @classmethod
+    def from_rows(cls, rows: Iterable[Tuple[float, str, str, float]]) -> "Beats":
+        rows = sorted(rows, key=lambda r: r[0])
+        if not rows:
+            return cls.empty()
+        t, d, s, v = zip(*rows)
+        return cls(np.array(t, np.float64), np.array(d, dtype=str), np.array(s, dtype=str), np.array(v, np.float64))
+
+    @classmethod
+    def from_csv(cls, text: str, source: str = "beats") -> "Beats":
+        """`time,drum,stick,velocity` lines (a header line is skipped)."""
+        rows = []
+        for n, line in enumerate(text.splitlines(), 1):
+            line = line.strip()
+            if not line or line.startswith("#"):
+                continue
+            parts = [p.strip() for p in line.split(",")]
+            try:
+                rows.append((float(parts[0]), parts[1], parts[2], float(parts[3])))
+            except (ValueError, IndexError):
+                if rows or n > 1:
+                    raise ClosedLoopError(f"{source}:{n}: not time,drum,stick,velocity: {line!r}") from None
+        return cls.from_rows(rows)
+
+    @classmethod
+    def from_trial(cls, trial: data.Trial) -> "Beats":
+        """The beats a recorded trial's planner was asked to play (its Score)."""
+        return cls((trial.beat_stamp_ns - trial.trial_start_ns) / NS,
+                   np.array([trial.drums[i] for i in trial.beat_drum], dtype=str),
+                   np.array([data.STICKS[i] for i in trial.beat_stick], dtype=str),
+                   trial.beat_velocity.astype(np.float64))
+
+    @classmethod
+    def hits_of_trial(cls, trial: data.Trial) -> "Beats":
+        """What a recorded trial struck (speeds as loudness)."""
+        return cls((trial.hit_stamp_ns - trial.trial_start_ns) / NS,
+                   np.array([trial.drums[i] for i in trial.hit_drum], dtype=str),
+                   np.array([data.STICKS[i] for i in trial.hit_stick], dtype=str),
+                   np.minimum(trial.hit_speed / FULL_STRIKE_SPEED, 1.0))
+
+
+def tab_beats(tab: Path) -> Beats:
+    """The beats of a tab file, from drum_motion's own parser (`drum_tab beats`)."""
+    return Beats.from_csv(run_tool(["rosrun", "drum_motion", "drum_tab", "beats", str(tab)]), str(tab))
+
+
+def mark_of(velocity: float) -> str:
+    return min(MARKS, key=lambda m: abs(m[0] - velocity))[1]
+
+
+def tab_from_beats(beats: Beats, title: str, duration_s: float = 0.0) -> str:
+    """A tab whose cells are 5 ms (tempo 400, grid 30): the first cell at the first beat (lead_in), every beat in
+    its nearest cell, rests up to duration_s. Two beats of one drum in one cell become one (the louder)."""
+    tempo, grid = TAB_TEMPO, TAB_GRID
+    cell_s = 60.0 / (tempo * grid)
+    if not len(beats):
+        raise ClosedLoopError(f"{title}: no beat to write as a tab")
+    lead_in = max(0.0, round(float(beats.time_s.min()), 4))
+    cells = np.round((beats.time_s - lead_in) / cell_s).astype(int)
+    n = max(int(cells.max()) + 1, int(math.ceil((duration_s - lead_in) / cell_s)) if duration_s > 0 else 0)
+    n = int(math.ceil(n / grid) * grid)
+    rows: Dict[str, List[str]] = {}
+    loud: Dict[Tuple[str, int], float] = {}
+    for c, d, v in zip(cells, beats.drum, beats.velocity):
+        row = rows.setdefault(str(d), ["-"] * n)
+        if v >= loud.get((str(d), c), -1.0):
+            row[c] = mark_of(float(v))
+            loud[(str(d), c)] = float(v)
+    lines = [f"# written by drum_learning.closed_loop from {len(beats)} beats, {cell_s * 1e3:g} ms cells",
+             f"title: {title}", f"tempo: {tempo:g}", f"grid: {grid}", f"lead_in: {lead_in:.4f}", ""]
+    for d in sorted(rows):
+        cells_text = "".join(rows[d])
+        bars = [cells_text[i:i + 4 * grid] for i in range(0, n, 4 * grid)]
+        lines.append(f"{d}|" + "|".join(bars) + "|")
+    return "\n".join(lines) + "\n"
+
+
+def prune_beats(beats: Beats, min_interval_s: float) -> Beats:
+    """Keeps, per stick, beats at least min_interval_s apart (the louder of two closer ones), so that the planner
+    can play them."""
+    keep = np.zeros(len(beats), dtype=bool)
+    for stick in set(beats.stick.tolist()):
+        idx = [int(i) for i in np.flatnonzero(beats.stick == stick)]
+        chosen: List[int] = []
+        for i in sorted(idx, key=lambda i: -beats.velocity[i]):
+            if all(abs(beats.time_s[i] - beats.time_s[j]) >= min_interval_s for j in chosen):
+                chosen.append(i)
+        keep[chosen] = True
+    return Beats(beats.time_s[keep], beats.drum[keep], beats.stick[keep], beats.velocity[keep])
+
+
+def playable_tab(beats: Beats, title: str, duration_s: float, path: Path,
+                 intervals_s: Sequence[float] = (0.1, 0.15, 0.2, 0.3, 0.45)) -> Tuple[Optional[str], str]:
+    """A tab of the beats that drum_motion's planner accepts (`drum_tab check`), thinning the beats of each stick
+    further until it does: (tab text or None, what was done)."""
+    if not len(beats):
+        return None, "no beat decoded"
+    message = ""
+    for interval in intervals_s:
+        text = tab_from_beats(prune_beats(beats, interval), title, duration_s)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+        try:
+            run_tool(["rosrun", "drum_motion", "drum_tab", "check", str(path)])
+            return text, f"beats at least {interval * 1e3:.0f} ms apart per stick"
+        except ClosedLoopError as err:
+            message = str(err)
+    return None, f"the planner refused every thinning: {message}"
+
+
+def read_wav(path: Path) -> Tuple[np.ndarray, int]:
+    import soundfile as sf
+    try:
+        samples, rate = sf.read(str(path), dtype="float32", always_2d=True)
+    except RuntimeError as err:
+        raise ClosedLoopError(f"{path}: not a readable WAV file ({err})") from None
+    return samples.mean(axis=1), int(rate)
+
+
+def synth_score(tab: Path, wav: Path) -> Tuple[np.ndarray, int]:
+    """The tab's ideal audio without noise, rendered by drum_audio from its score (sample 0 = the trial start)."""
+    wav.parent.mkdir(parents=True, exist_ok=True)
+    run_tool(["rosrun", "drum_audio", "synth_score", str(tab), str(wav), "--noise", "0"])
+    return read_wav(wav)
+
+
+# ---------------------------------------------------------------- decoders: beats from what the network generates
+
+@dataclass
+class DecoderParams:
+    threshold: float        # tactile: contact level of a hit; kinematics: tip height (m) a strike gets below
+    offset_s: float = 0.0   # added to every decoded time (the decoder's lag, negated)
+
+
+def _peaks(x: np.ndarray, threshold: float, min_gap: int) -> List[int]:
+    """Indices of local maxima of x at or above threshold, at least min_gap apart (the higher wins)."""
+    cand = [k for k in range(x.size) if x[k] >= threshold and (k == 0 or x[k] >= x[k - 1])
+            and (k == x.size - 1 or x[k] > x[k + 1])]
+    kept: List[int] = []
+    for k in sorted(cand, key=lambda k: -x[k]):
+        if all(abs(k - j) >= min_gap for j in kept):
+            kept.append(k)
+    return sorted(kept)
+
+
+def _centroid_time(x: np.ndarray, t: np.ndarray, k: int) -> float:
+    lo, hi = max(0, k - 1), min(x.size, k + 2)
+    w = np.maximum(x[lo:hi], 0.0)
+    return float((w * t[lo:hi]).sum() / w.sum()) if w.sum() > 0 else float(t[k])
+
+
+def beats_from_tactile(tactile: np.ndarray, t: np.ndarray, drums: Sequence[str], stick_of: Mapping[str, str],
+                       params: DecoderParams, min_gap_s: float = 0.06) -> Beats:
+    """Beats from the network's tactile output (N, 2D): a hit per local maximum of a drum's contact level above
+    the threshold, at the contact-weighted time of its frame and neighbours, as loud as its impact speed."""
+    d = len(drums)
+    dt = float(np.median(np.diff(t)))
+    rows = []
+    for i, drum in enumerate(drums):
+        contact, speed = tactile[:, i], tactile[:, d + i]
+        for k in _peaks(contact, params.threshold, max(1, int(round(min_gap_s / dt)))):
+            rows.append((_centroid_time(contact, t, k) + params.offset_s, drum, stick_of[drum],
+                         float(np.clip(speed[k] / FULL_STRIKE_SPEED, 0.0, 1.0))))
+    return Beats.from_rows(rows)
+
+
+def beats_from_kinematics(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
+                          params: DecoderParams, upsample: int = 4, rearm_m: float = 0.02,
+                          radius_margin_m: float = 0.03) -> Beats:
+    """Beats implied by joint angles: a strike where a stick tip's height above one of its drums has a local
+    minimum below the threshold while it is over that drum (radius + margin), after rising rearm_m since its last
+    strike; loudness from the tip's descent speed just before."""
+    fine = np.linspace(t[0], t[-1], (len(t) - 1) * upsample + 1)
+    q = np.stack([np.interp(fine, t, joints[:, j]) for j in range(joints.shape[1])], axis=1)
+    tips = desc.robot.stick_tips(q, joint_names)
+    height, radial = desc.kit.tip_heights(tips), desc.kit.tip_radial(tips)
+    dt = fine[1] - fine[0]
+    rows = []
+    for side in ("left", "right"):
+        idx = [i for i, dr in enumerate(desc.kit.drums) if dr.stick == side]
+        over = np.stack([radial[:, i] <= desc.kit.drums[i].radius + radius_margin_m for i in idx], axis=1)
+        h = np.where(over, height[:, idx], np.inf)
+        nearest = np.argmin(h, axis=1)
+        hmin = h[np.arange(h.shape[0]), nearest]
+        top = -np.inf          # highest point since the last strike
+        armed = True
+        for k in range(1, len(fine) - 1):
+            if np.isfinite(hmin[k]):
+                top = max(top, hmin[k])
+            if not armed and top - hmin[k] >= rearm_m:
+                armed = True
+            if (armed and hmin[k] <= params.threshold and hmin[k] <= hmin[k - 1] and hmin[k] < hmin[k + 1]):
+                back = max(0, k - int(round(0.02 / dt)))
+                speed = (hmin[back] - hmin[k]) / ((k - back) * dt) if np.isfinite(hmin[back]) else 0.0
+                drum = desc.kit.drums[idx[nearest[k]]]
+                rows.append((float(fine[k]) + params.offset_s, drum.code, drum.stick,
+                             float(np.clip(speed / FULL_STRIKE_SPEED, 0.3, 1.0))))
+                armed, top = False, hmin[k]
+    return Beats.from_rows(rows)
+
+
+def score_beats(reference: Beats, played: Beats) -> metrics.OnsetScore:
+    return metrics.score_onsets(reference.time_s, reference.drum, reference.stick, played.time_s, played.drum,
+                                played.stick)
+
+
+def calibrate(decode, cases: Sequence[Tuple[Any, Beats]], thresholds: Sequence[float]) -> Tuple[DecoderParams, float]:
+    """The threshold (then the time offset: the median timing error, negated) that gives the best pooled F1 at
+    50 ms over (decoder input, reference beats) cases; returns the params and that F1."""
+    best, best_f1 = DecoderParams(thresholds[0]), -1.0
+    for thr in thresholds:
+        p = DecoderParams(thr)
+        f1 = metrics.pool_onsets([score_beats(ref, decode(x, p)) for x, ref in cases]).onset_f1_50ms
+        if f1 > best_f1 + 1e-9:
+            best, best_f1 = p, f1
+    errors = [e for x, ref in cases for e in score_beats(ref, decode(x, best)).timing_errors_ms]
+    if errors:
+        best = replace(best, offset_s=-float(np.median(errors)) / 1e3)
+        best_f1 = metrics.pool_onsets([score_beats(ref, decode(x, best)) for x, ref in cases]).onset_f1_50ms
+    return best, best_f1
+
+
+# ---------------------------------------------------------------- motions from the network
+
+@dataclass
+class Query:
+    """What the network is given for one trial: one modality, in physical units, at frame times from its start."""
+    name: str                   # the tab
+    modality: str               # audio | image
+    signal: np.ndarray          # (N, M, C) log-mel dB, or (N, S, S, 3) uint8
+    time_s: np.ndarray          # (N,)
+    duration_s: float           # the trial to play: at least the tab's length
+
+
+def query_from_audio(name: str, samples: np.ndarray, rate: int, loaded: inference.LoadedModel,
+                     duration_s: float) -> Query:
+    frames = inference.audio_frames(samples, rate, loaded.config.features)
+    t = (frames.frame_stamp_ns - frames.frame_stamp_ns[0]) / NS
+    keep = t <= duration_s + 1e-9
+    return Query(name, "audio", frames.logmel[keep], t[keep], duration_s)
+
+
+def query_from_trial(name: str, trial: data.Trial, modality: str) -> Query:
+    t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
+    signal = trial.image if modality == "image" else trial.audio_logmel
+    return Query(name, modality, signal, t, (trial.trial_end_ns - trial.trial_start_ns) / NS)
+
+
+def generate(loaded: inference.LoadedModel, q: Query) -> inference.Reconstruction:
+    kw = {"image": q.signal} if q.modality == "image" else {"audio_logmel": q.signal}
+    return inference.encode(loaded, **kw)
+
+
+def network_lag(loaded: inference.LoadedModel, trials: Sequence[data.Trial], modality: str) -> float:
+    """Median over trials of how late the joints generated from one modality come (s, metrics.best_lag)."""
+    lags = []
+    for trial in trials:
+        rec = inference.encode_trial(loaded, trial, inputs=(modality,))
+        dt = float(np.median(np.diff(trial.frame_stamp_ns))) / NS
+        lags.append(metrics.best_lag(trial.joint_position, rec.joints, dt))
+    return float(np.median(lags)) if lags else 0.0
+
+
+@dataclass
+class RetrievalBank:
+    """Training windows: their mean LSTM output from one modality, and the joint angles recorded with them."""
+    keys: np.ndarray            # (W, L) unit vectors
+    joints: np.ndarray          # (W, F, J)
+    window: int
+
+    @classmethod
+    def build(cls, loaded: inference.LoadedModel, trials: Sequence[data.Trial], modality: str, window: int,
+              stride: int) -> "RetrievalBank":
+        signals = metrics.targets(trials, loaded.normalizer, "tactile" in loaded.modalities)
+        starts: List[Tuple[int, int]] = []
+        for i, t in enumerate(trials):
+            s = list(range(0, t.n_frames - window + 1, stride))
+            starts += [(i, k) for k in s]
+        seg = metrics.SegmentIndex([i for i, _ in starts], [k for _, k in starts], window)
+        keys = metrics.segment_latents(loaded, signals, seg, (modality,))
+        keys /= np.maximum(np.linalg.norm(keys, axis=1, keepdims=True), 1e-12)
+        joints = np.stack([trials[i].joint_position[k:k + window] for i, k in starts])
+        return cls(keys, joints, window)
+
+
+def retrieval_joints(loaded: inference.LoadedModel, bank: RetrievalBank, q: Query) -> np.ndarray:
+    """(N, J) joint angles: for windows of the query every window/2 frames, the nearest training window's recorded
+    joints (cosine similarity of mean LSTM outputs), overlap-added with Hann weights."""
+    norm = loaded.normalizer
+    sig = (norm.normalize("image", data.resize_frames(q.signal, loaded.model.shapes.image_size)
+                          .transpose(0, 3, 1, 2) / 255.0) if q.modality == "image"
+           else norm.normalize("audio", q.signal[:, None]))
+    n, w = sig.shape[0], bank.window
+    if n < w:
+        raise ClosedLoopError(f"{q.name}: {n} frames, fewer than a retrieval window of {w}")
+    hop = max(1, w // 2)
+    starts = list(range(0, n - w + 1, hop))
+    if starts[-1] != n - w:
+        starts.append(n - w)
+    seg = metrics.SegmentIndex([0] * len(starts), starts, w)
+    keys = metrics.segment_latents(loaded, [{q.modality: sig}], seg, (q.modality,))
+    keys /= np.maximum(np.linalg.norm(keys, axis=1, keepdims=True), 1e-12)
+    best = np.argmax(keys @ bank.keys.T, axis=1)
+    weight = np.hanning(w + 2)[1:-1]
+    total = np.zeros((n, bank.joints.shape[2]))
+    norm_w = np.zeros(n)
+    for s, b in zip(starts, best):
+        total[s:s + w] += weight[:, None] * bank.joints[b]
+        norm_w[s:s + w] += weight
+    return total / norm_w[:, None]
+
+
+# ---------------------------------------------------------------- the simulator, in worker processes
+
+@dataclass
+class SimJob:
+    name: str                       # unique; also the bag's file name
+    kind: str                       # trajectory | tab
+    trajectory: Optional[Trajectory] = None
+    tab_text: str = ""
+    keep_bag: bool = False          # else the bag is deleted once read
+
+
+@dataclass
+class SimResult:
+    name: str
+    ok: bool
+    message: str = ""
+    hits: Beats = field(default_factory=Beats.empty)  # velocity = impact speed / full-strike speed
+    joint_time_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    joint_position: np.ndarray = field(default_factory=lambda: np.zeros((0, len(ARM_JOINTS))))
+    bag: str = ""
+    wall_s: float = 0.0
+
+
+def read_result(name: str, bag: Path, wall_s: float, joint_rate_hz: float = 50.0) -> SimResult:
+    """Hits and executed joint angles of a recorded trial, relative to TrialDone.start."""
+    s = read_bag(bag, required=TRAJECTORY_TRIAL_TOPICS)
+    if s.trial_done is None:
+        return SimResult(name, False, f"{bag}: no {TOPIC_TRIAL_DONE}", bag=str(bag), wall_s=wall_s)
+    start, end = s.trial_done.start_ns, s.trial_done.end_ns
+    h = s.hits
+    keep = (h.hit_stamp_ns >= start) & (h.hit_stamp_ns <= end)
+    hits = Beats((h.hit_stamp_ns[keep] - start) / NS, h.hit_drum[keep], h.hit_stick[keep],
+                 np.minimum(h.hit_speed[keep] / FULL_STRIKE_SPEED, 1.0))
+    js = s.joint_states
+    cols = js.columns(ARM_JOINTS)
+    t = (js.stamp_ns - start) / NS
+    grid = np.arange(0.0, (end - start) / NS, 1.0 / joint_rate_hz)
+    q = np.stack([np.interp(grid, t, js.position[:, c]) for c in cols], axis=1)
+    return SimResult(name, bool(s.trial_done.ok), s.trial_done.message, hits, grid, q, str(bag), wall_s)
+
+
+def _run_job(worker: Any, job: SimJob, bag_dir: Path) -> SimResult:
+    from .trajectory import to_joint_trajectory_msg
+    partial = bag_dir / f"{job.name}.bag.partial"
+    partial.unlink(missing_ok=True)
+    started = time.monotonic()
+    if job.kind == "trajectory":
+        worker.play_trajectory(to_joint_trajectory_msg(job.trajectory), partial)
+    else:
+        worker.play(job.tab_text, job.name, partial)
+    wall = time.monotonic() - started
+    bag = bag_dir / f"{job.name}.bag"
+    os.replace(partial, bag)
+    try:
+        result = read_result(job.name, bag, wall)
+    except BagError as err:
+        result = SimResult(job.name, False, str(err), bag=str(bag), wall_s=wall)
+    if not job.keep_bag:
+        bag.unlink(missing_ok=True)
+        result.bag = ""
+    return result
+
+
+def _sim_worker(wid: int, jobs: "mp.Queue", results: "mp.Queue", bag_dir: str, log_dir: str, seed: int,
+                overrides: Dict[str, Any]) -> None:
+    from .rosworker import DrumWorker, WorkerError
+    worker = DrumWorker(Path(log_dir) / f"worker{wid}", overrides, seed=seed)
+    try:
+        worker.start()
+        results.put(("ready", wid, None))
+        while True:
+            job = jobs.get()
+            if job is None:
+                break
+            results.put(("start", wid, job.name))
+            try:
+                results.put(("done", wid, _run_job(worker, job, Path(bag_dir))))
+            except WorkerError as err:
+                alive = all(p.alive() for p in worker.processes)
+                results.put(("done", wid, SimResult(job.name, False, f"{'refused' if alive else 'worker'}: {err}")))
+                if not alive:
+                    break     # a node died: this process (and its rospy) ends, the pool starts a fresh one
+    except Exception as err:  # the worker never came up: say why, once
+        results.put(("failed", wid, f"{type(err).__name__}: {err}"))
+    finally:
+        worker.stop()
+        results.put(("exit", wid, None))
+
+
+def run_jobs(jobs: Sequence[SimJob], out_dir: Path, workers: int = 1, seed: int = 0,
+             overrides: Optional[Dict[str, Any]] = None, progress: bool = True, retries: int = 1) -> Dict[str, SimResult]:
+    """Plays every job on `workers` DrumWorkers, each in its own process (rospy: one master per process).
+    A job whose worker died is retried once on a fresh worker; a worker that cannot start fails the run."""
+    from tqdm import tqdm
+
+    bag_dir, log_dir = out_dir / "bags", out_dir / "logs"
+    bag_dir.mkdir(parents=True, exist_ok=True)
+    ctx = mp.get_context("spawn")
+    job_q, res_q = ctx.Queue(), ctx.Queue()
+    by_name = {j.name: j for j in jobs}
+    if len(by_name) != len(jobs):
+        raise ValueError("job names must be unique")
+    for j in jobs:
+        job_q.put(j)
+    workers = max(1, min(workers, len(jobs)))
+    procs: Dict[int, Any] = {}
+    running: Dict[int, Optional[str]] = {}
+    attempts = {j.name: 0 for j in jobs}
+    results: Dict[str, SimResult] = {}
+
+    def spawn(w: int) -> None:
+        procs[w] = ctx.Process(target=_sim_worker, args=(w, job_q, res_q, str(bag_dir), str(log_dir), seed,
+                                                          dict(overrides or {})), daemon=True)
+        procs[w].start()
+        running[w] = None
+
+    for w in range(workers):
+        spawn(w)
+    failures: List[str] = []
+    with tqdm(total=len(jobs), desc="closed-loop trials", unit="trial", disable=not progress,
+              dynamic_ncols=True) as bar:
+        while len(results) < len(jobs):
+            try:
+                kind, w, payload = res_q.get(timeout=1.0)
+            except queue.Empty:
+                for w, p in list(procs.items()):
+                    if not p.is_alive() and w in running:
+                        lost = running.pop(w)
+                        if lost is not None and lost not in results:
+                            _requeue(lost, by_name, attempts, retries, job_q, results, bar, "worker died")
+                        if len(results) < len(jobs) and not failures:
+                            spawn(w)
+                if failures and not any(p.is_alive() for p in procs.values()):
+                    break
+                continue
+            if kind == "start":
+                running[w] = payload
+            elif kind == "done":
+                running[w] = None
+                if not payload.ok and payload.message.startswith("worker:") and attempts[payload.name] < retries:
+                    _requeue(payload.name, by_name, attempts, retries, job_q, results, bar, payload.message)
+                else:
+                    results[payload.name] = payload
+                    bar.update()
+            elif kind == "failed":
+                failures.append(f"worker {w}: {payload}")
+            elif kind == "exit":
+                procs[w].join()
+                lost = running.pop(w, None)
+                if lost is not None and lost not in results:
+                    _requeue(lost, by_name, attempts, retries, job_q, results, bar, "worker exited")
+                if failures:
+                    if not any(p.is_alive() for p in procs.values()):
+                        break
+                elif len(results) < len(jobs):
+                    spawn(w)
+    for _ in procs:
+        job_q.put(None)
+    for p in procs.values():
+        p.join(timeout=30)
+        if p.is_alive():
+            p.terminate()
+    if failures and len(results) < len(jobs):
+        raise ClosedLoopError("the simulator workers could not start: " + "; ".join(failures) +
+                              f" (logs in {log_dir})")
+    return results
+
+
+def _requeue(name: str, by_name: Mapping[str, SimJob], attempts: Dict[str, int], retries: int, job_q: Any,
+             results: Dict[str, SimResult], bar: Any, why: str) -> None:
+    if attempts[name] < retries:
+        attempts[name] += 1
+        job_q.put(by_name[name])
+    else:
+        results[name] = SimResult(name, False, why)
+        bar.update()
+
+
+def limits_ok(traj: Trajectory, desc: Description) -> List[str]:
+    from .trajectory import check_trajectory
+    return check_trajectory(traj, desc.limits)
+
+
+def motion_to_trajectory(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
+                         options: TrajectoryOptions, duration_s: float) -> Trajectory:
+    """Generated joint angles into a trajectory that lasts the trial (the last pose is held to duration_s)."""
+    if t[-1] < duration_s - 1e-9:
+        extra = np.arange(t[-1] + (t[1] - t[0]), duration_s + 1e-9, t[1] - t[0])
+        t = np.concatenate([t, extra])
+        joints = np.concatenate([joints, np.repeat(joints[-1:], extra.size, axis=0)])
+    return make_trajectory(t, joints, desc.limits, options, joint_names)

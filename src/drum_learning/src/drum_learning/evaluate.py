@@ -1,0 +1,587 @@
+"""Evaluates a trained network on the held-out trials of a dataset, closes the loop through the simulator, and
+writes metrics.json, report.md and its figures.
+
+    scripts/evaluate.sh --checkpoint results/train/run1/checkpoint_best.pt --data results/dataset --out results/eval
+        [--bilstm-checkpoint F] [--tabs 'tabs/*.tab'] [-j 2] [--methods network,retrieval,...] [--no-closed-loop]
+
+1. Reconstruction: the MSE of every output modality from every non-empty subset of input modalities on the
+   held-out tabs' trials, over the training mean and over nearest-neighbour retrieval by the same inputs.
+2. Cross-modal retrieval: held-out segments queried by one modality among all, seen through another (R@1, R@5).
+3. The closed loop (needs the nodes): for each held-out tab and each tab of --tabs, its desired audio
+   (synth_score --noise 0) and its video (the held-out recording, or a planner recording of a --tabs tab) ->
+   motion by each method (closed_loop.METHODS) -> the simulator -> hits, scored against the tab's beats
+   (drum_tab beats): onset F1 at 50 and 20 ms, right-drum accuracy, timing error. The planner playing the tab
+   itself is the reference ("oracle").
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import glob
+import json
+import logging
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+import torch
+
+from . import closed_loop as cl
+from . import data, inference, metrics
+from .bagreader import ARM_JOINTS, NS, BagError
+from .checkpoint import CheckpointError
+from .closed_loop import Beats, ClosedLoopError, DecoderParams, Query, SimJob, SimResult
+from .kinematics import Description, DescriptionError
+from .trajectory import TrajectoryOptions
+
+log = logging.getLogger("drum_learning.evaluate")
+
+CALIBRATION_TRIALS = 16
+TACTILE_THRESHOLDS = (0.15, 0.25, 0.35, 0.45, 0.55, 0.65)
+HEIGHT_THRESHOLDS_M = (0.0, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12)
+INPUT_MODALITIES = {"audio": "audio", "video": "image"}
+
+
+class EvaluationError(Exception):
+    pass
+
+
+@dataclass
+class EvalOptions:
+    checkpoint: Path
+    data: Sequence[Path]
+    out: Path
+    bilstm_checkpoint: Optional[Path] = None
+    tabs: Sequence[Path] = ()
+    cache_dir: Path = Path("results/cache/trials")
+    methods: Sequence[str] = cl.METHODS
+    closed_loop: bool = True
+    max_heldout_tabs: int = 0          # 0: every held-out tab
+    jobs: int = 1                      # simulator workers
+    segment_frames: int = 0            # 0: the training window
+    seed: int = 0
+    threads: int = 0
+    progress: bool = True
+    smoothing_s: float = 0.02
+
+
+# ---------------------------------------------------------------- the simulator and tools, replaceable in tests
+
+class Tools:
+    """What the closed loop runs outside Python: drum_tab, synth_score and the simulator workers."""
+
+    def __init__(self, jobs: int = 1, seed: int = 0, progress: bool = True):
+        self.jobs, self.seed, self.progress = jobs, seed, progress
+
+    def missing(self) -> List[str]:
+        return cl.missing_nodes()
+
+    def tab_beats(self, tab: Path) -> Beats:
+        return cl.tab_beats(tab)
+
+    def synth_score(self, tab: Path, wav: Path) -> Tuple[np.ndarray, int]:
+        return cl.synth_score(tab, wav)
+
+    def playable_tab(self, beats: Beats, title: str, duration_s: float, path: Path) -> Tuple[Optional[str], str]:
+        return cl.playable_tab(beats, title, duration_s, path)
+
+    def run(self, jobs: Sequence[SimJob], out_dir: Path) -> Dict[str, SimResult]:
+        return cl.run_jobs(jobs, out_dir, self.jobs, self.seed, progress=self.progress)
+
+
+# ---------------------------------------------------------------- small helpers
+
+def write_atomic(path: Path, content: str | bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_name(path.name + ".partial")
+    partial.write_bytes(content.encode() if isinstance(content, str) else content)
+    os.replace(partial, path)
+
+
+def safe_name(title: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in title).strip("_")[:60] or "tab"
+
+
+def manifest_sources(data_dirs: Sequence[Path]) -> Dict[str, str]:
+    """bag file name -> the manifest's source (a tab file for tab trials)."""
+    out: Dict[str, str] = {}
+    for d in data_dirs:
+        m = Path(d) / "manifest.csv"
+        if m.is_file():
+            with open(m) as f:
+                for row in csv.DictReader(f):
+                    out[Path(row.get("bag", "")).name] = row.get("source", "")
+    return out
+
+
+def jsonable(x: Any) -> Any:
+    if dataclasses.is_dataclass(x):
+        return jsonable(dataclasses.asdict(x))
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    if isinstance(x, (np.floating, float)):
+        return None if not np.isfinite(x) else float(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.ndarray):
+        return jsonable(x.tolist())
+    if isinstance(x, Path):
+        return str(x)
+    return x
+
+
+# ---------------------------------------------------------------- the data
+
+@dataclass
+class Held:
+    """A model and the trials it is evaluated on."""
+    label: str                          # lstm | bilstm
+    loaded: inference.LoadedModel
+    train: List[data.Trial]
+    test: List[data.Trial]
+
+
+def load_models_and_trials(opts: EvalOptions) -> Tuple[List[Held], List[data.Trial]]:
+    models = [("lstm" if not _is_bidirectional(opts.checkpoint) else "bilstm", opts.checkpoint)]
+    if opts.bilstm_checkpoint is not None:
+        models.append(("bilstm" if _is_bidirectional(opts.bilstm_checkpoint) else "lstm (2)", opts.bilstm_checkpoint))
+    held: List[Held] = []
+    all_trials: List[data.Trial] = []
+    for label, path in models:
+        loaded = inference.load_model(path)
+        loaded_trials = data.load_trials(opts.data, opts.cache_dir, loaded.config.features, progress=opts.progress)
+        if not loaded_trials.trials:
+            raise EvaluationError(f"no usable trial in {[str(d) for d in opts.data]} "
+                                  f"({len(loaded_trials.skipped)} bag(s) skipped)")
+        train = loaded.split.select(loaded_trials.trials, "train")
+        test = loaded.split.select(loaded_trials.trials, "test")
+        if not test:
+            raise EvaluationError(f"{path}: none of its held-out tabs {loaded.split.test} has a trial in "
+                                  f"{[str(d) for d in opts.data]}")
+        if not train:
+            raise EvaluationError(f"{path}: none of its training tabs has a trial in {[str(d) for d in opts.data]}")
+        held.append(Held(label, loaded, train, test))
+        if not all_trials:
+            all_trials = loaded_trials.trials
+    return held, all_trials
+
+
+def _is_bidirectional(path: Path) -> bool:
+    from .checkpoint import load_checkpoint
+    _, tree = load_checkpoint(path)
+    return bool(tree["config"]["model"].get("bidirectional", False))
+
+
+# ---------------------------------------------------------------- offline metrics
+
+def offline_metrics(h: Held, segment_frames: int, progress: bool) -> Dict[str, Any]:
+    tactile = "tactile" in h.loaded.modalities
+    train_sig = metrics.targets(h.train, h.loaded.normalizer, tactile)
+    test_sig = metrics.targets(h.test, h.loaded.normalizer, tactile)
+    length = segment_frames or h.loaded.config.window
+    length = min(length, min(t.n_frames for t in h.test), min(t.n_frames for t in h.train))
+    table = metrics.reconstruction_table(h.loaded, train_sig, test_sig, length, progress)
+    cross = metrics.cross_modal(table)
+    return {
+        "segment_frames": length,
+        "reconstruction": table,
+        "cross_modal_worse_than_mean": [f"{s} -> {m}" for s, m in cross if table[s][m].vs_mean >= 1.0],
+        "nearest_neighbour_wins": [f"{s} -> {m}" for s, m in cross if table[s][m].vs_nn > 1.0],
+        "retrieval": metrics.retrieval_table(h.loaded, test_sig, length),
+    }
+
+
+# ---------------------------------------------------------------- the closed loop
+
+@dataclass
+class Case:
+    """One tab of the closed loop."""
+    name: str                           # unique, file-safe
+    title: str
+    kind: str                           # heldout | unseen
+    tab: Path
+    duration_s: float
+    reference: Beats = field(default_factory=Beats.empty)
+    audio: Optional[Tuple[np.ndarray, int]] = None
+    video_trial: Optional[data.Trial] = None
+    oracle: Optional[metrics.OnsetScore] = None
+
+
+@dataclass
+class Calibration:
+    lag_s: Dict[str, float] = field(default_factory=dict)          # "model/modality" -> s
+    tactile: Dict[str, DecoderParams] = field(default_factory=dict)
+    kinematics: Dict[str, DecoderParams] = field(default_factory=dict)
+    fit_f1: Dict[str, float] = field(default_factory=dict)         # decoder F1 on the calibration trials
+
+
+def calibrate(h: Held, desc: Description, modalities: Sequence[str], methods: Sequence[str]) -> Calibration:
+    """Lags and decoder parameters from training trials (no simulator)."""
+    cal = Calibration()
+    trials = h.train[:CALIBRATION_TRIALS]
+    stick_of = {d.code: d.stick for d in desc.kit.drums}
+    drums = h.loaded.config.features.drums
+    for m in modalities:
+        key = f"{h.label}/{m}"
+        cal.lag_s[key] = cl.network_lag(h.loaded, trials, m)
+        recs = [(inference.encode_trial(h.loaded, t, (m,)), t) for t in trials]
+        refs = [Beats.from_trial(t) for t in trials]
+        times = [(t.frame_stamp_ns - t.trial_start_ns) / NS for t in trials]
+        if "planner_tactile" in methods and "tactile" in h.loaded.modalities:
+            cases = [((r.tactile, tt), ref) for (r, _), tt, ref in zip(recs, times, refs)]
+            cal.tactile[key], cal.fit_f1[f"{key}/tactile"] = cl.calibrate(
+                lambda x, p: cl.beats_from_tactile(x[0], x[1], drums, stick_of, p), cases, TACTILE_THRESHOLDS)
+        if "planner_kinematics" in methods:
+            cases = [((r.joints, tt), ref) for (r, _), tt, ref in zip(recs, times, refs)]
+            cal.kinematics[key], cal.fit_f1[f"{key}/kinematics"] = cl.calibrate(
+                lambda x, p: cl.beats_from_kinematics(x[0], x[1], h.loaded.config.features.joints, desc, p),
+                cases, HEIGHT_THRESHOLDS_M)
+    return cal
+
+
+def build_cases(held: Held, opts: EvalOptions, tools: Tools, work: Path, sources: Dict[str, str]) -> List[Case]:
+    cases: List[Case] = []
+    seen = set()
+    for trial in held.test:
+        if trial.title in seen:
+            continue
+        seen.add(trial.title)
+        if opts.max_heldout_tabs and len(seen) > opts.max_heldout_tabs:
+            break
+        name = f"heldout_{safe_name(trial.title)}"
+        duration = (trial.trial_end_ns - trial.trial_start_ns) / NS
+        source = sources.get(Path(trial.bag).name, "")
+        if source and Path(source).is_file():
+            tab = Path(source)
+        else:   # a generated tab: written back from the trial's score
+            tab = work / "tabs" / f"{name}.tab"
+            write_atomic(tab, cl.tab_from_beats(Beats.from_trial(trial), trial.title, duration))
+        oracle = cl.score_beats(Beats.from_trial(trial), Beats.hits_of_trial(trial))
+        cases.append(Case(name, trial.title, "heldout", tab, duration, video_trial=trial, oracle=oracle))
+    for tab in opts.tabs:
+        cases.append(Case(f"unseen_{safe_name(Path(tab).stem)}", Path(tab).stem, "unseen", Path(tab), 0.0))
+    for c in cases:
+        c.reference = tools.tab_beats(c.tab)
+        c.audio = tools.synth_score(c.tab, work / "audio" / f"{c.name}.wav")
+        if not c.duration_s:
+            samples, rate = c.audio
+            c.duration_s = max(float(c.reference.time_s.max()) + 0.5 if len(c.reference) else 0.0,
+                               len(samples) / rate - 1.0)
+    return cases
+
+
+def record_unseen_videos(cases: List[Case], held: Held, opts: EvalOptions, tools: Tools, work: Path) -> None:
+    """The planner plays each --tabs tab once: its video for the video->motion loop, and the oracle score."""
+    jobs = [SimJob(f"{c.name}__planner", "tab", tab_text=c.tab.read_text(), keep_bag=True)
+            for c in cases if c.kind == "unseen"]
+    if not jobs:
+        return
+    results = tools.run(jobs, work / "sim")
+    for c in cases:
+        r = results.get(f"{c.name}__planner")
+        if r is None or c.kind != "unseen":
+            continue
+        if not r.ok:
+            log.warning("%s: the planner's own trial failed (%s); no video for it", c.title, r.message)
+            continue
+        c.oracle = cl.score_beats(c.reference, r.hits)
+        try:
+            c.video_trial = data.load_trial(r.bag, opts.cache_dir, held.loaded.config.features)
+        except BagError as err:
+            log.warning("%s: its planner recording is unusable as video (%s)", c.title, err)
+
+
+@dataclass
+class Planned:
+    """One closed-loop trial to run: which case, input, model and method, and what was sent."""
+    job: SimJob
+    case: str
+    input: str                      # audio | video
+    model: str
+    method: str
+    generated_joints: Optional[np.ndarray] = None   # what the method generated, per frame
+    frame_time_s: Optional[np.ndarray] = None
+    decoded: Optional[Beats] = None
+    note: str = ""
+
+
+def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOptions, desc: Description,
+                 cals: Dict[str, Calibration], banks: Dict[str, cl.RetrievalBank], tools: Tools, work: Path
+                 ) -> Tuple[List[Planned], List[Dict[str, str]]]:
+    planned: List[Planned] = []
+    failed: List[Dict[str, str]] = []
+    stick_of = {d.code: d.stick for d in desc.kit.drums}
+    for c in cases:
+        for input_name, modality in INPUT_MODALITIES.items():
+            for h in models:
+                if input_name == "video" and h is not models[0]:
+                    continue            # video through the first model only (keeps the simulator budget)
+                if modality == "image" and c.video_trial is None:
+                    continue
+                q = (cl.query_from_audio(c.name, c.audio[0], c.audio[1], h.loaded, c.duration_s)
+                     if modality == "audio" else cl.query_from_trial(c.name, c.video_trial, "image"))
+                rec = cl.generate(h.loaded, q)
+                key = f"{h.label}/{modality}"
+                cal = cals[h.label]
+                for method in opts.methods:
+                    name = f"{c.name}__{input_name}__{h.label}__{method}"
+                    base = dict(case=c.name, input=input_name, model=h.label, method=method, frame_time_s=q.time_s)
+                    try:
+                        p = _plan_one(method, name, c, q, rec, h, key, cal, banks, desc, stick_of, opts, tools, work)
+                    except (ClosedLoopError, ValueError) as err:
+                        failed.append(dict(name=name, **{k: v for k, v in base.items() if k != "frame_time_s"},
+                                           reason=str(err)))
+                        continue
+                    if p is None:
+                        continue
+                    job, joints, decoded, note = p
+                    planned.append(Planned(job, generated_joints=joints, decoded=decoded, note=note, **base))
+    return planned, failed
+
+
+def _plan_one(method: str, name: str, c: Case, q: Query, rec: inference.Reconstruction, h: Held, key: str,
+              cal: Calibration, banks: Dict[str, cl.RetrievalBank], desc: Description, stick_of: Dict[str, str],
+              opts: EvalOptions, tools: Tools, work: Path):
+    names = h.loaded.config.features.joints
+    if method == "network":
+        options = TrajectoryOptions(shift_s=cal.lag_s.get(key, 0.0), smoothing_s=opts.smoothing_s)
+        traj = cl.motion_to_trajectory(rec.joints, q.time_s, names, desc, options, c.duration_s)
+        return SimJob(name, "trajectory", trajectory=traj), rec.joints, None, f"shift {options.shift_s * 1e3:.0f} ms"
+    if method == "retrieval":
+        bank = banks.get(key)
+        if bank is None:
+            return None
+        joints = cl.retrieval_joints(h.loaded, bank, q)
+        traj = cl.motion_to_trajectory(joints, q.time_s, names, desc, TrajectoryOptions(smoothing_s=opts.smoothing_s),
+                                       c.duration_s)
+        return SimJob(name, "trajectory", trajectory=traj), joints, None, ""
+    if method in ("planner_tactile", "planner_kinematics"):
+        if method == "planner_tactile":
+            if rec.tactile is None or key not in cal.tactile:
+                return None
+            decoded = cl.beats_from_tactile(rec.tactile, q.time_s, h.loaded.config.features.drums, stick_of,
+                                            cal.tactile[key])
+        else:
+            decoded = cl.beats_from_kinematics(rec.joints, q.time_s, names, desc, cal.kinematics[key])
+        text, note = tools.playable_tab(decoded, f"{c.title} ({method} of {key})", c.duration_s,
+                                        work / "tabs" / f"{name}.tab")
+        if text is None:
+            raise ClosedLoopError(note)
+        return SimJob(name, "tab", tab_text=text), rec.joints, decoded, note
+    raise ValueError(f"unknown method {method!r} (known: {', '.join(cl.METHODS)})")
+
+
+def score_closed_loop(cases: Sequence[Case], planned: Sequence[Planned], results: Dict[str, SimResult],
+                      failed: Sequence[Dict[str, str]]) -> Dict[str, Any]:
+    by_case = {c.name: c for c in cases}
+    per_trial: List[Dict[str, Any]] = []
+    groups: Dict[Tuple[str, str, str], List[metrics.OnsetScore]] = {}
+    for p in planned:
+        r = results.get(p.job.name)
+        c = by_case[p.case]
+        if r is not None and r.ok:
+            s = cl.score_beats(c.reference, r.hits)
+        else:   # a trial that did not run scores as one that struck nothing
+            s = cl.score_beats(c.reference, Beats.empty())
+        groups.setdefault((p.input, f"{p.model}/{p.method}", c.kind), []).append(s)
+        per_trial.append(dict(name=p.job.name, case=c.name, title=c.title, kind=c.kind, input=p.input, model=p.model,
+                              method=p.method, ok=bool(r is not None and r.ok),
+                              message="" if r is None else r.message, note=p.note,
+                              wall_s=0.0 if r is None else r.wall_s, **s.to_dict()))
+    for f in failed:
+        c = by_case[f["case"]]
+        s = cl.score_beats(c.reference, Beats.empty())
+        groups.setdefault((f["input"], f"{f['model']}/{f['method']}", c.kind), []).append(s)
+        per_trial.append(dict(name=f["name"], case=c.name, title=c.title, kind=c.kind, input=f["input"],
+                              model=f["model"], method=f["method"], ok=False, message=f["reason"], note="",
+                              wall_s=0.0, **s.to_dict()))
+    out: Dict[str, Any] = {}
+    for input_name in INPUT_MODALITIES:
+        methods: Dict[str, Any] = {}
+        for (inp, method, kind), scores in sorted(groups.items()):
+            if inp != input_name:
+                continue
+            entry = methods.setdefault(method, {})
+            entry["heldout" if kind == "heldout" else "unseen_tabs"] = metrics.pool_onsets(scores).to_dict()
+            entry.setdefault("timing_errors_ms", [])
+            if kind == "heldout":
+                entry["timing_errors_ms"] = metrics.pool_onsets(scores).timing_errors_ms
+        best = max(methods, key=lambda m: methods[m].get("heldout", methods[m].get("unseen_tabs", {}))
+                   .get("onset_f1_50ms", -1.0), default=None)
+        section: Dict[str, Any] = {"methods": methods, "best_method": best}
+        if best is not None:
+            top = methods[best].get("heldout") or methods[best].get("unseen_tabs")
+            section.update({k: top[k] for k in ("onset_f1_50ms", "onset_f1_20ms", "right_drum_accuracy",
+                                                "mean_timing_error_ms", "beats", "hits")})
+        else:
+            section.update(onset_f1_50ms=None, onset_f1_20ms=None)
+        out[input_name] = section
+    oracle = [c.oracle for c in cases if c.oracle is not None]
+    out["oracle_planner"] = {
+        "heldout": metrics.pool_onsets([c.oracle for c in cases if c.oracle and c.kind == "heldout"]).to_dict(),
+        "unseen_tabs": metrics.pool_onsets([c.oracle for c in cases if c.oracle and c.kind == "unseen"]).to_dict(),
+    } if oracle else {}
+    out["trials"] = per_trial
+    out["cases"] = [dict(name=c.name, title=c.title, kind=c.kind, tab=str(c.tab), beats=len(c.reference),
+                         duration_s=c.duration_s, video=c.video_trial is not None) for c in cases]
+    return out
+
+
+def run_closed_loop(held: List[Held], opts: EvalOptions, tools: Tools, sources: Dict[str, str]
+                    ) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+    """(metrics, material for the figures)."""
+    work = opts.out / "closed_loop"
+    desc = Description.find(ARM_JOINTS)
+    primary = held[0]
+    cases = build_cases(primary, opts, tools, work, sources)
+    log.info("closed loop: %d tab(s) (%d held-out, %d unseen); methods %s", len(cases),
+             sum(c.kind == "heldout" for c in cases), sum(c.kind == "unseen" for c in cases), ", ".join(opts.methods))
+    record_unseen_videos(cases, primary, opts, tools, work)
+    cals, banks = {}, {}
+    for h in held:
+        modalities = ["audio", "image"] if h is primary else ["audio"]
+        cals[h.label] = calibrate(h, desc, modalities, opts.methods)
+        if "retrieval" in opts.methods:
+            for m in modalities:
+                banks[f"{h.label}/{m}"] = cl.RetrievalBank.build(h.loaded, h.train, m, h.loaded.config.window,
+                                                                 max(1, h.loaded.config.window // 4))
+    planned, failed = plan_motions(cases, held, opts, desc, cals, banks, tools, work)
+    log.info("closed loop: %d simulator trial(s) to run, %d method(s) gave no motion", len(planned), len(failed))
+    results = tools.run([p.job for p in planned], work / "sim") if planned else {}
+    scores = score_closed_loop(cases, planned, results, failed)
+    scores["calibration"] = {"lag_ms": {k: v * 1e3 for h in held for k, v in cals[h.label].lag_s.items()},
+                             "tactile": {k: dataclasses.asdict(v) for h in held for k, v in cals[h.label].tactile.items()},
+                             "kinematics": {k: dataclasses.asdict(v) for h in held
+                                            for k, v in cals[h.label].kinematics.items()},
+                             "decoder_f1_on_training_trials": {k: v for h in held
+                                                               for k, v in cals[h.label].fit_f1.items()}}
+    material = {"cases": cases, "planned": planned, "results": results}
+    return scores, material
+
+
+# ---------------------------------------------------------------- the job
+
+def evaluate(opts: EvalOptions, tools: Optional[Tools] = None) -> Dict[str, Any]:
+    """Runs the evaluation; writes metrics.json, report.md and figures into opts.out; returns the metrics."""
+    from . import report
+
+    started = time.monotonic()
+    torch.manual_seed(opts.seed)
+    np.random.seed(opts.seed)
+    if opts.threads:
+        torch.set_num_threads(opts.threads)
+    tools = tools or Tools(opts.jobs, opts.seed, opts.progress)
+    opts.out.mkdir(parents=True, exist_ok=True)
+    held, _ = load_models_and_trials(opts)
+    result: Dict[str, Any] = {"checkpoint": str(opts.checkpoint), "data": [str(d) for d in opts.data],
+                              "split": dataclasses.asdict(held[0].loaded.split),
+                              "trials": {"train": len(held[0].train), "test": len(held[0].test)},
+                              "models": {h.label: {"checkpoint": str(p), "epoch": h.loaded.epoch,
+                                                   "modalities": list(h.loaded.modalities),
+                                                   "bidirectional": h.loaded.config.model.bidirectional}
+                                         for h, p in zip(held, [opts.checkpoint, opts.bilstm_checkpoint])}}
+    timings: Dict[str, float] = {}
+    for i, h in enumerate(held):
+        t0 = time.monotonic()
+        log.info("%s: reconstruction and retrieval on %d held-out trial(s) of %d tab(s)", h.label, len(h.test),
+                 len({t.title for t in h.test}))
+        offline = offline_metrics(h, opts.segment_frames, opts.progress)
+        if i == 0:
+            result.update(offline)
+        result.setdefault("by_model", {})[h.label] = offline
+        timings[f"offline_{h.label}"] = time.monotonic() - t0
+    material: Dict[str, Any] = {}
+    t0 = time.monotonic()
+    if not opts.closed_loop:
+        result["closed_loop"] = {"skipped": "--no-closed-loop", "audio": {"onset_f1_50ms": None, "onset_f1_20ms": None},
+                                 "video": {"onset_f1_50ms": None, "onset_f1_20ms": None}}
+    else:
+        missing = tools.missing()
+        if missing:
+            reason = "the nodes are not built: " + ", ".join(missing)
+            log.warning("closed loop skipped: %s", reason)
+            result["closed_loop"] = {"skipped": reason, "audio": {"onset_f1_50ms": None, "onset_f1_20ms": None},
+                                     "video": {"onset_f1_50ms": None, "onset_f1_20ms": None}}
+        else:
+            result["closed_loop"], material = run_closed_loop(held, opts, tools, manifest_sources(opts.data))
+    timings["closed_loop"] = time.monotonic() - t0
+    t0 = time.monotonic()
+    figures = report.write_report(opts.out, jsonable(result), held, material)
+    timings["report"] = time.monotonic() - t0
+    timings["total"] = time.monotonic() - started
+    result["figures"] = figures
+    result["timings_s"] = timings
+    final = jsonable(result)
+    write_atomic(opts.out / "metrics.json", json.dumps(final, indent=1))
+    report.write_markdown(opts.out, final, figures)
+    return final
+
+
+def headline(result: Dict[str, Any]) -> str:
+    from .report import headline_table
+    return headline_table(result)
+
+
+def parse_args(argv: Optional[Sequence[str]]) -> EvalOptions:
+    p = argparse.ArgumentParser(prog="python -m drum_learning.evaluate", description=__doc__.split("\n\n")[0],
+                                epilog="\n\n".join(__doc__.split("\n\n")[1:]),
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--checkpoint", type=Path, required=True, help="the trained network (checkpoint_best.pt)")
+    p.add_argument("--data", type=Path, nargs="+", required=True, help="dataset folder(s) or bags")
+    p.add_argument("--out", type=Path, required=True, help="output folder: metrics.json, report.md, figures")
+    p.add_argument("--bilstm-checkpoint", type=Path, help="a second network (the BiLSTM) to compare with")
+    p.add_argument("--tabs", help="glob of tabs the network never saw, closed loop only, e.g. 'tabs/*.tab'")
+    p.add_argument("--cache-dir", type=Path, default=Path("results/cache/trials"), help="trial cache (default %(default)s)")
+    p.add_argument("--methods", default=",".join(cl.METHODS), help="closed-loop methods (default %(default)s)")
+    p.add_argument("--no-closed-loop", action="store_true", help="only the offline metrics")
+    p.add_argument("--max-heldout-tabs", type=int, default=0, help="closed loop on at most this many held-out tabs (0: all)")
+    p.add_argument("-j", "--jobs", type=int, default=1, help="simulator workers (default 1)")
+    p.add_argument("--segment-frames", type=int, default=0, help="frames per segment (default: the training window)")
+    p.add_argument("--smoothing", type=float, default=0.02, help="Gaussian smoothing of generated joints, s")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=0, help="torch CPU threads (0: torch's default)")
+    p.add_argument("--no-progress", action="store_true")
+    a = p.parse_args(argv)
+    tabs = sorted(Path(x) for x in glob.glob(a.tabs)) if a.tabs else []
+    if a.tabs and not tabs:
+        p.error(f"--tabs '{a.tabs}' matches no file")
+    methods = [m.strip() for m in a.methods.split(",") if m.strip()]
+    unknown = [m for m in methods if m not in cl.METHODS]
+    if unknown:
+        p.error(f"unknown method(s) {unknown}; known: {', '.join(cl.METHODS)}")
+    return EvalOptions(a.checkpoint, a.data, a.out, a.bilstm_checkpoint, tabs, a.cache_dir, methods,
+                       not a.no_closed_loop, a.max_heldout_tabs, a.jobs, a.segment_frames, a.seed, a.threads,
+                       not a.no_progress, a.smoothing)
+
+
+def setup_logging() -> None:
+    handler = logging.StreamHandler()
+    handler.setFormatter(logging.Formatter("[evaluate] %(message)s"))
+    pkg = logging.getLogger("drum_learning")
+    pkg.handlers[:] = [handler]
+    pkg.setLevel(logging.INFO)
+    pkg.propagate = False
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    setup_logging()
+    opts = parse_args(argv)
+    try:
+        result = evaluate(opts)
+    except (EvaluationError, CheckpointError, BagError, ClosedLoopError, DescriptionError) as err:
+        print(f"evaluate: error: {err}", file=sys.stderr)
+        return 1
+    print(headline(result))
+    print(f"\nwritten: {opts.out / 'metrics.json'}, {opts.out / 'report.md'} and {len(result['figures'])} figure(s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,465 @@
+"""report.md and its figures (matplotlib, Agg) from the evaluation's metrics and material.
+
+Figures (PNG, each written as *.partial and renamed):
+- fig_reconstructions.png: the paper's Fig. 2 right: ground truth vs reconstructions of images and spectrograms
+  of a held-out trial with modalities dropped;
+- fig_joint_trajectories.png: desired (recorded) vs generated joint angles from audio alone (LSTM, BiLSTM), and
+  when the loop was closed, what was sent to the simulator and what it executed;
+- fig_timing_errors.png: hit - beat timing errors of each closed-loop method;
+- fig_lstm_vs_bilstm.png: cross-modal reconstruction and closed-loop F1 of the two networks;
+- fig_reconstruction_matrix.png: MSE over the training mean for every input subset and output modality;
+- fig_retrieval.png: cross-modal retrieval R@1 / R@5;
+- fig_closed_loop_roll.png: beats vs hits of one held-out tab for each method.
+"""
+from __future__ import annotations
+
+import io
+import os
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from . import inference, metrics
+from .bagreader import NS
+
+MODALITY_LABEL = {"image": "image", "audio": "audio", "joints": "joints", "tactile": "tactile"}
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    plt.rcParams.update({"figure.dpi": 100, "axes.spines.top": False, "axes.spines.right": False,
+                         "axes.titlesize": 10, "axes.labelsize": 9, "xtick.labelsize": 8, "ytick.labelsize": 8,
+                         "legend.fontsize": 8})
+    return plt
+
+
+def save(fig: Any, path: Path) -> str:
+    plt = _plt()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    partial = path.with_name(path.name + ".partial")
+    partial.write_bytes(buffer.getvalue())
+    os.replace(partial, path)
+    return path.name
+
+
+# ---------------------------------------------------------------- figures
+
+def pick_trial(held: Any):
+    """The held-out trial with the most hits (a clear example)."""
+    return max(held.test, key=lambda t: (t.hit_stamp_ns.size, -len(t.bag)))
+
+
+def fig_reconstructions(out: Path, held: Any) -> Optional[str]:
+    plt = _plt()
+    trial = pick_trial(held)
+    loaded = held.loaded
+    rows = [("ground truth", None), ("all inputs", loaded.modalities)] + [(f"{m} only", (m,)) for m in loaded.modalities]
+    if trial.hit_frame.size >= 2:
+        a, b = int(trial.hit_frame[0]), int(trial.hit_frame[min(1, trial.hit_frame.size - 1)])
+    else:
+        energy = trial.audio_logmel.mean(axis=(1, 2))
+        a, b = sorted(np.argsort(energy)[-2:].tolist())
+    if a == b:
+        b = min(trial.n_frames - 1, a + 5)
+    recs = {name: (None if inputs is None else inference.encode_trial(loaded, trial, inputs)) for name, inputs in rows}
+    spec_gt = np.concatenate(list(trial.audio_logmel), axis=1)      # (M, N*C)
+    vmin, vmax = np.percentile(spec_gt, 2), np.percentile(spec_gt, 99.5)
+    fig, axes = plt.subplots(len(rows), 3, figsize=(11, 1.9 * len(rows)),
+                             gridspec_kw={"width_ratios": [1, 1, 4.5]})
+    c = trial.features.columns_per_frame
+    for r, (name, _) in enumerate(rows):
+        rec = recs[name]
+        images = trial.image if rec is None else rec.image
+        spec = spec_gt if rec is None else np.concatenate(list(rec.audio_logmel), axis=1)
+        for col, k in enumerate((a, b)):
+            ax = axes[r, col]
+            ax.imshow(images[k], interpolation="nearest")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if r == 0:
+                ax.set_title(f"frame {k} ({(trial.frame_stamp_ns[k] - trial.trial_start_ns) / NS:.2f} s)")
+            if col == 0:
+                ax.set_ylabel(name, fontsize=9)
+        ax = axes[r, 2]
+        ax.imshow(spec, origin="lower", aspect="auto", cmap="magma", vmin=vmin, vmax=vmax,
+                  extent=(0, trial.n_frames, 0, spec.shape[0]))
+        for k in (a, b):
+            ax.axvline(k + 0.5, color="cyan", lw=0.8, alpha=0.8)
+        ax.set_yticks([])
+        if r == 0:
+            ax.set_title("log-mel spectrogram (frames; cyan: the two frames shown)")
+        if r == len(rows) - 1:
+            ax.set_xlabel("frame")
+        else:
+            ax.set_xticks([])
+    fig.suptitle(f"Held-out trial '{trial.title}': ground truth and reconstructions with modalities dropped "
+                 f"({held.label})", fontsize=11)
+    fig.tight_layout()
+    return save(fig, out / "fig_reconstructions.png")
+
+
+def _joint_panels(trial: Any, n: int = 4) -> List[int]:
+    var = trial.joint_position.var(axis=0)
+    return sorted(np.argsort(var)[::-1][:n].tolist())
+
+
+def fig_joint_trajectories(out: Path, held: Sequence[Any], material: Dict[str, Any]) -> Optional[str]:
+    plt = _plt()
+    case = next((c for c in material.get("cases", []) if c.kind == "heldout" and c.video_trial is not None), None)
+    trial = case.video_trial if case is not None else pick_trial(held[0])
+    joints = _joint_panels(trial)
+    names = trial.joints
+    t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
+    fig, axes = plt.subplots(len(joints), 1, figsize=(11, 2.0 * len(joints)), sharex=True)
+    axes = np.atleast_1d(axes)
+    generated = {h.label: inference.encode_trial(h.loaded, trial, ("audio",)).joints for h in held}
+    sent, executed = None, None
+    if case is not None:
+        label = held[0].label
+        p = next((p for p in material["planned"] if p.case == case.name and p.input == "audio" and p.model == label
+                  and p.method == "network"), None)
+        if p is not None:
+            sent = p.job.trajectory
+            r = material["results"].get(p.job.name)
+            executed = r if r is not None and r.ok else None
+    beats = (trial.beat_stamp_ns - trial.trial_start_ns) / NS
+    for ax, j in zip(axes, joints):
+        ax.plot(t, trial.joint_position[:, j], color="black", lw=2.0, label="desired (recorded)")
+        for i, (label, q) in enumerate(generated.items()):
+            ax.plot(t, q[:, j], color=f"C{i}", lw=1.2, label=f"generated from audio ({label})")
+        if sent is not None:
+            col = list(sent.joint_names).index(names[j])
+            ax.plot(sent.time_from_start_s, sent.positions[:, col], color="C2", lw=1.0, ls="--",
+                    label="sent to the simulator")
+        if executed is not None:
+            ax.plot(executed.joint_time_s, executed.joint_position[:, j], color="C3", lw=1.0, ls=":",
+                    label="executed in the simulator")
+        for b in beats:
+            ax.axvline(b, color="grey", lw=0.5, alpha=0.5)
+        ax.set_ylabel(f"{names[j]} (rad)")
+        ax.grid(alpha=0.2)
+    axes[0].legend(loc="upper right", ncol=3)
+    axes[-1].set_xlabel("time from the trial start (s); grey: the beats")
+    fig.suptitle(f"Desired vs generated joint trajectories, held-out tab '{trial.title}'", fontsize=11)
+    fig.tight_layout()
+    return save(fig, out / "fig_joint_trajectories.png")
+
+
+def fig_timing_errors(out: Path, result: Dict[str, Any]) -> Optional[str]:
+    cl = result.get("closed_loop", {})
+    methods = cl.get("audio", {}).get("methods", {})
+    series = {m: v.get("timing_errors_ms", []) for m, v in methods.items() if v.get("timing_errors_ms")}
+    if not series:
+        return None
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    bins = np.arange(-50, 52.5, 2.5)
+    best = cl["audio"].get("best_method")
+    for i, (m, e) in enumerate(sorted(series.items())):
+        ax.hist(e, bins=bins, histtype="stepfilled" if m == best else "step", alpha=0.35 if m == best else 1.0,
+                color=f"C{i}", lw=1.5, label=f"{m} (n={len(e)}, mean |e| {np.mean(np.abs(e)):.1f} ms)")
+    for x in (-20, 20):
+        ax.axvline(x, color="grey", ls="--", lw=0.8)
+    ax.set(xlabel="hit - beat (ms), matches within 50 ms on the right drum; dashed: ±20 ms", ylabel="hits",
+           title="Closed loop from audio: timing errors on held-out tabs")
+    ax.legend()
+    return save(fig, out / "fig_timing_errors.png")
+
+
+CROSS_PAIRS = [("audio", "joints"), ("image", "joints"), ("audio", "image"), ("image", "audio"), ("joints", "audio"),
+               ("joints", "image")]
+
+
+def fig_lstm_vs_bilstm(out: Path, result: Dict[str, Any]) -> Optional[str]:
+    by_model = result.get("by_model", {})
+    if len(by_model) < 2:
+        return None
+    plt = _plt()
+    labels = list(by_model)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 3.8))
+    width = 0.8 / len(labels)
+    x = np.arange(len(CROSS_PAIRS))
+    for i, label in enumerate(labels):
+        table = by_model[label]["reconstruction"]
+        vals = [table.get(a, {}).get(b, {}).get("vs_mean", np.nan) for a, b in CROSS_PAIRS]
+        axes[0].bar(x + (i - (len(labels) - 1) / 2) * width, vals, width, label=label, color=f"C{i}")
+    axes[0].axhline(1.0, color="black", lw=0.8, ls="--")
+    axes[0].set_xticks(x, [f"{a}→{b}" for a, b in CROSS_PAIRS], rotation=20)
+    axes[0].set(ylabel="MSE / training-mean MSE", title="cross-modal reconstruction (lower is better; 1: the mean)")
+    axes[0].legend()
+    methods = result.get("closed_loop", {}).get("audio", {}).get("methods", {})
+    kinds = sorted({m.split("/", 1)[1] for m in methods})
+    if kinds:
+        x = np.arange(len(kinds))
+        for i, label in enumerate(labels):
+            vals = [methods.get(f"{label}/{k}", {}).get("heldout", {}).get("onset_f1_50ms", np.nan) for k in kinds]
+            axes[1].bar(x + (i - (len(labels) - 1) / 2) * width, vals, width, label=label, color=f"C{i}")
+        axes[1].set_xticks(x, kinds, rotation=15)
+        axes[1].set_ylim(0, 1.05)
+        axes[1].axhline(0.9, color="grey", ls=":", lw=0.8)
+        axes[1].set(ylabel="onset F1 at 50 ms", title="closed loop from audio, held-out tabs")
+        axes[1].legend()
+    else:
+        axes[1].text(0.5, 0.5, "closed loop not run", ha="center", va="center", transform=axes[1].transAxes)
+        axes[1].set_axis_off()
+    fig.suptitle("LSTM vs BiLSTM", fontsize=11)
+    fig.tight_layout()
+    return save(fig, out / "fig_lstm_vs_bilstm.png")
+
+
+def fig_reconstruction_matrix(out: Path, result: Dict[str, Any]) -> Optional[str]:
+    table = result.get("reconstruction")
+    if not table:
+        return None
+    plt = _plt()
+    subsets = list(table)
+    outputs = list(next(iter(table.values())))
+    vs_mean = np.array([[table[s][m]["vs_mean"] for m in outputs] for s in subsets])
+    vs_nn = np.array([[table[s][m]["vs_nn"] for m in outputs] for s in subsets])
+    fig, ax = plt.subplots(figsize=(1.6 * len(outputs) + 3, 0.42 * len(subsets) + 1.5))
+    im = ax.imshow(np.log2(np.clip(vs_mean, 1e-3, None)), cmap="RdYlGn_r", vmin=-4, vmax=4, aspect="auto")
+    for i in range(len(subsets)):
+        for j in range(len(outputs)):
+            own = outputs[j] in subsets[i].split("+")
+            ax.text(j, i, f"{vs_mean[i, j]:.2f}" + ("" if vs_nn[i, j] <= 1 else " NN") + (" (in)" if own else ""),
+                    ha="center", va="center", fontsize=7.5, color="black")
+    ax.set_xticks(range(len(outputs)), outputs)
+    ax.set_yticks(range(len(subsets)), subsets)
+    ax.set(xlabel="output modality", ylabel="input modalities",
+           title="held-out MSE / training-mean MSE (green < 1); NN: nearest neighbour does better; (in): an input")
+    fig.colorbar(im, ax=ax, label="log2 ratio")
+    return save(fig, out / "fig_reconstruction_matrix.png")
+
+
+def fig_retrieval(out: Path, result: Dict[str, Any]) -> Optional[str]:
+    r = result.get("retrieval")
+    if not r:
+        return None
+    pairs = [k for k in r if "->" in k]
+    if not pairs:
+        return None
+    plt = _plt()
+    queries = sorted({k.split("->")[0] for k in pairs}, key=lambda m: list(MODALITY_LABEL).index(m))
+    galleries = sorted({k.split("->")[1] for k in pairs}, key=lambda m: (m == "all", m))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 0.5 * len(queries) + 2.2))
+    for ax, k in zip(axes, ("R@1", "R@5")):
+        m = np.full((len(queries), len(galleries)), np.nan)
+        for i, q in enumerate(queries):
+            for j, g in enumerate(galleries):
+                if f"{q}->{g}" in r:
+                    m[i, j] = r[f"{q}->{g}"][k]
+        ax.imshow(m, vmin=0, vmax=1, cmap="viridis", aspect="auto")
+        for i in range(len(queries)):
+            for j in range(len(galleries)):
+                if np.isfinite(m[i, j]):
+                    ax.text(j, i, f"{m[i, j]:.2f}", ha="center", va="center", color="white" if m[i, j] < 0.6 else "black")
+        ax.set_xticks(range(len(galleries)), galleries)
+        ax.set_yticks(range(len(queries)), queries)
+        ax.set(xlabel="gallery seen through", ylabel="query", title=f"{k} among {r['segments']} held-out segments "
+                                                                      f"(chance R@1 {r['chance_r1']:.3f})")
+    fig.tight_layout()
+    return save(fig, out / "fig_retrieval.png")
+
+
+def fig_closed_loop_roll(out: Path, material: Dict[str, Any]) -> Optional[str]:
+    cases = material.get("cases", [])
+    results = material.get("results", {})
+    case = next((c for c in cases if c.kind == "heldout"), cases[0] if cases else None)
+    if case is None:
+        return None
+    planned = [p for p in material["planned"] if p.case == case.name and p.input == "audio"]
+    if not planned:
+        return None
+    plt = _plt()
+    drums = sorted(set(case.reference.drum.tolist()) | {d for p in planned if p.job.name in results
+                                                         for d in results[p.job.name].hits.drum.tolist()})
+    fig, axes = plt.subplots(len(planned), 1, figsize=(11, 1.2 * len(planned) + 1), sharex=True)
+    axes = np.atleast_1d(axes)
+    y = {d: i for i, d in enumerate(drums)}
+    for ax, p in zip(axes, planned):
+        ref = case.reference
+        ax.scatter(ref.time_s, [y[d] for d in ref.drum], s=80, facecolors="none", edgecolors="black", lw=1.2,
+                   label="beat")
+        r = results.get(p.job.name)
+        if r is not None and r.ok and len(r.hits):
+            ax.scatter(r.hits.time_s, [y.get(d, -1) for d in r.hits.drum], s=18, color="C3", label="hit")
+        ax.set_yticks(range(len(drums)), drums)
+        ax.set_ylim(-0.7, len(drums) - 0.3)
+        ax.set_ylabel(f"{p.model}/{p.method}", rotation=0, ha="right", va="center", fontsize=8)
+        ax.grid(axis="x", alpha=0.2)
+    axes[0].legend(loc="upper right", ncol=2)
+    axes[-1].set_xlabel("time from the trial start (s)")
+    fig.suptitle(f"Closed loop from audio, held-out tab '{case.title}': beats (circles) and hits (dots)", fontsize=11)
+    fig.tight_layout()
+    return save(fig, out / "fig_closed_loop_roll.png")
+
+
+def write_report(out: Path, result: Dict[str, Any], held: Sequence[Any], material: Dict[str, Any]) -> List[str]:
+    """Every figure that the material allows; returns their file names."""
+    names = [fig_reconstructions(out, held[0]), fig_joint_trajectories(out, held, material),
+             fig_timing_errors(out, result), fig_lstm_vs_bilstm(out, result), fig_reconstruction_matrix(out, result),
+             fig_retrieval(out, result), fig_closed_loop_roll(out, material)]
+    return [n for n in names if n]
+
+
+# ---------------------------------------------------------------- text
+
+def _f(x: Any, digits: int = 3) -> str:
+    if x is None:
+        return "–"
+    if isinstance(x, float):
+        return f"{x:.{digits}f}"
+    return str(x)
+
+
+def closed_loop_rows(result: Dict[str, Any]) -> List[List[str]]:
+    cl = result.get("closed_loop", {})
+    rows = []
+    for input_name in ("audio", "video"):
+        for method, v in sorted(cl.get(input_name, {}).get("methods", {}).items()):
+            for kind in ("heldout", "unseen_tabs"):
+                s = v.get(kind)
+                if not s:
+                    continue
+                best = "**" if method == cl[input_name].get("best_method") and kind == "heldout" else ""
+                rows.append([f"{best}{input_name} → {method}{best}", kind, _f(s["onset_f1_50ms"]),
+                             _f(s["onset_f1_20ms"]), _f(s["right_drum_accuracy"]), _f(s["mean_timing_error_ms"], 1),
+                             f"{s['beats']}/{s['hits']}"])
+    for kind, s in cl.get("oracle_planner", {}).items():
+        if s.get("beats"):
+            rows.append(["planner playing the tab (reference)", kind, _f(s["onset_f1_50ms"]), _f(s["onset_f1_20ms"]),
+                         _f(s["right_drum_accuracy"]), _f(s["mean_timing_error_ms"], 1), f"{s['beats']}/{s['hits']}"])
+    return rows
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+CL_HEADER = ["closed loop", "tabs", "F1@50ms", "F1@20ms", "right drum", "mean abs err (ms)", "beats/hits"]
+
+
+def headline_table(result: Dict[str, Any]) -> str:
+    """The plain-text table printed at the end of a run."""
+    cl = result.get("closed_loop", {})
+    lines = ["", "drum_learning evaluation: headline", ""]
+    a, v = cl.get("audio", {}), cl.get("video", {})
+    if "skipped" in cl:
+        lines.append(f"closed loop: skipped ({cl['skipped']})")
+    else:
+        lines.append(f"closed loop audio -> motion: onset F1@50ms {_f(a.get('onset_f1_50ms'))}, "
+                     f"F1@20ms {_f(a.get('onset_f1_20ms'))} (best: {a.get('best_method')})")
+        lines.append(f"closed loop video -> motion: onset F1@50ms {_f(v.get('onset_f1_50ms'))}, "
+                     f"F1@20ms {_f(v.get('onset_f1_20ms'))} (best: {v.get('best_method')})")
+        rows = closed_loop_rows(result)
+        widths = [max(len(str(r[i]).replace("*", "")) for r in rows + [CL_HEADER]) for i in range(len(CL_HEADER))]
+        lines.append("")
+        for r in [CL_HEADER] + rows:
+            lines.append("  ".join(str(c).replace("*", "").ljust(w) for c, w in zip(r, widths)))
+    table = result.get("reconstruction", {})
+    if table:
+        lines.append("")
+        lines.append("reconstruction, held-out MSE / training-mean MSE (NN: nearest neighbour wins):")
+        outputs = list(next(iter(table.values())))
+        lines.append("  " + "input".ljust(28) + "".join(o.ljust(14) for o in outputs))
+        for s, row in table.items():
+            cells = [(f"{row[o]['vs_mean']:.3f}" + (" NN" if row[o]["vs_nn"] > 1 else "")) for o in outputs]
+            lines.append("  " + s.ljust(28) + "".join(c.ljust(14) for c in cells))
+        worse = result.get("cross_modal_worse_than_mean", [])
+        lines.append(f"cross-modal reconstructions worse than the training mean: {', '.join(worse) or 'none'}")
+    r = result.get("retrieval", {})
+    pairs = [k for k in r if "->" in k and k.endswith("->all")]
+    if pairs:
+        lines.append("retrieval (query -> all modalities): " +
+                     ", ".join(f"{k.split('->')[0]} R@1 {r[k]['R@1']:.2f} R@5 {r[k]['R@5']:.2f}" for k in pairs) +
+                     f" ({r['segments']} segments)")
+    return "\n".join(lines)
+
+
+def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) -> None:
+    cl = result.get("closed_loop", {})
+    md: List[str] = ["# Evaluation report", ""]
+    split = result.get("split", {})
+    md += [f"Checkpoint `{result.get('checkpoint')}`, data {', '.join(f'`{d}`' for d in result.get('data', []))}: "
+           f"{result['trials']['train']} training and {result['trials']['test']} held-out trial(s); held-out tabs: "
+           f"{', '.join(split.get('test', []))}.", ""]
+    models = result.get("models", {})
+    md += ["Models: " + "; ".join(f"**{k}** (epoch {v['epoch']}, {'+'.join(v['modalities'])}, "
+                                  f"{'BiLSTM' if v['bidirectional'] else 'LSTM'})" for k, v in models.items()), ""]
+    md += ["## Headline", ""]
+    if "skipped" in cl:
+        md += [f"The closed loop was not run: {cl['skipped']}.", ""]
+    else:
+        a, v = cl.get("audio", {}), cl.get("video", {})
+        md += [f"- **audio → motion → simulator**: onset F1 at 50 ms **{_f(a.get('onset_f1_50ms'))}**, at 20 ms "
+               f"{_f(a.get('onset_f1_20ms'))}, right drum {_f(a.get('right_drum_accuracy'))}, mean timing error "
+               f"{_f(a.get('mean_timing_error_ms'), 1)} ms (best method: `{a.get('best_method')}`, held-out tabs)",
+               f"- **video → motion → simulator**: onset F1 at 50 ms **{_f(v.get('onset_f1_50ms'))}**, at 20 ms "
+               f"{_f(v.get('onset_f1_20ms'))} (best method: `{v.get('best_method')}`)", ""]
+        md += [markdown_table(CL_HEADER, closed_loop_rows(result)), ""]
+        md += ["Methods: `network` the generated joint angles (smoothed, shifted by the network's lag, limited); "
+               "`retrieval` the recorded joints of the nearest training windows in the learned space; "
+               "`planner_tactile` / `planner_kinematics` beats decoded from the network's tactile output / from the "
+               "stick-tip heights of its generated joints, played by the KDL planner. A trial that could not be "
+               "planned or run counts as one without hits.", ""]
+        cal = cl.get("calibration", {})
+        if cal:
+            md += ["Calibration on training trials: lag " +
+                   ", ".join(f"{k} {v:.0f} ms" for k, v in cal.get("lag_ms", {}).items()) +
+                   "; decoder F1 on training trials " +
+                   ", ".join(f"{k} {v:.3f}" for k, v in cal.get("decoder_f1_on_training_trials", {}).items()) + ".", ""]
+        failed = [t for t in cl.get("trials", []) if not t["ok"]]
+        if failed:
+            md += [f"{len(failed)} closed-loop trial(s) did not run: " +
+                   "; ".join(f"`{t['name']}`: {t['message'][:160]}" for t in failed[:12]), ""]
+    table = result.get("reconstruction", {})
+    if table:
+        outputs = list(next(iter(table.values())))
+        md += ["## Reconstruction", "",
+               f"MSE in normalised units on the frames of {result.get('segment_frames')}-frame held-out segments; "
+               "each cell: network MSE, then its ratio to the training-mean baseline and to nearest-neighbour "
+               "retrieval (a training window found by the same inputs). Ratios below 1 favour the network.", ""]
+        rows = []
+        for s, row in table.items():
+            rows.append([s] + [f"{row[o]['mse']:.3f} (×mean {row[o]['vs_mean']:.2f}, ×NN {row[o]['vs_nn']:.2f})"
+                               for o in outputs])
+        md += [markdown_table(["inputs"] + outputs, rows), ""]
+        worse = result.get("cross_modal_worse_than_mean", [])
+        wins = result.get("nearest_neighbour_wins", [])
+        md += [f"Cross-modal reconstructions that do not beat the training mean: {', '.join(worse) or 'none'}.", "",
+               f"Where nearest neighbour beats the network (cross-modal): {', '.join(wins) or 'nowhere'}.", ""]
+    r = result.get("retrieval", {})
+    if r:
+        pairs = [k for k in r if "->" in k]
+        md += ["## Cross-modal retrieval", "",
+               f"{r['segments']} held-out segments of {r['segment_frames']} frames; a query seen through one modality "
+               f"is looked up among all of them seen through another (cosine of mean LSTM outputs); chance R@1 "
+               f"{r['chance_r1']:.3f}.", ""]
+        md += [markdown_table(["query → gallery", "R@1", "R@5"], [[k, _f(r[k]["R@1"]), _f(r[k]["R@5"])] for k in pairs]),
+               ""]
+    by_model = result.get("by_model", {})
+    if len(by_model) > 1:
+        md += ["## LSTM vs BiLSTM", ""]
+        rows = []
+        for a_, b_ in CROSS_PAIRS:
+            rows.append([f"{a_} → {b_}"] + [_f(by_model[m]["reconstruction"].get(a_, {}).get(b_, {}).get("vs_mean"))
+                                            for m in by_model])
+        md += [markdown_table(["MSE / mean"] + list(by_model), rows), ""]
+    if figures:
+        md += ["## Figures", ""]
+        for f in figures:
+            md += [f"![{f}]({f})", ""]
+    t = result.get("timings_s", {})
+    if t:
+        md += ["## Timings", "", ", ".join(f"{k} {v:.1f} s" for k, v in t.items()), ""]
+    text = "\n".join(md)
+    partial = out / "report.md.partial"
+    partial.write_text(text)
+    os.replace(partial, out / "report.md")

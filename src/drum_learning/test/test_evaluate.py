@@ -1,0 +1,214 @@
+"""evaluate and report on a tiny synthetic dataset and checkpoint: metrics.json with its keys, report.md, figures.
+
+The closed loop runs through stand-in tools (a fake simulator that strikes what it is sent), so that the whole
+orchestration, scoring and plotting is exercised without the nodes; test_closed_loop_e2e runs the real one.
+"""
+import json
+import re
+from pathlib import Path
+from typing import Dict, List
+
+import numpy as np
+import pytest
+
+from conftest import TINY
+from drum_learning import closed_loop as cl
+from drum_learning import data, evaluate, train
+from drum_learning.closed_loop import Beats, SimJob, SimResult
+from drum_learning.config import build_config
+
+
+def tiny_model(bags: Path, out: Path, **kw) -> Path:
+    cfg = build_config({**TINY, "bags": [str(bags)], "cache_dir": str(out.parent / "cache"), "out_dir": str(out),
+                        "threads": 1, "progress": False, "lr": 3e-3, "val_tabs": ["Rock B"], "test_tabs": ["Fill C"],
+                        **kw})
+    train.train(cfg)
+    return out / train.LAST
+
+
+@pytest.fixture(scope="module")
+def checkpoints(bag_dir: Path, tmp_path_factory) -> Dict[str, Path]:
+    root = tmp_path_factory.mktemp("eval_models")
+    return {"lstm": tiny_model(bag_dir, root / "lstm", epochs=4, tactile=True),
+            "bilstm": tiny_model(bag_dir, root / "bilstm", epochs=2, tactile=True, bidirectional=True)}
+
+
+def parse_tab(text: str) -> Beats:
+    """Beats of a tab as tab_from_beats writes it (the stand-in for drum_tab beats)."""
+    head = dict(re.findall(r"^(\w+):\s*(\S+)", text, re.M))
+    cell = 60.0 / (float(head["tempo"]) * int(head["grid"]))
+    lead = float(head.get("lead_in", 1.0))
+    stick = {"SD": "right", "RC": "right", "T2": "right", "HH": "left", "CC": "left", "T1": "left"}
+    level = {"g": 0.3, "x": 0.7, "o": 0.7, "X": 1.0, "O": 1.0}
+    rows = []
+    for code, cells in re.findall(r"^(\w\w)\|(.*)\|\s*$", text, re.M):
+        for k, c in enumerate(cells.replace("|", "")):
+            if c != "-":
+                rows.append((lead + k * cell, code, stick[code], level[c]))
+    return Beats.from_rows(rows)
+
+
+class FakeTools(evaluate.Tools):
+    """drum_tab, synth_score and the simulator, stood in for: the 'simulator' strikes the tab it is given, or the
+    reference beats 5 ms late for a raw trajectory."""
+
+    def __init__(self, audio_of: Dict[str, data.Trial]):
+        super().__init__(progress=False)
+        self.audio_of = audio_of
+        self.jobs_seen: List[SimJob] = []
+        self.references: Dict[str, Beats] = {}
+
+    def missing(self):
+        return []
+
+    def tab_beats(self, tab: Path) -> Beats:
+        beats = parse_tab(tab.read_text())
+        self.references[tab.stem] = beats
+        return beats
+
+    def synth_score(self, tab: Path, wav: Path):
+        trial = self.audio_of[tab.stem]
+        return trial.audio_samples, trial.sample_rate
+
+    def playable_tab(self, beats, title, duration_s, path):
+        return (cl.tab_from_beats(cl.prune_beats(beats, 0.1), title, duration_s), "ok") if len(beats) else (None, "none")
+
+    def run(self, jobs, out_dir):
+        self.jobs_seen += list(jobs)
+        out = {}
+        for j in jobs:
+            if j.kind == "tab":
+                hits = parse_tab(j.tab_text)
+                out[j.name] = SimResult(j.name, True, hits=hits)
+            else:
+                case = j.name.split("__")[0]
+                ref = self.references[case]
+                hits = Beats(ref.time_s + 0.005, ref.drum, ref.stick, ref.velocity)
+                out[j.name] = SimResult(j.name, True, hits=hits, joint_time_s=j.trajectory.time_from_start_s,
+                                        joint_position=j.trajectory.positions)
+        return out
+
+
+def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path, tmp_path: Path, good_bags) -> None:
+    loaded = evaluate.inference.load_model(checkpoints["lstm"])
+    fill_c = data.load_trial(good_bags["Fill C"], None, loaded.config.features)
+    tools = FakeTools({"heldout_Fill_C": fill_c})
+    opts = evaluate.EvalOptions(checkpoint=checkpoints["lstm"], data=[bag_dir], out=tmp_path / "eval",
+                                bilstm_checkpoint=checkpoints["bilstm"], cache_dir=tmp_path / "cache", jobs=1,
+                                progress=False, threads=1)
+    result = evaluate.evaluate(opts, tools)
+    out = tmp_path / "eval"
+    m = json.loads((out / "metrics.json").read_text())
+    # the keys the issue names
+    assert m["closed_loop"]["audio"]["onset_f1_50ms"] is not None
+    assert m["closed_loop"]["audio"]["onset_f1_20ms"] is not None
+    assert m["closed_loop"]["video"]["onset_f1_50ms"] is not None
+    assert len(m["reconstruction"]) == 15                      # tactile model: 15 input subsets
+    assert set(m["reconstruction"]["audio"]) == {"image", "audio", "joints", "tactile"}
+    e = m["reconstruction"]["audio"]["joints"]
+    assert e["vs_mean"] == pytest.approx(e["mse"] / e["mean_baseline"])
+    assert e["vs_nn"] == pytest.approx(e["mse"] / e["nn_baseline"])
+    assert m["retrieval"]["audio->image"]["R@1"] <= m["retrieval"]["audio->image"]["R@5"] <= 1.0
+    assert set(m["by_model"]) == {"lstm", "bilstm"}
+    # every method ran, from audio for both networks and from video for the first; a raw trajectory that the fake
+    # simulator plays 5 ms late scores F1 1 at both windows
+    methods = m["closed_loop"]["audio"]["methods"]
+    assert {"lstm/network", "lstm/retrieval", "lstm/planner_kinematics", "bilstm/network"} <= set(methods)
+    assert methods["lstm/network"]["heldout"]["onset_f1_50ms"] == 1.0
+    assert methods["lstm/network"]["heldout"]["mean_timing_error_ms"] == pytest.approx(5.0, abs=1e-6)
+    assert m["closed_loop"]["audio"]["onset_f1_50ms"] == 1.0
+    assert any(j.kind == "trajectory" for j in tools.jobs_seen)
+    for j in tools.jobs_seen:
+        if j.kind == "trajectory":
+            assert cl.limits_ok(j.trajectory, cl.Description.find(cl.ARM_JOINTS)) == []
+    # the oracle is the held-out recording's own hits against its score
+    assert m["closed_loop"]["oracle_planner"]["heldout"]["onset_f1_50ms"] == 1.0
+    report = (out / "report.md").read_text()
+    assert "## Headline" in report and "## Reconstruction" in report and "LSTM vs BiLSTM" in report
+    for fig in ("fig_reconstructions.png", "fig_joint_trajectories.png", "fig_timing_errors.png",
+                "fig_lstm_vs_bilstm.png", "fig_reconstruction_matrix.png", "fig_retrieval.png",
+                "fig_closed_loop_roll.png"):
+        assert (out / fig).read_bytes()[:4] == b"\x89PNG", fig
+        assert f"({fig})" in report
+    assert not list(out.rglob("*.partial"))
+    text = evaluate.headline(result)
+    assert "closed loop audio -> motion" in text and "reconstruction" in text
+
+
+def test_without_the_nodes_the_closed_loop_is_skipped_and_the_rest_written(checkpoints, bag_dir: Path,
+                                                                          tmp_path: Path) -> None:
+    class NoNodes(evaluate.Tools):
+        def missing(self):
+            return ["drum_sim_ode/drum_sim"]
+
+    opts = evaluate.EvalOptions(checkpoint=checkpoints["lstm"], data=[bag_dir], out=tmp_path / "e",
+                                cache_dir=tmp_path / "cache", progress=False)
+    evaluate.evaluate(opts, NoNodes(progress=False))
+    m = json.loads((tmp_path / "e" / "metrics.json").read_text())
+    assert "drum_sim" in m["closed_loop"]["skipped"] and m["closed_loop"]["audio"]["onset_f1_50ms"] is None
+    assert "not run" in (tmp_path / "e" / "report.md").read_text()
+
+
+def test_cli_errors_name_the_problem(tmp_path: Path, capsys, checkpoints) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        evaluate.main(["--help"])
+    assert exit_.value.code == 0 and "--checkpoint" in capsys.readouterr().out
+    assert evaluate.main(["--checkpoint", str(tmp_path / "none.pt"), "--data", str(tmp_path), "--out",
+                          str(tmp_path / "o"), "--no-progress"]) == 1
+    assert "none.pt" in capsys.readouterr().err
+    (tmp_path / "empty").mkdir()
+    assert evaluate.main(["--checkpoint", str(checkpoints["lstm"]), "--data", str(tmp_path / "empty"), "--out",
+                          str(tmp_path / "o"), "--no-progress", "--cache-dir", str(tmp_path / "c")]) == 1
+    assert "no usable trial" in capsys.readouterr().err
+
+
+def test_tab_from_beats_round_trip() -> None:
+    beats = Beats.from_rows([(0.5, "HH", "left", 1.0), (0.7512, "SD", "right", 0.3), (1.0, "HH", "left", 0.7),
+                             (1.0, "SD", "right", 0.7)])
+    text = cl.tab_from_beats(beats, "Round trip", duration_s=2.0)
+    assert "tempo: 400" in text and "grid: 30" in text and "lead_in: 0.5000" in text
+    back = parse_tab(text)
+    np.testing.assert_allclose(back.time_s, [0.5, 0.75, 1.0, 1.0], atol=0.0025 + 1e-9)
+    assert back.drum.tolist() == ["HH", "SD", "HH", "SD"] and back.velocity.tolist() == [1.0, 0.3, 0.7, 0.7]
+    rows = [line for line in text.splitlines() if "|" in line]
+    assert len({len(r) for r in rows}) == 1     # every row has the same number of cells
+
+
+def test_prune_keeps_the_louder_of_close_beats_per_stick() -> None:
+    beats = Beats.from_rows([(1.0, "HH", "left", 0.3), (1.05, "T1", "left", 1.0), (1.05, "SD", "right", 0.7),
+                             (1.5, "HH", "left", 0.7)])
+    kept = cl.prune_beats(beats, 0.1)
+    assert kept.time_s.tolist() == [1.05, 1.05, 1.5] and kept.drum.tolist() == ["T1", "SD", "HH"]
+
+
+def test_decoders_on_clean_signals() -> None:
+    t = np.arange(100) * 0.02
+    tactile = np.zeros((100, 12), np.float32)
+    tactile[25, 0], tactile[24, 0], tactile[26, 0] = 1.0, 0.5, 0.5     # SD at t[25] = 0.5 s, symmetric
+    tactile[60, 1] = 0.9                                               # HH at 1.2 s
+    tactile[25, 6], tactile[60, 7] = 1.05, 0.45                        # speeds m/s
+    drums = ("SD", "HH", "CC", "RC", "T1", "T2")
+    stick = {"SD": "right", "HH": "left", "CC": "left", "RC": "right", "T1": "left", "T2": "right"}
+    b = cl.beats_from_tactile(tactile, t, drums, stick, cl.DecoderParams(0.4, offset_s=0.001))
+    np.testing.assert_allclose(b.time_s, [0.501, 1.201])
+    assert b.drum.tolist() == ["SD", "HH"] and b.stick.tolist() == ["right", "left"]
+    np.testing.assert_allclose(b.velocity, [0.7, 0.3], atol=1e-6)
+    assert len(cl.beats_from_tactile(tactile, t, drums, stick, cl.DecoderParams(0.95))) == 1
+
+
+def test_kinematic_decoder_finds_strikes_of_a_real_stroke() -> None:
+    desc = cl.Description.find(cl.ARM_JOINTS)
+    t = np.arange(150) * 0.02
+    q = np.tile(desc.limits.ready, (t.size, 1))
+    # a stroke of the right shoulder: s1 dips twice, 0.66 rad (slowly enough) brings the tip down to the snare
+    s1 = cl.ARM_JOINTS.index("right_s1")
+    dips = np.exp(-0.5 * ((t - 1.0) / 0.12) ** 2) + np.exp(-0.5 * ((t - 2.0) / 0.12) ** 2)
+    qq = q.copy()
+    qq[:, s1] += 0.66 * dips
+    sd = desc.kit.codes.index("SD")
+    assert abs(desc.kit.tip_heights(desc.robot.stick_tips(qq, cl.ARM_JOINTS))[:, sd].min()) < 0.02
+    beats = cl.beats_from_kinematics(qq, t, cl.ARM_JOINTS, desc, cl.DecoderParams(0.03))
+    right = [(round(float(x), 2), d) for x, d, s in zip(beats.time_s, beats.drum, beats.stick) if s == "right"]
+    assert [x for x, _ in right] == pytest.approx([1.0, 2.0], abs=0.011), beats
+    assert [d for _, d in right] == ["SD", "SD"]
+    assert len(beats) == len(right)          # the left arm did not move
