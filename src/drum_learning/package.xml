@@ -15,6 +15,10 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-mir-eval</exec_depend>
+  <exec_depend>python3-soundfile</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>drum_description</exec_depend>
   <!-- rosbags (pip, in the workspace venv made by scripts/setup.sh) has no rosdep key -->
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-rosbag</test_depend>

@@ -52,7 +52,7 @@ class ClosedLoopError(RuntimeError):
 
 def _executables(package: str) -> List[Path]:
     dirs: List[Path] = []
-    for argv in (["catkin_find", "--without_underlays", "--libexec", package], ["rospack", "find", package]):
+    for argv in (["catkin_find", "--without-underlays", "--libexec", package], ["rospack", "find", package]):
         try:
             out = subprocess.run(argv, capture_output=True, text=True, timeout=30)
         except (OSError, subprocess.TimeoutExpired):

@@ -83,8 +83,18 @@ class Robot:
     def from_urdf(cls, path: Path | str) -> "Robot":
         path = Path(path)
         try:
-            root = ET.parse(path).getroot()
-        except (OSError, ET.ParseError) as err:
+            text = path.read_text()
+        except OSError as err:
+            raise DescriptionError(f"{path}: cannot read the URDF ({err.strerror})") from None
+        return cls.from_urdf_text(text, str(path))
+
+    @classmethod
+    def from_urdf_text(cls, text: str, source: str = "robot_description") -> "Robot":
+        """From URDF XML text (e.g. the robot_description parameter); `source` names it in errors."""
+        path = source
+        try:
+            root = ET.fromstring(text)
+        except ET.ParseError as err:
             raise DescriptionError(f"{path}: cannot read the URDF ({err})") from None
         joints: Dict[str, Joint] = {}
         for j in root.iter("joint"):
@@ -233,16 +243,22 @@ def load_joint_limits(urdf: Path | str, joint_limits_yaml: Path | str, ready_pos
                       names: Sequence[str]) -> JointLimits:
     """Position and velocity limits from the URDF, accelerations from joint_limits.yaml (MoveIt layout), and the
     ready pose from ready_pose.yaml, for the named joints."""
-    robot = Robot.from_urdf(urdf)
-    lower, upper, velocity = robot.limits(names)
     try:
         acc_tree = (yaml.safe_load(Path(joint_limits_yaml).read_text()) or {}).get("joint_limits", {})
         ready_tree = yaml.safe_load(Path(ready_pose_yaml).read_text()) or {}
     except (OSError, yaml.YAMLError) as err:
         raise DescriptionError(f"cannot read the limits ({err})") from None
+    return joint_limits_from(Robot.from_urdf(urdf), acc_tree, ready_tree, names, str(ready_pose_yaml))
+
+
+def joint_limits_from(robot: Robot, acc_tree: Mapping, ready_tree: Mapping, names: Sequence[str],
+                      ready_source: str = "ready_pose") -> JointLimits:
+    """The limits of the named joints from a robot, a `joint_limits` mapping (MoveIt layout) and a ready pose
+    mapping (joint -> rad): as loaded from the files, or from a running master's parameters."""
+    lower, upper, velocity = robot.limits(names)
     missing = [n for n in names if n not in ready_tree]
     if missing:
-        raise DescriptionError(f"{ready_pose_yaml}: no ready angle for {missing}")
+        raise DescriptionError(f"{ready_source}: no ready angle for {missing}")
     acc = np.array([float(acc_tree.get(n, {}).get("max_acceleration", math.inf))
                     if acc_tree.get(n, {}).get("has_acceleration_limits", False) else math.inf for n in names])
     return JointLimits(tuple(names), lower, upper, velocity, acc, np.array([float(ready_tree[n]) for n in names]))

@@ -61,26 +61,42 @@ def smoothstep(u: np.ndarray) -> np.ndarray:
     return u ** 3 * (10 - 15 * u + 6 * u ** 2)
 
 
+def braking_step(room: np.ndarray, dv: np.ndarray) -> np.ndarray:
+    """The largest step towards a bound `room` away that can still stop before it with step changes of dv:
+    s + (s - dv) + ... ~ s^2 / (2 dv) + s / 2 <= room."""
+    room = np.maximum(room, 0.0)
+    return dv * (-0.5 + np.sqrt(0.25 + 2.0 * room / dv))
+
+
 def limit_forward(x: np.ndarray, dt: float, v_max: np.ndarray, a_max: np.ndarray,
-                  y0: Optional[np.ndarray] = None, v0: Optional[np.ndarray] = None) -> np.ndarray:
-    """Follows x (P, J) as closely as each step allows: |step| <= v_max dt, |change of step| <= a_max dt^2.
-    Starts at y0 (default x[0]) moving at v0 (default 0). Always within the bounds; lags behind fast changes."""
+                  y0: Optional[np.ndarray] = None, v0: Optional[np.ndarray] = None,
+                  lower: Optional[np.ndarray] = None, upper: Optional[np.ndarray] = None) -> np.ndarray:
+    """Follows x (P, J) as closely as each step allows: |step| <= v_max dt, |change of step| <= a_max dt^2, and
+    (with lower/upper) never so fast towards a bound that it could not stop before it. Starts at y0 (default
+    x[0]) moving at v0 (default 0). Always within the rate bounds; lags behind fast changes."""
     y = np.empty_like(x)
     y[0] = x[0] if y0 is None else y0
     step = np.zeros(x.shape[1]) if v0 is None else v0 * dt
     dv, vm = a_max * dt * dt, v_max * dt
+    bounded = lower is not None and upper is not None
     for k in range(1, x.shape[0]):
-        step = np.clip(np.clip(x[k] - y[k - 1], step - dv, step + dv), -vm, vm)
+        lo, hi = np.maximum(step - dv, -vm), np.minimum(step + dv, vm)
+        if bounded:
+            hi = np.maximum(np.minimum(hi, braking_step(upper - y[k - 1], dv)), lo)
+            lo = np.minimum(np.maximum(lo, -braking_step(y[k - 1] - lower, dv)), hi)
+        step = np.clip(x[k] - y[k - 1], lo, hi)
         y[k] = y[k - 1] + step
     return y
 
 
-def limit_rates(x: np.ndarray, dt: float, v_max: np.ndarray, a_max: np.ndarray, start: np.ndarray) -> np.ndarray:
-    """x within the velocity and acceleration bounds, starting at rest at `start`: the mean of a forward and a
-    backward limiter (each feasible, so is their mean: the bounds are convex), then a forward pass from rest."""
-    forward = limit_forward(x, dt, v_max, a_max)
-    backward = limit_forward(x[::-1], dt, v_max, a_max)[::-1]
-    return limit_forward(0.5 * (forward + backward), dt, v_max, a_max, y0=start)
+def limit_rates(x: np.ndarray, dt: float, v_max: np.ndarray, a_max: np.ndarray, start: np.ndarray,
+                lower: Optional[np.ndarray] = None, upper: Optional[np.ndarray] = None) -> np.ndarray:
+    """x within the velocity and acceleration bounds (and the position bounds), starting at rest at `start`: the
+    mean of a forward and a backward limiter (each feasible, so is their mean: the bounds are convex), then a
+    forward pass from rest."""
+    forward = limit_forward(x, dt, v_max, a_max, lower=lower, upper=upper)
+    backward = limit_forward(x[::-1], dt, v_max, a_max, lower=lower, upper=upper)[::-1]
+    return limit_forward(0.5 * (forward + backward), dt, v_max, a_max, y0=start, lower=lower, upper=upper)
 
 
 def derivatives(t: np.ndarray, q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
@@ -119,8 +135,8 @@ def make_trajectory(time_s: np.ndarray, positions: np.ndarray, limits: JointLimi
         q = lim.ready + w * (q - lim.ready)
     lo, hi = lim.lower + options.margin_rad, lim.upper - options.margin_rad
     q = np.clip(q, lo, hi)
-    q = limit_rates(q, dt, options.limit_factor * lim.velocity, options.limit_factor * lim.acceleration, lim.ready)
-    q = np.clip(q, lim.lower, lim.upper)   # the limiter may overshoot a target by a little; never a limit
+    q = limit_rates(q, dt, options.limit_factor * lim.velocity, options.limit_factor * lim.acceleration, lim.ready,
+                    lower=lo, upper=hi)   # within the margin: the braking is exact only to a step
     v, a = derivatives(grid, q)
     v[0], a[0] = 0.0, 0.0      # it starts at rest (the limiter's first step is within a_max dt^2 of that)
     return Trajectory(names, grid, q, v, a)

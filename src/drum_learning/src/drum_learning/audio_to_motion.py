@@ -1,0 +1,115 @@
+"""The online node: the drumming motion for a desired audio file, sent to a running simulator.
+
+    rosrun drum_learning audio_to_motion _wav:=FILE _checkpoint:=F [_shift:=0.04] [_smoothing:=0.02]
+        [_wait:=true] [_timeout:=120] [_save:=trajectory.npz]
+
+Reads the WAV (mono or mixed down; sample 0 = the start of the motion), runs the network on its audio alone
+(inference.joint_trajectory_from_audio), turns the generated joint angles into a trajectory within the
+limits the running system uses (robot_description, joint_limits and ready_pose from the parameter server, or
+drum_description's files when they are not set), and publishes it on /drum_sim/joint_trajectory once the
+simulator subscribes. With _wait (default true) it waits for /drum_sim/trial_done and logs the trial. `_shift`
+(s) plays the motion earlier by the network's lag: evaluate.sh reports the calibrated value as
+closed_loop.calibration.lag_ms.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Optional, Sequence
+
+import numpy as np
+
+from . import inference
+from .kinematics import Description, JointLimits, Robot, joint_limits_from
+from .trajectory import Trajectory, TrajectoryOptions, check_trajectory, make_trajectory
+
+
+@dataclass
+class MotionRequest:
+    wav: Path
+    checkpoint: Path
+    options: TrajectoryOptions
+
+
+def trajectory_for_audio(loaded: inference.LoadedModel, samples: np.ndarray, sample_rate: int,
+                         limits: JointLimits, options: TrajectoryOptions = TrajectoryOptions()) -> Trajectory:
+    """Desired audio -> the network's joint angles -> a trajectory the simulator accepts (limits, ready pose,
+    strictly increasing times, the model's joint names)."""
+    if samples.size < 2 * sample_rate / loaded.config.features.frame_rate:
+        raise ValueError(f"{samples.size} samples: too short for two frames")
+    plan = inference.joint_trajectory_from_audio(loaded, samples, sample_rate)
+    return make_trajectory(plan.time_from_start_s, plan.positions, limits, options, plan.joint_names)
+
+
+def limits_from_parameters(get_param: Any, names: Sequence[str]) -> Optional[JointLimits]:
+    """The joint limits of a running system from its parameter server (get_param(name, default)); None when it
+    does not hold a robot_description."""
+    urdf = get_param("/robot_description", None)
+    if not urdf:
+        return None
+    ready = get_param("/ready_pose", {}) or {}
+    acc = get_param("/joint_limits", {}) or {}
+    return joint_limits_from(Robot.from_urdf_text(urdf, "/robot_description"), acc, ready, names, "/ready_pose")
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    import rospy
+    from drum_msgs.msg import TrialDone
+    from trajectory_msgs.msg import JointTrajectory
+
+    from .closed_loop import read_wav
+    from .trajectory import to_joint_trajectory_msg
+
+    rospy.init_node("audio_to_motion", argv=list(argv) if argv is not None else sys.argv)
+    wav, checkpoint = rospy.get_param("~wav", ""), rospy.get_param("~checkpoint", "")
+    if not wav or not checkpoint:
+        rospy.logfatal("audio_to_motion: set _wav:=FILE.wav and _checkpoint:=CHECKPOINT.pt")
+        return 2
+    options = TrajectoryOptions(shift_s=float(rospy.get_param("~shift", 0.0)),
+                                smoothing_s=float(rospy.get_param("~smoothing", 0.02)),
+                                rate_hz=float(rospy.get_param("~rate", 100.0)))
+    try:
+        loaded = inference.load_model(checkpoint)
+        samples, rate = read_wav(Path(wav))
+        names = tuple(loaded.config.features.joints)
+        limits = limits_from_parameters(rospy.get_param, names) or Description.find(names).limits
+        traj = trajectory_for_audio(loaded, samples, rate, limits, options)
+    except Exception as err:  # every failure is reported with the file it is about, and nothing is sent
+        rospy.logfatal(f"audio_to_motion: {err}")
+        return 1
+    problems = check_trajectory(traj, limits)
+    if problems:
+        rospy.logwarn("audio_to_motion: the trajectory bends a limit: %s", "; ".join(problems))
+    save = rospy.get_param("~save", "")
+    if save:
+        np.savez(save, joint_names=np.array(traj.joint_names), time_from_start_s=traj.time_from_start_s,
+                 positions=traj.positions, velocities=traj.velocities, accelerations=traj.accelerations)
+    done: list = []
+    rospy.Subscriber("/drum_sim/trial_done", TrialDone, done.append, queue_size=1)
+    pub = rospy.Publisher("/drum_sim/joint_trajectory", JointTrajectory, queue_size=1, latch=True)
+    deadline = time.monotonic() + float(rospy.get_param("~subscriber_timeout", 30.0))
+    while pub.get_num_connections() == 0 and not rospy.is_shutdown():
+        if time.monotonic() > deadline:
+            rospy.logfatal("audio_to_motion: nothing subscribes to /drum_sim/joint_trajectory (is drum_sim running?)")
+            return 1
+        time.sleep(0.05)
+    pub.publish(to_joint_trajectory_msg(traj))
+    rospy.loginfo("audio_to_motion: sent %d points over %.2f s for %s (%d frames of audio at %d Hz, shift %.0f ms)",
+                  len(traj.time_from_start_s), traj.duration_s, wav, samples.size, rate, options.shift_s * 1e3)
+    if not rospy.get_param("~wait", True):
+        time.sleep(0.5)   # let the latched message reach its subscribers
+        return 0
+    deadline = time.monotonic() + float(rospy.get_param("~timeout", 120.0))
+    while not done and not rospy.is_shutdown():
+        if time.monotonic() > deadline:
+            rospy.logerr("audio_to_motion: no /drum_sim/trial_done; was the trajectory rejected? (see drum_sim's log)")
+            return 1
+        time.sleep(0.05)
+    if done:
+        d = done[0]
+        rospy.loginfo("audio_to_motion: trial %d done, %.3f to %.3f s of sim time, %d hit(s)%s", d.trial,
+                      d.start.to_sec(), d.end.to_sec(), d.hits, "" if d.ok else f", not ok: {d.message}")
+        return 0 if d.ok else 1
+    return 1

@@ -1,0 +1,83 @@
+"""The closed loop on one short tab, end to end with the real nodes (skipped, saying which are missing, until
+they are built): the planner's own trial; the same motion replayed as a raw trajectory through
+DrumWorker.play_trajectory strikes the same beats; the network's motion from the tab's desired audio
+(synth_score) runs through the simulator worker pool and is scored; evaluate.sh's closed loop on the tab."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import TINY
+from drum_learning import closed_loop as cl
+from drum_learning import inference, train
+from drum_learning.bagreader import ARM_JOINTS
+from drum_learning.config import build_config
+from drum_learning.kinematics import Description
+from drum_learning.trajectory import TrajectoryOptions, check_trajectory, make_trajectory
+
+FIXTURES = Path(__file__).resolve().parent / "fixtures"
+TAB = FIXTURES / "short.tab"
+
+MISSING = cl.missing_nodes()
+pytestmark = pytest.mark.skipif(bool(MISSING), reason="needs the nodes, not built yet: " + ", ".join(MISSING))
+
+
+@pytest.fixture(scope="module")
+def work(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("closed_loop")
+
+
+@pytest.fixture(scope="module")
+def planner_trial(work: Path) -> cl.SimResult:
+    results = cl.run_jobs([cl.SimJob("planner", "tab", tab_text=TAB.read_text(), keep_bag=True)], work, workers=1,
+                          progress=False)
+    return results["planner"]
+
+
+def test_the_planner_plays_the_tab(planner_trial: cl.SimResult) -> None:
+    assert planner_trial.ok, planner_trial.message
+    reference = cl.tab_beats(TAB)
+    assert len(reference) == 4
+    score = cl.score_beats(reference, planner_trial.hits)
+    assert score.onset_f1_20ms == 1.0 and score.right_drum_accuracy == 1.0, score
+
+
+def test_a_replayed_raw_trajectory_strikes_the_same_beats(planner_trial: cl.SimResult, work: Path) -> None:
+    desc = Description.find(ARM_JOINTS)
+    traj = make_trajectory(planner_trial.joint_time_s, planner_trial.joint_position, desc.limits,
+                           TrajectoryOptions(smoothing_s=0.0, blend_s=0.05))
+    assert check_trajectory(traj, desc.limits) == []
+    result = cl.run_jobs([cl.SimJob("replay", "trajectory", trajectory=traj)], work, workers=1, progress=False)["replay"]
+    assert result.ok, result.message
+    score = cl.score_beats(cl.tab_beats(TAB), result.hits)
+    assert score.onset_f1_50ms >= 0.9, score
+    assert abs(score.mean_signed_error_ms) < 20.0
+
+
+def test_audio_to_motion_to_hits(bag_dir: Path, work: Path) -> None:
+    out = work / "model"
+    train.train(build_config({**TINY, "bags": [str(bag_dir)], "cache_dir": str(work / "cache"), "out_dir": str(out),
+                              "threads": 1, "progress": False, "epochs": 1}))
+    loaded = inference.load_model(out / train.LAST)
+    samples, rate = cl.synth_score(TAB, work / "short.wav")
+    reference = cl.tab_beats(TAB)
+    duration = float(reference.time_s.max()) + 0.5
+    query = cl.query_from_audio("short", samples, rate, loaded, duration)
+    rec = cl.generate(loaded, query)
+    desc = Description.find(ARM_JOINTS)
+    traj = cl.motion_to_trajectory(rec.joints, query.time_s, loaded.config.features.joints, desc, TrajectoryOptions(),
+                                   duration)
+    decoded = cl.Beats.from_rows([(t, d, s, v) for t, d, s, v in zip(reference.time_s, reference.drum,
+                                                                     reference.stick, reference.velocity)])
+    text, note = cl.playable_tab(decoded, "short (decoded)", duration, work / "decoded.tab")
+    assert text is not None, note
+    results = cl.run_jobs([cl.SimJob("network", "trajectory", trajectory=traj), cl.SimJob("decoded", "tab",
+                                                                                         tab_text=text)],
+                          work, workers=2, progress=False)
+    assert results["network"].ok, results["network"].message   # an untrained network: any hits, but a whole trial
+    assert results["network"].joint_position.shape[1] == 14
+    score = cl.score_beats(reference, results["decoded"].hits)
+    assert score.onset_f1_20ms == 1.0, score                   # a tab written from the beats plays them
+    assert np.isfinite(cl.score_beats(reference, results["network"].hits).onset_f1_50ms)
