@@ -26,6 +26,11 @@ from .bagreader import NS
 MODALITY_LABEL = {"image": "image", "audio": "audio", "joints": "joints", "tactile": "tactile"}
 
 
+def num(x: Any) -> float:
+    """A ratio from metrics.json: null stands for an infinite one (a zero baseline)."""
+    return float("inf") if x is None else float(x)
+
+
 def _plt():
     import matplotlib
     matplotlib.use("Agg")
@@ -186,7 +191,7 @@ def fig_lstm_vs_bilstm(out: Path, result: Dict[str, Any]) -> Optional[str]:
     x = np.arange(len(CROSS_PAIRS))
     for i, label in enumerate(labels):
         table = by_model[label]["reconstruction"]
-        vals = [table.get(a, {}).get(b, {}).get("vs_mean", np.nan) for a, b in CROSS_PAIRS]
+        vals = [num(table.get(a, {}).get(b, {}).get("vs_mean", np.nan)) for a, b in CROSS_PAIRS]
         axes[0].bar(x + (i - (len(labels) - 1) / 2) * width, vals, width, label=label, color=f"C{i}")
     axes[0].axhline(1.0, color="black", lw=0.8, ls="--")
     axes[0].set_xticks(x, [f"{a}→{b}" for a, b in CROSS_PAIRS], rotation=20)
@@ -219,8 +224,8 @@ def fig_reconstruction_matrix(out: Path, result: Dict[str, Any]) -> Optional[str
     plt = _plt()
     subsets = list(table)
     outputs = list(next(iter(table.values())))
-    vs_mean = np.array([[table[s][m]["vs_mean"] for m in outputs] for s in subsets])
-    vs_nn = np.array([[table[s][m]["vs_nn"] for m in outputs] for s in subsets])
+    vs_mean = np.array([[num(table[s][m]["vs_mean"]) for m in outputs] for s in subsets])
+    vs_nn = np.array([[num(table[s][m]["vs_nn"]) for m in outputs] for s in subsets])
     fig, ax = plt.subplots(figsize=(1.6 * len(outputs) + 3, 0.42 * len(subsets) + 1.5))
     im = ax.imshow(np.log2(np.clip(vs_mean, 1e-3, None)), cmap="RdYlGn_r", vmin=-4, vmax=4, aspect="auto")
     for i in range(len(subsets)):
@@ -370,7 +375,7 @@ def headline_table(result: Dict[str, Any]) -> str:
         outputs = list(next(iter(table.values())))
         lines.append("  " + "input".ljust(28) + "".join(o.ljust(14) for o in outputs))
         for s, row in table.items():
-            cells = [(f"{row[o]['vs_mean']:.3f}" + (" NN" if row[o]["vs_nn"] > 1 else "")) for o in outputs]
+            cells = [(f"{num(row[o]['vs_mean']):.3f}" + (" NN" if num(row[o]["vs_nn"]) > 1 else "")) for o in outputs]
             lines.append("  " + s.ljust(28) + "".join(c.ljust(14) for c in cells))
         worse = result.get("cross_modal_worse_than_mean", [])
         lines.append(f"cross-modal reconstructions worse than the training mean: {', '.join(worse) or 'none'}")
@@ -428,7 +433,7 @@ def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) ->
                "retrieval (a training window found by the same inputs). Ratios below 1 favour the network.", ""]
         rows = []
         for s, row in table.items():
-            rows.append([s] + [f"{row[o]['mse']:.3f} (×mean {row[o]['vs_mean']:.2f}, ×NN {row[o]['vs_nn']:.2f})"
+            rows.append([s] + [f"{row[o]['mse']:.3f} (×mean {num(row[o]['vs_mean']):.2f}, ×NN {num(row[o]['vs_nn']):.2f})"
                                for o in outputs])
         md += [markdown_table(["inputs"] + outputs, rows), ""]
         worse = result.get("cross_modal_worse_than_mean", [])

@@ -1,0 +1,178 @@
+"""The learning part of the demo: a default dataset, the LSTM and the BiLSTM networks, their evaluation with the
+closed loop, and the report, all under one folder, on a 2-core CPU in about a quarter of an hour.
+
+    python -m drum_learning.demo --out results/demo [--trials 80] [-j 2] [--train-minutes 3.5] [--tabs 'tabs/*.tab']
+
+Stages (each resumable: a rerun skips what is complete):
+1. dataset:  scripts/generate_dataset.sh --out OUT/dataset --trials N -j J --seed S   (generated tabs only)
+2. training: the LSTM, then the BiLSTM (tactile as a 4th modality), each for as many epochs as fit in
+             --train-minutes (the first epoch's time decides; --epochs fixes the count) -> OUT/model.pt,
+             OUT/model_bilstm.pt
+3. evaluation: drum_learning.evaluate -> OUT/metrics.json, OUT/report.md, OUT/fig_*.png; the --tabs tabs are
+             never trained on and only played in the closed loop
+4. the headline table, and the time each stage took against its budget.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import os
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Sequence
+
+log = logging.getLogger("drum_learning.demo")
+
+# The network for a 2-core CPU: 32x32 images, 32 mel bands, narrow layers (about 0.3 s per batch of 16 x 32 frames).
+DEMO_MODEL: Dict[str, Any] = {
+    "image_size": 32, "image_channels": [8, 16, 32], "image_features": 48, "n_mels": 32, "columns_per_frame": 4,
+    "audio_channels": [8, 16], "audio_features": 32, "fusion_hidden": 96, "lstm_hidden": 96, "tactile": True,
+    "window": 32, "stride": 8, "batch_size": 16, "lr": 2e-3, "modality_dropout": 0.8, "contractive_weight": 0.01,
+    "val_fraction": 0.1, "test_fraction": 0.15,
+}
+BUDGET_MIN = {"dataset": 4.0, "train_lstm": 3.5, "train_bilstm": 3.5, "evaluate": 5.0}
+
+
+@dataclass
+class DemoOptions:
+    out: Path
+    trials: int = 80
+    jobs: int = 2
+    seed: int = 0
+    train_minutes: float = 3.5
+    epochs: int = 0                  # 0: as many as fit in train_minutes (at most max_epochs)
+    max_epochs: int = 40
+    tabs: str = "tabs/*.tab"
+    heldout_tabs: int = 6
+    root: Path = Path(".")
+    dataset: Optional[Path] = None   # an existing dataset instead of stage 1
+    closed_loop: bool = True
+
+
+def stage(name: str) -> None:
+    log.info("=== %s", name)
+
+
+def run_dataset(o: DemoOptions) -> Path:
+    out = o.out / "dataset"
+    argv = [sys.executable, "-m", "drum_learning.generate_dataset", "--out", str(out), "--trials", str(o.trials),
+            "-j", str(o.jobs), "--seed", str(o.seed)]
+    log.info("%s", " ".join(argv[1:]))
+    done = subprocess.run(argv, cwd=o.root)
+    if done.returncode != 0:
+        raise SystemExit(f"demo: the dataset is incomplete (generate_dataset exited with {done.returncode}); "
+                         f"rerun to resume it, logs in {out / 'logs'}")
+    return out
+
+
+def train_model(o: DemoOptions, label: str, bidirectional: bool, dataset: Path) -> Path:
+    """Trains (or resumes) one network; returns its best checkpoint, copied to OUT/model[_bilstm].pt."""
+    from . import train
+    from .config import build_config
+
+    out_dir = o.out / "train" / label
+    flat = {**DEMO_MODEL, "bags": [str(dataset)], "cache_dir": str(o.out / "cache"), "out_dir": str(out_dir),
+            "seed": o.seed, "bidirectional": bidirectional, "jobs": max(1, o.jobs), "resume": "auto",
+            "progress": True}
+    epochs = o.epochs
+    if not epochs:
+        history = _history(out_dir)
+        if not history:
+            train.train(build_config({**flat, "epochs": 1}))
+            history = _history(out_dir)
+        per_epoch = max(float(history[0].get("seconds", 1.0)), 1e-3) * 1.1   # + validation and checkpoints
+        epochs = int(min(o.max_epochs, max(2, math.floor(o.train_minutes * 60 / per_epoch))))
+        log.info("%s: %.1f s per epoch: %d epochs fit in %.1f minutes", label, per_epoch, epochs, o.train_minutes)
+    train.train(build_config({**flat, "epochs": epochs}))
+    target = o.out / ("model.pt" if label == "lstm" else f"model_{label}.pt")
+    partial = target.with_name(target.name + ".partial")
+    shutil.copyfile(out_dir / train.BEST, partial)
+    os.replace(partial, target)
+    return target
+
+
+def _history(out_dir: Path) -> List[Dict[str, Any]]:
+    from .checkpoint import load_checkpoint
+    last = out_dir / "checkpoint_last.pt"
+    if not last.is_file():
+        return []
+    return load_checkpoint(last)[1]["history"]
+
+
+def run_evaluation(o: DemoOptions, dataset: Path, lstm: Path, bilstm: Path) -> Dict[str, Any]:
+    import glob
+
+    from . import evaluate
+    tabs = sorted(Path(p) for p in glob.glob(str(o.root / o.tabs))) if o.tabs else []
+    opts = evaluate.EvalOptions(checkpoint=lstm, bilstm_checkpoint=bilstm, data=[dataset], out=o.out,
+                                tabs=tabs, cache_dir=o.out / "cache", jobs=o.jobs, max_heldout_tabs=o.heldout_tabs,
+                                seed=o.seed, closed_loop=o.closed_loop)
+    return evaluate.evaluate(opts)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m drum_learning.demo", description=__doc__.split("\n\n")[0],
+                                epilog="\n\n".join(__doc__.split("\n\n")[1:]),
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", type=Path, default=Path("results/demo"), help="output folder (default %(default)s)")
+    p.add_argument("--trials", type=int, default=80, help="trials of the dataset (default %(default)s)")
+    p.add_argument("-j", "--jobs", type=int, default=2, help="simulator workers and cache readers (default %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the dataset, the split and the training")
+    p.add_argument("--train-minutes", type=float, default=3.5, help="wall-time budget per network (default %(default)s)")
+    p.add_argument("--epochs", type=int, default=0, help="fixed epochs per network (default: what fits the budget)")
+    p.add_argument("--max-epochs", type=int, default=40, help="at most this many epochs (default %(default)s)")
+    p.add_argument("--tabs", default="tabs/*.tab", help="tabs never trained on, played in the closed loop ('' none)")
+    p.add_argument("--heldout-tabs", type=int, default=6, help="closed loop on this many held-out tabs (default %(default)s)")
+    p.add_argument("--dataset", type=Path, help="use this dataset folder instead of generating one (stage 1)")
+    p.add_argument("--no-closed-loop", action="store_true", help="evaluate offline only")
+    a = p.parse_args(argv)
+    from .evaluate import setup_logging
+    setup_logging()
+    for h in logging.getLogger("drum_learning").handlers:
+        h.setFormatter(logging.Formatter("[demo] %(message)s"))
+    o = DemoOptions(a.out, a.trials, a.jobs, a.seed, a.train_minutes, a.epochs, a.max_epochs, a.tabs, a.heldout_tabs,
+                    dataset=a.dataset, closed_loop=not a.no_closed_loop)
+    o.out.mkdir(parents=True, exist_ok=True)
+    took: Dict[str, float] = {}
+    t0 = time.monotonic()
+    if o.dataset is not None:
+        stage(f"1/3 dataset: {o.dataset} (given)")
+        dataset = o.dataset
+    else:
+        stage(f"1/3 dataset: {o.trials} trials with {o.jobs} worker(s) -> {o.out / 'dataset'}")
+        dataset = run_dataset(o)
+    took["dataset"] = time.monotonic() - t0
+    stage("2/3 training: LSTM, then BiLSTM (image + audio + joints + tactile)")
+    t = time.monotonic()
+    lstm = train_model(o, "lstm", False, dataset)
+    took["train_lstm"] = time.monotonic() - t
+    t = time.monotonic()
+    bilstm = train_model(o, "bilstm", True, dataset)
+    took["train_bilstm"] = time.monotonic() - t
+    stage("3/3 evaluation: reconstruction, retrieval, the closed loop, the report")
+    t = time.monotonic()
+    try:
+        result = run_evaluation(o, dataset, lstm, bilstm)
+    except Exception as err:  # the trained networks stay; a rerun only evaluates again
+        log.exception("the evaluation failed: %s", err)
+        return 1
+    took["evaluate"] = time.monotonic() - t
+    from .report import headline_table
+    print(headline_table(result))
+    print("\nstage times (budget): " + ", ".join(f"{k} {v / 60:.1f} min ({BUDGET_MIN.get(k, 0):.1f})"
+                                                  for k, v in took.items()) +
+          f"; total {(time.monotonic() - t0) / 60:.1f} min")
+    timings = o.out / "demo_timings.json"
+    timings.write_text(json.dumps({k: round(v, 1) for k, v in took.items()}, indent=1))
+    print(f"results: {o.out}/ (dataset/, model.pt, model_bilstm.pt, metrics.json, report.md, fig_*.png)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
