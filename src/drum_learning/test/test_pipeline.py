@@ -22,6 +22,10 @@ import rosbag
 
 from drum_learning import check_bag
 from drum_learning.bagreader import read_bag
+from drum_learning.closed_loop import missing_nodes
+
+MISSING = missing_nodes()
+pytestmark = pytest.mark.skipif(bool(MISSING), reason="needs the nodes, not built yet: " + ", ".join(MISSING))
 
 ROOT = Path(__file__).resolve().parents[3]
 FIXTURES = Path(__file__).resolve().parent / "fixtures"

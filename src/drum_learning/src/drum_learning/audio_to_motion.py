@@ -1,7 +1,7 @@
 """The online node: the drumming motion for a desired audio file, sent to a running simulator.
 
     rosrun drum_learning audio_to_motion _wav:=FILE _checkpoint:=F [_shift:=0.04] [_smoothing:=0.02]
-        [_wait:=true] [_timeout:=120] [_save:=trajectory.npz]
+        [_noise:=0.003] [_wait:=true] [_timeout:=120] [_save:=trajectory.npz]
 
 Reads the WAV (mono or mixed down; sample 0 = the start of the motion), runs the network on its audio alone
 (inference.joint_trajectory_from_audio), turns the generated joint angles into a trajectory within the
@@ -9,7 +9,9 @@ limits the running system uses (robot_description, joint_limits and ready_pose f
 drum_description's files when they are not set), and publishes it on /drum_sim/joint_trajectory once the
 simulator subscribes. With _wait (default true) it waits for /drum_sim/trial_done and logs the trial. `_shift`
 (s) plays the motion earlier by the network's lag: evaluate.sh reports the calibrated value as
-closed_loop.calibration.lag_ms.
+closed_loop.calibration.lag_ms. `_noise` (RMS) is white noise added under the audio, the floor the training
+recordings had (drum_synth's noise_level, 0.003 by default; evaluate.sh reports the dataset's as
+closed_loop.calibration.noise_floor_rms): a noise-free WAV would otherwise be far from anything trained on.
 """
 from __future__ import annotations
 
@@ -34,12 +36,15 @@ class MotionRequest:
 
 
 def trajectory_for_audio(loaded: inference.LoadedModel, samples: np.ndarray, sample_rate: int,
-                         limits: JointLimits, options: TrajectoryOptions = TrajectoryOptions()) -> Trajectory:
-    """Desired audio -> the network's joint angles -> a trajectory the simulator accepts (limits, ready pose,
-    strictly increasing times, the model's joint names)."""
+                         limits: JointLimits, options: TrajectoryOptions = TrajectoryOptions(),
+                         noise_rms: float = 0.0, seed: int = 0) -> Trajectory:
+    """Desired audio (with white noise of noise_rms added, the training recordings' floor) -> the network's joint
+    angles -> a trajectory the simulator accepts (limits, ready pose, strictly increasing times, the model's
+    joint names)."""
+    from .closed_loop import with_noise_floor
     if samples.size < 2 * sample_rate / loaded.config.features.frame_rate:
         raise ValueError(f"{samples.size} samples: too short for two frames")
-    plan = inference.joint_trajectory_from_audio(loaded, samples, sample_rate)
+    plan = inference.joint_trajectory_from_audio(loaded, with_noise_floor(samples, noise_rms, seed), sample_rate)
     return make_trajectory(plan.time_from_start_s, plan.positions, limits, options, plan.joint_names)
 
 
@@ -75,7 +80,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         samples, rate = read_wav(Path(wav))
         names = tuple(loaded.config.features.joints)
         limits = limits_from_parameters(rospy.get_param, names) or Description.find(names).limits
-        traj = trajectory_for_audio(loaded, samples, rate, limits, options)
+        traj = trajectory_for_audio(loaded, samples, rate, limits, options, float(rospy.get_param("~noise", 0.003)))
     except Exception as err:  # every failure is reported with the file it is about, and nothing is sent
         rospy.logfatal(f"audio_to_motion: {err}")
         return 1

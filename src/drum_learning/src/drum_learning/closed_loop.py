@@ -334,9 +334,31 @@ class Query:
     duration_s: float           # the trial to play: at least the tab's length
 
 
+def noise_floor_rms(trials: Sequence[data.Trial], quantile: float = 0.1) -> float:
+    """The background noise of recorded trials: the median over trials of the RMS of their quietest frames
+    (drum_synth mixes white noise under the drums; synth_score --noise 0 renders none)."""
+    levels = []
+    for t in trials:
+        rms = [float(np.sqrt(np.mean(t.audio_of_frame(k) ** 2))) for k in range(t.n_frames)
+               if t.audio_of_frame(k).size]
+        if rms:
+            levels.append(float(np.quantile(rms, quantile)))
+    return float(np.median(levels)) if levels else 0.0
+
+
+def with_noise_floor(samples: np.ndarray, rms: float, seed: int = 0) -> np.ndarray:
+    """White noise of the training recordings' level under noise-free desired audio, so that the network hears
+    what it was trained on between the hits (its log-mel input would be far below anything seen otherwise)."""
+    if rms <= 0:
+        return samples
+    noise = np.random.default_rng(seed).standard_normal(samples.size).astype(np.float32) * np.float32(rms)
+    return np.clip(samples + noise, -1.0, 1.0).astype(np.float32)
+
+
 def query_from_audio(name: str, samples: np.ndarray, rate: int, loaded: inference.LoadedModel,
-                     duration_s: float) -> Query:
-    frames = inference.audio_frames(samples, rate, loaded.config.features)
+                     duration_s: float, noise_rms: float = 0.0, seed: int = 0) -> Query:
+    """Frames of desired audio from sample 0 (the trial start), with the training noise floor added."""
+    frames = inference.audio_frames(with_noise_floor(samples, noise_rms, seed), rate, loaded.config.features)
     t = (frames.frame_stamp_ns - frames.frame_stamp_ns[0]) / NS
     keep = t <= duration_s + 1e-9
     return Query(name, "audio", frames.logmel[keep], t[keep], duration_s)

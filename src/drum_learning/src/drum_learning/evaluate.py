@@ -313,8 +313,8 @@ class Planned:
 
 
 def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOptions, desc: Description,
-                 cals: Dict[str, Calibration], banks: Dict[str, cl.RetrievalBank], tools: Tools, work: Path
-                 ) -> Tuple[List[Planned], List[Dict[str, str]]]:
+                 cals: Dict[str, Calibration], banks: Dict[str, cl.RetrievalBank], tools: Tools, work: Path,
+                 noise_rms: float = 0.0) -> Tuple[List[Planned], List[Dict[str, str]]]:
     planned: List[Planned] = []
     failed: List[Dict[str, str]] = []
     stick_of = {d.code: d.stick for d in desc.kit.drums}
@@ -325,7 +325,7 @@ def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOption
                     continue            # video through the first model only (keeps the simulator budget)
                 if modality == "image" and c.video_trial is None:
                     continue
-                q = (cl.query_from_audio(c.name, c.audio[0], c.audio[1], h.loaded, c.duration_s)
+                q = (cl.query_from_audio(c.name, c.audio[0], c.audio[1], h.loaded, c.duration_s, noise_rms, opts.seed)
                      if modality == "audio" else cl.query_from_trial(c.name, c.video_trial, "image"))
                 rec = cl.generate(h.loaded, q)
                 key = f"{h.label}/{modality}"
@@ -452,11 +452,13 @@ def run_closed_loop(held: List[Held], opts: EvalOptions, tools: Tools, sources: 
             for m in modalities:
                 banks[f"{h.label}/{m}"] = cl.RetrievalBank.build(h.loaded, h.train, m, h.loaded.config.window,
                                                                  max(1, h.loaded.config.window // 4))
-    planned, failed = plan_motions(cases, held, opts, desc, cals, banks, tools, work)
+    noise_rms = cl.noise_floor_rms(primary.train[:CALIBRATION_TRIALS])
+    log.info("closed loop: the training recordings' noise floor (%.2g RMS) is added under the desired audio", noise_rms)
+    planned, failed = plan_motions(cases, held, opts, desc, cals, banks, tools, work, noise_rms)
     log.info("closed loop: %d simulator trial(s) to run, %d method(s) gave no motion", len(planned), len(failed))
     results = tools.run([p.job for p in planned], work / "sim") if planned else {}
     scores = score_closed_loop(cases, planned, results, failed)
-    scores["calibration"] = {"lag_ms": {k: v * 1e3 for h in held for k, v in cals[h.label].lag_s.items()},
+    scores["calibration"] = {"noise_floor_rms": noise_rms, "lag_ms": {k: v * 1e3 for h in held for k, v in cals[h.label].lag_s.items()},
                              "tactile": {k: dataclasses.asdict(v) for h in held for k, v in cals[h.label].tactile.items()},
                              "kinematics": {k: dataclasses.asdict(v) for h in held
                                             for k, v in cals[h.label].kinematics.items()},
