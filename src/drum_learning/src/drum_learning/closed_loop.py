@@ -266,39 +266,63 @@ def beats_from_tactile(tactile: np.ndarray, t: np.ndarray, drums: Sequence[str],
     return Beats.from_rows(rows)
 
 
-def beats_from_kinematics(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
-                          params: DecoderParams, upsample: int = 4, rearm_m: float = 0.02,
-                          radius_margin_m: float = 0.03) -> Beats:
-    """Beats implied by joint angles: a strike where a stick tip's height above one of its drums has a local
-    minimum below the threshold while it is over that drum (radius + margin), after rising rearm_m since its last
-    strike; loudness from the tip's descent speed just before."""
+@dataclass
+class StrikeProfile:
+    """Per stick, over a fine time grid: the tip's height over the nearest of its drums that it is over."""
+    time_s: np.ndarray                  # (F,)
+    height: Dict[str, np.ndarray]       # stick -> (F,) m, inf where over none of its drums
+    drum: Dict[str, List[str]]          # stick -> (F,) code of that drum
+
+
+def strike_profile(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
+                   upsample: int = 4, radius_margin_m: float = 0.03) -> StrikeProfile:
+    """Forward kinematics of joint angles (N, J) at times t, linearly upsampled: the expensive half of
+    beats_from_kinematics, done once per motion."""
     fine = np.linspace(t[0], t[-1], (len(t) - 1) * upsample + 1)
     q = np.stack([np.interp(fine, t, joints[:, j]) for j in range(joints.shape[1])], axis=1)
     tips = desc.robot.stick_tips(q, joint_names)
     height, radial = desc.kit.tip_heights(tips), desc.kit.tip_radial(tips)
-    dt = fine[1] - fine[0]
-    rows = []
+    heights, drums = {}, {}
     for side in ("left", "right"):
         idx = [i for i, dr in enumerate(desc.kit.drums) if dr.stick == side]
         over = np.stack([radial[:, i] <= desc.kit.drums[i].radius + radius_margin_m for i in idx], axis=1)
         h = np.where(over, height[:, idx], np.inf)
         nearest = np.argmin(h, axis=1)
-        hmin = h[np.arange(h.shape[0]), nearest]
-        top = -np.inf          # highest point since the last strike
-        armed = True
-        for k in range(1, len(fine) - 1):
-            if np.isfinite(hmin[k]):
-                top = max(top, hmin[k])
-            if not armed and top - hmin[k] >= rearm_m:
-                armed = True
-            if (armed and hmin[k] <= params.threshold and hmin[k] <= hmin[k - 1] and hmin[k] < hmin[k + 1]):
-                back = max(0, k - int(round(0.02 / dt)))
-                speed = (hmin[back] - hmin[k]) / ((k - back) * dt) if np.isfinite(hmin[back]) else 0.0
-                drum = desc.kit.drums[idx[nearest[k]]]
-                rows.append((float(fine[k]) + params.offset_s, drum.code, drum.stick,
-                             float(np.clip(speed / FULL_STRIKE_SPEED, 0.3, 1.0))))
-                armed, top = False, hmin[k]
+        heights[side] = h[np.arange(h.shape[0]), nearest]
+        drums[side] = [desc.kit.drums[idx[k]].code for k in nearest]
+    return StrikeProfile(fine, heights, drums)
+
+
+def strikes(profile: StrikeProfile, params: DecoderParams, rearm_m: float = 0.02) -> Beats:
+    """A strike where a stick tip's height over one of its drums has a local minimum below the threshold, after
+    rising rearm_m since its last strike; loudness from the tip's descent speed over the 20 ms before."""
+    fine = profile.time_s
+    dt = fine[1] - fine[0]
+    back_n = max(1, int(round(0.02 / dt)))
+    rows = []
+    for side, hmin in profile.height.items():
+        finite = np.isfinite(hmin)
+        below = np.flatnonzero(finite[1:-1] & (hmin[1:-1] <= params.threshold) & (hmin[1:-1] <= hmin[:-2])
+                               & (hmin[1:-1] < hmin[2:])) + 1
+        last = None
+        for k in below:
+            if last is not None:   # armed again once the tip rose rearm_m above the last strike, or left the drums
+                seg = hmin[last:k + 1]
+                if np.isfinite(seg).all() and float(seg.max()) - hmin[last] < rearm_m:
+                    continue
+            back = max(0, k - back_n)
+            speed = (hmin[back] - hmin[k]) / ((k - back) * dt) if np.isfinite(hmin[back]) else 0.0
+            rows.append((float(fine[k]) + params.offset_s, profile.drum[side][k], side,
+                         float(np.clip(speed / FULL_STRIKE_SPEED, 0.3, 1.0))))
+            last = k
     return Beats.from_rows(rows)
+
+
+def beats_from_kinematics(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
+                          params: DecoderParams, upsample: int = 4, rearm_m: float = 0.02,
+                          radius_margin_m: float = 0.03) -> Beats:
+    """Beats implied by joint angles (N, J) at times t: strikes() of their strike_profile()."""
+    return strikes(strike_profile(joints, t, joint_names, desc, upsample, radius_margin_m), params, rearm_m)
 
 
 def score_beats(reference: Beats, played: Beats) -> metrics.OnsetScore:
@@ -385,51 +409,66 @@ def network_lag(loaded: inference.LoadedModel, trials: Sequence[data.Trial], mod
     return float(np.median(lags)) if lags else 0.0
 
 
+def sliding_means(x: np.ndarray, window: int) -> np.ndarray:
+    """(N - window + 1, L) mean of every `window` consecutive rows of x (N, L)."""
+    c = np.concatenate([np.zeros((1, x.shape[1])), np.cumsum(x, axis=0, dtype=np.float64)])
+    return (c[window:] - c[:-window]) / window
+
+
+def unit_rows(x: np.ndarray) -> np.ndarray:
+    return x / np.maximum(np.linalg.norm(x, axis=1, keepdims=True), 1e-12)
+
+
 @dataclass
 class RetrievalBank:
-    """Training windows: their mean LSTM output from one modality, and the joint angles recorded with them."""
+    """Every training window (at every frame offset): the mean of the LSTM output over it, the whole trial run from
+    one modality, and where its recorded joint angles are."""
     keys: np.ndarray            # (W, L) unit vectors
-    joints: np.ndarray          # (W, F, J)
+    trial: np.ndarray           # (W,) index into joints
+    start: np.ndarray           # (W,) first frame
+    joints: List[np.ndarray]    # per training trial (N, J) rad
     window: int
 
     @classmethod
     def build(cls, loaded: inference.LoadedModel, trials: Sequence[data.Trial], modality: str, window: int,
-              stride: int) -> "RetrievalBank":
-        signals = metrics.targets(trials, loaded.normalizer, "tactile" in loaded.modalities)
-        starts: List[Tuple[int, int]] = []
+              stride: int = 1) -> "RetrievalBank":
+        keys, ti, st = [], [], []
         for i, t in enumerate(trials):
-            s = list(range(0, t.n_frames - window + 1, stride))
-            starts += [(i, k) for k in s]
-        seg = metrics.SegmentIndex([i for i, _ in starts], [k for _, k in starts], window)
-        keys = metrics.segment_latents(loaded, signals, seg, (modality,))
-        keys /= np.maximum(np.linalg.norm(keys, axis=1, keepdims=True), 1e-12)
-        joints = np.stack([trials[i].joint_position[k:k + window] for i, k in starts])
-        return cls(keys, joints, window)
+            if t.n_frames < window:
+                continue
+            latent = inference.encode_trial(loaded, t, (modality,)).latent
+            k = sliding_means(latent, window)[::stride]
+            keys.append(k)
+            ti += [i] * len(k)
+            st += list(range(0, t.n_frames - window + 1, stride))
+        if not keys:
+            raise ClosedLoopError(f"no training trial of {window} frames or more for retrieval")
+        return cls(unit_rows(np.concatenate(keys)), np.array(ti), np.array(st), [t.joint_position for t in trials],
+                   window)
+
+    def window_joints(self, b: int) -> np.ndarray:
+        i, k = int(self.trial[b]), int(self.start[b])
+        return self.joints[i][k:k + self.window]
 
 
-def retrieval_joints(loaded: inference.LoadedModel, bank: RetrievalBank, q: Query) -> np.ndarray:
-    """(N, J) joint angles: for windows of the query every window/2 frames, the nearest training window's recorded
-    joints (cosine similarity of mean LSTM outputs), overlap-added with Hann weights."""
-    norm = loaded.normalizer
-    sig = (norm.normalize("image", data.resize_frames(q.signal, loaded.model.shapes.image_size)
-                          .transpose(0, 3, 1, 2) / 255.0) if q.modality == "image"
-           else norm.normalize("audio", q.signal[:, None]))
-    n, w = sig.shape[0], bank.window
+def retrieval_joints(bank: RetrievalBank, latent: np.ndarray) -> np.ndarray:
+    """(N, J) joint angles for a query whose LSTM output (the whole query, one modality) is latent (N, L): for its
+    windows every window/2 frames, the recorded joints of the training window nearest by cosine similarity of the
+    window means, overlap-added with Hann weights."""
+    n, w = latent.shape[0], bank.window
     if n < w:
-        raise ClosedLoopError(f"{q.name}: {n} frames, fewer than a retrieval window of {w}")
+        raise ClosedLoopError(f"{n} frames, fewer than a retrieval window of {w}")
     hop = max(1, w // 2)
     starts = list(range(0, n - w + 1, hop))
     if starts[-1] != n - w:
         starts.append(n - w)
-    seg = metrics.SegmentIndex([0] * len(starts), starts, w)
-    keys = metrics.segment_latents(loaded, [{q.modality: sig}], seg, (q.modality,))
-    keys /= np.maximum(np.linalg.norm(keys, axis=1, keepdims=True), 1e-12)
+    keys = unit_rows(sliding_means(latent, w)[starts])
     best = np.argmax(keys @ bank.keys.T, axis=1)
     weight = np.hanning(w + 2)[1:-1]
-    total = np.zeros((n, bank.joints.shape[2]))
+    total = np.zeros((n, bank.joints[0].shape[1]))
     norm_w = np.zeros(n)
     for s, b in zip(starts, best):
-        total[s:s + w] += weight[:, None] * bank.joints[b]
+        total[s:s + w] += weight[:, None] * bank.window_joints(int(b))
         norm_w[s:s + w] += weight
     return total / norm_w[:, None]
 

@@ -239,10 +239,9 @@ def calibrate(h: Held, desc: Description, modalities: Sequence[str], methods: Se
             cal.tactile[key], cal.fit_f1[f"{key}/tactile"] = cl.calibrate(
                 lambda x, p: cl.beats_from_tactile(x[0], x[1], drums, stick_of, p), cases, TACTILE_THRESHOLDS)
         if "planner_kinematics" in methods:
-            cases = [((r.joints, tt), ref) for (r, _), tt, ref in zip(recs, times, refs)]
-            cal.kinematics[key], cal.fit_f1[f"{key}/kinematics"] = cl.calibrate(
-                lambda x, p: cl.beats_from_kinematics(x[0], x[1], h.loaded.config.features.joints, desc, p),
-                cases, HEIGHT_THRESHOLDS_M)
+            names = h.loaded.config.features.joints
+            cases = [(cl.strike_profile(r.joints, tt, names, desc), ref) for (r, _), tt, ref in zip(recs, times, refs)]
+            cal.kinematics[key], cal.fit_f1[f"{key}/kinematics"] = cl.calibrate(cl.strikes, cases, HEIGHT_THRESHOLDS_M)
     return cal
 
 
@@ -358,7 +357,7 @@ def _plan_one(method: str, name: str, c: Case, q: Query, rec: inference.Reconstr
         bank = banks.get(key)
         if bank is None:
             return None
-        joints = cl.retrieval_joints(h.loaded, bank, q)
+        joints = cl.retrieval_joints(bank, rec.latent)
         traj = cl.motion_to_trajectory(joints, q.time_s, names, desc, TrajectoryOptions(smoothing_s=opts.smoothing_s),
                                        c.duration_s)
         return SimJob(name, "trajectory", trajectory=traj), joints, None, ""
@@ -434,38 +433,118 @@ def score_closed_loop(cases: Sequence[Case], planned: Sequence[Planned], results
     return out
 
 
-def run_closed_loop(held: List[Held], opts: EvalOptions, tools: Tools, sources: Dict[str, str]
+@dataclass
+class Prepared:
+    """What both the offline decoding and the closed loop use: calibrations, retrieval banks, the noise floor."""
+    desc: Description
+    cals: Dict[str, Calibration]
+    banks: Dict[str, cl.RetrievalBank]
+    proxy: DecoderParams            # the kinematic decoder as a stand-in simulator (calibrated on recorded joints)
+    proxy_fit_f1: float
+    noise_rms: float
+
+
+def modalities_of(h: Held, held: Sequence[Held]) -> List[str]:
+    return ["audio", "image"] if h is held[0] else ["audio"]
+
+
+def prepare(held: List[Held], opts: EvalOptions) -> Prepared:
+    desc = Description.find(ARM_JOINTS)
+    primary = held[0]
+    cals, banks = {}, {}
+    for h in held:
+        cals[h.label] = calibrate(h, desc, modalities_of(h, held), opts.methods)
+        if "retrieval" in opts.methods:
+            for m in modalities_of(h, held):
+                banks[f"{h.label}/{m}"] = cl.RetrievalBank.build(h.loaded, h.train, m, h.loaded.config.window)
+    trials = primary.train[:CALIBRATION_TRIALS]
+    names = primary.loaded.config.features.joints
+    cases = [(cl.strike_profile(t.joint_position, (t.frame_stamp_ns - t.trial_start_ns) / NS, names, desc),
+              Beats.from_trial(t)) for t in trials]
+    proxy, proxy_f1 = cl.calibrate(cl.strikes, cases, PROXY_THRESHOLDS_M)
+    return Prepared(desc, cals, banks, proxy, proxy_f1, cl.noise_floor_rms(trials))
+
+
+PROXY_THRESHOLDS_M = (0.0, 0.005, 0.01, 0.02, 0.03)
+
+
+def offline_decoding(held: List[Held], prep: Prepared, opts: EvalOptions) -> Dict[str, Any]:
+    """Without the simulator, on the held-out recordings: the beats each decoder reads off the network's outputs
+    (from the recorded audio or video alone), and what a kinematic stand-in for the simulator (stick tips through
+    the drums, calibrated on recorded training motion) strikes with each trajectory method; all against the trials'
+    scores. The recorded motion itself through the stand-in says how faithful it is."""
+    out: Dict[str, Any] = {}
+    desc, names = prep.desc, held[0].loaded.config.features.joints
+    stick_of = {d.code: d.stick for d in desc.kit.drums}
+    scores: Dict[str, List[metrics.OnsetScore]] = {}
+
+    def add(key: str, reference: Beats, played: Beats) -> None:
+        scores.setdefault(key, []).append(cl.score_beats(reference, played))
+
+    for trial in held[0].test:
+        t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
+        add("recorded motion (stand-in check)", Beats.from_trial(trial),
+            cl.beats_from_kinematics(trial.joint_position, t, names, desc, prep.proxy))
+    for h in held:
+        cal = prep.cals[h.label]
+        drums = h.loaded.config.features.drums
+        for m in modalities_of(h, held):
+            key = f"{h.label}/{m}"
+            for trial in h.test:
+                ref = Beats.from_trial(trial)
+                t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
+                rec = inference.encode_trial(h.loaded, trial, (m,))
+                if key in cal.tactile:
+                    add(f"{key}/planner_tactile (decoded beats)", ref,
+                        cl.beats_from_tactile(rec.tactile, t, drums, stick_of, cal.tactile[key]))
+                if key in cal.kinematics:
+                    add(f"{key}/planner_kinematics (decoded beats)", ref,
+                        cl.beats_from_kinematics(rec.joints, t, names, desc, cal.kinematics[key]))
+                duration = (trial.trial_end_ns - trial.trial_start_ns) / NS
+                motions = {}
+                if "network" in opts.methods:
+                    motions["network"] = (rec.joints, TrajectoryOptions(shift_s=cal.lag_s.get(key, 0.0),
+                                                                        smoothing_s=opts.smoothing_s))
+                if "retrieval" in opts.methods and key in prep.banks:
+                    motions["retrieval"] = (cl.retrieval_joints(prep.banks[key], rec.latent),
+                                            TrajectoryOptions(smoothing_s=opts.smoothing_s))
+                for method, (joints, topts) in motions.items():
+                    traj = cl.motion_to_trajectory(joints, t - t[0], names, desc, topts, duration)
+                    struck = cl.beats_from_kinematics(traj.positions, traj.time_from_start_s + t[0], names, desc,
+                                                      prep.proxy)
+                    add(f"{key}/{method} (kinematic stand-in)", ref, struck)
+    for key, s in scores.items():
+        out[key] = metrics.pool_onsets(s).to_dict()
+    out["stand_in"] = {"params": dataclasses.asdict(prep.proxy), "f1_on_recorded_training_motion": prep.proxy_fit_f1}
+    return out
+
+
+def run_closed_loop(held: List[Held], opts: EvalOptions, tools: Tools, sources: Dict[str, str], prep: Prepared
                     ) -> Tuple[Dict[str, Any], Dict[str, Any]]:
     """(metrics, material for the figures)."""
     work = opts.out / "closed_loop"
-    desc = Description.find(ARM_JOINTS)
     primary = held[0]
     cases = build_cases(primary, opts, tools, work, sources)
     log.info("closed loop: %d tab(s) (%d held-out, %d unseen); methods %s", len(cases),
              sum(c.kind == "heldout" for c in cases), sum(c.kind == "unseen" for c in cases), ", ".join(opts.methods))
     record_unseen_videos(cases, primary, opts, tools, work)
-    cals, banks = {}, {}
-    for h in held:
-        modalities = ["audio", "image"] if h is primary else ["audio"]
-        cals[h.label] = calibrate(h, desc, modalities, opts.methods)
-        if "retrieval" in opts.methods:
-            for m in modalities:
-                banks[f"{h.label}/{m}"] = cl.RetrievalBank.build(h.loaded, h.train, m, h.loaded.config.window,
-                                                                 max(1, h.loaded.config.window // 4))
-    noise_rms = cl.noise_floor_rms(primary.train[:CALIBRATION_TRIALS])
-    log.info("closed loop: the training recordings' noise floor (%.2g RMS) is added under the desired audio", noise_rms)
-    planned, failed = plan_motions(cases, held, opts, desc, cals, banks, tools, work, noise_rms)
+    log.info("closed loop: the training recordings' noise floor (%.2g RMS) is added under the desired audio",
+             prep.noise_rms)
+    planned, failed = plan_motions(cases, held, opts, prep.desc, prep.cals, prep.banks, tools, work, prep.noise_rms)
     log.info("closed loop: %d simulator trial(s) to run, %d method(s) gave no motion", len(planned), len(failed))
     results = tools.run([p.job for p in planned], work / "sim") if planned else {}
     scores = score_closed_loop(cases, planned, results, failed)
-    scores["calibration"] = {"noise_floor_rms": noise_rms, "lag_ms": {k: v * 1e3 for h in held for k, v in cals[h.label].lag_s.items()},
-                             "tactile": {k: dataclasses.asdict(v) for h in held for k, v in cals[h.label].tactile.items()},
-                             "kinematics": {k: dataclasses.asdict(v) for h in held
-                                            for k, v in cals[h.label].kinematics.items()},
-                             "decoder_f1_on_training_trials": {k: v for h in held
-                                                               for k, v in cals[h.label].fit_f1.items()}}
     material = {"cases": cases, "planned": planned, "results": results}
     return scores, material
+
+
+def calibration_summary(held: List[Held], prep: Prepared) -> Dict[str, Any]:
+    cals = prep.cals
+    return {"noise_floor_rms": prep.noise_rms,
+            "lag_ms": {k: v * 1e3 for h in held for k, v in cals[h.label].lag_s.items()},
+            "tactile": {k: dataclasses.asdict(v) for h in held for k, v in cals[h.label].tactile.items()},
+            "kinematics": {k: dataclasses.asdict(v) for h in held for k, v in cals[h.label].kinematics.items()},
+            "decoder_f1_on_training_trials": {k: v for h in held for k, v in cals[h.label].fit_f1.items()}}
 
 
 # ---------------------------------------------------------------- the job
@@ -501,18 +580,26 @@ def evaluate(opts: EvalOptions, tools: Optional[Tools] = None) -> Dict[str, Any]
         timings[f"offline_{h.label}"] = time.monotonic() - t0
     material: Dict[str, Any] = {}
     t0 = time.monotonic()
+    log.info("calibration on %d training trial(s) and decoding of the held-out ones (no simulator)",
+             min(CALIBRATION_TRIALS, len(held[0].train)))
+    prep = prepare(held, opts)
+    result["decoding"] = offline_decoding(held, prep, opts)
+    timings["decoding"] = time.monotonic() - t0
+    t0 = time.monotonic()
+    skipped = None
     if not opts.closed_loop:
-        result["closed_loop"] = {"skipped": "--no-closed-loop", "audio": {"onset_f1_50ms": None, "onset_f1_20ms": None},
-                                 "video": {"onset_f1_50ms": None, "onset_f1_20ms": None}}
+        skipped = "--no-closed-loop"
     else:
         missing = tools.missing()
         if missing:
-            reason = "the nodes are not built: " + ", ".join(missing)
-            log.warning("closed loop skipped: %s", reason)
-            result["closed_loop"] = {"skipped": reason, "audio": {"onset_f1_50ms": None, "onset_f1_20ms": None},
-                                     "video": {"onset_f1_50ms": None, "onset_f1_20ms": None}}
-        else:
-            result["closed_loop"], material = run_closed_loop(held, opts, tools, manifest_sources(opts.data))
+            skipped = "the nodes are not built: " + ", ".join(missing)
+            log.warning("closed loop skipped: %s", skipped)
+    if skipped is not None:
+        result["closed_loop"] = {"skipped": skipped, "audio": {"onset_f1_50ms": None, "onset_f1_20ms": None},
+                                 "video": {"onset_f1_50ms": None, "onset_f1_20ms": None}}
+    else:
+        result["closed_loop"], material = run_closed_loop(held, opts, tools, manifest_sources(opts.data), prep)
+    result["closed_loop"]["calibration"] = calibration_summary(held, prep)
     timings["closed_loop"] = time.monotonic() - t0
     t0 = time.monotonic()
     figures = report.write_report(opts.out, jsonable(result), held, material)

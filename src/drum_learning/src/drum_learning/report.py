@@ -342,6 +342,24 @@ def closed_loop_rows(result: Dict[str, Any]) -> List[List[str]]:
     return rows
 
 
+DEC_HEADER = ["offline, held-out recordings", "F1@50ms", "F1@20ms", "right drum", "mean abs err (ms)", "beats/hits"]
+
+
+def decoding_rows(result: Dict[str, Any]) -> List[List[str]]:
+    rows = []
+    for k, s in result.get("decoding", {}).items():
+        if k == "stand_in" or not isinstance(s, dict) or "onset_f1_50ms" not in s:
+            continue
+        rows.append([k, _f(s["onset_f1_50ms"]), _f(s["onset_f1_20ms"]), _f(s["right_drum_accuracy"]),
+                     _f(s["mean_timing_error_ms"], 1), f"{s['beats']}/{s['hits']}"])
+    return rows
+
+
+def _plain_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> List[str]:
+    widths = [max(len(str(r[i]).replace("*", "")) for r in list(rows) + [header]) for i in range(len(header))]
+    return ["  ".join(str(c).replace("*", "").ljust(w) for c, w in zip(r, widths)) for r in [header] + list(rows)]
+
+
 def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
@@ -363,11 +381,11 @@ def headline_table(result: Dict[str, Any]) -> str:
                      f"F1@20ms {_f(a.get('onset_f1_20ms'))} (best: {a.get('best_method')})")
         lines.append(f"closed loop video -> motion: onset F1@50ms {_f(v.get('onset_f1_50ms'))}, "
                      f"F1@20ms {_f(v.get('onset_f1_20ms'))} (best: {v.get('best_method')})")
-        rows = closed_loop_rows(result)
-        widths = [max(len(str(r[i]).replace("*", "")) for r in rows + [CL_HEADER]) for i in range(len(CL_HEADER))]
         lines.append("")
-        for r in [CL_HEADER] + rows:
-            lines.append("  ".join(str(c).replace("*", "").ljust(w) for c, w in zip(r, widths)))
+        lines += _plain_table(CL_HEADER, closed_loop_rows(result))
+    if decoding_rows(result):
+        lines.append("")
+        lines += _plain_table(DEC_HEADER, decoding_rows(result))
     table = result.get("reconstruction", {})
     if table:
         lines.append("")
@@ -424,6 +442,16 @@ def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) ->
         if failed:
             md += [f"{len(failed)} closed-loop trial(s) did not run: " +
                    "; ".join(f"`{t['name']}`: {t['message'][:160]}" for t in failed[:12]), ""]
+    if decoding_rows(result):
+        st = result["decoding"].get("stand_in", {})
+        md += ["## Without the simulator", "",
+               "On the held-out recordings, from their own audio or video alone: the beats each decoder reads off "
+               "the network's outputs, and what a kinematic stand-in for the simulator strikes with each trajectory "
+               "method (a strike where a stick tip's height over a drum has a minimum below "
+               f"{_f(st.get('params', {}).get('threshold'), 3)} m; calibrated on recorded training motion, where it "
+               f"scores F1 {_f(st.get('f1_on_recorded_training_motion'))}). The first row is the recorded motion "
+               "itself through the stand-in: how far to trust it.", ""]
+        md += [markdown_table(DEC_HEADER, decoding_rows(result)), ""]
     table = result.get("reconstruction", {})
     if table:
         outputs = list(next(iter(table.values())))
