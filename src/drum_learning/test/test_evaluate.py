@@ -212,3 +212,19 @@ def test_kinematic_decoder_finds_strikes_of_a_real_stroke() -> None:
     assert [x for x, _ in right] == pytest.approx([1.0, 2.0], abs=0.011), beats
     assert [d for _, d in right] == ["SD", "SD"]
     assert len(beats) == len(right)          # the left arm did not move
+
+
+def test_sliding_means_and_retrieval_by_hand() -> None:
+    x = np.array([[0.0], [2.0], [4.0], [6.0]])
+    np.testing.assert_allclose(cl.sliding_means(x, 2), [[1.0], [3.0], [5.0]])
+    rng = np.random.default_rng(0)
+    latent = rng.standard_normal((40, 6))            # a training trial's LSTM output, frame by frame
+    joints = rng.standard_normal((40, 14))
+    w = 8
+    bank = cl.RetrievalBank(cl.unit_rows(cl.sliding_means(latent, w)), np.zeros(33, int), np.arange(33), [joints], w)
+    # the query is that very trial: every window finds itself, and the overlap-add gives back its joints
+    np.testing.assert_allclose(cl.retrieval_joints(bank, latent), joints, atol=1e-12)
+    # a query that is the trial's second half finds the matching windows
+    np.testing.assert_allclose(cl.retrieval_joints(bank, latent[16:]), joints[16:], atol=1e-12)
+    with pytest.raises(cl.ClosedLoopError, match="fewer than a retrieval window"):
+        cl.retrieval_joints(bank, latent[:5])

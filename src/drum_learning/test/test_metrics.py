@@ -107,3 +107,22 @@ def test_best_lag_finds_a_late_copy() -> None:
     late = np.roll(ref, 3, axis=0)   # 3 frames = 60 ms late
     assert metrics.best_lag(ref, late, 0.02) == pytest.approx(0.06)
     assert metrics.best_lag(ref, np.roll(ref, -2, axis=0), 0.02) == pytest.approx(-0.04)
+
+
+def test_tactile_rms_scale_by_hand() -> None:
+    """Normalizer.fit(tactile_scale="rms"): each tactile column by its RMS over frames, with a floor."""
+    from types import SimpleNamespace
+    from drum_learning import data
+
+    contact = np.zeros((4, 2), np.int32)
+    contact[1, 0] = 1                                   # drum 0 struck in 1 of 4 frames, drum 1 never
+    speed = np.zeros((4, 2), np.float32)
+    speed[1, 0] = 2.0
+    t = SimpleNamespace(image=np.zeros((4, 2, 2, 3), np.uint8), audio_logmel=np.zeros((4, 3, 2), np.float32),
+                        joint_position=np.zeros((4, 14)), impact_speed=speed, drums=("SD", "HH"),
+                        tactile=lambda: np.concatenate([contact, speed], axis=1).astype(np.float32))
+    rms = data.Normalizer.fit([t], tactile_scale="rms").tactile_scale
+    np.testing.assert_allclose(rms, [0.5, data.Normalizer.MIN_TACTILE_RMS, 1.0, data.Normalizer.MIN_TACTILE_RMS])
+    assert data.Normalizer.fit([t]).tactile_scale == [1.0, 1.0, 2.0, 2.0]      # "max", the default
+    with pytest.raises(ValueError, match="tactile_scale"):
+        data.Normalizer.fit([t], tactile_scale="std")

@@ -275,11 +275,13 @@ class StrikeProfile:
 
 
 def strike_profile(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
-                   upsample: int = 4, radius_margin_m: float = 0.03) -> StrikeProfile:
-    """Forward kinematics of joint angles (N, J) at times t, linearly upsampled: the expensive half of
-    beats_from_kinematics, done once per motion."""
+                   upsample: int = 5, radius_margin_m: float = 0.03) -> StrikeProfile:
+    """Forward kinematics of joint angles (N, J) at times t, upsampled by a cubic spline (so that a tip's lowest
+    point falls between frames where it does): the expensive half of beats_from_kinematics, done once per motion."""
+    from scipy.interpolate import CubicSpline
     fine = np.linspace(t[0], t[-1], (len(t) - 1) * upsample + 1)
-    q = np.stack([np.interp(fine, t, joints[:, j]) for j in range(joints.shape[1])], axis=1)
+    q = CubicSpline(t, joints, axis=0)(fine) if len(t) > 3 else \
+        np.stack([np.interp(fine, t, joints[:, j]) for j in range(joints.shape[1])], axis=1)
     tips = desc.robot.stick_tips(q, joint_names)
     height, radial = desc.kit.tip_heights(tips), desc.kit.tip_radial(tips)
     heights, drums = {}, {}
@@ -319,7 +321,7 @@ def strikes(profile: StrikeProfile, params: DecoderParams, rearm_m: float = 0.02
 
 
 def beats_from_kinematics(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
-                          params: DecoderParams, upsample: int = 4, rearm_m: float = 0.02,
+                          params: DecoderParams, upsample: int = 5, rearm_m: float = 0.02,
                           radius_margin_m: float = 0.03) -> Beats:
     """Beats implied by joint angles (N, J) at times t: strikes() of their strike_profile()."""
     return strikes(strike_profile(joints, t, joint_names, desc, upsample, radius_margin_m), params, rearm_m)

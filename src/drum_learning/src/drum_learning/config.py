@@ -68,6 +68,8 @@ class TrainConfig:
     weight_decay: float = 0.0
     grad_clip: float = 1.0              # max gradient norm (0: off); LSTMs like it
     modality_dropout: float = 0.5       # share of sequences trained with a random proper subset of modalities
+    tactile_scale: str = "max"          # tactile normalisation: "max" (contacts 1, speeds by the largest) or "rms"
+                                        # (each column by its RMS, so that sparse contacts weigh in the loss)
     contractive_weight: float = 0.01
     seed: int = 0
     device: str = "auto"                # auto | cpu | cuda | cuda:N
@@ -172,6 +174,8 @@ def validate(cfg: TrainConfig) -> None:
     if cfg.features.n_mels % (2 ** len(cfg.model.audio_channels)):
         problems.append(f"n_mels {cfg.features.n_mels} is not divisible by 2^{len(cfg.model.audio_channels)} "
                         "(one halving per audio_channels entry)")
+    if cfg.tactile_scale not in ("max", "rms"):
+        problems.append(f"tactile_scale {cfg.tactile_scale!r} is not max or rms")
     if cfg.model.dropout_site not in ("input", "features"):
         problems.append(f"dropout_site {cfg.model.dropout_site!r} is not input or features")
     if problems:

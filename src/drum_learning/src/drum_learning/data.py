@@ -347,23 +347,35 @@ class Normalizer:
     tactile_scale: List[float]  # per tactile column (contacts: 1; speeds: the largest seen)
 
     MIN_STD = {"image": 1e-2, "audio": 1.0, "joints": 0.05}   # a still joint must not blow up its noise
+    MIN_TACTILE_RMS = 0.05                                     # a drum never struck in training
 
     @classmethod
-    def fit(cls, trials: Sequence[Trial]) -> "Normalizer":
-        """Statistics of the given (training) trials, accumulated trial by trial: no copy of the data set."""
+    def fit(cls, trials: Sequence[Trial], tactile_scale: str = "max") -> "Normalizer":
+        """Statistics of the given (training) trials, accumulated trial by trial: no copy of the data set.
+
+        tactile_scale "max": contacts by 1, speeds by the largest speed seen; "rms": each tactile column by its
+        root mean square over frames (floor MIN_TACTILE_RMS), so that sparse contacts weigh in an equally weighted
+        loss as much as the standardised modalities (with "max" a trial's tactile MSE is ~1% of theirs)."""
         if not trials:
             raise ValueError("no trials to fit the normaliser on")
-        image, audio, joints = _Moments(), _Moments(), _Moments()
+        if tactile_scale not in ("max", "rms"):
+            raise ValueError(f"tactile_scale {tactile_scale!r} is not max or rms")
+        image, audio, joints, tactile = _Moments(), _Moments(), _Moments(), _Moments()
         speed_max = 1.0
         for t in trials:
             image.add(t.image.reshape(-1, 3) / 255.0)
             audio.add(t.audio_logmel.transpose(0, 2, 1).reshape(-1, t.audio_logmel.shape[1]))
             joints.add(t.joint_position)
             speed_max = max(speed_max, float(t.impact_speed.max(initial=0.0)))
+            if tactile_scale == "rms":
+                tactile.add(t.tactile())
         d = len(trials[0].drums)
+        scale = [1.0] * d + [speed_max] * d   # one speed scale
+        if tactile_scale == "rms":
+            scale = np.maximum(np.sqrt(tactile.squares / tactile.n), cls.MIN_TACTILE_RMS).tolist()
         return cls(image.mean().tolist(), image.std(cls.MIN_STD["image"]).tolist(), audio.mean().tolist(),
                    audio.std(cls.MIN_STD["audio"]).tolist(), joints.mean().tolist(),
-                   joints.std(cls.MIN_STD["joints"]).tolist(), [1.0] * d + [speed_max] * d)  # one speed scale
+                   joints.std(cls.MIN_STD["joints"]).tolist(), scale)
 
     def to_dict(self) -> Dict[str, List[float]]:
         return dataclasses.asdict(self)

@@ -29,12 +29,17 @@ from typing import Any, Dict, List, Optional, Sequence
 
 log = logging.getLogger("drum_learning.demo")
 
-# The network for a 2-core CPU: 32x32 images, 32 mel bands, narrow layers (about 0.3 s per batch of 16 x 32 frames).
+# The network for a 2-core CPU: 24x24 images (the image decoder is most of the cost: 32x32 is 3x slower), 32 mel
+# bands, narrow layers; about 0.3-0.5 s per batch of 16 windows of 32 frames on 2 free cores.
 DEMO_MODEL: Dict[str, Any] = {
-    "image_size": 32, "image_channels": [8, 16, 32], "image_features": 48, "n_mels": 32, "columns_per_frame": 4,
+    "image_size": 24, "image_channels": [8, 16, 32], "image_features": 48, "n_mels": 32, "columns_per_frame": 4,
     "audio_channels": [8, 16], "audio_features": 32, "fusion_hidden": 96, "lstm_hidden": 96, "tactile": True,
-    "window": 32, "stride": 8, "batch_size": 16, "lr": 2e-3, "modality_dropout": 0.8, "contractive_weight": 0.01,
-    "val_fraction": 0.1, "test_fraction": 0.15,
+    "window": 32, "stride": 16, "batch_size": 16, "lr": 3e-3, "modality_dropout": 0.8, "val_fraction": 0.1,
+    "test_fraction": 0.15,
+    # At the default weight of 0.01 the contractive penalty saturates the sigmoid layer within an epoch (the penalty
+    # falls to 0 and every cross-modal output to the training mean); 1e-4 keeps the paper's contractive layer
+    # without that collapse. Contacts are sparse: by their RMS they weigh in the loss like the other modalities.
+    "contractive_weight": 1e-4, "tactile_scale": "rms",
 }
 BUDGET_MIN = {"dataset": 4.0, "train_lstm": 3.5, "train_bilstm": 3.5, "evaluate": 5.0}
 

@@ -138,7 +138,7 @@ def prepare_data(cfg: TrainConfig, procs: Processes, split: Optional[data.Split]
     train_trials = split.select(loaded.trials, "train")
     if not train_trials:
         raise TrainError("no trial of a training tab")
-    normalizer = normalizer or data.Normalizer.fit(train_trials)
+    normalizer = normalizer or data.Normalizer.fit(train_trials, cfg.tactile_scale)
     train_set = data.TrialDataset(train_trials, normalizer, cfg.window, cfg.stride, cfg.model.tactile)
     if len(train_set) == 0:
         raise TrainError(f"every training trial is shorter than a window of {cfg.window} frames")

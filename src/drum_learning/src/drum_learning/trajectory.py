@@ -8,8 +8,9 @@ The steps, in order: move the motion `shift_s` earlier (the network's lag: a cau
 after the stroke that made it); smooth it (Gaussian, `smoothing_s`); resample it at `rate_hz`; blend it in from
 the ready pose (and back to it at the end) with a smoothstep; keep it `margin_rad` inside the position limits;
 then bound velocity and acceleration (a forward and a backward limiter averaged, so no lag, then one forward
-pass from rest at the ready pose that guarantees the bounds). Velocities and accelerations per point are the
-central differences of the positions, as the simulator's quintic Hermite interpolation wants them.
+pass from rest at the ready pose that guarantees the bounds; each limiter also brakes in time for a position
+limit). Velocities and accelerations per point are the central differences of the positions, as the
+simulator's quintic Hermite interpolation wants them.
 """
 from __future__ import annotations
 
