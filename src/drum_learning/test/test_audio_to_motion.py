@@ -10,7 +10,7 @@ import yaml
 from bagfactory import SyntheticTrial, audio_signal
 from conftest import TINY
 from drum_learning import inference, train
-from drum_learning.audio_to_motion import limits_from_parameters, trajectory_for_audio
+from drum_learning.audio_to_motion import limits_from_parameters, tab_for_audio, trajectory_for_audio
 from drum_learning.bagreader import ARM_JOINTS
 from drum_learning.config import build_config
 from drum_learning.kinematics import Description, description_path
@@ -23,7 +23,7 @@ SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "audio_to_motion"
 def loaded(bag_dir: Path, tmp_path_factory) -> inference.LoadedModel:
     out = tmp_path_factory.mktemp("a2m") / "run"
     train.train(build_config({**TINY, "bags": [str(bag_dir)], "cache_dir": str(out.parent / "cache"),
-                              "out_dir": str(out), "threads": 1, "progress": False, "epochs": 1}))
+                              "out_dir": str(out), "threads": 1, "progress": False, "epochs": 1, "tactile": True}))
     return inference.load_model(out / train.LAST)
 
 
@@ -58,3 +58,14 @@ def test_the_node_script_is_runnable_by_rosrun() -> None:
     assert SCRIPT.is_file() and os.access(SCRIPT, os.X_OK)
     assert SCRIPT.read_text().splitlines()[0] == "#!/usr/bin/python3"   # Debian's python: rospy and torch
     assert "from drum_learning.audio_to_motion import main" in SCRIPT.read_text()
+
+
+def test_planner_method_writes_a_tab_of_the_decoded_beats(loaded) -> None:
+    synth = SyntheticTrial(duration_s=2.0)
+    samples = audio_signal(synth, int(2.5 * 44100))
+    text = tab_for_audio(loaded, samples, 44100, threshold=-1.0)     # every local maximum: many beats, thinned
+    rows = [line for line in text.splitlines() if "|" in line]
+    assert "tempo: 400" in text and "grid: 30" in text and rows
+    assert len({len(r) for r in rows}) == 1
+    with pytest.raises(ValueError, match="no beat decoded"):
+        tab_for_audio(loaded, samples, 44100, threshold=1e9)

@@ -228,3 +228,14 @@ def test_sliding_means_and_retrieval_by_hand() -> None:
     np.testing.assert_allclose(cl.retrieval_joints(bank, latent[16:]), joints[16:], atol=1e-12)
     with pytest.raises(cl.ClosedLoopError, match="fewer than a retrieval window"):
         cl.retrieval_joints(bank, latent[:5])
+
+
+def test_tactile_decoder_keeps_one_drum_per_stick_at_a_time() -> None:
+    t = np.arange(50) * 0.02
+    tactile = np.zeros((50, 12), np.float32)
+    tactile[20, 1], tactile[21, 2] = 0.9, 0.6     # HH and CC (both left) 20 ms apart: a confusion, HH wins
+    tactile[21, 0] = 0.7                          # SD (right) at the same time: kept
+    drums = ("SD", "HH", "CC", "RC", "T1", "T2")
+    stick = {"SD": "right", "HH": "left", "CC": "left", "RC": "right", "T1": "left", "T2": "right"}
+    b = cl.beats_from_tactile(tactile, t, drums, stick, cl.DecoderParams(0.3))
+    assert sorted(b.drum.tolist()) == ["HH", "SD"]

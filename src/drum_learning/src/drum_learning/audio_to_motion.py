@@ -2,6 +2,7 @@
 
     rosrun drum_learning audio_to_motion _wav:=FILE _checkpoint:=F [_shift:=0.04] [_smoothing:=0.02]
         [_noise:=0.003] [_wait:=true] [_timeout:=120] [_save:=trajectory.npz]
+    rosrun drum_learning audio_to_motion _wav:=FILE _checkpoint:=F _method:=planner_tactile [_threshold:=0.3]
 
 Reads the WAV (mono or mixed down; sample 0 = the start of the motion), runs the network on its audio alone
 (inference.joint_trajectory_from_audio), turns the generated joint angles into a trajectory within the
@@ -12,6 +13,8 @@ simulator subscribes. With _wait (default true) it waits for /drum_sim/trial_don
 closed_loop.calibration.lag_ms. `_noise` (RMS) is white noise added under the audio, the floor the training
 recordings had (drum_synth's noise_level, 0.003 by default; evaluate.sh reports the dataset's as
 closed_loop.calibration.noise_floor_rms): a noise-free WAV would otherwise be far from anything trained on.
+With _method:=planner_tactile it reads the beats off the network's tactile output instead (threshold and offset:
+closed_loop.calibration.tactile in metrics.json) and has drum_planner play them (/drum_planner/play).
 """
 from __future__ import annotations
 
@@ -48,6 +51,26 @@ def trajectory_for_audio(loaded: inference.LoadedModel, samples: np.ndarray, sam
     return make_trajectory(plan.time_from_start_s, plan.positions, limits, options, plan.joint_names)
 
 
+def tab_for_audio(loaded: inference.LoadedModel, samples: np.ndarray, sample_rate: int, threshold: float,
+                  offset_s: float = 0.0, noise_rms: float = 0.0, seed: int = 0, min_interval_s: float = 0.1) -> str:
+    """"The planner as a decoder": the beats read off the network's tactile output for the desired audio, as a tab
+    for drum_planner (5 ms cells; beats of one stick at least min_interval_s apart)."""
+    from .closed_loop import Beats, DecoderParams, beats_from_tactile, prune_beats, tab_from_beats, with_noise_floor
+    from .kinematics import load_kit
+    if "tactile" not in loaded.modalities:
+        raise ValueError("this network was trained without the tactile modality: use _method:=network")
+    frames = inference.audio_frames(with_noise_floor(samples, noise_rms, seed), sample_rate, loaded.config.features)
+    rec = inference.encode(loaded, audio_logmel=frames.logmel)
+    t = (frames.frame_stamp_ns - frames.frame_stamp_ns[0]) / inference.NS
+    from .kinematics import description_path
+    kit = load_kit(description_path() / "config" / "kit.yaml")
+    beats: Beats = beats_from_tactile(rec.tactile, t, loaded.config.features.drums,
+                                      {d.code: d.stick for d in kit.drums}, DecoderParams(threshold, offset_s))
+    if not len(beats):
+        raise ValueError(f"no contact level of the network reaches the threshold {threshold}: no beat decoded")
+    return tab_from_beats(prune_beats(beats, min_interval_s), "audio_to_motion", float(t[-1]))
+
+
 def limits_from_parameters(get_param: Any, names: Sequence[str]) -> Optional[JointLimits]:
     """The joint limits of a running system from its parameter server (get_param(name, default)); None when it
     does not hold a robot_description."""
@@ -72,18 +95,43 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if not wav or not checkpoint:
         rospy.logfatal("audio_to_motion: set _wav:=FILE.wav and _checkpoint:=CHECKPOINT.pt")
         return 2
+    method = rospy.get_param("~method", "network")
+    if method not in ("network", "planner_tactile"):
+        rospy.logfatal(f"audio_to_motion: _method:={method} is not network or planner_tactile")
+        return 2
     options = TrajectoryOptions(shift_s=float(rospy.get_param("~shift", 0.0)),
                                 smoothing_s=float(rospy.get_param("~smoothing", 0.02)),
                                 rate_hz=float(rospy.get_param("~rate", 100.0)))
+    noise = float(rospy.get_param("~noise", 0.003))
+    done: list = []
+    rospy.Subscriber("/drum_sim/trial_done", TrialDone, done.append, queue_size=1)
     try:
         loaded = inference.load_model(checkpoint)
         samples, rate = read_wav(Path(wav))
-        names = tuple(loaded.config.features.joints)
-        limits = limits_from_parameters(rospy.get_param, names) or Description.find(names).limits
-        traj = trajectory_for_audio(loaded, samples, rate, limits, options, float(rospy.get_param("~noise", 0.003)))
+        if method == "planner_tactile":
+            text = tab_for_audio(loaded, samples, rate, float(rospy.get_param("~threshold", 0.3)),
+                                 float(rospy.get_param("~offset", 0.0)), noise)
+        else:
+            names = tuple(loaded.config.features.joints)
+            limits = limits_from_parameters(rospy.get_param, names) or Description.find(names).limits
+            traj = trajectory_for_audio(loaded, samples, rate, limits, options, noise)
     except Exception as err:  # every failure is reported with the file it is about, and nothing is sent
         rospy.logfatal(f"audio_to_motion: {err}")
         return 1
+    if method == "planner_tactile":
+        from drum_msgs.srv import PlayTab
+        try:
+            rospy.wait_for_service("/drum_planner/play", timeout=float(rospy.get_param("~subscriber_timeout", 30.0)))
+            reply = rospy.ServiceProxy("/drum_planner/play", PlayTab)(tab_text=text, source=f"audio_to_motion {wav}")
+        except (rospy.ROSException, rospy.ServiceException) as err:
+            rospy.logfatal(f"audio_to_motion: /drum_planner/play: {err}")
+            return 1
+        if not reply.ok:
+            rospy.logfatal(f"audio_to_motion: the planner refused the decoded tab: {reply.message}")
+            return 1
+        rospy.loginfo("audio_to_motion: the planner plays %d decoded beat(s) for %s",
+                      sum(c in "gxX" for line in text.splitlines() if "|" in line for c in line.split("|", 1)[1]), wav)
+        return _wait_for_trial(done)
     problems = check_trajectory(traj, limits)
     if problems:
         rospy.logwarn("audio_to_motion: the trajectory bends a limit: %s", "; ".join(problems))
@@ -91,8 +139,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if save:
         np.savez(save, joint_names=np.array(traj.joint_names), time_from_start_s=traj.time_from_start_s,
                  positions=traj.positions, velocities=traj.velocities, accelerations=traj.accelerations)
-    done: list = []
-    rospy.Subscriber("/drum_sim/trial_done", TrialDone, done.append, queue_size=1)
     pub = rospy.Publisher("/drum_sim/joint_trajectory", JointTrajectory, queue_size=1, latch=True)
     deadline = time.monotonic() + float(rospy.get_param("~subscriber_timeout", 30.0))
     while pub.get_num_connections() == 0 and not rospy.is_shutdown():
@@ -101,10 +147,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             return 1
         time.sleep(0.05)
     pub.publish(to_joint_trajectory_msg(traj))
-    rospy.loginfo("audio_to_motion: sent %d points over %.2f s for %s (%d frames of audio at %d Hz, shift %.0f ms)",
+    rospy.loginfo("audio_to_motion: sent %d points over %.2f s for %s (%d samples at %d Hz, shift %.0f ms)",
                   len(traj.time_from_start_s), traj.duration_s, wav, samples.size, rate, options.shift_s * 1e3)
     if not rospy.get_param("~wait", True):
         time.sleep(0.5)   # let the latched message reach its subscribers
+        return 0
+    return _wait_for_trial(done)
+
+
+def _wait_for_trial(done: list) -> int:
+    import rospy
+    if not rospy.get_param("~wait", True):
         return 0
     deadline = time.monotonic() + float(rospy.get_param("~timeout", 120.0))
     while not done and not rospy.is_shutdown():

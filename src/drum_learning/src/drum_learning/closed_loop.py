@@ -252,18 +252,24 @@ def _centroid_time(x: np.ndarray, t: np.ndarray, k: int) -> float:
 
 
 def beats_from_tactile(tactile: np.ndarray, t: np.ndarray, drums: Sequence[str], stick_of: Mapping[str, str],
-                       params: DecoderParams, min_gap_s: float = 0.06) -> Beats:
+                       params: DecoderParams, min_gap_s: float = 0.08) -> Beats:
     """Beats from the network's tactile output (N, 2D): a hit per local maximum of a drum's contact level above
-    the threshold, at the contact-weighted time of its frame and neighbours, as loud as its impact speed."""
+    the threshold, at the contact-weighted time of its frame and neighbours, as loud as its impact speed. A stick
+    strikes one drum at a time: of peaks of one stick closer than min_gap_s, only the highest is kept."""
     d = len(drums)
     dt = float(np.median(np.diff(t)))
-    rows = []
+    gap = max(1, int(round(min_gap_s / dt)))
+    candidates = []     # (level, time, drum, stick, velocity)
     for i, drum in enumerate(drums):
         contact, speed = tactile[:, i], tactile[:, d + i]
-        for k in _peaks(contact, params.threshold, max(1, int(round(min_gap_s / dt)))):
-            rows.append((_centroid_time(contact, t, k) + params.offset_s, drum, stick_of[drum],
-                         float(np.clip(speed[k] / FULL_STRIKE_SPEED, 0.0, 1.0))))
-    return Beats.from_rows(rows)
+        for k in _peaks(contact, params.threshold, gap):
+            candidates.append((float(contact[k]), _centroid_time(contact, t, k) + params.offset_s, drum,
+                               stick_of[drum], float(np.clip(speed[k] / FULL_STRIKE_SPEED, 0.0, 1.0))))
+    kept: List[Tuple[float, str, str, float]] = []
+    for level, time_s, drum, stick, velocity in sorted(candidates, key=lambda c: -c[0]):
+        if all(s != stick or abs(time_s - k) >= min_gap_s for k, _, s, _ in kept):
+            kept.append((time_s, drum, stick, velocity))
+    return Beats.from_rows(kept)
 
 
 @dataclass

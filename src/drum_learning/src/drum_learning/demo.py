@@ -29,10 +29,10 @@ from typing import Any, Dict, List, Optional, Sequence
 
 log = logging.getLogger("drum_learning.demo")
 
-# The network for a 2-core CPU: 24x24 images (the image decoder is most of the cost: 32x32 is 3x slower), 32 mel
-# bands, narrow layers; about 0.3-0.5 s per batch of 16 windows of 32 frames on 2 free cores.
+# The network for a 2-core CPU: 24x24 images (the image decoder is most of the cost: 32x32 is 3x slower), 64 mel
+# bands (32 merge the toms and the snare), narrow layers; about 0.15-0.3 s per batch of 16 windows of 32 frames.
 DEMO_MODEL: Dict[str, Any] = {
-    "image_size": 24, "image_channels": [8, 16, 32], "image_features": 48, "n_mels": 32, "columns_per_frame": 4,
+    "image_size": 24, "image_channels": [8, 16, 32], "image_features": 48, "n_mels": 64, "columns_per_frame": 4,
     "audio_channels": [8, 16], "audio_features": 32, "fusion_hidden": 96, "lstm_hidden": 96, "tactile": True,
     "window": 32, "stride": 16, "batch_size": 16, "lr": 3e-3, "modality_dropout": 0.8, "val_fraction": 0.1,
     "test_fraction": 0.15,
