@@ -1,13 +1,13 @@
 """The learning part of the demo: a default dataset, the LSTM and the BiLSTM networks, their evaluation with the
 closed loop, and the report, all under one folder, on a 2-core CPU in about a quarter of an hour.
 
-    python -m drum_learning.demo --out results/demo [--trials 80] [-j 2] [--train-minutes 3.5] [--tabs 'tabs/*.tab']
+    python -m drum_learning.demo --out results/demo [--trials 80] [-j 2] [--train-minutes 4.5] [--tabs "tabs/*.tab"]
 
 Stages (each resumable: a rerun skips what is complete):
 1. dataset:  scripts/generate_dataset.sh --out OUT/dataset --trials N -j J --seed S   (generated tabs only)
-2. training: the LSTM, then the BiLSTM (tactile as a 4th modality), each for as many epochs as fit in
-             --train-minutes (the first epoch's time decides; --epochs fixes the count) -> OUT/model.pt,
-             OUT/model_bilstm.pt
+2. training: the LSTM and the BiLSTM side by side (one core each; tactile as a 4th modality), each for as many
+             epochs as fit in --train-minutes (the first epoch's time decides; --epochs fixes the count)
+             -> OUT/model.pt, OUT/model_bilstm.pt
 3. evaluation: drum_learning.evaluate -> OUT/metrics.json, OUT/report.md, OUT/fig_*.png; the --tabs tabs are
              never trained on and only played in the closed loop
 4. the headline table, and the time each stage took against its budget.
@@ -25,7 +25,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 log = logging.getLogger("drum_learning.demo")
 
@@ -41,7 +41,7 @@ DEMO_MODEL: Dict[str, Any] = {
     # without that collapse. Contacts are sparse: by their RMS they weigh in the loss like the other modalities.
     "contractive_weight": 1e-4, "tactile_scale": "rms",
 }
-BUDGET_MIN = {"dataset": 4.0, "train_lstm": 3.5, "train_bilstm": 3.5, "evaluate": 5.0}
+BUDGET_MIN = {"dataset": 4.0, "train": 5.0, "evaluate": 5.0}
 
 
 @dataclass
@@ -50,14 +50,15 @@ class DemoOptions:
     trials: int = 80
     jobs: int = 2
     seed: int = 0
-    train_minutes: float = 3.5
+    train_minutes: float = 4.5
     epochs: int = 0                  # 0: as many as fit in train_minutes (at most max_epochs)
-    max_epochs: int = 40
+    max_epochs: int = 60
     tabs: str = "tabs/*.tab"
     heldout_tabs: int = 6
     root: Path = Path(".")
     dataset: Optional[Path] = None   # an existing dataset instead of stage 1
     closed_loop: bool = True
+    model: Optional[Dict[str, Any]] = None   # the training config (default DEMO_MODEL); travels to the trainers
 
 
 def stage(name: str) -> None:
@@ -76,15 +77,50 @@ def run_dataset(o: DemoOptions) -> Path:
     return out
 
 
-def train_model(o: DemoOptions, label: str, bidirectional: bool, dataset: Path) -> Path:
+def fill_cache(o: DemoOptions, dataset: Path) -> None:
+    """Every bag into the trial cache once, before the two trainings read it at the same time."""
+    from . import data
+    from .config import build_config
+    cfg = build_config({**(o.model or DEMO_MODEL), "bags": [str(dataset)]})
+    loaded = data.load_trials([dataset], o.out / "cache", cfg.features, jobs=max(1, o.jobs))
+    log.info("cache: %d trial(s), %d bag(s) skipped", len(loaded.trials), len(loaded.skipped))
+
+
+def _train_process(o: DemoOptions, label: str, bidirectional: bool, dataset: Path) -> None:
+    from . import train
+    train.setup_logging(f"demo {label}")
+    train_model(o, label, bidirectional, dataset, threads=1, progress=False)
+
+
+def train_both(o: DemoOptions, dataset: Path) -> Tuple[Path, Path]:
+    """The LSTM and the BiLSTM side by side, one process and one thread each: on two cores that is faster than
+    one after the other with two threads each (small convolutions scale badly across threads), and each network
+    gets the whole budget."""
+    import multiprocessing as mp
+    fill_cache(o, dataset)
+    ctx = mp.get_context("spawn")
+    procs = {label: ctx.Process(target=_train_process, args=(o, label, bi, dataset))
+             for label, bi in (("lstm", False), ("bilstm", True))}
+    for p in procs.values():
+        p.start()
+    for p in procs.values():
+        p.join()
+    failed = [f"{label} (exit code {p.exitcode})" for label, p in procs.items() if p.exitcode != 0]
+    if failed:
+        raise SystemExit(f"demo: training failed: {', '.join(failed)}; rerun to resume it")
+    return o.out / "model.pt", o.out / "model_bilstm.pt"
+
+
+def train_model(o: DemoOptions, label: str, bidirectional: bool, dataset: Path, threads: int = 0,
+                progress: bool = True) -> Path:
     """Trains (or resumes) one network; returns its best checkpoint, copied to OUT/model[_bilstm].pt."""
     from . import train
     from .config import build_config
 
     out_dir = o.out / "train" / label
-    flat = {**DEMO_MODEL, "bags": [str(dataset)], "cache_dir": str(o.out / "cache"), "out_dir": str(out_dir),
-            "seed": o.seed, "bidirectional": bidirectional, "jobs": max(1, o.jobs), "resume": "auto",
-            "progress": True}
+    flat = {**(o.model or DEMO_MODEL), "bags": [str(dataset)], "cache_dir": str(o.out / "cache"), "out_dir": str(out_dir),
+            "seed": o.seed, "bidirectional": bidirectional, "jobs": 1, "resume": "auto", "threads": threads,
+            "progress": progress}
     epochs = o.epochs
     if not epochs:
         history = _history(out_dir)
@@ -129,9 +165,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--trials", type=int, default=80, help="trials of the dataset (default %(default)s)")
     p.add_argument("-j", "--jobs", type=int, default=2, help="simulator workers and cache readers (default %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="seed of the dataset, the split and the training")
-    p.add_argument("--train-minutes", type=float, default=3.5, help="wall-time budget per network (default %(default)s)")
+    p.add_argument("--train-minutes", type=float, default=4.5, help="wall-time budget of each network, both training at once (default %(default)s)")
     p.add_argument("--epochs", type=int, default=0, help="fixed epochs per network (default: what fits the budget)")
-    p.add_argument("--max-epochs", type=int, default=40, help="at most this many epochs (default %(default)s)")
+    p.add_argument("--max-epochs", type=int, default=60, help="at most this many epochs (default %(default)s)")
     p.add_argument("--tabs", default="tabs/*.tab", help="tabs never trained on, played in the closed loop ('' none)")
     p.add_argument("--heldout-tabs", type=int, default=6, help="closed loop on this many held-out tabs (default %(default)s)")
     p.add_argument("--dataset", type=Path, help="use this dataset folder instead of generating one (stage 1)")
@@ -142,7 +178,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     for h in logging.getLogger("drum_learning").handlers:
         h.setFormatter(logging.Formatter("[demo] %(message)s"))
     o = DemoOptions(a.out, a.trials, a.jobs, a.seed, a.train_minutes, a.epochs, a.max_epochs, a.tabs, a.heldout_tabs,
-                    dataset=a.dataset, closed_loop=not a.no_closed_loop)
+                    dataset=a.dataset, closed_loop=not a.no_closed_loop, model=dict(DEMO_MODEL))
     o.out.mkdir(parents=True, exist_ok=True)
     took: Dict[str, float] = {}
     t0 = time.monotonic()
@@ -153,13 +189,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         stage(f"1/3 dataset: {o.trials} trials with {o.jobs} worker(s) -> {o.out / 'dataset'}")
         dataset = run_dataset(o)
     took["dataset"] = time.monotonic() - t0
-    stage("2/3 training: LSTM, then BiLSTM (image + audio + joints + tactile)")
+    stage(f"2/3 training: the LSTM and the BiLSTM side by side (image + audio + joints + tactile), "
+          f"{o.epochs or f'{o.train_minutes:g} minutes'} each")
     t = time.monotonic()
-    lstm = train_model(o, "lstm", False, dataset)
-    took["train_lstm"] = time.monotonic() - t
-    t = time.monotonic()
-    bilstm = train_model(o, "bilstm", True, dataset)
-    took["train_bilstm"] = time.monotonic() - t
+    lstm, bilstm = train_both(o, dataset)
+    took["train"] = time.monotonic() - t
     stage("3/3 evaluation: reconstruction, retrieval, the closed loop, the report")
     t = time.monotonic()
     try:
