@@ -209,9 +209,22 @@ def fig_lstm_vs_bilstm(out: Path, result: Dict[str, Any]) -> Optional[str]:
         axes[1].axhline(0.9, color="grey", ls=":", lw=0.8)
         axes[1].set(ylabel="onset F1 at 50 ms", title="closed loop from audio, held-out tabs")
         axes[1].legend()
-    else:
-        axes[1].text(0.5, 0.5, "closed loop not run", ha="center", va="center", transform=axes[1].transAxes)
-        axes[1].set_axis_off()
+    else:   # without the simulator: the offline decoding of the held-out recordings' audio
+        dec = result.get("decoding", {})
+        kinds = sorted({k.split("/", 2)[2] for k in dec if k.count("/") >= 2 and k.split("/")[1] == "audio"})
+        if kinds:
+            x = np.arange(len(kinds))
+            for i, label in enumerate(labels):
+                vals = [dec.get(f"{label}/audio/{k}", {}).get("onset_f1_50ms", np.nan) for k in kinds]
+                axes[1].bar(x + (i - (len(labels) - 1) / 2) * width, vals, width, label=label, color=f"C{i}")
+            axes[1].set_xticks(x, [k.replace(" (", "\n(") for k in kinds], fontsize=7)
+            axes[1].set_ylim(0, 1.05)
+            axes[1].set(ylabel="onset F1 at 50 ms",
+                        title="from audio without the simulator (closed loop not run)")
+            axes[1].legend()
+        else:
+            axes[1].text(0.5, 0.5, "closed loop not run", ha="center", va="center", transform=axes[1].transAxes)
+            axes[1].set_axis_off()
     fig.suptitle("LSTM vs BiLSTM", fontsize=11)
     fig.tight_layout()
     return save(fig, out / "fig_lstm_vs_bilstm.png")
