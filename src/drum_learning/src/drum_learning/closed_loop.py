@@ -544,10 +544,19 @@ def _run_job(worker: Any, job: SimJob, bag_dir: Path) -> SimResult:
     return result
 
 
+WORKER_FACTORY = "drum_learning.rosworker:DrumWorker"
+
+
+def _load_factory(spec: str) -> Any:
+    import importlib
+    module, _, name = spec.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
 def _sim_worker(wid: int, jobs: "mp.Queue", results: "mp.Queue", bag_dir: str, log_dir: str, seed: int,
-                overrides: Dict[str, Any]) -> None:
-    from .rosworker import DrumWorker, WorkerError
-    worker = DrumWorker(Path(log_dir) / f"worker{wid}", overrides, seed=seed)
+                overrides: Dict[str, Any], factory: str = WORKER_FACTORY) -> None:
+    from .rosworker import WorkerError
+    worker = _load_factory(factory)(Path(log_dir) / f"worker{wid}", overrides, seed=seed)
     try:
         worker.start()
         results.put(("ready", wid, None))
@@ -559,7 +568,11 @@ def _sim_worker(wid: int, jobs: "mp.Queue", results: "mp.Queue", bag_dir: str, l
             try:
                 results.put(("done", wid, _run_job(worker, job, Path(bag_dir))))
             except WorkerError as err:
-                alive = all(p.alive() for p in worker.processes)
+                try:
+                    worker.check_alive()
+                    alive = True
+                except WorkerError:
+                    alive = False
                 results.put(("done", wid, SimResult(job.name, False, f"{'refused' if alive else 'worker'}: {err}")))
                 if not alive:
                     break     # a node died: this process (and its rospy) ends, the pool starts a fresh one
@@ -571,9 +584,11 @@ def _sim_worker(wid: int, jobs: "mp.Queue", results: "mp.Queue", bag_dir: str, l
 
 
 def run_jobs(jobs: Sequence[SimJob], out_dir: Path, workers: int = 1, seed: int = 0,
-             overrides: Optional[Dict[str, Any]] = None, progress: bool = True, retries: int = 1) -> Dict[str, SimResult]:
+             overrides: Optional[Dict[str, Any]] = None, progress: bool = True, retries: int = 1,
+             factory: str = WORKER_FACTORY) -> Dict[str, SimResult]:
     """Plays every job on `workers` DrumWorkers, each in its own process (rospy: one master per process).
-    A job whose worker died is retried once on a fresh worker; a worker that cannot start fails the run."""
+    A job whose worker died is retried once on a fresh worker; a worker that cannot start fails the run.
+    `factory` ("module:Class") makes the workers (a stand-in in the tests)."""
     from tqdm import tqdm
 
     bag_dir, log_dir = out_dir / "bags", out_dir / "logs"
@@ -593,7 +608,7 @@ def run_jobs(jobs: Sequence[SimJob], out_dir: Path, workers: int = 1, seed: int 
 
     def spawn(w: int) -> None:
         procs[w] = ctx.Process(target=_sim_worker, args=(w, job_q, res_q, str(bag_dir), str(log_dir), seed,
-                                                          dict(overrides or {})), daemon=True)
+                                                          dict(overrides or {}), factory), daemon=True)
         procs[w].start()
         running[w] = None
 
