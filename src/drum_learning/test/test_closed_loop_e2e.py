@@ -1,7 +1,7 @@
 """The closed loop on one short tab, end to end with the real nodes (skipped, saying which are missing, until
 they are built): the planner's own trial; the same motion replayed as a raw trajectory through
 DrumWorker.play_trajectory strikes the same beats; the network's motion from the tab's desired audio
-(synth_score) runs through the simulator worker pool and is scored; evaluate.sh's closed loop on the tab."""
+(synth_score) runs through the simulator worker pool and is scored; the whole evaluation with the real tools."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -11,7 +11,7 @@ import pytest
 
 from conftest import TINY
 from drum_learning import closed_loop as cl
-from drum_learning import inference, train
+from drum_learning import evaluate, inference, train
 from drum_learning.bagreader import ARM_JOINTS
 from drum_learning.config import build_config
 from drum_learning.kinematics import Description
@@ -81,3 +81,24 @@ def test_audio_to_motion_to_hits(bag_dir: Path, work: Path) -> None:
     score = cl.score_beats(reference, results["decoded"].hits)
     assert score.onset_f1_20ms == 1.0, score                   # a tab written from the beats plays them
     assert np.isfinite(cl.score_beats(reference, results["network"].hits).onset_f1_50ms)
+
+
+def test_evaluate_closes_the_loop(bag_dir: Path, work: Path) -> None:
+    """The whole evaluation with the real tools on the synthetic dataset (a meaningless network, real plumbing):
+    the held-out tab written back from its score, short.tab recorded by the planner for its video, every method
+    from audio and video through the simulator pool, scored, reported."""
+    out = work / "eval_model"
+    train.train(build_config({**TINY, "bags": [str(bag_dir)], "cache_dir": str(work / "cache"), "out_dir": str(out),
+                              "threads": 1, "progress": False, "epochs": 1, "tactile": True, "test_tabs": ["Fill C"],
+                              "val_tabs": ["Rock B"]}))
+    opts = evaluate.EvalOptions(checkpoint=out / train.LAST, data=[bag_dir], out=work / "eval", tabs=[TAB],
+                                cache_dir=work / "cache", jobs=2, progress=False, max_heldout_tabs=1)
+    m = evaluate.evaluate(opts)
+    c = m["closed_loop"]
+    assert "skipped" not in c
+    assert c["oracle_planner"]["unseen_tabs"]["onset_f1_20ms"] == 1.0        # the planner plays short.tab
+    assert {t["input"] for t in c["trials"]} == {"audio", "video"}
+    assert all(t["ok"] or t["message"] for t in c["trials"])
+    ran = [t for t in c["trials"] if t["ok"]]
+    assert ran and {t["method"] for t in ran} >= {"network", "retrieval"}
+    assert c["audio"]["onset_f1_50ms"] is not None and (work / "eval" / "report.md").is_file()

@@ -52,9 +52,10 @@ class FakeTools(evaluate.Tools):
     """drum_tab, synth_score and the simulator, stood in for: the 'simulator' strikes the tab it is given, or the
     reference beats 5 ms late for a raw trajectory."""
 
-    def __init__(self, audio_of: Dict[str, data.Trial]):
+    def __init__(self, audio_of: Dict[str, data.Trial], recording: Path = None):
         super().__init__(progress=False)
         self.audio_of = audio_of
+        self.recording = recording      # the bag a planner trial of an unseen tab "records"
         self.jobs_seen: List[SimJob] = []
         self.references: Dict[str, Beats] = {}
 
@@ -79,10 +80,11 @@ class FakeTools(evaluate.Tools):
         for j in jobs:
             if j.kind == "tab":
                 hits = parse_tab(j.tab_text)
-                out[j.name] = SimResult(j.name, True, hits=hits)
+                out[j.name] = SimResult(j.name, True, hits=hits,
+                                        bag=str(self.recording) if j.name.endswith("__planner") else "")
             else:
                 case = j.name.split("__")[0]
-                ref = self.references[case]
+                ref = self.references.get(case) or self.references[case.replace("unseen_", "", 1)]
                 hits = Beats(ref.time_s + 0.005, ref.drum, ref.stick, ref.velocity)
                 out[j.name] = SimResult(j.name, True, hits=hits, joint_time_s=j.trajectory.time_from_start_s,
                                         joint_position=j.trajectory.positions)
@@ -92,10 +94,13 @@ class FakeTools(evaluate.Tools):
 def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path, tmp_path: Path, good_bags) -> None:
     loaded = evaluate.inference.load_model(checkpoints["lstm"])
     fill_c = data.load_trial(good_bags["Fill C"], None, loaded.config.features)
-    tools = FakeTools({"heldout_Fill_C": fill_c})
+    unseen = tmp_path / "never_seen.tab"      # a tab the network never saw: planner-recorded for its video
+    unseen.write_text(cl.tab_from_beats(Beats.from_rows([(0.3, "SD", "right", 0.7), (0.6, "HH", "left", 1.0)]),
+                                        "Never seen", 1.0))
+    tools = FakeTools({"heldout_Fill_C": fill_c, "never_seen": fill_c}, recording=good_bags["Rock A"])
     opts = evaluate.EvalOptions(checkpoint=checkpoints["lstm"], data=[bag_dir], out=tmp_path / "eval",
                                 bilstm_checkpoint=checkpoints["bilstm"], cache_dir=tmp_path / "cache", jobs=1,
-                                progress=False, threads=1)
+                                progress=False, threads=1, tabs=[unseen])
     result = evaluate.evaluate(opts, tools)
     out = tmp_path / "eval"
     m = json.loads((out / "metrics.json").read_text())
@@ -121,8 +126,12 @@ def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path
     for j in tools.jobs_seen:
         if j.kind == "trajectory":
             assert cl.limits_ok(j.trajectory, cl.Description.find(cl.ARM_JOINTS)) == []
-    # the oracle is the held-out recording's own hits against its score
+    # the oracle is the held-out recording's own hits against its score, and the planner's trial of the unseen tab
     assert m["closed_loop"]["oracle_planner"]["heldout"]["onset_f1_50ms"] == 1.0
+    assert m["closed_loop"]["oracle_planner"]["unseen_tabs"]["onset_f1_50ms"] == 1.0
+    assert methods["lstm/network"]["unseen_tabs"]["onset_f1_50ms"] == 1.0
+    assert "unseen_tabs" in m["closed_loop"]["video"]["methods"]["lstm/network"]   # its recording gave the video
+    assert {c["kind"] for c in m["closed_loop"]["cases"]} == {"heldout", "unseen"}
     report = (out / "report.md").read_text()
     assert "## Headline" in report and "## Reconstruction" in report and "LSTM vs BiLSTM" in report
     for fig in ("fig_reconstructions.png", "fig_joint_trajectories.png", "fig_timing_errors.png",
