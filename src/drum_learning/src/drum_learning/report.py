@@ -335,23 +335,27 @@ def _f(x: Any, digits: int = 3) -> str:
     return str(x)
 
 
+def _cl_cells(held: Optional[Dict[str, Any]], unseen: Optional[Dict[str, Any]]) -> List[str]:
+    h = held or {}
+    u = unseen or {}
+    return [_f(h.get("onset_f1_50ms")), _f(h.get("onset_f1_20ms")), _f(h.get("right_drum_accuracy")),
+            _f(h.get("mean_timing_error_ms"), 1), f"{h['beats']}/{h['hits']}" if h else "–",
+            _f(u.get("onset_f1_50ms")), _f(u.get("onset_f1_20ms"))]
+
+
 def closed_loop_rows(result: Dict[str, Any]) -> List[List[str]]:
+    """One row per input and method: held-out tabs (F1s, right drum, timing, beats/hits), then the unseen tabs."""
     cl = result.get("closed_loop", {})
     rows = []
     for input_name in ("audio", "video"):
         for method, v in sorted(cl.get(input_name, {}).get("methods", {}).items()):
-            for kind in ("heldout", "unseen_tabs"):
-                s = v.get(kind)
-                if not s:
-                    continue
-                best = "**" if method == cl[input_name].get("best_method") and kind == "heldout" else ""
-                rows.append([f"{best}{input_name} → {method}{best}", kind, _f(s["onset_f1_50ms"]),
-                             _f(s["onset_f1_20ms"]), _f(s["right_drum_accuracy"]), _f(s["mean_timing_error_ms"], 1),
-                             f"{s['beats']}/{s['hits']}"])
-    for kind, s in cl.get("oracle_planner", {}).items():
-        if s.get("beats"):
-            rows.append(["planner playing the tab (reference)", kind, _f(s["onset_f1_50ms"]), _f(s["onset_f1_20ms"]),
-                         _f(s["right_drum_accuracy"]), _f(s["mean_timing_error_ms"], 1), f"{s['beats']}/{s['hits']}"])
+            best = "**" if method == cl[input_name].get("best_method") else ""
+            rows.append([f"{best}{input_name} → {method}{best}"] + _cl_cells(v.get("heldout"), v.get("unseen_tabs")))
+    oracle = cl.get("oracle_planner", {})
+    if oracle:
+        rows.append(["planner playing the tab (reference)"] + _cl_cells(
+            oracle.get("heldout") if oracle.get("heldout", {}).get("beats") else None,
+            oracle.get("unseen_tabs") if oracle.get("unseen_tabs", {}).get("beats") else None))
     return rows
 
 
@@ -379,7 +383,8 @@ def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     return "\n".join(lines)
 
 
-CL_HEADER = ["closed loop", "tabs", "F1@50ms", "F1@20ms", "right drum", "mean abs err (ms)", "beats/hits"]
+CL_HEADER = ["closed loop", "F1@50ms", "F1@20ms", "right drum", "mean abs err (ms)", "beats/hits",
+             "unseen F1@50ms", "unseen F1@20ms"]
 
 
 def headline_table(result: Dict[str, Any]) -> str:
@@ -439,7 +444,9 @@ def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) ->
                f"{_f(a.get('mean_timing_error_ms'), 1)} ms (best method: `{a.get('best_method')}`, held-out tabs)",
                f"- **video → motion → simulator**: onset F1 at 50 ms **{_f(v.get('onset_f1_50ms'))}**, at 20 ms "
                f"{_f(v.get('onset_f1_20ms'))} (best method: `{v.get('best_method')}`)", ""]
-        md += [markdown_table(CL_HEADER, closed_loop_rows(result)), ""]
+        md += ["Held-out tabs of the dataset (the first five columns) and tabs never trained on (`--tabs`, the last "
+               "two); the best method on the held-out tabs in bold.", "",
+               markdown_table(CL_HEADER, closed_loop_rows(result)), ""]
         md += ["Methods: `network` the generated joint angles (smoothed, shifted by the network's lag, limited); "
                "`retrieval` the recorded joints of the nearest training windows in the learned space; "
                "`planner_tactile` / `planner_kinematics` beats decoded from the network's tactile output / from the "
