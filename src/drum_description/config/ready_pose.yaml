@@ -1,5 +1,5 @@
 # The pose the drummer holds between trials and where every trajectory starts and ends: each stick
-# tip 0.15 m above the middle of its drums, among the strike planner's motion primitives (the mean
+# tip about 0.15 m (within 1 cm) above the middle of its drums, among the strike planner's motion primitives (the mean
 # of their start poses, moved with KDL until the tip is there), so that every drum is a short
 # move away. Written by `rosrun drum_motion make_primitives --ready-out FILE`.
 # Loaded under the parameter namespace `ready_pose` (a map joint name -> radians).

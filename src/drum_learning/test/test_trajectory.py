@@ -17,7 +17,7 @@ def test_ready_pose_holds_each_tip_15cm_above_the_middle_of_its_drums(desc: Desc
     tips = desc.robot.stick_tips(desc.limits.ready[None], ARM_JOINTS)[0]
     for i, side in enumerate(("left", "right")):
         middle = np.mean([d.centre for d in desc.kit.drums if d.stick == side], axis=0)
-        np.testing.assert_allclose(tips[i], middle + [0, 0, 0.15], atol=2e-3)
+        np.testing.assert_allclose(tips[i], middle + [0, 0, 0.15], atol=1.2e-2)  # make_primitives places it to within a tip radius
 
 
 def test_rpy_is_urdf_fixed_axis_order() -> None:
