@@ -12,7 +12,7 @@ APT_PACKAGES=(
   libstd-msgs-dev python3-std-msgs libgeometry-msgs-dev python3-geometry-msgs
   libsensor-msgs-dev python3-sensor-msgs libtrajectory-msgs-dev python3-trajectory-msgs
   libros-rosgraph-msgs-dev python3-rosgraph-msgs libtf2-ros-dev python3-tf2-ros libtf2-msgs-dev python3-tf2-msgs
-  librosbag-dev libroslib-dev python3-rosbag python3-rospy python3-roslaunch python3-rosmaster python3-rostopic
+  librosbag-dev python3-rosbag python3-rospy python3-roslaunch python3-rosmaster python3-rostopic
   python3-rosnode python3-rosparam rosout rosbash ros-robot-state-publisher
   libgtest-dev librostest-dev python3-rostest python3-pytest libtopic-tools-dev
   liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev liburdfdom-tools libyaml-cpp-dev
@@ -25,7 +25,7 @@ PIP_PACKAGES=(rosbags==0.11.9)
 install_debian_packages() {
   local missing=()
   mapfile -t missing < <(dpkg-query -W -f='${db:Status-Status} ${Package}\n' "${APT_PACKAGES[@]}" 2>/dev/null \
-    | awk '$1 == "installed" {print $2}' | sort | comm -13 - <(printf '%s\n' "${APT_PACKAGES[@]}" | sort))
+    | awk '$1 == "installed" {print $2}' | sort -u | comm -13 - <(printf '%s\n' "${APT_PACKAGES[@]}" | sort -u))
   [ ${#missing[@]} -eq 0 ] && return 0
   [ "$(id -u)" -eq 0 ] || drumsim_die "missing Debian packages (run as root to install): ${missing[*]}"
   drumsim_log "installing ${#missing[@]} Debian packages: ${missing[*]}"
