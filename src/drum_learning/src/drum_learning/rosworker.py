@@ -255,26 +255,32 @@ class DrumWorker:
                     raise WorkerError(f"{service} did not come up within {timeout_s:.0f} s")
 
     def _wait_for_connections(self, node: str, topics: List[str], timeout_s: float) -> None:
-        import rosgraph
-        import rosnode
-        from xmlrpc.client import ServerProxy
-        master = rosgraph.Master("/drum_worker", master_uri=self.env["ROS_MASTER_URI"])
-        deadline = time.monotonic() + timeout_s
-        while True:
-            self.check_alive()
-            try:
-                info = ServerProxy(rosnode.get_api_uri(master, node, skip_cache=True)).getBusInfo("/drum_worker")
-                connected = {c[4] for c in info[2] if c[5]}  # (id, peer, direction, transport, topic, connected)
-            except Exception:
-                connected = set()
-            if all(t in connected for t in topics):
-                return
-            if time.monotonic() > deadline:
-                raise WorkerError(f"{node} did not connect to {' '.join(topics)} within {timeout_s:.0f} s")
-            time.sleep(0.05)
+        wait_for_connections(self.env["ROS_MASTER_URI"], node, topics, timeout_s, alive=self.check_alive)
 
     def _upload_params(self) -> None:
         upload_parameters(self.env["ROS_MASTER_URI"], drum_parameters(self.seed, self.overrides, one_trial=False))
+
+
+def wait_for_connections(master_uri: str, node: str, topics: List[str], timeout_s: float,
+                         alive=lambda: None) -> None:
+    """Until `node` has a live connection on every one of `topics` (its bus info, as rosnode info shows)."""
+    import rosgraph
+    import rosnode
+    from xmlrpc.client import ServerProxy
+    master = rosgraph.Master("/drumsim_wait", master_uri=master_uri)
+    deadline = time.monotonic() + timeout_s
+    while True:
+        alive()
+        try:
+            info = ServerProxy(rosnode.get_api_uri(master, node, skip_cache=True)).getBusInfo("/drumsim_wait")
+            connected = {c[4] for c in info[2] if c[5]}  # (id, peer, direction, transport, topic, connected)
+        except Exception:
+            connected = set()
+        if all(t in connected for t in topics):
+            return
+        if time.monotonic() > deadline:
+            raise WorkerError(f"{node} did not connect to {' '.join(topics)} within {timeout_s:.0f} s")
+        time.sleep(0.05)
 
 
 def drum_parameters(seed: int, overrides: Mapping[str, Any], one_trial: bool) -> Dict[str, Any]:
@@ -325,7 +331,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument("--master", required=True, help="ROS master URI, e.g. http://127.0.0.1:11411")
     parser.add_argument("--seed", type=int, default=0, help="noise seed of the synth (default 0)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="override (repeatable)")
+    parser.add_argument("--wait-for-connection", nargs=2, metavar=("NODE", "TOPIC"),
+                        help="instead: wait until NODE has a live connection on TOPIC (e.g. /drum_synth /drum/audio)")
     args = parser.parse_args(argv)
+    if args.wait_for_connection:
+        wait_for_connections(args.master, args.wait_for_connection[0], [args.wait_for_connection[1]], 30.0)
+        return 0
     upload_parameters(args.master, drum_parameters(args.seed, parse_overrides(args.param), one_trial=True))
     return 0
 
