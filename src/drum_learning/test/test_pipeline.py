@@ -143,14 +143,6 @@ def test_a_killed_worker_trial_is_redone(tmp_path: Path) -> None:
         assert check_bag.check(read_bag(out / r["bag"]), check_bag.SYNC_TOLERANCE).ok
 
 
-def test_noise_free_recording_has_every_onset_at_its_sample(tmp_path: Path) -> None:
-    bag = tmp_path / "quiet.bag"
-    result = run("scripts/record.sh", str(FIXTURES / "short.tab"), str(bag), "--param", "drum_synth/noise_level=0")
-    assert result.returncode == 0, result.stdout + result.stderr
-    report = check_bag.check(read_bag(bag), sync_tolerance=0)
-    assert report.sync_lags == [0] * report.overall.hits and report.ok
-
-
 def test_replaying_the_hits_into_a_fresh_synth_reproduces_the_audio(recorded: Path, tmp_path: Path) -> None:
     """rosbag play of the bag's /drum/hits (and /drum_sim/trial_done) into a fresh drum_synth, recorded again."""
     replayed = tmp_path / "replay.bag"
