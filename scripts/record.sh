@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # One trial to a verified rosbag:
-#   scripts/record.sh TAB OUT.bag [--seed N] [--param name=value ...]
+#   scripts/record.sh TAB OUT.bag [--seed N] [--timeout S] [--param name=value ...]
 # Starts a private roscore on a free port bound to 127.0.0.1, loads the description and every node's config
 # (with use_sim_time), starts rosbag record of every SPEC topic, drum_synth, drum_sim and drum_planner, waits
 # for the trial, stops every process it started (by PID), checks the bag and only then renames
 # OUT.bag.partial to OUT.bag. A bad tab fails before anything starts; any node dying fails the run.
 # --param takes a parameter path, e.g. drum_sim/camera/width=120 or drum_synth/noise_level=0.
+# --timeout: wall-clock seconds the trial may take once the simulator starts (default 120); past it the
+# run fails with the nodes' logs.
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 
@@ -16,10 +18,11 @@ shift 2
 # rosbag record subscribes with a queue of 100 messages per topic, which an unpaced simulator (30x or more)
 # overflows on a busy machine: by default the trial is paced at 4x real time (a 3 s trial then takes less
 # than the start-up of the nodes). The dataset generator's own recorder has no such limit.
-seed=0 params=(--param drum_sim/real_time_factor=4)
+seed=0 timeout_s=120 params=(--param drum_sim/real_time_factor=4)
 while [ $# -gt 0 ]; do
   case $1 in
     --seed) seed=${2:?--seed needs a value}; shift 2 ;;
+    --timeout) timeout_s=${2:?--timeout needs seconds}; shift 2 ;;
     --param) params+=(--param "${2:?--param needs name=value}"); shift 2 ;;
     -h|--help) usage ;;
     *) drumsim_die "unknown option '$1'" ;;
@@ -43,7 +46,8 @@ pids=() names=()
 start() {  # start NAME CMD...: in its own process group, logged to $logs/NAME.log
   local name=$1
   shift
-  setsid "$@" > "$logs/$name.log" 2>&1 < /dev/null &
+  # Line-buffered, so that a log read after a failure holds everything the node printed.
+  PYTHONUNBUFFERED=1 setsid stdbuf -oL -eL "$@" > "$logs/$name.log" 2>&1 < /dev/null &
   pids+=($!)
   names+=("$name")
 }
@@ -99,7 +103,9 @@ start drum_sim rosrun drum_sim_ode drum_sim __name:=drum_sim
 sim_pid=${pids[-1]}
 
 drumsim_log "recording $tab (master on port $port, logs in $logs)"
+deadline=$((SECONDS + timeout_s))
 while kill -0 "$sim_pid" 2>/dev/null; do
+  [ "$SECONDS" -le "$deadline" ] || fail "the trial did not finish within $timeout_s s of wall time"
   for i in "${!pids[@]}"; do
     kill -0 "${pids[i]}" 2>/dev/null || [ "${pids[i]}" = "$sim_pid" ] || fail "${names[i]} died during the trial"
   done

@@ -32,7 +32,21 @@ FIXTURES = Path(__file__).resolve().parent / "fixtures"
 
 
 def run(*argv: str, timeout: float = 180) -> subprocess.CompletedProcess:
-    return subprocess.run(list(argv), cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    """The command in a session of its own: on a timeout its whole process group goes, not only its shell
+    (a roscore or node left over would fail every later test's "no process left behind")."""
+    proc = subprocess.Popen(list(argv), cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            out, err = proc.communicate(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            out, err = proc.communicate()
+        pytest.fail(f"{' '.join(argv)} did not finish within {timeout:.0f} s:\n{out}\n{err}")
+    return subprocess.CompletedProcess(list(argv), proc.returncode, out, err)
 
 
 def ros_processes() -> List[str]:
@@ -143,6 +157,15 @@ def test_a_killed_worker_trial_is_redone(tmp_path: Path) -> None:
         assert check_bag.check(read_bag(out / r["bag"]), check_bag.SYNC_TOLERANCE).ok
 
 
+def test_noise_free_recording_has_every_onset_at_its_sample(tmp_path: Path) -> None:
+    bag = tmp_path / "quiet.bag"
+    result = run("scripts/record.sh", str(FIXTURES / "short.tab"), str(bag), "--param", "drum_synth/noise_level=0")
+    assert result.returncode == 0, result.stdout + result.stderr
+    report = check_bag.check(read_bag(bag), sync_tolerance=0)
+    assert report.sync_lags == [0] * report.overall.hits and report.ok
+    assert not ros_processes()
+
+
 def test_replaying_the_hits_into_a_fresh_synth_reproduces_the_audio(recorded: Path, tmp_path: Path) -> None:
     """rosbag play of the bag's /drum/hits (and /drum_sim/trial_done) into a fresh drum_synth, recorded again."""
     replayed = tmp_path / "replay.bag"
@@ -159,12 +182,12 @@ until rosparam list > /dev/null 2>&1; do sleep 0.1; done
 python -m drum_learning.rosworker --master $ROS_MASTER_URI --seed 3
 rosrun rosbag record -O {replayed} /drum/audio __name:=replay_recorder > {tmp_path}/rec.log 2>&1 & rec=$!
 rosrun drum_audio drum_synth __name:=drum_synth > {tmp_path}/synth.log 2>&1 & synth=$!
-sleep 2
-rosbag play --quiet --clock --topics /drum/hits /drum_sim/trial_done --bags {recorded} -r 5
+python -m drum_learning.rosworker --master $ROS_MASTER_URI --wait-for-connection /drum_synth /drum/audio
+rosbag play --quiet --clock --wait-for-subscribers --topics /drum/hits /drum_sim/trial_done --bags {recorded} -r 5
 sleep 1
 kill -INT -- -$rec; wait $rec || true
 """
-    result = subprocess.run(["bash", "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    result = run("bash", "-c", script, timeout=120)
     assert replayed.is_file(), result.stdout + result.stderr
     original = read_bag(recorded).audio
     with rosbag.Bag(str(replayed)) as bag:

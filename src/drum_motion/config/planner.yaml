@@ -34,7 +34,8 @@ transition_time: 0.6
 # Read by drum_planner itself:
 # primitives: the motion primitives file; empty: drum_motion's config/primitives.yaml.
 primitives: ""
-# wait_timeout: wall-clock seconds to wait for /clock and for the simulator's subscription to
-#   /drum_sim/joint_trajectory before giving up on a tab (the node exits 1, the service answers ok=false).
+# wait_timeout: wall-clock seconds to wait for the simulator's /clock before giving up on a tab (the node
+#   exits 1, the service answers ok=false). The trajectory is latched: a simulator that subscribes late
+#   still gets it.
 wait_timeout: 30.0
 # tab (not set here): `rosrun drum_motion drum_planner _tab:=FILE` plays FILE once at start-up.

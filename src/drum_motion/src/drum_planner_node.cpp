@@ -3,8 +3,11 @@
 //
 // Reads robot_description, kit_description, ready_pose/<joint>, joint_limits/<joint>/max_acceleration
 // and its private parameters (config/planner.yaml). Publishes the latched drum_msgs/Score on
-// /drum/score and the trajectory of both arms on /drum_sim/joint_trajectory, stamped at the (paused)
-// sim time T read from /clock; every Beat is stamped T + its tab time.
+// /drum/score and the latched trajectory of both arms on /drum_sim/joint_trajectory, stamped at the
+// (paused) sim time T read from /clock; every Beat is stamped T + its tab time.
+// Latched because the simulator's /clock can reach the planner before the simulator's subscription
+// to the trajectory is connected: a plain publisher lost the trial now and then (and counting
+// subscribers does not help: rosbag record subscribes to the trajectory too).
 //   ~tab FILE   play that tab once at start-up, as soon as the simulator subscribes; a bad or
 //               infeasible tab is printed and the node exits 1 before publishing anything.
 //   ~play       drum_msgs/PlayTab service: plan and publish a tab given as text (trial after trial).
@@ -14,7 +17,7 @@
 
 #include <ros/package.h>
 #include <ros/ros.h>
-#include <ros/topic.h>
+#include <ros/callback_queue.h>
 #include <rosgraph_msgs/Clock.h>
 #include <trajectory_msgs/JointTrajectory.h>
 
@@ -62,17 +65,16 @@ public:
     planner_ = std::make_unique<StrikePlanner>(model, MotionPrimitives::fromFile(primitives), params);
 
     score_pub_ = node_.advertise<drum_msgs::Score>("/drum/score", 1, true);
-    trajectory_pub_ = node_.advertise<trajectory_msgs::JointTrajectory>("/drum_sim/joint_trajectory", 1);
+    trajectory_pub_ = node_.advertise<trajectory_msgs::JointTrajectory>("/drum_sim/joint_trajectory", 1, true);
     service_ = private_.advertiseService("play", &PlannerNode::play, this);
   }
 
-  // Plans, then publishes once the simulator listens; throws what the parser or planner says.
+  // Plans, then publishes at the simulator's paused time; throws what the parser or planner says.
   std::pair<ros::Time, double> playText(const std::string& text, const std::string& source)
   {
     const Tab tab = parseTab(text, source, planner_->model().kit());
     const StrikePlan plan = planner_->plan(tab);
     std::lock_guard<std::mutex> lock(publishing_);
-    waitForSubscriber();
     const ros::Time start = currentTime();
     score_pub_.publish(scoreOf(tab, start));
     trajectory_pub_.publish(trajectoryOf(plan, start));
@@ -111,27 +113,27 @@ private:
     return true;
   }
 
-  void waitForSubscriber()
-  {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wait_timeout_);
-    while (trajectory_pub_.getNumSubscribers() == 0)
-    {
-      if (!ros::ok() || ros::WallTime::now() > deadline)
-        throw std::runtime_error("nobody subscribes to /drum_sim/joint_trajectory (is drum_sim running?)");
-      ros::WallDuration(0.01).sleep();
-    }
-  }
-
   // The sim time now: with /use_sim_time, the next /clock (the simulator holds it still while it waits
-  // for a trajectory, and may sit at 0, which ros::Time::isValid would not accept).
+  // for a trajectory, and may sit at 0, which ros::Time::isValid would not accept). The wait is in wall
+  // time: ros::topic::waitForMessage counts its timeout in sim time, which stands still.
   ros::Time currentTime()
   {
     if (!ros::Time::isSimTime())
       return ros::Time::now();
-    const auto clock =
-        ros::topic::waitForMessage<rosgraph_msgs::Clock>("/clock", node_, ros::Duration(wait_timeout_));
-    if (!clock)
-      throw std::runtime_error("no /clock within " + std::to_string(wait_timeout_) + " s (is drum_sim running?)");
+    ros::CallbackQueue queue;
+    ros::NodeHandle handle(node_);
+    handle.setCallbackQueue(&queue);
+    rosgraph_msgs::ClockConstPtr clock;
+    ros::Subscriber sub =
+        handle.subscribe<rosgraph_msgs::Clock>("/clock", 1, [&](const rosgraph_msgs::ClockConstPtr& c) { clock = c; });
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wait_timeout_);
+    while (!clock)
+    {
+      if (!ros::ok() || ros::WallTime::now() > deadline)
+        throw std::runtime_error("no /clock within " + std::to_string(wait_timeout_) +
+                                 " s of wall time (is drum_sim running?)");
+      queue.callAvailable(ros::WallDuration(0.01));
+    }
     return clock->clock;
   }
 

@@ -41,6 +41,7 @@ camera:
 
 # --- trials ----------------------------------------------------------------------------------------------------------
 tail: 0.5                     # s held after the trajectory's last point before the trial is done
-wait_for_subscribers: []      # topics that must each have a subscriber before time runs, e.g. [/joint_states, /drum/hits]
+wait_for_subscribers: []      # topics that must each have a subscriber, and be connected to every subscriber the
+                              # master lists, before time runs, e.g. [/joint_states, /drum/hits]
 exit_when_done: false         # true: exit after the first trial; false: reset to the ready pose and pause for the next
 exit_delay: 0.5               # s of wall time to let the last messages reach subscribers before exiting

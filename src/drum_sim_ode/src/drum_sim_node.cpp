@@ -7,6 +7,7 @@
 
 #include <drum_msgs/DrumHits.h>
 #include <drum_msgs/TrialDone.h>
+#include <ros/master.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -306,6 +307,39 @@ private:
   sensor_msgs::CameraInfo info_msg_;
 };
 
+// How many nodes the master lists as subscribers of each topic; -1 where the master cannot be asked.
+std::map<std::string, int> masterSubscriberCounts()
+{
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  std::map<std::string, int> counts;
+  if (!ros::master::execute("getSystemState", args, result, payload, false) || payload.size() < 2)
+    return counts;
+  XmlRpc::XmlRpcValue& subscribed = payload[1];
+  for (int i = 0; i < subscribed.size(); ++i)
+    counts[static_cast<std::string>(subscribed[i][0])] = subscribed[i][1].size();
+  return counts;
+}
+
+// True once each publisher has a subscriber and is connected to every subscriber the master lists: a
+// recorder that is connected does not stand for a synth that is not yet (it would miss the first hits).
+bool everySubscriberConnected(const std::vector<const ros::Publisher*>& publishers)
+{
+  if (publishers.empty())
+    return true;
+  for (const ros::Publisher* p : publishers)
+    if (p->getNumSubscribers() == 0)
+      return false;
+  const std::map<std::string, int> listed = masterSubscriberCounts();
+  for (const ros::Publisher* p : publishers)
+  {
+    const auto it = listed.find(p->getTopic());
+    if (it == listed.end() || static_cast<int>(p->getNumSubscribers()) < it->second)
+      return false;
+  }
+  return true;
+}
+
 drum_sim_ode::JointTrajectory fromMessage(const trajectory_msgs::JointTrajectory& msg)
 {
   drum_sim_ode::JointTrajectory t;
@@ -463,7 +497,7 @@ int main(int argc, char** argv)
            sub.getTopic().c_str());
 
   const ros::WallDuration paused_clock_period(1.0 / paused_clock_rate);
-  ros::WallTime last_paused_clock;
+  ros::WallTime last_paused_clock, last_connection_check;
   ros::WallTime run_wall_start;
   double run_cpu_start = 0.0;
   int64_t run_sim_start = 0;
@@ -476,16 +510,18 @@ int main(int argc, char** argv)
       ros::spinOnce();
       if (runner.state() == drum_sim_ode::TrialRunner::State::Ready)
       {
-        bool connected = true;
-        for (const ros::Publisher* p : waited)
-          connected = connected && p->getNumSubscribers() > 0;
-        if (connected)
+        const ros::WallTime wall = ros::WallTime::now();
+        if (wall - last_connection_check >= ros::WallDuration(0.02))  // each check asks the master
         {
-          runner.start();
-          run_wall_start = ros::WallTime::now();
-          run_cpu_start = cpuSeconds();
-          run_sim_start = runner.now();
-          continue;
+          last_connection_check = wall;
+          if (everySubscriberConnected(waited))
+          {
+            runner.start();
+            run_wall_start = ros::WallTime::now();
+            run_cpu_start = cpuSeconds();
+            run_sim_start = runner.now();
+            continue;
+          }
         }
         ROS_INFO_THROTTLE(5.0, "drum_sim: waiting for subscribers of every topic in %s",
                           param.where("wait_for_subscribers").c_str());
