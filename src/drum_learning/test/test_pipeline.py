@@ -3,7 +3,8 @@
 record.sh on a short tab gives a bag that check_bag passes; a malformed and an infeasible tab fail with
 their message and leave no bag and no process; a 4-trial dataset with -j2 is complete and deterministic; a
 killed worker's trial is redone; check_bag fails on a bag with a removed audio chunk and on a truncated
-bag; replaying a bag's /drum/hits into a fresh drum_synth reproduces its audio exactly.
+bag; replaying a bag's /drum/hits into a fresh drum_synth reproduces its audio exactly; record.launch gives a
+bag that check_bag passes.
 """
 from __future__ import annotations
 
@@ -163,6 +164,23 @@ def test_noise_free_recording_has_every_onset_at_its_sample(tmp_path: Path) -> N
     assert result.returncode == 0, result.stdout + result.stderr
     report = check_bag.check(read_bag(bag), sync_tolerance=0)
     assert report.sync_lags == [0] * report.overall.hits and report.ok
+    assert not ros_processes()
+
+
+def test_record_launch_gives_a_bag_that_passes_check_bag(tmp_path: Path) -> None:
+    """roslaunch drum_sim_ode record.launch: the same wiring as record.sh, for roslaunch users."""
+    bag = tmp_path / "launched.bag"
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    script = (f"source scripts/env.sh && drumsim_source_workspace && export ROS_MASTER_URI=http://127.0.0.1:{port} "
+              f"ROS_LOG_DIR={tmp_path}/log && roslaunch -p {port} drum_sim_ode record.launch "
+              f"tab:={FIXTURES / 'short.tab'} bag:={bag} seed:=3")
+    result = run("bash", "-c", script, timeout=120)
+    assert result.returncode == 0 and bag.is_file(), result.stdout + result.stderr
+    report = check_bag.check(read_bag(bag), sync_tolerance=check_bag.SYNC_TOLERANCE)
+    assert report.ok and report.overall.beats == 4 and report.overall.f1_2ms == 1.0, report.failures
     assert not ros_processes()
 
 

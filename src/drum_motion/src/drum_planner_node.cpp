@@ -72,14 +72,17 @@ public:
   // Plans, then publishes at the simulator's paused time; throws what the parser or planner says.
   std::pair<ros::Time, double> playText(const std::string& text, const std::string& source)
   {
+    const ros::WallTime began = ros::WallTime::now();
     const Tab tab = parseTab(text, source, planner_->model().kit());
     const StrikePlan plan = planner_->plan(tab);
+    const double planned_ms = (ros::WallTime::now() - began).toSec() * 1e3;
     std::lock_guard<std::mutex> lock(publishing_);
     const ros::Time start = currentTime();
     score_pub_.publish(scoreOf(tab, start));
     trajectory_pub_.publish(trajectoryOf(plan, start));
-    ROS_INFO("drum_planner: playing %s (%zu beats, %.3f s) from %.3f s", source.c_str(), tab.beats.size(),
-             plan.duration, start.toSec());
+    ROS_INFO("drum_planner: playing %s (%zu beats, %.3f s) from %.3f s; planned in %.0f ms, published %.0f ms later",
+             source.c_str(), tab.beats.size(), plan.duration, start.toSec(), planned_ms,
+             (ros::WallTime::now() - began).toSec() * 1e3 - planned_ms);
     return { start, plan.duration };
   }
 

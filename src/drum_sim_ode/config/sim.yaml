@@ -25,7 +25,7 @@ rearm_height: 0.005           # m a tip must rise above a surface after a strike
 # --- time and publishing -------------------------------------------------------------------------------------------
 real_time_factor: 0.0         # 0: as fast as possible; 1.0: real time; 2.0: twice real time
 clock_rate: 200.0             # Hz of sim time: /clock while running (0: only when a trial starts and ends)
-paused_clock_rate: 10.0       # Hz of wall time: /clock repeated while paused, so late joiners learn the time
+paused_clock_rate: 100.0      # Hz of wall time: /clock repeated while paused, so late joiners (the planner) learn the time
 joint_state_rate: 200.0       # Hz of sim time: /joint_states (positions, velocities, efforts); 0 = off
 tf_rate: 50.0                 # Hz of sim time: /tf of the moving links (fixed links and drums: /tf_static); 0 = off
 hits_window: 0.01             # s: /drum/hits windows, aligned to multiples from sim time 0, published even when empty
@@ -43,5 +43,7 @@ camera:
 tail: 0.5                     # s held after the trajectory's last point before the trial is done
 wait_for_subscribers: []      # topics that must each have a subscriber, and be connected to every subscriber the
                               # master lists, before time runs, e.g. [/joint_states, /drum/hits]
+wait_for_nodes: []            # nodes that must also subscribe to one of those topics first, e.g. [/drum_synth]
+                              # (for a launch file, where every node starts at once)
 exit_when_done: false         # true: exit after the first trial; false: reset to the ready pose and pause for the next
 exit_delay: 0.5               # s of wall time to let the last messages reach subscribers before exiting

@@ -5,6 +5,7 @@
   <arg name="exit_when_done" default="false"/>
   <arg name="real_time_factor" default="0.0"/>
   <arg name="wait_for_subscribers" default="[]"/>  <!-- e.g. "[/joint_states, /drum/hits]" -->
+  <arg name="wait_for_nodes" default="[]"/>        <!-- e.g. "[/drum_synth]" -->
   <arg name="launch_prefix" default=""/>           <!-- e.g. "taskset -c 0" to pin the simulator to one core -->
   <param name="/use_sim_time" value="true"/>
   <include file="$(find drum_description)/launch/description.launch">
@@ -16,5 +17,6 @@
     <param name="exit_when_done" value="$(arg exit_when_done)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <rosparam param="wait_for_subscribers" subst_value="true">$(arg wait_for_subscribers)</rosparam>
+    <rosparam param="wait_for_nodes" subst_value="true">$(arg wait_for_nodes)</rosparam>
   </node>
 </launch>

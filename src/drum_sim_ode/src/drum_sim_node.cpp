@@ -22,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -307,36 +308,44 @@ private:
   sensor_msgs::CameraInfo info_msg_;
 };
 
-// How many nodes the master lists as subscribers of each topic; -1 where the master cannot be asked.
-std::map<std::string, int> masterSubscriberCounts()
+// The nodes the master lists as subscribers of each topic; empty where the master cannot be asked.
+std::map<std::string, std::set<std::string>> masterSubscribers()
 {
   XmlRpc::XmlRpcValue args, result, payload;
   args[0] = ros::this_node::getName();
-  std::map<std::string, int> counts;
+  std::map<std::string, std::set<std::string>> subscribers;
   if (!ros::master::execute("getSystemState", args, result, payload, false) || payload.size() < 2)
-    return counts;
+    return subscribers;
   XmlRpc::XmlRpcValue& subscribed = payload[1];
   for (int i = 0; i < subscribed.size(); ++i)
-    counts[static_cast<std::string>(subscribed[i][0])] = subscribed[i][1].size();
-  return counts;
+    for (int k = 0; k < subscribed[i][1].size(); ++k)
+      subscribers[static_cast<std::string>(subscribed[i][0])].insert(static_cast<std::string>(subscribed[i][1][k]));
+  return subscribers;
 }
 
-// True once each publisher has a subscriber and is connected to every subscriber the master lists: a
-// recorder that is connected does not stand for a synth that is not yet (it would miss the first hits).
-bool everySubscriberConnected(const std::vector<const ros::Publisher*>& publishers)
+// True once each publisher has a subscriber and is connected to every subscriber the master lists (a
+// recorder that is connected does not stand for a synth that is not yet: it would miss the first hits),
+// and every node of `nodes` subscribes to one of them (when all start at once, as in a launch file).
+bool everySubscriberConnected(const std::vector<const ros::Publisher*>& publishers,
+                              const std::vector<std::string>& nodes)
 {
   if (publishers.empty())
     return true;
   for (const ros::Publisher* p : publishers)
     if (p->getNumSubscribers() == 0)
       return false;
-  const std::map<std::string, int> listed = masterSubscriberCounts();
+  const auto listed = masterSubscribers();
+  std::set<std::string> subscribed;
   for (const ros::Publisher* p : publishers)
   {
     const auto it = listed.find(p->getTopic());
-    if (it == listed.end() || static_cast<int>(p->getNumSubscribers()) < it->second)
+    if (it == listed.end() || p->getNumSubscribers() < it->second.size())
       return false;
+    subscribed.insert(it->second.begin(), it->second.end());
   }
+  for (const std::string& node : nodes)
+    if (!subscribed.count(node))
+      return false;
   return true;
 }
 
@@ -376,9 +385,9 @@ int main(int argc, char** argv)
   drum_sim_ode::SimulationParams sim_params;
   drum_sim_ode::RunnerParams runner_params;
   drum_sim_ode::CameraParams camera_params;
-  double real_time_factor = 0.0, paused_clock_rate = 10.0, exit_delay = 0.5;
+  double real_time_factor = 0.0, paused_clock_rate = 100.0, exit_delay = 0.5;
   bool exit_when_done = false, camera_enabled = true;
-  std::vector<std::string> wait_for;
+  std::vector<std::string> wait_for, wait_for_nodes;
   std::unique_ptr<drum_sim_ode::Simulation> sim;
   std::unique_ptr<drum_sim_ode::HeadCameraRenderer> camera;
   try
@@ -402,7 +411,7 @@ int main(int argc, char** argv)
 
     real_time_factor = param.number("real_time_factor", 0.0, 0.0, 1000.0);
     runner_params.clock_period_ns = period(param.number("clock_rate", 200.0, 0.0, 1e6));
-    paused_clock_rate = param.number("paused_clock_rate", 10.0, 0.1, 1000.0);
+    paused_clock_rate = param.number("paused_clock_rate", 100.0, 0.1, 1000.0);
     runner_params.joint_state_period_ns = period(param.number("joint_state_rate", 200.0, 0.0, 1e6));
     runner_params.tf_period_ns = period(param.number("tf_rate", 50.0, 0.0, 1e6));
     runner_params.hits_window_ns = seconds(param.number("hits_window", 0.01, 1e-6, 10.0));
@@ -410,6 +419,8 @@ int main(int argc, char** argv)
     exit_when_done = param.flag("exit_when_done", false);
     exit_delay = param.number("exit_delay", 0.5, 0.0, 60.0);
     wait_for = param.texts("wait_for_subscribers");
+    for (const std::string& node : param.texts("wait_for_nodes"))
+      wait_for_nodes.push_back(ros::names::resolve(node));
 
     const double camera_rate = param.number("camera/rate", 50.0, 0.0, 1e6);
     camera_enabled = camera_rate > 0.0;
@@ -514,7 +525,7 @@ int main(int argc, char** argv)
         if (wall - last_connection_check >= ros::WallDuration(0.02))  // each check asks the master
         {
           last_connection_check = wall;
-          if (everySubscriberConnected(waited))
+          if (everySubscriberConnected(waited, wait_for_nodes))
           {
             runner.start();
             run_wall_start = ros::WallTime::now();

@@ -14,9 +14,7 @@ fields the SPEC defines: DrumHits windows, AudioChunk first_sample), never the b
 """
 from __future__ import annotations
 
-import contextlib
 import math
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
@@ -214,33 +212,43 @@ _KNOWN_TOPICS = (TOPIC_JOINT_STATES, TOPIC_IMAGE, TOPIC_CAMERA_INFO, TOPIC_TRAJE
                  TOPIC_AUDIO, TOPIC_TRIAL_DONE)
 
 
-@contextlib.contextmanager
-def _as_bag_file(path: Path) -> Iterator[Path]:
-    """rosbags recognises a ROS 1 bag by its .bag suffix; a bag being checked is NAME.bag.partial."""
-    if path.suffix == ".bag":
-        yield path
-        return
-    with tempfile.TemporaryDirectory() as tmp:
-        link = Path(tmp) / (path.name + ".bag")
-        link.symlink_to(path.resolve())
-        yield link
+_TYPESTORES: Dict[frozenset, Any] = {}
+
+
+def _typestore(connections: Sequence[Any]) -> Any:
+    """The rosbags typestore for these connections' message definitions, built once per process for each set
+    of (type, md5sum): parsing the definitions and generating the deserialisers costs about 0.3 s, far more
+    than reading a trial's messages, and every bag of a dataset carries the same definitions."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    key = frozenset((c.msgtype, c.digest) for c in connections)
+    if key not in _TYPESTORES:
+        types: Dict[str, Any] = {}
+        for conn in connections:
+            types.update(get_types_from_msg(conn.msgdef.data, conn.msgtype))
+        store = get_typestore(Stores.EMPTY)
+        store.register(types)
+        for conn in connections:
+            if conn.digest and store.generate_msgdef(conn.msgtype)[1] != conn.digest:
+                raise ValueError(f"message type {conn.msgtype}: md5sum {conn.digest} does not match its definition")
+        _TYPESTORES[key] = store
+    return _TYPESTORES[key]
 
 
 def _read_messages(path: Path) -> Dict[str, Any]:
-    from rosbags.highlevel import AnyReader  # imported here: the rest of drum_learning runs without it
+    from rosbags.rosbag1 import Reader  # imported here: the rest of drum_learning runs without it
 
     messages: Dict[str, List[Any]] = {t: [] for t in _KNOWN_TOPICS}
-    with _as_bag_file(path) as readable, AnyReader([readable]) as reader:
-        topics = {c.topic: (c.msgtype, 0) for c in reader.connections}
-        counts: Dict[str, int] = {}
+    with Reader(path) as reader:
+        counts: Dict[str, Tuple[str, int]] = {}
         for conn in reader.connections:
-            counts[conn.topic] = counts.get(conn.topic, 0) + int(conn.msgcount)
-        topics = {t: (topics[t][0], counts[t]) for t in topics}
+            counts[conn.topic] = (conn.msgtype, counts.get(conn.topic, ("", 0))[1] + int(conn.msgcount))
         wanted = [c for c in reader.connections if c.topic in messages]
         if wanted:
+            store = _typestore(wanted)
             for conn, _, data in reader.messages(connections=wanted):
-                messages[conn.topic].append(reader.deserialize(data, conn.msgtype))
-    return {"topics": topics, "messages": messages}
+                messages[conn.topic].append(store.deserialize_ros1(data, conn.msgtype))
+    return {"topics": counts, "messages": messages}
 
 
 def _assemble(path: Path, raw: Dict[str, Any]) -> TrialStreams:

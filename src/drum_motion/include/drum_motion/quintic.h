@@ -112,11 +112,48 @@ std::array<double, (N > 1 ? N - 1 : 1)> derivative(const std::array<double, N>& 
   return d;
 }
 
-// Every point of [0, T] where the polynomial c has a local extreme or the interval ends.
+// The root of c in [a, b], where c(a) = fa and c(b) = fb have opposite signs: regula falsi with the
+// Illinois step, which needs a handful of evaluations where bisection needs 50 (the planner calls this
+// for every joint of every candidate motion).
 template <std::size_t N>
-std::vector<double> criticalPoints(const std::array<double, N>& c, double T)
+double rootBetween(const std::array<double, N>& c, double a, double fa, double b, double fb)
 {
-  std::vector<double> points{ 0.0, T };
+  const double tolerance = 1e-13 * std::max(1.0, std::abs(b));
+  double t = 0.5 * (a + b);
+  int kept = 0;  // which end stayed last time: -1 a, +1 b
+  for (int it = 0; it < 60 && b - a > tolerance; ++it)
+  {
+    t = (a * fb - b * fa) / (fb - fa);
+    if (!(t > a && t < b))
+      t = 0.5 * (a + b);
+    const double ft = evalPoly(c, t);
+    if (ft == 0.0)
+      return t;
+    if ((ft < 0.0) == (fb < 0.0))
+    {
+      b = t;
+      fb = ft;
+      if (kept == -1)
+        fa *= 0.5;
+      kept = -1;
+    }
+    else
+    {
+      a = t;
+      fa = ft;
+      if (kept == +1)
+        fb *= 0.5;
+      kept = +1;
+    }
+  }
+  return t;
+}
+
+// Calls visit(t) for every point of [0, T] where the polynomial c has a local extreme or the interval ends.
+template <std::size_t N, typename Visit>
+void forEachCriticalPoint(const std::array<double, N>& c, double T, Visit&& visit)
+{
+  visit(0.0);
   if constexpr (N > 2)
   {
     const auto d = derivative(c);
@@ -128,29 +165,15 @@ std::vector<double> criticalPoints(const std::array<double, N>& c, double T)
     {
       const double t1 = T * i / kBrackets;
       const double f1 = evalPoly(d, t1);
-      points.push_back(t1);
+      visit(t1);
       if ((f0 < 0.0) != (f1 < 0.0))
-      {
-        double a = t0, b = t1, fa = f0;
-        for (int it = 0; it < 60; ++it)
-        {
-          const double m = 0.5 * (a + b);
-          const double fm = evalPoly(d, m);
-          if ((fa < 0.0) == (fm < 0.0))
-          {
-            a = m;
-            fa = fm;
-          }
-          else
-            b = m;
-        }
-        points.push_back(0.5 * (a + b));
-      }
+        visit(rootBetween(d, t0, f0, t1, f1));
       t0 = t1;
       f0 = f1;
     }
   }
-  return points;
+  else
+    visit(T);
 }
 }  // namespace detail
 
@@ -158,16 +181,14 @@ template <std::size_t N>
 double maxAbsOnInterval(const std::array<double, N>& c, double T)
 {
   double m = 0.0;
-  for (double t : detail::criticalPoints(c, T))
-    m = std::max(m, std::abs(detail::evalPoly(c, t)));
+  detail::forEachCriticalPoint(c, T, [&](double t) { m = std::max(m, std::abs(detail::evalPoly(c, t))); });
   return m;
 }
 
 inline double QuinticSegment::maxOf(const std::array<double, 6>& c) const
 {
   double m = -INFINITY;
-  for (double t : detail::criticalPoints(c, T_))
-    m = std::max(m, detail::evalPoly(c, t));
+  detail::forEachCriticalPoint(c, T_, [&](double t) { m = std::max(m, detail::evalPoly(c, t)); });
   return m;
 }
 
