@@ -15,3 +15,10 @@ drum_change:
   CC-T1: 0.997
   RC-SD: 1.258
   RC-T2: 1.052
+first_beat:  # the earliest time of a stick's first beat on each drum, from the ready pose
+  SD: 0.669
+  HH: 0.681
+  CC: 0.664
+  RC: 0.696
+  T1: 0.628
+  T2: 0.659

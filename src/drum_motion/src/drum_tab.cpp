@@ -124,14 +124,14 @@ int beats(const std::string& path, const Files& files)
 // A tab of `count` strokes every `interval` seconds, alternating between two drums of one stick (the
 // same drum twice for single strokes), built directly (not from text).
 Tab strokes(const drum_description::Drum& drum, const drum_description::Drum& other, Mark mark, double interval,
-            int count)
+            int count, double lead_in = 1.0)
 {
   Tab tab;
   tab.source = "(limits)";
   tab.title = "single strokes";
   tab.tempo = 60.0 / interval;
   tab.grid = 1;
-  tab.lead_in = 1.0;
+  tab.lead_in = lead_in;
   tab.cells = static_cast<std::size_t>(count);
   for (int k = 0; k < count; ++k)
   {
@@ -147,14 +147,15 @@ Tab strokes(const drum_description::Drum& drum, const drum_description::Drum& ot
   return tab;
 }
 
-// By bisection to 0.5 ms: infinity when even 3 s is too fast.
-double fastestInterval(const StrikePlanner& planner, const drum_description::Drum& a,
-                       const drum_description::Drum& b, Mark mark)
+// The smallest value in [0.02, 3] s at which `tab_of(value)` plans, by bisection to 0.5 ms (feasibility
+// grows with the value); infinity when even 3 s is too fast.
+template <typename TabOf>
+double smallestFeasible(const StrikePlanner& planner, TabOf tab_of)
 {
-  const auto feasible = [&](double interval) {
+  const auto feasible = [&](double value) {
     try
     {
-      planner.plan(strokes(a, b, mark, interval, 8));
+      planner.plan(tab_of(value));
       return true;
     }
     catch (const PlanError&)
@@ -168,6 +169,23 @@ double fastestInterval(const StrikePlanner& planner, const drum_description::Dru
   while (hi - lo > 5e-4)
     (feasible(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
   return hi;
+}
+
+double fastestInterval(const StrikePlanner& planner, const drum_description::Drum& a,
+                       const drum_description::Drum& b, Mark mark)
+{
+  return smallestFeasible(planner, [&](double interval) { return strokes(a, b, mark, interval, 8); });
+}
+
+// How soon after the start a stick can strike this drum, leaving the ready pose: the loudest mark's time.
+double earliestFirstBeat(const StrikePlanner& planner, const drum_description::Drum& drum)
+{
+  double earliest = 0.0;
+  for (Mark mark : kMarks)
+    earliest = std::max(earliest, smallestFeasible(planner, [&](double lead_in) {
+                          return strokes(drum, drum, mark, 1.0, 1, lead_in);
+                        }));
+  return earliest;
 }
 
 int limits(const Files& files, bool yaml)
@@ -193,6 +211,9 @@ int limits(const Files& files, bool yaml)
       for (const auto& b : kit.drums())
         if (a.stick == b.stick && a.code < b.code)
           std::printf("  %s-%s: %.3f\n", a.code.c_str(), b.code.c_str(), fastestInterval(planner, a, b, Mark::Normal));
+    std::printf("first_beat:  # the earliest time of a stick's first beat on each drum, from the ready pose\n");
+    for (const auto& drum : kit.drums())
+      std::printf("  %s: %.3f\n", drum.code.c_str(), earliestFirstBeat(planner, drum));
     return 0;
   }
   std::printf("natural strokes per mark: down (start -> contact) / up (dip bottom -> end) durations (s), impact speed\n"

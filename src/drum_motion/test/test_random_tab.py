@@ -41,6 +41,7 @@ def test_draws_keep_the_intervals_and_the_stroke_limits(tmp_path):
         assert beats
         for stick in ("left", "right"):
             own = [(float(t), d) for t, d, s, _ in beats if s == stick]
+            assert not own or limits.first_ok(own[0][1], own[0][0]), (seed, own[0])
             for (t0, d0), (t1, d1) in zip(own, own[1:]):
                 assert 0.4 - 1e-6 <= t1 - t0 <= 0.9 + 1e-6
                 assert limits.change_ok(d0, d1, t1 - t0), (seed, d0, d1, t1 - t0)

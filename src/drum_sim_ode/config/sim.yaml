@@ -24,7 +24,8 @@ rearm_height: 0.005           # m a tip must rise above a surface after a strike
 
 # --- time and publishing -------------------------------------------------------------------------------------------
 real_time_factor: 0.0         # 0: as fast as possible; 1.0: real time; 2.0: twice real time
-clock_rate: 200.0             # Hz of sim time: /clock while running (0: only when a trial starts and ends)
+clock_rate: 50.0              # Hz of sim time: /clock while running (0: only when a trial starts and ends); every
+                              # node on sim time takes each /clock, so no finer than the data needs: the frame rate
 paused_clock_rate: 100.0      # Hz of wall time: /clock repeated while paused, so late joiners (the planner) learn the time
 joint_state_rate: 200.0       # Hz of sim time: /joint_states (positions, velocities, efforts); 0 = off
 tf_rate: 50.0                 # Hz of sim time: /tf of the moving links (fixed links and drums: /tf_static); 0 = off

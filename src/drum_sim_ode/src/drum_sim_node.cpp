@@ -410,7 +410,7 @@ int main(int argc, char** argv)
     sim_params.fast_path = param.flag("fast_path", true);
 
     real_time_factor = param.number("real_time_factor", 0.0, 0.0, 1000.0);
-    runner_params.clock_period_ns = period(param.number("clock_rate", 200.0, 0.0, 1e6));
+    runner_params.clock_period_ns = period(param.number("clock_rate", 50.0, 0.0, 1e6));
     paused_clock_rate = param.number("paused_clock_rate", 100.0, 0.1, 1000.0);
     runner_params.joint_state_period_ns = period(param.number("joint_state_rate", 200.0, 0.0, 1e6));
     runner_params.tf_period_ns = period(param.number("tf_rate", 50.0, 0.0, 1e6));

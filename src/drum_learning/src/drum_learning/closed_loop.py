@@ -33,6 +33,7 @@ import numpy as np
 from . import data, inference, metrics
 from .bagreader import ARM_JOINTS, NS, TOPIC_HITS, TOPIC_JOINT_STATES, TOPIC_TRIAL_DONE, BagError, read_bag
 from .kinematics import Description
+from .rosworker import find_executable
 from .trajectory import Trajectory, TrajectoryOptions, make_trajectory
 
 METHODS = ("network", "retrieval", "planner_tactile", "planner_kinematics")
@@ -50,27 +51,9 @@ class ClosedLoopError(RuntimeError):
 
 # ---------------------------------------------------------------- the nodes and tools
 
-def _executables(package: str) -> List[Path]:
-    dirs: List[Path] = []
-    for argv in (["catkin_find", "--without-underlays", "--libexec", package], ["rospack", "find", package]):
-        try:
-            out = subprocess.run(argv, capture_output=True, text=True, timeout=30)
-        except (OSError, subprocess.TimeoutExpired):
-            continue
-        if out.returncode == 0:
-            dirs += [Path(line.strip()) for line in out.stdout.splitlines() if line.strip()]
-    return dirs
-
-
 def missing_nodes(nodes: Sequence[Tuple[str, str]] = NODES) -> List[str]:
     """'package/executable' of every node or tool the closed loop needs that cannot be run (empty: all there)."""
-    missing = []
-    found: Dict[str, List[Path]] = {}
-    for package, exe in nodes:
-        dirs = found.setdefault(package, _executables(package))
-        if not any(os.access(d / exe, os.X_OK) and (d / exe).is_file() for d in dirs):
-            missing.append(f"{package}/{exe}")
-    return missing
+    return [f"{package}/{exe}" for package, exe in nodes if find_executable(package, exe) is None]
 
 
 def run_tool(argv: Sequence[str], timeout_s: float = 120.0) -> str:

@@ -8,6 +8,7 @@ that no process starts per trial. One worker per process: rospy talks to one mas
 """
 from __future__ import annotations
 
+import functools
 import os
 import signal
 import socket
@@ -53,9 +54,26 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+@functools.lru_cache(maxsize=None)
 def package_path(package: str) -> Path:
     return Path(subprocess.run(["rospack", "find", package], check=True, capture_output=True,
                                text=True).stdout.strip())
+
+
+@functools.lru_cache(maxsize=None)
+def find_executable(package: str, executable: str) -> Optional[Path]:
+    """Where rosrun would find it (the devel space's libexec, then the package folder), or None. The workers
+    run nodes by path: rosrun's catkin_find costs more CPU than a trial's bag check."""
+    for argv in (["catkin_find", "--without-underlays", "--libexec", package], ["rospack", "find", package]):
+        try:
+            out = subprocess.run(argv, capture_output=True, text=True, timeout=30)
+        except (OSError, subprocess.TimeoutExpired):
+            continue
+        for line in out.stdout.splitlines() if out.returncode == 0 else []:
+            path = Path(line.strip()) / executable
+            if line.strip() and path.is_file() and os.access(path, os.X_OK):
+                return path
+    return None
 
 
 def load_yaml(path: Path) -> Any:
@@ -129,15 +147,21 @@ class DrumWorker:
 
     def start(self, timeout_s: float = 30.0) -> None:
         os.environ.update({k: self.env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
-        self.processes.append(ManagedProcess("roscore", ["roscore", "-p", str(self.port)], self.env, self.log_dir))
+        # A bare master: roscore would add roslaunch and rosout, which nothing here reads.
+        self.processes.append(ManagedProcess("roscore", ["rosmaster", "--core", "-p", str(self.port)], self.env,
+                                             self.log_dir))
         self._wait_for_master(timeout_s)
-        self._upload_params()
-        for name, (package, executable, _) in NODE_CONFIGS.items():
-            self.processes.append(ManagedProcess(name, ["rosrun", package, executable, f"__name:={name}"],
-                                                 self.env, self.log_dir))
         import rospy  # after ROS_MASTER_URI points at our master
         from drum_msgs.msg import TrialDone
+        # Before /use_sim_time is set, so that this node keeps wall time: with sim time rospy would take
+        # every /clock message (hundreds per trial) in Python, and the worker only waits in wall time.
         rospy.init_node("drum_worker", anonymous=True, disable_signals=True)
+        self._upload_params()
+        for name, (package, executable, _) in NODE_CONFIGS.items():
+            path = find_executable(package, executable)
+            if path is None:
+                raise WorkerError(f"{package}/{executable} is not built (scripts/setup.sh builds the workspace)")
+            self.processes.append(ManagedProcess(name, [str(path), f"__name:={name}"], self.env, self.log_dir))
         rospy.Subscriber("/drum_sim/trial_done", TrialDone, self._on_done, queue_size=10)
         for service in ("/drum_planner/play", "/trial_recorder/start", "/trial_recorder/stop"):
             self._wait_for_service(service, timeout_s)
