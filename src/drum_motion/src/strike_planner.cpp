@@ -474,9 +474,10 @@ struct StrikePlanner::Impl
       for (unsigned int j = 0; j < arm.size(); ++j)
       {
         const QuinticSegment s(T, { a->q(j), a->qd(j), a->qdd(j) }, { b.q(j), b.qd(j), b.qdd(j) });
+        const QuinticSegment::Extremes x = s.extremes();
         const std::string& name = arm.limits()[j].name;
-        const double v = s.maxAbsVelocity(), vl = velocityLimit(arm, j);
-        const double acc = s.maxAbsAcceleration(), al = accelerationLimit(arm, j);
+        const double v = x.max_abs_velocity, vl = velocityLimit(arm, j);
+        const double acc = x.max_abs_acceleration, al = accelerationLimit(arm, j);
         if (v / vl > worst.ratio)
         {
           worst.ratio = v / vl;
@@ -491,7 +492,7 @@ struct StrikePlanner::Impl
         }
         const double lo = arm.limits()[j].lower + params.position_margin;
         const double hi = arm.limits()[j].upper - params.position_margin;
-        const double pmin = s.minPosition(), pmax = s.maxPosition();
+        const double pmin = x.min_position, pmax = x.max_position;
         if (worst.position_ok && (pmin < lo || pmax > hi))
         {
           worst.position_ok = false;

@@ -62,6 +62,20 @@ TEST(QuinticSegment, ExtremesMatchDenseSampling)
   EXPECT_GE(s.maxAbsVelocity(), v);  // never below what sampling finds
 }
 
+TEST(QuinticSegment, OnePassExtremesEqualTheSeparateSearches)
+{
+  for (const QuinticSegment& s : { QuinticSegment(0.45, { 0.1, 2.5, -30.0 }, { 0.0, -1.5, 25.0 }),
+                                   QuinticSegment(1.2, { -0.4, 0.0, 0.0 }, { 0.9, 0.3, -4.0 }),
+                                   QuinticSegment(0.05, { 0.0, -1.0, 80.0 }, { 0.0, 1.0, -80.0 }) })
+  {
+    const QuinticSegment::Extremes x = s.extremes();
+    EXPECT_EQ(x.min_position, s.minPosition());
+    EXPECT_EQ(x.max_position, s.maxPosition());
+    EXPECT_EQ(x.max_abs_velocity, s.maxAbsVelocity());
+    EXPECT_EQ(x.max_abs_acceleration, s.maxAbsAcceleration());
+  }
+}
+
 TEST(QuinticSegment, EqualRestStatesHold)
 {
   const QuinticSegment s(2.0, { 0.4, 0.0, 0.0 }, { 0.4, 0.0, 0.0 });

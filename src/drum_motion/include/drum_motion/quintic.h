@@ -81,6 +81,13 @@ public:
   double minPosition() const { return -maxOf({ -c_[0], -c_[1], -c_[2], -c_[3], -c_[4], -c_[5] }); }
   double maxPosition() const { return maxOf(c_); }
 
+  struct Extremes
+  {
+    double min_position, max_position, max_abs_velocity, max_abs_acceleration;
+  };
+  // The four above in one pass over the brackets (the same values): what the planner's limit check needs.
+  Extremes extremes() const;
+
   const std::array<double, 6>& coefficients() const { return c_; }
 
 private:
@@ -190,6 +197,51 @@ inline double QuinticSegment::maxOf(const std::array<double, 6>& c) const
   double m = -INFINITY;
   detail::forEachCriticalPoint(c, T_, [&](double t) { m = std::max(m, detail::evalPoly(c, t)); });
   return m;
+}
+
+inline QuinticSegment::Extremes QuinticSegment::extremes() const
+{
+  using detail::evalPoly;
+  const std::array<double, 5> v{ c_[1], 2.0 * c_[2], 3.0 * c_[3], 4.0 * c_[4], 5.0 * c_[5] };
+  const std::array<double, 4> a{ 2.0 * c_[2], 6.0 * c_[3], 12.0 * c_[4], 20.0 * c_[5] };
+  const auto dp = detail::derivative(c_);
+  const auto dv = detail::derivative(v);
+  const auto da = detail::derivative(a);
+  Extremes e{ INFINITY, -INFINITY, 0.0, 0.0 };
+  const auto atPosition = [&](double t) {
+    const double p = evalPoly(c_, t);
+    e.min_position = std::min(e.min_position, p);
+    e.max_position = std::max(e.max_position, p);
+  };
+  const auto atVelocity = [&](double t) { e.max_abs_velocity = std::max(e.max_abs_velocity, std::abs(evalPoly(v, t))); };
+  const auto atAcceleration = [&](double t) {
+    e.max_abs_acceleration = std::max(e.max_abs_acceleration, std::abs(evalPoly(a, t)));
+  };
+  const auto atAll = [&](double t) {
+    atPosition(t);
+    atVelocity(t);
+    atAcceleration(t);
+  };
+  atAll(0.0);
+  constexpr int kBrackets = 64;  // as forEachCriticalPoint
+  double t0 = 0.0, fp0 = evalPoly(dp, 0.0), fv0 = evalPoly(dv, 0.0), fa0 = evalPoly(da, 0.0);
+  for (int i = 1; i <= kBrackets; ++i)
+  {
+    const double t1 = T_ * i / kBrackets;
+    const double fp1 = evalPoly(dp, t1), fv1 = evalPoly(dv, t1), fa1 = evalPoly(da, t1);
+    atAll(t1);
+    if ((fp0 < 0.0) != (fp1 < 0.0))
+      atPosition(detail::rootBetween(dp, t0, fp0, t1, fp1));
+    if ((fv0 < 0.0) != (fv1 < 0.0))
+      atVelocity(detail::rootBetween(dv, t0, fv0, t1, fv1));
+    if ((fa0 < 0.0) != (fa1 < 0.0))
+      atAcceleration(detail::rootBetween(da, t0, fa0, t1, fa1));
+    t0 = t1;
+    fp0 = fp1;
+    fv0 = fv1;
+    fa0 = fa1;
+  }
+  return e;
 }
 
 }  // namespace drum_motion
