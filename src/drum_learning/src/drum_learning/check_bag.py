@@ -113,24 +113,47 @@ def score_labelled(beat_t: np.ndarray, beat_label: np.ndarray, hit_t: np.ndarray
 
 
 def onset_lag(audio: AudioStream, t_ns: int, search: int = SYNC_SEARCH, context: int = 48) -> Optional[int]:
-    """Samples from round(t * rate) to the first sample in +-search where an attack begins: its step
-    |x[n] - x[n-1]| stands out of the steps just before it (five times their median) and the signal from
-    there on is louder than just before it (not a noise spike, nor a drum still ringing). None when no
-    such sample exists (a soft hit under the noise floor)."""
+    """Samples from round(t * rate) to the first sample in +-search where an attack begins (attack_step, then
+    attack_ramp for the soft ones); None when neither finds one (a hit under the noise floor)."""
     rate = audio.sample_rate
     expected = (t_ns * rate + NS // 2) // NS
     lo, hi = expected - search - audio.start_sample, expected + search - audio.start_sample
     if lo - context - 1 < 0 or hi + context > audio.samples.size:
         return None
     x = audio.samples[lo - context - 1:hi + context].astype(np.float64)
+    n = attack_step(x, context, search)
+    if n is None:
+        n = attack_ramp(x, context, search)
+    return None if n is None else n - (context + 1) - search
+
+
+def attack_step(x: np.ndarray, context: int, search: int) -> Optional[int]:
+    """The first index of x[context+1:][:2*search] where the step |x[n] - x[n-1]| stands out of the steps just
+    before it (five times their median) and the signal from there on is louder than just before it (not a noise
+    spike, nor a drum still ringing)."""
     step = np.abs(np.diff(x))
     windows = np.lib.stride_tricks.sliding_window_view(step[:-1], context)[: 2 * search]
-    candidates = np.flatnonzero(step[context:context + 2 * search] > 5.0 * np.median(windows, axis=1) + 1e-6)
-    for c in candidates:
-        n = c + context + 1                                   # index of the sample in x
+    for c in np.flatnonzero(step[context:context + 2 * search] > 5.0 * np.median(windows, axis=1) + 1e-6):
+        n = c + context + 1
         before, after = x[n - context:n], x[n:n + context // 2]
         if np.sqrt(np.mean(after ** 2)) > 2.5 * np.sqrt(np.mean(before ** 2)) + 1e-6:
-            return int(c) - search
+            return int(n)
+    return None
+
+
+def attack_ramp(x: np.ndarray, context: int, search: int) -> Optional[int]:
+    """A soft hit rises from zero over several samples, each step within the noise: the first sample of the
+    search range beyond five times the level before it (the RMS of the `context` samples preceding the range)
+    whose next `context // 2` samples stay that loud, walked back to where the ramp leaves that level."""
+    floor = float(np.sqrt(np.mean(x[:context] ** 2))) + 1e-9
+    start = context + 1
+    loud = np.flatnonzero(np.abs(x[start:start + 2 * search]) > 5.0 * floor) + start
+    for n in loud:
+        if np.sqrt(np.mean(x[n:n + context // 2] ** 2)) <= 5.0 * floor:
+            continue
+        while n > start and abs(x[n - 1]) > floor:
+            n -= 1
+        return int(n)
     return None
 
 
