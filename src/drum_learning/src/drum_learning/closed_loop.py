@@ -56,7 +56,13 @@ def missing_nodes(nodes: Sequence[Tuple[str, str]] = NODES) -> List[str]:
     return [f"{package}/{exe}" for package, exe in nodes if find_executable(package, exe) is None]
 
 
-def run_tool(argv: Sequence[str], timeout_s: float = 120.0) -> str:
+def run_tool(package: str, executable: str, args: Sequence[str], timeout_s: float = 120.0) -> str:
+    """Runs a workspace tool by its path (rosrun's catkin_find would take as long as the tool): its stdout, or
+    ClosedLoopError with its stderr."""
+    path = find_executable(package, executable)
+    if path is None:
+        raise ClosedLoopError(f"{package}/{executable} is not built (scripts/setup.sh builds the workspace)")
+    argv = [str(path), *args]
     try:
         done = subprocess.run(list(argv), capture_output=True, text=True, timeout=timeout_s)
     except (OSError, subprocess.TimeoutExpired) as err:
@@ -126,7 +132,7 @@ class Beats:
 
 def tab_beats(tab: Path) -> Beats:
     """The beats of a tab file, from drum_motion's own parser (`drum_tab beats`)."""
-    return Beats.from_csv(run_tool(["rosrun", "drum_motion", "drum_tab", "beats", str(tab)]), str(tab))
+    return Beats.from_csv(run_tool("drum_motion", "drum_tab", ["beats", str(tab)]), str(tab))
 
 
 def mark_of(velocity: float) -> str:
@@ -186,7 +192,7 @@ def playable_tab(beats: Beats, title: str, duration_s: float, path: Path,
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(text)
         try:
-            run_tool(["rosrun", "drum_motion", "drum_tab", "check", str(path)])
+            run_tool("drum_motion", "drum_tab", ["check", str(path)])
             return text, f"beats at least {interval * 1e3:.0f} ms apart per stick"
         except ClosedLoopError as err:
             message = str(err)
@@ -205,7 +211,7 @@ def read_wav(path: Path) -> Tuple[np.ndarray, int]:
 def synth_score(tab: Path, wav: Path) -> Tuple[np.ndarray, int]:
     """The tab's ideal audio without noise, rendered by drum_audio from its score (sample 0 = the trial start)."""
     wav.parent.mkdir(parents=True, exist_ok=True)
-    run_tool(["rosrun", "drum_audio", "synth_score", str(tab), str(wav), "--noise", "0"])
+    run_tool("drum_audio", "synth_score", [str(tab), str(wav), "--noise", "0"])
     return read_wav(wav)
 
 

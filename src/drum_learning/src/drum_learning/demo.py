@@ -1,7 +1,7 @@
 """The learning part of the demo: a default dataset, the LSTM and the BiLSTM networks, their evaluation with the
 closed loop, and the report, all under one folder, on a 2-core CPU in about a quarter of an hour.
 
-    python -m drum_learning.demo --out results/demo [--trials 80] [-j 2] [--train-minutes 4.5] [--tabs "tabs/*.tab"]
+    python -m drum_learning.demo --out results/demo [--trials 300] [-j 2] [--train-minutes 6] [--tabs "tabs/*.tab"]
 
 Stages (each resumable: a rerun skips what is complete):
 1. dataset:  scripts/generate_dataset.sh --out OUT/dataset --trials N -j J --seed S   (generated tabs only)
@@ -41,16 +41,18 @@ DEMO_MODEL: Dict[str, Any] = {
     # without that collapse. Contacts are sparse: by their RMS they weigh in the loss like the other modalities.
     "contractive_weight": 1e-4, "tactile_scale": "rms",
 }
-BUDGET_MIN = {"dataset": 4.0, "train": 5.0, "evaluate": 5.0}
+# 300 trials: from 40 (30 for training, 2 minutes) the network's tactile output from audio decodes to F1@50ms 0.13
+# on held-out recordings, from 300 (225 for training, 4 epochs in 5.5 minutes) to 0.90; 300 take 1.5 minutes to record.
+BUDGET_MIN = {"dataset": 2.0, "train": 6.5, "evaluate": 8.0}
 
 
 @dataclass
 class DemoOptions:
     out: Path
-    trials: int = 80
+    trials: int = 300
     jobs: int = 2
     seed: int = 0
-    train_minutes: float = 4.5
+    train_minutes: float = 6.0
     epochs: int = 0                  # 0: as many as fit in train_minutes (at most max_epochs)
     max_epochs: int = 60
     tabs: str = "tabs/*.tab"
@@ -162,10 +164,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                                 epilog="\n\n".join(__doc__.split("\n\n")[1:]),
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", type=Path, default=Path("results/demo"), help="output folder (default %(default)s)")
-    p.add_argument("--trials", type=int, default=80, help="trials of the dataset (default %(default)s)")
+    p.add_argument("--trials", type=int, default=300, help="trials of the dataset (default %(default)s)")
     p.add_argument("-j", "--jobs", type=int, default=2, help="simulator workers and cache readers (default %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="seed of the dataset, the split and the training")
-    p.add_argument("--train-minutes", type=float, default=4.5, help="wall-time budget of each network, both training at once (default %(default)s)")
+    p.add_argument("--train-minutes", type=float, default=6.0, help="wall-time budget of each network, both training at once (default %(default)s)")
     p.add_argument("--epochs", type=int, default=0, help="fixed epochs per network (default: what fits the budget)")
     p.add_argument("--max-epochs", type=int, default=60, help="at most this many epochs (default %(default)s)")
     p.add_argument("--tabs", default="tabs/*.tab", help="tabs never trained on, played in the closed loop ('' none)")
