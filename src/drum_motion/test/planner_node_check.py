@@ -2,8 +2,8 @@
 """rostest helper (not a pytest file): drives drum_planner as the simulator would.
 
 It holds /clock paused, subscribes to /drum_sim/joint_trajectory, and checks the start-up tab's
-trajectory and score, the play service (bad tab, infeasible tab, good tab) and that a node given a
-bad tab exits 1 before publishing.
+trajectory and score, the play service (bad tab, infeasible tab, good tab), that a node given a
+bad tab exits 1 before publishing, and that a late subscriber still gets the last trajectory.
 """
 import os
 import subprocess
@@ -127,6 +127,12 @@ class PlannerNodeTest(unittest.TestCase):
             os.unlink(f.name)
         self.assertEqual(run.returncode, 1, run.stdout + run.stderr)
         self.assertIn(f"{f.name}:4:1: unknown instrument 'BD'", run.stderr + run.stdout)
+
+    def test_6_a_simulator_subscribing_late_still_gets_the_trajectory(self):
+        # Latched: a simulator whose subscription connects after the planner published (its /clock can reach
+        # the planner first) still gets the last trajectory, here test 4's.
+        msg = rospy.wait_for_message("/drum_sim/joint_trajectory", JointTrajectory, timeout=10.0)
+        self.check_trajectory(msg, 20.0)
 
     def service(self):
         rospy.wait_for_service("/drum_planner/play", timeout=30.0)
