@@ -181,13 +181,21 @@ def _is_bidirectional(path: Path) -> bool:
 
 # ---------------------------------------------------------------- offline metrics
 
-def offline_metrics(h: Held, segment_frames: int, progress: bool) -> Dict[str, Any]:
+def offline_metrics(h: Held, segment_frames: int, progress: bool,
+                    baselines: Optional[Dict[Any, metrics.NearestBaseline]] = None) -> Dict[str, Any]:
+    """Reconstruction and retrieval on the held-out trials; `baselines` keeps the nearest-neighbour baseline for
+    the next network with the same trials, normaliser, modalities and segments."""
     tactile = "tactile" in h.loaded.modalities
     train_sig = metrics.targets(h.train, h.loaded.normalizer, tactile)
     test_sig = metrics.targets(h.test, h.loaded.normalizer, tactile)
     length = segment_frames or h.loaded.config.window
     length = min(length, min(t.n_frames for t in h.test), min(t.n_frames for t in h.train))
-    table = metrics.reconstruction_table(h.loaded, train_sig, test_sig, length, progress)
+    baselines = {} if baselines is None else baselines
+    key = (repr(h.loaded.normalizer), tuple(h.loaded.modalities), length, tuple(t.title for t in h.train),
+           tuple(t.title for t in h.test))
+    if key not in baselines:
+        baselines[key] = metrics.NearestBaseline.build(train_sig, test_sig, h.loaded.modalities, length)
+    table = metrics.reconstruction_table(h.loaded, train_sig, test_sig, length, progress, baselines[key])
     cross = metrics.cross_modal(table)
     return {
         "segment_frames": length,
@@ -569,11 +577,12 @@ def evaluate(opts: EvalOptions, tools: Optional[Tools] = None) -> Dict[str, Any]
                                                    "bidirectional": h.loaded.config.model.bidirectional}
                                          for h, p in zip(held, [opts.checkpoint, opts.bilstm_checkpoint])}}
     timings: Dict[str, float] = {}
+    baselines: Dict[Any, metrics.NearestBaseline] = {}
     for i, h in enumerate(held):
         t0 = time.monotonic()
         log.info("%s: reconstruction and retrieval on %d held-out trial(s) of %d tab(s)", h.label, len(h.test),
                  len({t.title for t in h.test}))
-        offline = offline_metrics(h, opts.segment_frames, opts.progress)
+        offline = offline_metrics(h, opts.segment_frames, opts.progress, baselines)
         if i == 0:
             result.update(offline)
         result.setdefault("by_model", {})[h.label] = offline

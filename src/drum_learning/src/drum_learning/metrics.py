@@ -198,17 +198,33 @@ def entry(model_mse: float, mean_mse: float, nn_mse: float) -> ReconstructionEnt
     return ReconstructionEntry(model_mse, mean_mse, nn_mse, ratio(model_mse, mean_mse), ratio(model_mse, nn_mse))
 
 
+@dataclass
+class NearestBaseline:
+    """The nearest training window to each held-out segment, per input subset: it depends on the signals only, so
+    two networks trained on the same data (the LSTM and the BiLSTM) share one (it is half of the table's cost)."""
+    bank: TrainingBank
+    segments: SegmentIndex
+    nearest: Dict[Tuple[str, ...], np.ndarray]
+
+    @classmethod
+    def build(cls, train_signals: Sequence[Mapping[str, np.ndarray]], test_signals: Sequence[Mapping[str, np.ndarray]],
+              modalities: Sequence[str], segment_length: int) -> "NearestBaseline":
+        segments = SegmentIndex.of_lengths([s[modalities[0]].shape[0] for s in test_signals], segment_length)
+        bank = TrainingBank.build(train_signals, modalities, segment_length)
+        return cls(bank, segments, nearest_windows(bank, test_signals, segments, modalities, input_subsets(modalities)))
+
+
 def reconstruction_table(loaded: LoadedModel, train_signals: Sequence[Mapping[str, np.ndarray]],
                          test_signals: Sequence[Mapping[str, np.ndarray]], segment_length: int,
-                         progress: bool = True) -> Dict[str, Dict[str, ReconstructionEntry]]:
+                         progress: bool = True, baseline: Optional[NearestBaseline] = None
+                         ) -> Dict[str, Dict[str, ReconstructionEntry]]:
     """{input subset: {output modality: entry}} on the frames of the held-out segments."""
     from tqdm import tqdm
 
     modalities = loaded.modalities
     subsets = input_subsets(modalities)
-    segments = SegmentIndex.of_lengths([s[modalities[0]].shape[0] for s in test_signals], segment_length)
-    bank = TrainingBank.build(train_signals, modalities, segment_length)
-    nearest = nearest_windows(bank, test_signals, segments, modalities, subsets)
+    baseline = baseline or NearestBaseline.build(train_signals, test_signals, modalities, segment_length)
+    segments, bank, nearest = baseline.segments, baseline.bank, baseline.nearest
     means = {m: training_mean(train_signals, m) for m in modalities}
     table: Dict[str, Dict[str, ReconstructionEntry]] = {}
     for subset in tqdm(subsets, desc="reconstruction", disable=not progress, leave=False):
