@@ -8,7 +8,7 @@
 // Latched because the simulator's /clock can reach the planner before the simulator's subscription
 // to the trajectory is connected: a plain publisher lost the trial now and then (and counting
 // subscribers does not help: rosbag record subscribes to the trajectory too).
-//   ~tab FILE   play that tab once at start-up, as soon as the simulator subscribes; a bad or
+//   ~tab FILE   play that tab once at start-up, as soon as the simulator's /clock arrives; a bad or
 //               infeasible tab is printed and the node exits 1 before publishing anything.
 //   ~play       drum_msgs/PlayTab service: plan and publish a tab given as text (trial after trial).
 #include "drum_motion/strike_planner.h"

@@ -64,7 +64,7 @@ def run_tool(package: str, executable: str, args: Sequence[str], timeout_s: floa
         raise ClosedLoopError(f"{package}/{executable} is not built (scripts/setup.sh builds the workspace)")
     argv = [str(path), *args]
     try:
-        done = subprocess.run(list(argv), capture_output=True, text=True, timeout=timeout_s)
+        done = subprocess.run(argv, capture_output=True, text=True, timeout=timeout_s)
     except (OSError, subprocess.TimeoutExpired) as err:
         raise ClosedLoopError(f"{' '.join(argv)}: {err}") from None
     if done.returncode != 0:

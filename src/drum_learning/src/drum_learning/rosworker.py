@@ -1,6 +1,6 @@
 """A private ROS master with one long-lived set of drumming nodes that plays trial after trial.
 
-`DrumWorker` starts a roscore on a free port bound to 127.0.0.1, loads the description and every node's
+`DrumWorker` starts a ROS master on a free port bound to 127.0.0.1, loads the description and every node's
 configuration, and starts drum_sim (reset between trials), drum_synth, drum_planner (its /drum_planner/play
 service takes each tab) and trial_recorder (one bag per trial). `play()` records one trial to
 `BAG.partial`; the caller checks it and renames it. Used by the dataset generator and the closed loop, so
@@ -123,7 +123,7 @@ class ManagedProcess:
 
 
 class DrumWorker:
-    """roscore + drum_sim + drum_synth + drum_planner + trial_recorder on 127.0.0.1:PORT."""
+    """rosmaster + drum_sim + drum_synth + drum_planner + trial_recorder on 127.0.0.1:PORT."""
 
     def __init__(self, log_dir: Path, overrides: Optional[Mapping[str, Any]] = None, seed: int = 0):
         self.log_dir = Path(log_dir)
@@ -148,7 +148,7 @@ class DrumWorker:
     def start(self, timeout_s: float = 30.0) -> None:
         os.environ.update({k: self.env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
         # A bare master: roscore would add roslaunch and rosout, which nothing here reads.
-        self.processes.append(ManagedProcess("roscore", ["rosmaster", "--core", "-p", str(self.port)], self.env,
+        self.processes.append(ManagedProcess("rosmaster", ["rosmaster", "--core", "-p", str(self.port)], self.env,
                                              self.log_dir))
         self._wait_for_master(timeout_s)
         import rospy  # after ROS_MASTER_URI points at our master

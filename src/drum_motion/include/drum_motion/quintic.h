@@ -156,6 +156,11 @@ double rootBetween(const std::array<double, N>& c, double a, double fa, double b
   return t;
 }
 
+// Brackets of [0, T] searched for the roots of a derivative; their ends are candidates too: two roots
+// inside one bracket (missed by the sign test) make a flat spot there whose value the bracket ends
+// already come within rounding of.
+constexpr int kBrackets = 64;
+
 // Calls visit(t) for every point of [0, T] where the polynomial c has a local extreme or the interval ends.
 template <std::size_t N, typename Visit>
 void forEachCriticalPoint(const std::array<double, N>& c, double T, Visit&& visit)
@@ -164,9 +169,6 @@ void forEachCriticalPoint(const std::array<double, N>& c, double T, Visit&& visi
   if constexpr (N > 2)
   {
     const auto d = derivative(c);
-    // 64 brackets, whose ends are candidates too: two roots inside one bracket (missed by the sign
-    // test) make a flat spot there whose value the bracket ends already come within rounding of.
-    constexpr int kBrackets = 64;
     double t0 = 0.0, f0 = evalPoly(d, 0.0);
     for (int i = 1; i <= kBrackets; ++i)
     {
@@ -223,7 +225,7 @@ inline QuinticSegment::Extremes QuinticSegment::extremes() const
     atAcceleration(t);
   };
   atAll(0.0);
-  constexpr int kBrackets = 64;  // as forEachCriticalPoint
+  using detail::kBrackets;
   double t0 = 0.0, fp0 = evalPoly(dp, 0.0), fv0 = evalPoly(dv, 0.0), fa0 = evalPoly(da, 0.0);
   for (int i = 1; i <= kBrackets; ++i)
   {
