@@ -4,8 +4,8 @@
 # (python -m drum_learning.demo): a dataset of simulated trials from two parallel workers, the LSTM and the
 # BiLSTM networks trained side by side, their evaluation (reconstruction, retrieval, the closed loop audio ->
 # motion -> simulator -> audio on held-out and never-seen tabs) and the report, ending with the headline table.
-# Everything goes under results/demo/; a rerun resumes what is complete. DEMO_TRIALS and DEMO_TRAIN_MINUTES
-# change the dataset size and the training budget.
+# Everything goes under results/demo/; a rerun resumes what is complete. DEMO_TRIALS, DEMO_EPOCHS and
+# DEMO_BILSTM_EPOCHS change the dataset size and the training (defaults 300, 6, 5).
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 cd "$DRUMSIM_ROOT"
@@ -14,7 +14,8 @@ drumsim_source_workspace
 
 out=results/demo
 trials=${DEMO_TRIALS:-300}
-train_minutes=${DEMO_TRAIN_MINUTES:-6}
+epochs=${DEMO_EPOCHS:-6}
+bilstm_epochs=${DEMO_BILSTM_EPOCHS:-5}
 mkdir -p "$out"
 description=$(rospack find drum_description)
 
@@ -29,7 +30,7 @@ rosrun drum_audio bag_to_wav "$out/rock_basic.bag" "$out/rock_basic.wav"
 rosrun drum_audio synth_score tabs/rock_basic.tab "$out/rock_basic_desired.wav" --noise 0
 scripts/check_bag.sh "$out/rock_basic.bag" | tee "$out/check_rock_basic.txt"
 
-drumsim_log "3/3 learning: $trials trials, two networks for $train_minutes min, evaluation and the closed loop"
-python -m drum_learning.demo --out "$out" --trials "$trials" -j 2 --train-minutes "$train_minutes" --tabs 'tabs/*.tab'
+drumsim_log "3/3 learning: $trials trials, the LSTM ($epochs epochs) and the BiLSTM ($bilstm_epochs), evaluation and the closed loop"
+python -m drum_learning.demo --out "$out" --trials "$trials" -j 2 --epochs "$epochs" --bilstm-epochs "$bilstm_epochs" --tabs 'tabs/*.tab'
 drumsim_log "written under $out: kit_report.txt, rock_basic.bag/.wav, rock_basic_desired.wav, check_rock_basic.txt,"
 drumsim_log "  dataset/ (bags and manifest.csv), model.pt, model_bilstm.pt, metrics.json, report.md, fig_*.png"

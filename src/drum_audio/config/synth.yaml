@@ -24,9 +24,10 @@ master_gain: 0.4
 limiter_threshold: 0.98
 # s: how fast the limiter's gain recovers after a peak.
 limiter_release_s: 0.08
-# Where a hit with no contact point strikes (synth_score), as a fraction of the drum's radius; 0 = the
-# centre, where the planner aims.
-strike_radius: 0.0
+# Where a hit with no contact point strikes (synth_score), as a fraction of the drum's radius (0 = the
+# centre, which excites only the round modes). 0.5 is where the planner's primitives put the contact
+# (drum_motion's contact_offset) and where every recorded hit lands, so desired audio sounds as recorded.
+strike_radius: 0.5
 # dBFS: a decaying drum below this is cut to exact silence (so that it costs nothing and the output
 # returns to digital zero between hits when the noise floor is off).
 silence_db: -120.0

@@ -44,6 +44,13 @@ def test_the_planner_plays_the_tab(planner_trial: cl.SimResult) -> None:
     assert score.onset_f1_20ms == 1.0 and score.right_drum_accuracy == 1.0, score
 
 
+def test_the_planner_strikes_at_the_speeds_the_decoders_assume(planner_trial: cl.SimResult) -> None:
+    """Hits read back as the loudness the tab asked for: FULL_STRIKE_SPEED is drum_motion's kFullStrikeSpeed."""
+    reference = cl.tab_beats(TAB)
+    order = np.argsort(planner_trial.hits.time_s)
+    np.testing.assert_allclose(planner_trial.hits.velocity[order], reference.velocity, atol=0.05)
+
+
 def test_a_replayed_raw_trajectory_strikes_the_same_beats(planner_trial: cl.SimResult, work: Path) -> None:
     desc = Description.find(ARM_JOINTS)
     traj = make_trajectory(planner_trial.joint_time_s, planner_trial.joint_position, desc.limits,

@@ -11,7 +11,7 @@ def test_demo_learning_stages(bag_dir: Path, tmp_path: Path, capsys, monkeypatch
     monkeypatch.setitem(demo.DEMO_MODEL, "test_fraction", 0.25)
     monkeypatch.setitem(demo.DEMO_MODEL, "window", 16)
     out = tmp_path / "demo"
-    assert demo.main(["--out", str(out), "--dataset", str(bag_dir), "--train-minutes", "0.05", "--max-epochs", "2",
+    assert demo.main(["--out", str(out), "--dataset", str(bag_dir), "--epochs", "1", "--bilstm-epochs", "2",
                       "--tabs", "", "--no-closed-loop", "-j", "1"]) == 0
     for name in ("model.pt", "model_bilstm.pt", "metrics.json", "report.md", "fig_reconstructions.png",
                  "fig_lstm_vs_bilstm.png", "demo_timings.json"):
@@ -23,6 +23,6 @@ def test_demo_learning_stages(bag_dir: Path, tmp_path: Path, capsys, monkeypatch
     # a rerun resumes: both networks are trained already, so it goes straight to the evaluation
     trained = {p: p.stat().st_mtime_ns for p in (out / "train").rglob("checkpoint_last.pt")}
     assert len(trained) == 2
-    assert demo.main(["--out", str(out), "--dataset", str(bag_dir), "--train-minutes", "0.05", "--max-epochs", "2",
+    assert demo.main(["--out", str(out), "--dataset", str(bag_dir), "--epochs", "1", "--bilstm-epochs", "2",
                       "--tabs", "", "--no-closed-loop", "-j", "1"]) == 0
     assert {p: p.stat().st_mtime_ns for p in trained} == trained

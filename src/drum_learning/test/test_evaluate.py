@@ -190,12 +190,40 @@ def test_prune_keeps_the_louder_of_close_beats_per_stick() -> None:
     assert kept.time_s.tolist() == [1.05, 1.05, 1.5] and kept.drum.tolist() == ["T1", "SD", "HH"]
 
 
+def test_stroke_limits_keep_the_likelier_beats_and_soften_too_fast_repeats() -> None:
+    # stroke_limits.yaml: SD first beat 0.669 s, SD normal 0.403 s, ghost 0.290 s apart, SD-T2 0.681 s (+20 ms)
+    beats = Beats.from_rows([(0.5, "SD", "right", 0.7, 0.95),    # sooner than the stick can leave the ready pose
+                             (1.0, "SD", "right", 0.3, 0.9),     # kept
+                             (1.35, "SD", "right", 0.7, 0.8),    # too close for a normal stroke: played as a ghost
+                             (1.6, "T2", "right", 0.7, 0.7),     # a drum change 0.25 s after: too fast
+                             (1.6, "HH", "left", 1.0, 0.1),      # the other stick: kept, however unsure
+                             (2.0, "SD", "right", 1.0, 0.85)])   # an accent 0.65 s after the ghost: kept
+    kept = cl.within_stroke_limits(beats, cl.stroke_limits())
+    assert kept.time_s.tolist() == [1.0, 1.35, 1.6, 2.0]
+    assert kept.drum.tolist() == ["SD", "SD", "HH", "SD"] and kept.velocity.tolist() == [0.3, 0.3, 1.0, 1.0]
+    assert kept.confidence.tolist() == [0.9, 0.8, 0.1, 0.85]
+    # a kept normal stroke is not softened for a less likely neighbour: that one goes
+    pair = Beats.from_rows([(1.0, "SD", "right", 0.7, 0.9), (1.35, "SD", "right", 0.3, 0.8)])
+    assert cl.within_stroke_limits(pair, cl.stroke_limits()).time_s.tolist() == [1.0]
+
+
+def test_the_beat_the_planner_refuses_or_its_less_likely_predecessor_goes() -> None:
+    beats = Beats.from_rows([(1.0, "SD", "right", 0.7, 0.9), (1.0, "HH", "left", 0.7, 0.2),
+                             (1.8, "T2", "right", 0.7, 0.4), (2.6, "SD", "right", 0.7, 0.8)])
+    refused = "x.tab:8:609: beat 4, SD at 2.599 s, right stick: the tip would touch T2 at 2.2 s on the way"
+    left = cl.without_refused_beat(beats, refused)
+    assert left.time_s.tolist() == [1.0, 1.0, 2.6] and left.drum.tolist() == ["SD", "HH", "SD"]   # T2 was less sure
+    left = cl.without_refused_beat(left, "x.tab:8:1: beat 1, HH at 1.000 s, left stick: needs 15 rad/s^2")
+    assert left.drum.tolist() == ["SD", "SD"]
+    assert len(cl.without_refused_beat(left, "x.tab: cannot read the file")) == 0
+
+
 def test_decoders_on_clean_signals() -> None:
     t = np.arange(100) * 0.02
     tactile = np.zeros((100, 12), np.float32)
     tactile[25, 0], tactile[24, 0], tactile[26, 0] = 1.0, 0.5, 0.5     # SD at t[25] = 0.5 s, symmetric
     tactile[60, 1] = 0.9                                               # HH at 1.2 s
-    tactile[25, 6], tactile[60, 7] = 1.05, 0.45                        # speeds m/s
+    tactile[25, 6], tactile[60, 7] = 0.28, 0.12                        # speeds m/s: a normal stroke, a ghost
     drums = ("SD", "HH", "CC", "RC", "T1", "T2")
     stick = {"SD": "right", "HH": "left", "CC": "left", "RC": "right", "T1": "left", "T2": "right"}
     b = cl.beats_from_tactile(tactile, t, drums, stick, cl.DecoderParams(0.4, offset_s=0.001))

@@ -39,7 +39,12 @@ def trained(bag_dir: Path, tmp_path_factory) -> Path:
 def test_short_training_lowers_the_loss(trained: Path) -> None:
     log = rows(trained)
     assert [int(r["epoch"]) for r in log] == list(range(1, 9))
-    assert float(log[-1]["train_loss"]) < 0.9 * float(log[0]["train_loss"])
+    # The image decoder starts at the training-mean image, so the first epoch's loss is already near the mean
+    # baseline: what falls from there is what the network learns.
+    first, last = log[0], log[-1]
+    assert float(last["train_loss"]) < 0.97 * float(first["train_loss"])
+    assert float(last["train_joints"]) < 0.93 * float(first["train_joints"])
+    assert float(last["val_loss"]) < float(first["val_loss"])
     assert {"train_image", "train_audio", "train_joints", "train_contractive", "val_loss",
             "val_audio_to_joints_rmse_rad", "step_seconds"} <= set(log[0])
     for name in ("loss_curve.png", "config.yaml", "split.json", train.LAST, train.BEST):
@@ -48,6 +53,19 @@ def test_short_training_lowers_the_loss(trained: Path) -> None:
     assert not list(trained.glob("*.partial"))
     split = yaml.safe_load((trained / "split.json").read_text())
     assert split["train"] == ["Fill D", "Rock A"] and split["val"] == ["Rock B"] and split["test"] == ["Fill C"]
+
+
+def test_the_image_decoder_starts_from_the_training_mean_image(bag_dir: Path, tmp_path: Path) -> None:
+    cfg = tiny_config(bag_dir, tmp_path / "run", epochs=1, lr=0.0, val_tabs=["Rock B"], test_tabs=["Fill C"])
+    train.train(cfg)
+    state, tree = load_checkpoint(tmp_path / "run" / train.LAST)
+    normalizer = data.Normalizer.from_dict(tree["normalizer"])
+    trials = data.load_trials([bag_dir], cfg.cache_dir, cfg.features).trials
+    training = [t for t in trials if t.title in tree["split"]["train"]]
+    pixels = np.concatenate([t.image for t in training]).astype(np.float64).mean(axis=0) / 255.0
+    expected = (pixels.transpose(2, 0, 1) - np.array(normalizer.image_mean)[:, None, None]) \
+        / np.array(normalizer.image_std)[:, None, None]
+    np.testing.assert_allclose(state["image_decoder.mean_image"].numpy(), expected, atol=1e-5)
 
 
 def test_checkpoint_is_weights_only_and_plain(trained: Path) -> None:

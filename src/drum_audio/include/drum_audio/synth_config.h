@@ -20,7 +20,7 @@ struct SynthConfig
   double master_gain = 0.4;
   double limiter_threshold = 0.98;
   double limiter_release_s = 0.08;
-  double strike_radius = 0.0;
+  double strike_radius = 0.5;  // drum_motion's MotionPrimitives::Options::contact_offset
   double silence_db = -120.0;
   std::string sample_dir;
 

@@ -21,6 +21,7 @@ import math
 import multiprocessing as mp
 import os
 import queue
+import re
 import shutil
 import subprocess
 import time
@@ -33,12 +34,14 @@ import numpy as np
 from . import data, inference, metrics
 from .bagreader import ARM_JOINTS, NS, TOPIC_HITS, TOPIC_JOINT_STATES, TOPIC_TRIAL_DONE, BagError, read_bag
 from .kinematics import Description
+from .random_tabs import stroke_limits
 from .rosworker import find_executable
 from .trajectory import Trajectory, TrajectoryOptions, make_trajectory
 
 METHODS = ("network", "retrieval", "planner_tactile", "planner_kinematics")
 MARKS = ((0.3, "g"), (0.7, "x"), (1.0, "X"))       # drum_motion's velocityOf(ghost, normal, accent)
-FULL_STRIKE_SPEED = 1.5                            # m/s, drum_motion::kFullStrikeSpeed (an accent)
+STROKE_MARKS = ((0.3, "ghost"), (0.7, "normal"), (1.0, "accent"))   # the same, as named in stroke_limits.yaml
+FULL_STRIKE_SPEED = 0.4                            # m/s, drum_motion::kFullStrikeSpeed (an accent)
 TAB_TEMPO, TAB_GRID = 400, 30                      # 5 ms cells: the finest the tab format allows in round numbers
 TRAJECTORY_TRIAL_TOPICS = (TOPIC_JOINT_STATES, TOPIC_HITS, TOPIC_TRIAL_DONE)   # no /drum/score without a planner
 NODES = (("drum_sim_ode", "drum_sim"), ("drum_sim_ode", "trial_recorder"), ("drum_motion", "drum_planner"),
@@ -81,21 +84,33 @@ class Beats:
     drum: np.ndarray          # str
     stick: np.ndarray         # str
     velocity: np.ndarray      # 0..1
+    confidence: Optional[np.ndarray] = None   # how sure a decoder is of each beat (None: as sure of all)
 
     def __len__(self) -> int:
         return int(self.time_s.size)
+
+    def priority(self) -> np.ndarray:
+        """What decides between two beats that cannot both be played: the decoder's confidence, else loudness."""
+        return self.confidence if self.confidence is not None else self.velocity
+
+    def subset(self, keep: np.ndarray) -> "Beats":
+        return Beats(self.time_s[keep], self.drum[keep], self.stick[keep], self.velocity[keep],
+                     None if self.confidence is None else self.confidence[keep])
 
     @classmethod
     def empty(cls) -> "Beats":
         return cls(np.zeros(0), np.zeros(0, dtype=str), np.zeros(0, dtype=str), np.zeros(0))
 
     @classmethod
-    def from_rows(cls, rows: Iterable[Tuple[float, str, str, float]]) -> "Beats":
+    def from_rows(cls, rows: Iterable[Tuple[float, ...]]) -> "Beats":
+        """Rows (time, drum, stick, velocity) or (time, drum, stick, velocity, confidence)."""
         rows = sorted(rows, key=lambda r: r[0])
         if not rows:
             return cls.empty()
-        t, d, s, v = zip(*rows)
-        return cls(np.array(t, np.float64), np.array(d, dtype=str), np.array(s, dtype=str), np.array(v, np.float64))
+        columns = list(zip(*rows))
+        confidence = np.array(columns[4], np.float64) if len(columns) > 4 else None
+        return cls(np.array(columns[0], np.float64), np.array(columns[1], dtype=str), np.array(columns[2], dtype=str),
+                   np.array(columns[3], np.float64), confidence)
 
     @classmethod
     def from_csv(cls, text: str, source: str = "beats") -> "Beats":
@@ -173,30 +188,101 @@ def prune_beats(beats: Beats, min_interval_s: float) -> Beats:
     for stick in set(beats.stick.tolist()):
         idx = [int(i) for i in np.flatnonzero(beats.stick == stick)]
         chosen: List[int] = []
-        for i in sorted(idx, key=lambda i: -beats.velocity[i]):
+        for i in sorted(idx, key=lambda i: -beats.priority()[i]):
             if all(abs(beats.time_s[i] - beats.time_s[j]) >= min_interval_s for j in chosen):
                 chosen.append(i)
         keep[chosen] = True
-    return Beats(beats.time_s[keep], beats.drum[keep], beats.stick[keep], beats.velocity[keep])
+    return beats.subset(keep)
+
+
+def stroke_mark(velocity: float) -> Tuple[float, str]:
+    """The loudness mark nearest a velocity: (its velocity, its name in the stroke limits)."""
+    return min(STROKE_MARKS, key=lambda m: abs(m[0] - velocity))
+
+
+def within_stroke_limits(beats: Beats, limits: Any) -> Beats:
+    """The beats that keep, per stick, within drum_motion's stroke limits (random_tab's Limits, read from
+    config/stroke_limits.yaml): a first beat no sooner than the stick can leave the ready pose, a drum change no
+    faster than that pair allows, repeated strokes no faster than their loudness allows. Beats are taken in
+    order of priority; one too close to a kept neighbour only for its loudness is played softer."""
+    marks = [stroke_mark(float(v)) for v in beats.velocity]
+    keep = np.zeros(len(beats), dtype=bool)
+    kept: Dict[str, List[int]] = {}
+    for i in sorted(range(len(beats)), key=lambda i: -beats.priority()[i]):
+        own = kept.setdefault(str(beats.stick[i]), [])
+        before = [j for j in own if beats.time_s[j] <= beats.time_s[i]]
+        after = [j for j in own if beats.time_s[j] > beats.time_s[i]]
+        neighbours = ([max(before, key=lambda j: beats.time_s[j])] if before else []) + \
+                     ([min(after, key=lambda j: beats.time_s[j])] if after else [])
+        if not before and not limits.first_ok(str(beats.drum[i]), float(beats.time_s[i])):
+            continue
+        for mark in [m for m in STROKE_MARKS if m[0] <= marks[i][0]][::-1]:   # its own loudness, then softer
+            if all(_pair_ok(beats, i, mark[1], j, marks[j][1], limits) for j in neighbours):
+                marks[i], keep[i] = mark, True
+                own.append(i)
+                break
+    out = beats.subset(keep)
+    out.velocity = np.array([marks[i][0] for i in np.flatnonzero(keep)], np.float64)
+    return out
+
+
+def _pair_ok(beats: Beats, i: int, mark_i: str, j: int, mark_j: str, limits: Any) -> bool:
+    """Whether one stick can play beats i and j (at those marks) one after the other."""
+    interval = abs(float(beats.time_s[i] - beats.time_s[j]))
+    a, b = str(beats.drum[i]), str(beats.drum[j])
+    if a != b:
+        return limits.change_ok(a, b, interval)
+    return limits.mark_ok(a, mark_i, interval) and limits.mark_ok(a, mark_j, interval)
+
+
+REFUSED_BEAT = re.compile(r"beat \d+, (\w+) at (-?[0-9.]+) s, (\w+) stick")   # drum_tab check's message
 
 
 def playable_tab(beats: Beats, title: str, duration_s: float, path: Path,
-                 intervals_s: Sequence[float] = (0.1, 0.15, 0.2, 0.3, 0.45)) -> Tuple[Optional[str], str]:
-    """A tab of the beats that drum_motion's planner accepts (`drum_tab check`), thinning the beats of each stick
-    further until it does: (tab text or None, what was done)."""
+                 max_refusals: int = 8) -> Tuple[Optional[str], str]:
+    """A tab of the beats that drum_motion's planner accepts (`drum_tab check`): the beats as decoded (at least
+    100 ms apart per stick); else those within the stroke limits; else, each time the planner names the beat it
+    cannot reach, without it or its stick's beat before, whichever is less likely (up to max_refusals times).
+    Returns (tab text or None, what was done)."""
     if not len(beats):
         return None, "no beat decoded"
-    message = ""
-    for interval in intervals_s:
-        text = tab_from_beats(prune_beats(beats, interval), title, duration_s)
-        path.parent.mkdir(parents=True, exist_ok=True)
+    chosen, note = prune_beats(beats, 0.1), "beats at least 100 ms apart per stick"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    for attempt in range(max_refusals + 2):
+        text = tab_from_beats(chosen, title, duration_s)
         path.write_text(text)
         try:
             run_tool("drum_motion", "drum_tab", ["check", str(path)])
-            return text, f"beats at least {interval * 1e3:.0f} ms apart per stick"
+            return text, note
         except ClosedLoopError as err:
             message = str(err)
+        if attempt == 0:
+            chosen = within_stroke_limits(chosen, stroke_limits())
+            note = f"{len(chosen)} of {len(beats)} beats within the stroke limits"
+        else:
+            chosen = without_refused_beat(chosen, message)
+            note = f"{len(chosen)} of {len(beats)} beats: within the stroke limits, {attempt} more the planner refused"
+        if not len(chosen):
+            break
     return None, f"the planner refused every thinning: {message}"
+
+
+def without_refused_beat(beats: Beats, message: str) -> Beats:
+    """The beats without the one drum_tab check's message names (found by stick and time: tab cells are 5 ms) or,
+    if less likely, the same stick's beat before it; no beats when the message names none."""
+    m = REFUSED_BEAT.search(message)
+    own = np.flatnonzero(beats.stick == m.group(3)) if m else np.zeros(0, int)
+    if not own.size:
+        return beats.subset(np.zeros(len(beats), dtype=bool))
+    i = int(own[np.argmin(np.abs(beats.time_s[own] - float(m.group(2))))])
+    earlier = own[beats.time_s[own] < beats.time_s[i]]
+    if earlier.size:
+        j = int(earlier[np.argmax(beats.time_s[earlier])])
+        if beats.priority()[j] < beats.priority()[i]:
+            i = j
+    keep = np.ones(len(beats), dtype=bool)
+    keep[i] = False
+    return beats.subset(keep)
 
 
 def read_wav(path: Path) -> Tuple[np.ndarray, int]:
@@ -254,10 +340,10 @@ def beats_from_tactile(tactile: np.ndarray, t: np.ndarray, drums: Sequence[str],
         for k in _peaks(contact, params.threshold, gap):
             candidates.append((float(contact[k]), _centroid_time(contact, t, k) + params.offset_s, drum,
                                stick_of[drum], float(np.clip(speed[k] / FULL_STRIKE_SPEED, 0.0, 1.0))))
-    kept: List[Tuple[float, str, str, float]] = []
+    kept: List[Tuple[float, str, str, float, float]] = []
     for level, time_s, drum, stick, velocity in sorted(candidates, key=lambda c: -c[0]):
-        if all(s != stick or abs(time_s - k) >= min_gap_s for k, _, s, _ in kept):
-            kept.append((time_s, drum, stick, velocity))
+        if all(s != stick or abs(time_s - k) >= min_gap_s for k, _, s, _, _ in kept):
+            kept.append((time_s, drum, stick, velocity, level))
     return Beats.from_rows(kept)
 
 

@@ -404,6 +404,13 @@ class Normalizer:
         return (x * std + mean).astype(np.float32)
 
 
+def mean_image(trials: Sequence[Trial], normalizer: Normalizer) -> np.ndarray:
+    """(3,S,S) float32: the per-pixel mean of the trials' frames, normalised."""
+    total = sum(t.image.astype(np.float64).sum(axis=0) for t in trials)
+    frames = sum(t.n_frames for t in trials)
+    return normalizer.normalize("image", (total / (255.0 * frames)).transpose(2, 0, 1))
+
+
 class _Moments:
     """Per-column mean and standard deviation over rows added in blocks (float64 sums)."""
 

@@ -1,13 +1,12 @@
 """The learning part of the demo: a default dataset, the LSTM and the BiLSTM networks, their evaluation with the
 closed loop, and the report, all under one folder, on a 2-core CPU in about a quarter of an hour.
 
-    python -m drum_learning.demo --out results/demo [--trials 300] [-j 2] [--train-minutes 6] [--tabs "tabs/*.tab"]
+    python -m drum_learning.demo --out results/demo [--trials 300] [-j 2] [--epochs 6 --bilstm-epochs 5] [--tabs "tabs/*.tab"]
 
 Stages (each resumable: a rerun skips what is complete):
 1. dataset:  scripts/generate_dataset.sh --out OUT/dataset --trials N -j J --seed S   (generated tabs only)
-2. training: the LSTM and the BiLSTM side by side (one core each; tactile as a 4th modality), each for as many
-             epochs as fit in --train-minutes (the first epoch's time decides; --epochs fixes the count)
-             -> OUT/model.pt, OUT/model_bilstm.pt
+2. training: the LSTM and the BiLSTM side by side (one core each; tactile as a 4th modality), each for a fixed
+             number of epochs (same seed, same networks) -> OUT/model.pt, OUT/model_bilstm.pt
 3. evaluation: drum_learning.evaluate -> OUT/metrics.json, OUT/report.md, OUT/fig_*.png; the --tabs tabs are
              never trained on and only played in the closed loop
 4. the headline table, and the time each stage took against its budget.
@@ -17,15 +16,14 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import math
 import os
 import shutil
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 log = logging.getLogger("drum_learning.demo")
 
@@ -43,7 +41,10 @@ DEMO_MODEL: Dict[str, Any] = {
 }
 # 300 trials: from 40 (30 for training, 2 minutes) the network's tactile output from audio decodes to F1@50ms 0.13
 # on held-out recordings, from 300 (225 for training, 4 epochs in 5.5 minutes) to 0.90; 300 take 1.5 minutes to record.
-BUDGET_MIN = {"dataset": 2.0, "train": 6.5, "evaluate": 8.0}
+# Epochs: about 35 s (LSTM) and 55 s (BiLSTM) each on one core of this machine while the other trains, so 6 and 5
+# take about 4 minutes; the validation loss still falls at the last epoch.
+DEMO_EPOCHS = {"lstm": 6, "bilstm": 5}
+BUDGET_MIN = {"dataset": 2.0, "train": 6.0, "evaluate": 6.0}
 
 
 @dataclass
@@ -52,11 +53,9 @@ class DemoOptions:
     trials: int = 300
     jobs: int = 2
     seed: int = 0
-    train_minutes: float = 6.0
-    epochs: int = 0                  # 0: as many as fit in train_minutes (at most max_epochs)
-    max_epochs: int = 60
+    epochs: Dict[str, int] = field(default_factory=lambda: dict(DEMO_EPOCHS))   # per network label
     tabs: str = "tabs/*.tab"
-    heldout_tabs: int = 6
+    heldout_tabs: int = 12
     root: Path = Path(".")
     dataset: Optional[Path] = None   # an existing dataset instead of stage 1
     closed_loop: bool = True
@@ -123,29 +122,13 @@ def train_model(o: DemoOptions, label: str, bidirectional: bool, dataset: Path, 
     flat = {**(o.model or DEMO_MODEL), "bags": [str(dataset)], "cache_dir": str(o.out / "cache"), "out_dir": str(out_dir),
             "seed": o.seed, "bidirectional": bidirectional, "jobs": 1, "resume": "auto", "threads": threads,
             "progress": progress}
-    epochs = o.epochs
-    if not epochs:
-        history = _history(out_dir)
-        if not history:
-            train.train(build_config({**flat, "epochs": 1}))
-            history = _history(out_dir)
-        per_epoch = max(float(history[0].get("seconds", 1.0)), 1e-3) * 1.1   # + validation and checkpoints
-        epochs = int(min(o.max_epochs, max(2, math.floor(o.train_minutes * 60 / per_epoch))))
-        log.info("%s: %.1f s per epoch: %d epochs fit in %.1f minutes", label, per_epoch, epochs, o.train_minutes)
+    epochs = o.epochs[label]
     train.train(build_config({**flat, "epochs": epochs}))
     target = o.out / ("model.pt" if label == "lstm" else f"model_{label}.pt")
     partial = target.with_name(target.name + ".partial")
     shutil.copyfile(out_dir / train.BEST, partial)
     os.replace(partial, target)
     return target
-
-
-def _history(out_dir: Path) -> List[Dict[str, Any]]:
-    from .checkpoint import load_checkpoint
-    last = out_dir / "checkpoint_last.pt"
-    if not last.is_file():
-        return []
-    return load_checkpoint(last)[1]["history"]
 
 
 def run_evaluation(o: DemoOptions, dataset: Path, lstm: Path, bilstm: Path) -> Dict[str, Any]:
@@ -167,11 +150,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--trials", type=int, default=300, help="trials of the dataset (default %(default)s)")
     p.add_argument("-j", "--jobs", type=int, default=2, help="simulator workers and cache readers (default %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="seed of the dataset, the split and the training")
-    p.add_argument("--train-minutes", type=float, default=6.0, help="wall-time budget of each network, both training at once (default %(default)s)")
-    p.add_argument("--epochs", type=int, default=0, help="fixed epochs per network (default: what fits the budget)")
-    p.add_argument("--max-epochs", type=int, default=60, help="at most this many epochs (default %(default)s)")
+    p.add_argument("--epochs", type=int, default=DEMO_EPOCHS["lstm"], help="epochs of the LSTM (default %(default)s)")
+    p.add_argument("--bilstm-epochs", type=int, default=DEMO_EPOCHS["bilstm"],
+                   help="epochs of the BiLSTM (default %(default)s)")
     p.add_argument("--tabs", default="tabs/*.tab", help="tabs never trained on, played in the closed loop ('' none)")
-    p.add_argument("--heldout-tabs", type=int, default=6, help="closed loop on this many held-out tabs (default %(default)s)")
+    p.add_argument("--heldout-tabs", type=int, default=12, help="closed loop on this many held-out tabs (default %(default)s)")
     p.add_argument("--dataset", type=Path, help="use this dataset folder instead of generating one (stage 1)")
     p.add_argument("--no-closed-loop", action="store_true", help="evaluate offline only")
     a = p.parse_args(argv)
@@ -179,7 +162,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     setup_logging()
     for h in logging.getLogger("drum_learning").handlers:
         h.setFormatter(logging.Formatter("[demo] %(message)s"))
-    o = DemoOptions(a.out, a.trials, a.jobs, a.seed, a.train_minutes, a.epochs, a.max_epochs, a.tabs, a.heldout_tabs,
+    if min(a.epochs, a.bilstm_epochs) < 1:
+        p.error("--epochs and --bilstm-epochs must be at least 1")
+    o = DemoOptions(a.out, a.trials, a.jobs, a.seed, {"lstm": a.epochs, "bilstm": a.bilstm_epochs}, a.tabs, a.heldout_tabs,
                     dataset=a.dataset, closed_loop=not a.no_closed_loop, model=dict(DEMO_MODEL))
     o.out.mkdir(parents=True, exist_ok=True)
     took: Dict[str, float] = {}
@@ -192,7 +177,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         dataset = run_dataset(o)
     took["dataset"] = time.monotonic() - t0
     stage(f"2/3 training: the LSTM and the BiLSTM side by side (image + audio + joints + tactile), "
-          f"{o.epochs or f'{o.train_minutes:g} minutes'} each")
+          f"{o.epochs['lstm']} and {o.epochs['bilstm']} epochs")
     t = time.monotonic()
     lstm, bilstm = train_both(o, dataset)
     took["train"] = time.monotonic() - t

@@ -2,9 +2,11 @@
 in this process (a dataset draws hundreds; a process and a planner start per draw would dominate)."""
 from __future__ import annotations
 
+import contextlib
 import functools
 import importlib.machinery
 import importlib.util
+import io
 import subprocess
 import sys
 import tempfile
@@ -33,6 +35,14 @@ def random_tab(kind: str, seed: int) -> str:
     limits but is not planned here: the worker's planner has the last word."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "random.tab"
-        if generator().main([str(out), "--seed", str(seed), "--no-check", *SCHEMES[kind]]) != 0:
+        with contextlib.redirect_stdout(io.StringIO()):   # its "wrote FILE" line would break the progress bar
+            status = generator().main([str(out), "--seed", str(seed), "--no-check", *SCHEMES[kind]])
+        if status != 0:
             raise RuntimeError(f"random_tab --seed {seed} ({kind}) failed")
         return out.read_text()
+
+
+def stroke_limits():
+    """drum_motion's stroke limits (config/stroke_limits.yaml) as random_tab reads them (its Limits)."""
+    gen = generator()
+    return gen.read_limits(gen.DEFAULT_LIMITS)

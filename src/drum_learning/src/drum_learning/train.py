@@ -343,7 +343,10 @@ def _train(cfg: TrainConfig, procs: Processes) -> Dict[str, Any]:
     optimizer = torch.optim.Adam(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     history: List[Dict[str, Any]] = []
     first_epoch, step, best = 1, 0, math.inf
-    if tree is not None:
+    if tree is None:
+        model.image_decoder.mean_image.data.copy_(torch.from_numpy(
+            data.mean_image(prepared.train.trials, prepared.normalizer)))
+    else:
         model.load_state_dict(state)
         optimizer.load_state_dict(tree["optimizer"])
         history, first_epoch, step, best = tree["history"], tree["epoch"] + 1, tree["step"], tree["best"]
