@@ -207,6 +207,15 @@ def test_stroke_limits_keep_the_likelier_beats_and_soften_too_fast_repeats() -> 
     assert cl.within_stroke_limits(pair, cl.stroke_limits()).time_s.tolist() == [1.0]
 
 
+def test_repeats_too_fast_for_their_loudness_are_softened_not_dropped() -> None:
+    # SD repeats: normal needs 0.403 s, ghost 0.290 s (+20 ms); 0.4 s apart both become ghosts, 0.2 s apart stay
+    beats = Beats.from_rows([(1.0, "SD", "right", 0.7), (1.4, "SD", "right", 1.0), (2.0, "SD", "right", 1.0),
+                             (2.2, "SD", "right", 0.7), (2.7, "T2", "right", 1.0), (1.4, "HH", "left", 1.0)])
+    soft = cl.softened_to_stroke_limits(beats, cl.stroke_limits())
+    assert soft.time_s.tolist() == beats.time_s.tolist()
+    assert soft.velocity.tolist() == [0.3, 0.3, 1.0, 1.0, 0.7, 1.0]   # by time; HH is the other stick
+
+
 def test_the_beat_the_planner_refuses_or_its_less_likely_predecessor_goes() -> None:
     beats = Beats.from_rows([(1.0, "SD", "right", 0.7, 0.9), (1.0, "HH", "left", 0.7, 0.2),
                              (1.8, "T2", "right", 0.7, 0.4), (2.6, "SD", "right", 0.7, 0.8)])

@@ -200,6 +200,24 @@ def stroke_mark(velocity: float) -> Tuple[float, str]:
     return min(STROKE_MARKS, key=lambda m: abs(m[0] - velocity))
 
 
+def softened_to_stroke_limits(beats: Beats, limits: Any) -> Beats:
+    """The same beats, each repeat on a drum played no louder than its interval to the stick's beat before and
+    after allows (drum_motion's stroke limits: a louder stroke lifts the stick higher and takes longer)."""
+    velocity = np.array([stroke_mark(float(v))[0] for v in beats.velocity], np.float64)
+    for stick in set(beats.stick.tolist()):
+        own = sorted(np.flatnonzero(beats.stick == stick), key=lambda i: beats.time_s[i])
+        for i, j in zip(own, own[1:]):
+            if beats.drum[i] != beats.drum[j]:
+                continue
+            interval = float(beats.time_s[j] - beats.time_s[i])
+            fits = [v for v, name in STROKE_MARKS if limits.mark_ok(str(beats.drum[i]), name, interval)]
+            if fits:
+                velocity[i], velocity[j] = min(velocity[i], max(fits)), min(velocity[j], max(fits))
+    out = beats.subset(np.ones(len(beats), dtype=bool))
+    out.velocity = velocity
+    return out
+
+
 def within_stroke_limits(beats: Beats, limits: Any) -> Beats:
     """The beats that keep, per stick, within drum_motion's stroke limits (random_tab's Limits, read from
     config/stroke_limits.yaml): a first beat no sooner than the stick can leave the ready pose, a drum change no
@@ -241,14 +259,16 @@ REFUSED_BEAT = re.compile(r"beat \d+, (\w+) at (-?[0-9.]+) s, (\w+) stick")   # 
 def playable_tab(beats: Beats, title: str, duration_s: float, path: Path,
                  max_refusals: int = 8) -> Tuple[Optional[str], str]:
     """A tab of the beats that drum_motion's planner accepts (`drum_tab check`): the beats as decoded (at least
-    100 ms apart per stick); else those within the stroke limits; else, each time the planner names the beat it
-    cannot reach, without it or its stick's beat before, whichever is less likely (up to max_refusals times).
-    Returns (tab text or None, what was done)."""
+    100 ms apart per stick); else the same beats, repeats softer where the stroke limits need it; else those
+    within the stroke limits; else, each time the planner names the beat it cannot reach, without it or its
+    stick's beat before, whichever is less likely (up to max_refusals times). Returns (tab text or None, what was
+    done)."""
     if not len(beats):
         return None, "no beat decoded"
     chosen, note = prune_beats(beats, 0.1), "beats at least 100 ms apart per stick"
     path.parent.mkdir(parents=True, exist_ok=True)
-    for attempt in range(max_refusals + 2):
+    limits = stroke_limits()
+    for attempt in range(-1, max_refusals + 1):
         text = tab_from_beats(chosen, title, duration_s)
         path.write_text(text)
         try:
@@ -256,8 +276,11 @@ def playable_tab(beats: Beats, title: str, duration_s: float, path: Path,
             return text, note
         except ClosedLoopError as err:
             message = str(err)
-        if attempt == 0:
-            chosen = within_stroke_limits(chosen, stroke_limits())
+        if attempt == -1:
+            chosen = softened_to_stroke_limits(chosen, limits)
+            note = "beats at least 100 ms apart per stick, repeats softer where the stroke limits need it"
+        elif attempt == 0:
+            chosen = within_stroke_limits(chosen, limits)
             note = f"{len(chosen)} of {len(beats)} beats within the stroke limits"
         else:
             chosen = without_refused_beat(chosen, message)
