@@ -90,11 +90,12 @@ class SynthNode(unittest.TestCase):
         self.assertLessEqual(float(np.max(np.abs(audio))), 1.0)
 
     def test_window_by_window_equals_synth_score(self) -> None:
-        # The replay promise: a tab's hits through the node give synth_score's samples, bit for bit.
+        # The replay promise: a tab's hits through the node give synth_score's samples, bit for bit. These hits
+        # carry no contact point, so the node strikes each drum's centre: synth_score must too (--radius 0).
         tab = os.path.join(rospy.get_param("~fixtures"), "short_groove.tab")
         with tempfile.TemporaryDirectory() as tmp:
             wav = os.path.join(tmp, "score.wav")
-            out = subprocess.run(["rosrun", "drum_audio", "synth_score", tab, wav, "--hits"], check=True,
+            out = subprocess.run(["rosrun", "drum_audio", "synth_score", tab, wav, "--hits", "--radius", "0"], check=True,
                                  capture_output=True, text=True).stdout
             expected, rate = soundfile.read(wav, dtype="float32")
         self.assertEqual(rate, RATE)
