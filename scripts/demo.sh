@@ -5,7 +5,7 @@
 # BiLSTM networks trained side by side, their evaluation (reconstruction, retrieval, the closed loop audio ->
 # motion -> simulator -> audio on held-out and never-seen tabs) and the report, ending with the headline table.
 # Everything goes under results/demo/; a rerun resumes what is complete. DEMO_TRIALS, DEMO_EPOCHS and
-# DEMO_BILSTM_EPOCHS change the dataset size and the training (defaults 300, 6, 5).
+# DEMO_BILSTM_EPOCHS change the dataset size and the training (defaults 300, 5, 4).
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 cd "$DRUMSIM_ROOT"
@@ -14,8 +14,8 @@ drumsim_source_workspace
 
 out=results/demo
 trials=${DEMO_TRIALS:-300}
-epochs=${DEMO_EPOCHS:-6}
-bilstm_epochs=${DEMO_BILSTM_EPOCHS:-5}
+epochs=${DEMO_EPOCHS:-5}
+bilstm_epochs=${DEMO_BILSTM_EPOCHS:-4}
 mkdir -p "$out"
 description=$(rospack find drum_description)
 

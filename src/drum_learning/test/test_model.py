@@ -113,13 +113,3 @@ def test_training_forward_drops_and_loss_is_mean_of_mses() -> None:
     loss.backward()
     assert all(p.grad is not None for p in model.parameters())   # every parameter is used (DDP needs it)
 
-
-def test_an_untrained_image_decoder_draws_its_mean_image() -> None:
-    model = tiny_model()
-    model.image_decoder.mean_image.data.normal_()
-    z = torch.randn(4, model.cfg.image_features)
-    out = model.image_decoder(z)
-    assert torch.equal(out, model.image_decoder.mean_image.expand_as(out))
-    loss = (out - torch.randn_like(out)).pow(2).mean()
-    loss.backward()       # the zero-initialised last layer still learns
-    assert model.image_decoder.deconv[-1].weight.grad.abs().sum() > 0

@@ -1,7 +1,7 @@
 """The learning part of the demo: a default dataset, the LSTM and the BiLSTM networks, their evaluation with the
 closed loop, and the report, all under one folder, on a 2-core CPU in about a quarter of an hour.
 
-    python -m drum_learning.demo --out results/demo [--trials 300] [-j 2] [--epochs 6 --bilstm-epochs 5] [--tabs "tabs/*.tab"]
+    python -m drum_learning.demo --out results/demo [--trials 300] [-j 2] [--epochs 5 --bilstm-epochs 4] [--tabs "tabs/*.tab"]
 
 Stages (each resumable: a rerun skips what is complete):
 1. dataset:  scripts/generate_dataset.sh --out OUT/dataset --trials N -j J --seed S   (generated tabs only)
@@ -41,10 +41,10 @@ DEMO_MODEL: Dict[str, Any] = {
 }
 # 300 trials: from 40 (30 for training, 2 minutes) the network's tactile output from audio decodes to F1@50ms 0.13
 # on held-out recordings, from 300 (225 for training, 4 epochs in 5.5 minutes) to 0.90; 300 take 1.5 minutes to record.
-# Epochs: about 35 s (LSTM) and 55 s (BiLSTM) each on one core of this machine while the other trains, so 6 and 5
-# take about 4 minutes; the validation loss still falls at the last epoch.
-DEMO_EPOCHS = {"lstm": 6, "bilstm": 5}
-BUDGET_MIN = {"dataset": 2.0, "train": 6.0, "evaluate": 6.0}
+# Epochs: 25-80 s (LSTM) and 35-110 s (BiLSTM) each on one core of this (shared, noisy) machine while the other
+# trains, so 5 and 4 take 3 to 8 minutes; the validation loss still falls at the last epoch.
+DEMO_EPOCHS = {"lstm": 5, "bilstm": 4}
+BUDGET_MIN = {"dataset": 2.0, "train": 8.0, "evaluate": 7.0}
 
 
 @dataclass

@@ -64,9 +64,9 @@ class ImageDecoder(nn.Module):
 
     Each step doubles the size by nearest-neighbour upsampling and a 3x3 convolution ("resize-convolution"):
     no checkerboard artefacts, and on this CPU torch build about 4x faster to train than ConvTranspose2d.
-    The convolutions draw the deviation from `mean_image` (the training mean, set by the trainer), and the last
-    one starts at zero: an uninformed decoder draws the training-mean image, not noise. Most of the head
-    camera's view (the kit, the torso) never moves, and a few epochs were not enough to learn it from a bias.
+    The convolutions draw the deviation from `mean_image` (the training mean, set by the trainer): most of the
+    head camera's view (the kit, the torso) never moves, and a few epochs were not enough to learn it through
+    the convolutions. (Starting the last convolution at zero as well left every unit before it dead in a BiLSTM.)
     """
 
     def __init__(self, size: int, channels: Sequence[int], features: int):
@@ -78,8 +78,6 @@ class ImageDecoder(nn.Module):
         for c_in, c_out in zip(c, c[1:] + [3]):
             layers += [nn.Upsample(scale_factor=2, mode="nearest"), nn.Conv2d(c_in, c_out, 3, padding=1), nn.ReLU()]
         self.deconv = nn.Sequential(*layers[:-1])  # no ReLU after the last layer
-        nn.init.zeros_(self.deconv[-1].weight)
-        nn.init.zeros_(self.deconv[-1].bias)
         self.mean_image = nn.Parameter(torch.zeros(3, size, size))
 
     def forward(self, z: Tensor) -> Tensor:
