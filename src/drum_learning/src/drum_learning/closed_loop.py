@@ -27,7 +27,7 @@ import subprocess
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterable, List, Mapping, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -39,13 +39,24 @@ from .rosworker import find_executable
 from .trajectory import Trajectory, TrajectoryOptions, make_trajectory
 
 METHODS = ("network", "retrieval", "planner_tactile", "planner_kinematics")
-MARKS = ((0.3, "g"), (0.7, "x"), (1.0, "X"))       # drum_motion's velocityOf(ghost, normal, accent)
-STROKE_MARKS = ((0.3, "ghost"), (0.7, "normal"), (1.0, "accent"))   # the same, as named in stroke_limits.yaml
 FULL_STRIKE_SPEED = 0.4                            # m/s, drum_motion::kFullStrikeSpeed (an accent)
 TAB_TEMPO, TAB_GRID = 400, 30                      # 5 ms cells: the finest the tab format allows in round numbers
 TRAJECTORY_TRIAL_TOPICS = (TOPIC_JOINT_STATES, TOPIC_HITS, TOPIC_TRIAL_DONE)   # no /drum/score without a planner
 NODES = (("drum_sim_ode", "drum_sim"), ("drum_sim_ode", "trial_recorder"), ("drum_motion", "drum_planner"),
          ("drum_motion", "drum_tab"), ("drum_audio", "drum_synth"), ("drum_audio", "synth_score"))
+
+
+class Mark(NamedTuple):
+    velocity: float   # drum_motion's velocityOf(mark)
+    letter: str       # in a tab
+    name: str         # in stroke_limits.yaml
+
+
+MARKS = (Mark(0.3, "g", "ghost"), Mark(0.7, "x", "normal"), Mark(1.0, "X", "accent"))
+
+
+def nearest_mark(velocity: float) -> Mark:
+    return min(MARKS, key=lambda m: abs(m.velocity - velocity))
 
 
 class ClosedLoopError(RuntimeError):
@@ -150,10 +161,6 @@ def tab_beats(tab: Path) -> Beats:
     return Beats.from_csv(run_tool("drum_motion", "drum_tab", ["beats", str(tab)]), str(tab))
 
 
-def mark_of(velocity: float) -> str:
-    return min(MARKS, key=lambda m: abs(m[0] - velocity))[1]
-
-
 def tab_from_beats(beats: Beats, title: str, duration_s: float = 0.0) -> str:
     """A tab whose cells are 5 ms (tempo 400, grid 30): the first cell at the first beat (lead_in), every beat in
     its nearest cell, rests up to duration_s. Two beats of one drum in one cell become one (the louder)."""
@@ -170,7 +177,7 @@ def tab_from_beats(beats: Beats, title: str, duration_s: float = 0.0) -> str:
     for c, d, v in zip(cells, beats.drum, beats.velocity):
         row = rows.setdefault(str(d), ["-"] * n)
         if v >= loud.get((str(d), c), -1.0):
-            row[c] = mark_of(float(v))
+            row[c] = nearest_mark(float(v)).letter
             loud[(str(d), c)] = float(v)
     lines = [f"# written by drum_learning.closed_loop from {len(beats)} beats, {cell_s * 1e3:g} ms cells",
              f"title: {title}", f"tempo: {tempo:g}", f"grid: {grid}", f"lead_in: {lead_in:.4f}", ""]
@@ -195,27 +202,20 @@ def prune_beats(beats: Beats, min_interval_s: float) -> Beats:
     return beats.subset(keep)
 
 
-def stroke_mark(velocity: float) -> Tuple[float, str]:
-    """The loudness mark nearest a velocity: (its velocity, its name in the stroke limits)."""
-    return min(STROKE_MARKS, key=lambda m: abs(m[0] - velocity))
-
-
 def softened_to_stroke_limits(beats: Beats, limits: Any) -> Beats:
     """The same beats, each repeat on a drum played no louder than its interval to the stick's beat before and
     after allows (drum_motion's stroke limits: a louder stroke lifts the stick higher and takes longer)."""
-    velocity = np.array([stroke_mark(float(v))[0] for v in beats.velocity], np.float64)
+    velocity = np.array([nearest_mark(float(v)).velocity for v in beats.velocity], np.float64)
     for stick in set(beats.stick.tolist()):
         own = sorted(np.flatnonzero(beats.stick == stick), key=lambda i: beats.time_s[i])
         for i, j in zip(own, own[1:]):
             if beats.drum[i] != beats.drum[j]:
                 continue
             interval = float(beats.time_s[j] - beats.time_s[i])
-            fits = [v for v, name in STROKE_MARKS if limits.mark_ok(str(beats.drum[i]), name, interval)]
+            fits = [m.velocity for m in MARKS if limits.mark_ok(str(beats.drum[i]), m.name, interval)]
             if fits:
                 velocity[i], velocity[j] = min(velocity[i], max(fits)), min(velocity[j], max(fits))
-    out = beats.subset(np.ones(len(beats), dtype=bool))
-    out.velocity = velocity
-    return out
+    return replace(beats, velocity=velocity)
 
 
 def within_stroke_limits(beats: Beats, limits: Any) -> Beats:
@@ -223,7 +223,7 @@ def within_stroke_limits(beats: Beats, limits: Any) -> Beats:
     config/stroke_limits.yaml): a first beat no sooner than the stick can leave the ready pose, a drum change no
     faster than that pair allows, repeated strokes no faster than their loudness allows. Beats are taken in
     order of priority; one too close to a kept neighbour only for its loudness is played softer."""
-    marks = [stroke_mark(float(v)) for v in beats.velocity]
+    marks = [nearest_mark(float(v)) for v in beats.velocity]
     keep = np.zeros(len(beats), dtype=bool)
     kept: Dict[str, List[int]] = {}
     for i in sorted(range(len(beats)), key=lambda i: -beats.priority()[i]):
@@ -234,14 +234,12 @@ def within_stroke_limits(beats: Beats, limits: Any) -> Beats:
                      ([min(after, key=lambda j: beats.time_s[j])] if after else [])
         if not before and not limits.first_ok(str(beats.drum[i]), float(beats.time_s[i])):
             continue
-        for mark in [m for m in STROKE_MARKS if m[0] <= marks[i][0]][::-1]:   # its own loudness, then softer
-            if all(_pair_ok(beats, i, mark[1], j, marks[j][1], limits) for j in neighbours):
+        for mark in [m for m in MARKS if m.velocity <= marks[i].velocity][::-1]:   # its own loudness, then softer
+            if all(_pair_ok(beats, i, mark.name, j, marks[j].name, limits) for j in neighbours):
                 marks[i], keep[i] = mark, True
                 own.append(i)
                 break
-    out = beats.subset(keep)
-    out.velocity = np.array([marks[i][0] for i in np.flatnonzero(keep)], np.float64)
-    return out
+    return replace(beats.subset(keep), velocity=np.array([marks[i].velocity for i in np.flatnonzero(keep)]))
 
 
 def _pair_ok(beats: Beats, i: int, mark_i: str, j: int, mark_j: str, limits: Any) -> bool:
