@@ -65,7 +65,7 @@ install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  foreach(unit joint_trajectory_spline robot_world joint_position_controller contact_detector simulation
+  foreach(unit joint_trajectory_spline robot_world joint_position_controller contact_detector simulation demo_trajectory
           head_camera_renderer trial_runner)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
     target_link_libraries(test_${unit} drum_sim_ode GTest::gtest_main)

@@ -4,12 +4,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 namespace drum_sim_ode
 {
 namespace
 {
+
+struct StrokePoses
+{
+  KDL::JntArray top, bottom;  // the top of a stroke and its lowest point
+};
 
 struct Arm
 {
@@ -19,7 +25,50 @@ struct Arm
   JointTrajectory timeline;   // this arm's own rest points
   std::string at = "ready";   // where the stick waits: a drum code or "ready"
   KDL::JntArray top;          // ... with these angles
+  std::map<std::string, StrokePoses> strokes;  // on each drum, once solved
 };
+
+// The wrist stroke around a contact pose `touch`: the top raises the wrist (w1) by lift_angle, the bottom lowers
+// it so far that the reference tip would be `depth` below the surface. Nothing when either leaves the limits.
+std::optional<StrokePoses> wristStroke(const Arm& arm, const KDL::JntArray& touch, const DemoStrokeShape& shape)
+{
+  // The wrist lifts the tip one way and lowers it the other; how far the tip drops per radian there.
+  const unsigned int w1 = 5;
+  const double eps = 1e-4;
+  KDL::JntArray probe = touch;
+  probe(w1) += eps;
+  const double rate = (arm.chain.forward(probe).p.z() - arm.chain.forward(touch).p.z()) / eps;
+  const double up = rate > 0 ? 1.0 : -1.0;
+  StrokePoses stroke{ touch, touch };
+  stroke.top(w1) += up * shape.lift_angle;
+  stroke.bottom(w1) -= up * shape.depth / std::max(std::abs(rate), 0.05);
+  if (arm.chain.limitClearance(stroke.top) < 0.0 || arm.chain.limitClearance(stroke.bottom) < 0.0)
+    return std::nullopt;
+  return stroke;
+}
+
+// The stroke with the tip touching `point` of a drum. A stick comes to a drum from the ready pose, so it keeps
+// the ready pose's attitude where it can (the solution nearest that pose), or else the nearest attitude whose
+// stroke fits in the limits: turned about the vertical and tilted, 0.1 rad at a time, up to 1 rad.
+std::optional<StrokePoses> strokePoses(Arm& arm, const std::string& drum, const KDL::Vector& point,
+                                       const DemoStrokeShape& shape)
+{
+  const auto known = arm.strokes.find(drum);
+  if (known != arm.strokes.end())
+    return known->second;
+  for (int ring = 0; ring <= 10; ++ring)
+    for (int turn = -ring; turn <= ring; ++turn)
+      for (int tilt = -ring; tilt <= ring; ++tilt)
+      {
+        if (std::max(std::abs(turn), std::abs(tilt)) != ring)
+          continue;  // each ring once, nearest first
+        const KDL::Rotation attitude = KDL::Rotation::RotZ(0.1 * turn) * arm.attitude * KDL::Rotation::RotY(0.1 * tilt);
+        if (const auto touch = arm.chain.inverse(KDL::Frame(attitude, point), arm.ready, 0.0))
+          if (const auto stroke = wristStroke(arm, *touch, shape))
+            return arm.strokes.emplace(drum, *stroke).first->second;
+      }
+  return std::nullopt;
+}
 
 TrajectoryPoint restPoint(double t, const KDL::JntArray& q)
 {
@@ -41,7 +90,7 @@ JointTrajectory makeDemoTrajectory(const std::string& urdf_xml, const drum_descr
   std::vector<Arm> arms;
   for (const std::string side : { "left", "right" })
   {
-    Arm arm{ drum_description::StickChain(urdf_xml, side), {}, {}, {}, "ready", {} };
+    Arm arm{ drum_description::StickChain(urdf_xml, side), {}, {}, {}, "ready", {}, {} };
     arm.ready.resize(arm.chain.size());
     for (unsigned int i = 0; i < arm.chain.size(); ++i)
     {
@@ -84,22 +133,12 @@ JointTrajectory makeDemoTrajectory(const std::string& urdf_xml, const drum_descr
     const KDL::Frame surface(KDL::Rotation::RPY(drum->rpy[0], drum->rpy[1], drum->rpy[2]),
                              KDL::Vector(drum->position[0], drum->position[1], drum->position[2]));
     const std::string what = drum->stick + " stick on " + drum->code;
-    const auto touch = arm.chain.inverse(
-        KDL::Frame(arm.attitude, surface * KDL::Vector(0, 0, shape.tip_radius)), arm.top, 0.0);
-    if (!touch)
-      throw TrajectoryError("demo stroke: no inverse kinematics for the " + what);
-    // The wrist lifts the tip one way and lowers it the other; how far the tip drops per radian there.
-    const unsigned int w1 = 5;
-    const double eps = 1e-4;
-    KDL::JntArray probe = *touch;
-    probe(w1) += eps;
-    const double rate = (arm.chain.forward(probe).p.z() - arm.chain.forward(*touch).p.z()) / eps;
-    const double up = rate > 0 ? 1.0 : -1.0;
-    KDL::JntArray top = *touch, bottom = *touch;
-    top(w1) += up * shape.lift_angle;
-    bottom(w1) -= up * shape.depth / std::max(std::abs(rate), 0.05);
-    if (arm.chain.limitClearance(top) < 0.0 || arm.chain.limitClearance(bottom) < 0.0)
-      throw TrajectoryError("demo stroke: the wrist cannot swing far enough for the " + what);
+    const auto stroke_poses = strokePoses(arm, drum->code, surface * KDL::Vector(0, 0, shape.tip_radius), shape);
+    if (!stroke_poses)
+      throw TrajectoryError("demo stroke: no inverse kinematics for the " + what +
+                            " with the wrist free to swing through the stroke");
+    const KDL::JntArray& top = stroke_poses->top;
+    const KDL::JntArray& bottom = stroke_poses->bottom;
     const double top_time = stroke.time - shape.down_time;
     if (arm.at != drum->code)
     {
@@ -163,6 +202,21 @@ JointTrajectory makeDemoTrajectory(const std::string& urdf_xml, const drum_descr
     out.points.push_back(std::move(p));
   }
   return out;
+}
+
+std::vector<DemoStroke> benchGroove(double seconds)
+{
+  std::vector<DemoStroke> strokes;
+  const char* order[] = { "SD", "HH", "T2", "T1", "RC", "CC" };
+  double t = 1.5;
+  for (int k = 0; t + 1.5 < seconds; ++k)
+  {
+    for (int s = 0; s < 4; ++s)
+      strokes.push_back({ t + 0.25 * s, order[k % 6] });
+    t += 1.7;
+  }
+  std::sort(strokes.begin(), strokes.end(), [](const DemoStroke& a, const DemoStroke& b) { return a.time < b.time; });
+  return strokes;
 }
 
 std::map<std::string, double> readyPoseFromYaml(const std::string& yaml_text, const std::string& source)

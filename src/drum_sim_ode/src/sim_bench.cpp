@@ -68,23 +68,6 @@ bool flag(int argc, char** argv, const char* name)
   return false;
 }
 
-// The bench groove: each stick plays four strokes on a drum, 4 strokes a second, then moves on through the kit
-// while the other stick plays; a group every 1.7 s, about `seconds` long.
-std::vector<DemoStroke> groove(double seconds)
-{
-  std::vector<DemoStroke> strokes;
-  const char* order[] = { "SD", "HH", "T2", "T1", "RC", "CC" };
-  double t = 1.5;
-  for (int k = 0; t + 1.5 < seconds; ++k)
-  {
-    for (int s = 0; s < 4; ++s)
-      strokes.push_back({ t + 0.25 * s, order[k % 6] });
-    t += 1.7;
-  }
-  std::sort(strokes.begin(), strokes.end(), [](const DemoStroke& a, const DemoStroke& b) { return a.time < b.time; });
-  return strokes;
-}
-
 int physics(int argc, char** argv)
 {
   const std::string urdf = readFile(argv[2]);
@@ -93,7 +76,7 @@ int physics(int argc, char** argv)
   const double seconds = option(argc, argv, "--seconds", 10.0);
   const bool render = flag(argc, argv, "--render");
   Simulation sim(urdf, kit, ready, {}, argv[2]);
-  const JointTrajectory trajectory = makeDemoTrajectory(urdf, kit, ready, groove(seconds));
+  const JointTrajectory trajectory = makeDemoTrajectory(urdf, kit, ready, benchGroove(seconds));
   sim.setTrajectory(trajectory, 0);
   std::unique_ptr<HeadCameraRenderer> camera;
   if (render)
@@ -128,7 +111,7 @@ int physics(int argc, char** argv)
               "\"fast_share\": %.3f}\n",
               sim.timeNs() * 1e-9, wall, sim.timeNs() * 1e-9 / wall, cpu, sim.timeNs() * 1e-9 / cpu,
               (wall - frame_wall) / static_cast<double>(sim.stepCount()) * 1e6,
-              frames ? frame_wall / frames * 1e6 : 0.0, frames, sim.hits().size(), groove(seconds).size(),
+              frames ? frame_wall / frames * 1e6 : 0.0, frames, sim.hits().size(), benchGroove(seconds).size(),
               group_steps > 0 ? c.fast / group_steps : 0.0);
   return 0;
 }
@@ -188,7 +171,7 @@ int node(int argc, char** argv)
                              static_cast<double>(static_cast<int>(entry.second)) :
                              static_cast<double>(entry.second);
   const auto kit = drum_description::Kit::fromString(kit_text, "kit_description");
-  const JointTrajectory t = makeDemoTrajectory(urdf, kit, ready, groove(seconds));
+  const JointTrajectory t = makeDemoTrajectory(urdf, kit, ready, benchGroove(seconds));
 
   std::size_t clocks = 0, states = 0, images = 0, infos = 0, tfs = 0, windows = 0, hits = 0;
   int64_t first_window_start = -1, last_window_end = -1;

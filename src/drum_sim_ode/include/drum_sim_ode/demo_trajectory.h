@@ -1,8 +1,9 @@
 // A simple drumming exercise for tests and benchmarks (the real strike planner is drum_motion's): wrist
 // strokes of the stick that plays each drum onto the centre of its surface. The stick touches the centre in
-// its ready-pose attitude (KDL inverse kinematics, drum_description::StickChain); the top of the stroke is that
-// pose with the wrist (w1) raised by `lift_angle`, the bottom that pose with the wrist lowered so far that the
-// reference tip would be `depth` below the surface. ROS-free.
+// its ready-pose attitude where it can, or else in the nearest attitude (turned about the vertical, tilted)
+// whose stroke stays inside the joint limits (KDL inverse kinematics, drum_description::StickChain); the top of
+// the stroke is that pose with the wrist (w1) raised by `lift_angle`, the bottom that pose with the wrist lowered
+// so far that the reference tip would be `depth` below the surface. ROS-free.
 #pragma once
 
 #include "drum_sim_ode/joint_trajectory_spline.h"
@@ -41,6 +42,10 @@ struct DemoStrokeShape
 JointTrajectory makeDemoTrajectory(const std::string& urdf_xml, const drum_description::Kit& kit,
                                    const std::map<std::string, double>& ready_pose,
                                    const std::vector<DemoStroke>& strokes, const DemoStrokeShape& shape = {});
+
+// The bench groove of bench/sim: each stick plays four strokes on a drum, 4 strokes a second, then moves on
+// through the kit (SD HH T2 T1 RC CC) while the other stick plays; a group every 1.7 s, about `seconds` long.
+std::vector<DemoStroke> benchGroove(double seconds);
 
 // Ready pose as a map from a ready_pose.yaml text ("joint: angle" lines).
 std::map<std::string, double> readyPoseFromYaml(const std::string& yaml_text, const std::string& source);
