@@ -42,9 +42,11 @@ make_venv() {
   "$DRUMSIM_VENV/bin/pip" install -q --disable-pip-version-check "${PIP_PACKAGES[@]}"
 }
 
-# A fingerprint of the sources (names, sizes, times), so that a build with nothing new is skipped.
+# A fingerprint of the sources (names, sizes, times), so that a build with nothing new is skipped. What
+# Python and pytest write next to the sources is not a source: a test run must not make the next set-up build.
 source_fingerprint() {
-  find src -type f -printf '%P %s %T@\n' | sort | md5sum | cut -d' ' -f1
+  find src \( -name __pycache__ -o -name .pytest_cache -o -name '*.pyc' \) -prune -o -type f -printf '%P %s %T@\n' \
+    | sort | md5sum | cut -d' ' -f1
 }
 
 build_workspace() {

@@ -14,6 +14,7 @@ mkdir -p "$results"
 drumsim_log "gtest and rostest (catkin run_tests)"
 catkin_make -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 run_tests -j1 \
   > build/run_tests.log 2>&1
+run_tests_rc=$?   # catkin's run_tests fails on a build or launch error, not on a failed test
 grep -E '^\[ *(OK|FAILED|PASSED) *\]|^\[ROSTEST\]|^ \* |FAILURE|ERROR:' build/run_tests.log | grep -v '^\[ *OK' || true
 
 drumsim_log "pytest"
@@ -24,4 +25,8 @@ pytest_rc=$?
 
 python scripts/test_summary.py "$results"
 summary_rc=$?
-[ "$summary_rc" -eq 0 ] && [ "$pytest_rc" -eq 0 ]
+if [ "$run_tests_rc" -ne 0 ]; then
+  tail -n 40 build/run_tests.log >&2
+  drumsim_log "catkin run_tests failed (exit $run_tests_rc) before every gtest and rostest could run: build/run_tests.log"
+fi
+[ "$summary_rc" -eq 0 ] && [ "$pytest_rc" -eq 0 ] && [ "$run_tests_rc" -eq 0 ]

@@ -45,6 +45,9 @@ TEST(Reachability, EveryDrumCentreIsReachableStickDown)
     const KDL::Frame tip = chain.forward(strike->q);
     EXPECT_LT((tip.p - centre).Norm(), 1e-4) << drum.code;
     EXPECT_LT(tip.M.UnitX().z(), -std::sin(kMinTilt)) << drum.code << ": the stick does not point down";
+    // ... and into the playing surface, whichever way the drum is tilted.
+    const KDL::Vector normal = KDL::Rotation::RPY(drum.rpy[0], drum.rpy[1], drum.rpy[2]).UnitZ();
+    EXPECT_LT(KDL::dot(tip.M.UnitX(), normal), -std::sin(kMinTilt)) << drum.code << ": the stick does not meet the surface";
     std::printf("%s (%s stick): clearance %.3f rad at tilt %.2f heading %.2f roll %.2f\n", drum.code.c_str(),
                 drum.stick.c_str(), strike->clearance, strike->attitude.tilt, strike->attitude.heading,
                 strike->attitude.roll);
