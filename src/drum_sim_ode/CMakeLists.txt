@@ -4,6 +4,11 @@ project(drum_sim_ode)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
+# The simulator library is ROS-free: of the workspace it needs only the description (kit, stick kinematics),
+# whose include paths and libraries are taken before ROS joins the component list.
+find_package(catkin REQUIRED COMPONENTS drum_description)
+set(DESCRIPTION_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
+set(DESCRIPTION_LIBRARIES ${catkin_LIBRARIES})
 find_package(catkin REQUIRED COMPONENTS roscpp rosgraph_msgs std_msgs geometry_msgs sensor_msgs trajectory_msgs
   tf2_msgs rosbag topic_tools drum_msgs drum_description)
 find_package(orocos_kdl REQUIRED)
@@ -28,19 +33,21 @@ add_library(drum_sim_ode
   src/head_camera_renderer.cpp
   src/trial_runner.cpp
   src/demo_trajectory.cpp)
-target_include_directories(drum_sim_ode PUBLIC include ${catkin_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS}
+target_include_directories(drum_sim_ode PUBLIC include ${DESCRIPTION_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS}
   ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(drum_sim_ode PUBLIC ${catkin_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
+target_link_libraries(drum_sim_ode PUBLIC ${DESCRIPTION_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
   PkgConfig::ODE PRIVATE PkgConfig::OSMESA)
 target_compile_options(drum_sim_ode PRIVATE -Wall -Wextra)
 
 # The node: parameters and topics only.
 add_executable(drum_sim src/drum_sim_node.cpp)
+target_include_directories(drum_sim PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(drum_sim drum_sim_ode ${catkin_LIBRARIES})
 add_dependencies(drum_sim ${catkin_EXPORTED_TARGETS})
 
 # Benchmark driver (bench/sim runs it): physics, physics + camera, and the node seen by a subscriber.
 add_executable(sim_bench src/sim_bench.cpp)
+target_include_directories(sim_bench PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(sim_bench drum_sim_ode ${catkin_LIBRARIES})
 add_dependencies(sim_bench ${catkin_EXPORTED_TARGETS})
 

@@ -17,7 +17,8 @@ fast_path: true               # compute directly the steps ODE's solver has noth
 
 # --- joint position control --------------------------------------------------------------------------------------
 position_gain: 200.0          # 1/s: share of the tracking error a joint motor removes per second (at most 1/step)
-gravity_compensation: true    # hold the arms against gravity as Baxter does; motors use what is left of the effort limit
+gravity_compensation: true    # hold the arms against gravity as Baxter does, on top of the motors (each of which keeps
+                              # its whole URDF effort limit for motion); /joint_states effort is the sum of the two
 
 # --- contacts ----------------------------------------------------------------------------------------------------
 rearm_height: 0.005           # m a tip must rise above a surface after a strike before it can strike it again
@@ -34,8 +35,8 @@ hits_window: 0.01             # s: /drum/hits windows, aligned to multiples from
 # --- head camera ---------------------------------------------------------------------------------------------------
 camera:
   rate: 50.0                  # Hz of sim time: /head_camera/image_raw and camera_info; 0 = no camera
-  width: 64                   # pixels (the original used 50x50 and 120x120)
-  height: 64
+  size: 64                    # pixels, square images (the original used 50x50 and 120x120: camera/size 50 or 120);
+                              # camera/width and camera/height, when set, override it for a non-square image
   horizontal_fov: 1.3         # rad
   frame: head_camera_optical  # the URDF link it looks from (z forward, x right, y down)
   floor_height: -0.93         # m in the base frame, where the drawn floor is

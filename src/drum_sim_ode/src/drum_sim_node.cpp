@@ -425,8 +425,9 @@ int main(int argc, char** argv)
     const double camera_rate = param.number("camera/rate", 50.0, 0.0, 1e6);
     camera_enabled = camera_rate > 0.0;
     runner_params.camera_period_ns = period(camera_rate);
-    camera_params.width = param.integer("camera/width", 64, 1, 4096);
-    camera_params.height = param.integer("camera/height", 64, 1, 4096);
+    const int camera_size = param.integer("camera/size", 64, 1, 4096);
+    camera_params.width = param.integer("camera/width", camera_size, 1, 4096);
+    camera_params.height = param.integer("camera/height", camera_size, 1, 4096);
     camera_params.horizontal_fov = param.number("camera/horizontal_fov", 1.3, 0.01, 3.0);
     camera_params.optical_frame = param.text("camera/frame", "head_camera_optical");
     camera_params.floor_height = param.number("camera/floor_height", -0.93, -100.0, 100.0);

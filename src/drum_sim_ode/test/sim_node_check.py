@@ -144,21 +144,29 @@ class SimNode(unittest.TestCase):
         self.assertTrue(all(len(s.position) == len(s.velocity) == len(s.effort) == 15 for s in states))
         images = rec.get("/head_camera/image_raw")
         self.check_every(stamps(images), 20 * MS, end2, "/head_camera/image_raw")
-        self.assertEqual((images[0].width, images[0].height, images[0].encoding, images[0].step), (64, 64, "rgb8", 192))
-        self.assertEqual(len(images[0].data), 64 * 64 * 3)
+        # One parameter sets the image size (sim.test sets camera/size to the original's 50).
+        size = rospy.get_param("/drum_sim/camera/size")
+        self.assertEqual((images[0].width, images[0].height, images[0].encoding, images[0].step),
+                         (size, size, "rgb8", 3 * size))
+        self.assertEqual(len(images[0].data), size * size * 3)
         infos = rec.get("/head_camera/camera_info")
         self.check_every(stamps(infos), 20 * MS, end2, "/head_camera/camera_info")
         self.assertEqual(infos[0].header.frame_id, "head_camera_optical")
-        self.assertAlmostEqual(infos[0].K[2], 31.5)
+        self.assertAlmostEqual(infos[0].K[2], (size - 1) / 2)
         tfs = rec.get("/tf")
         self.check_every([m.transforms[0].header.stamp.to_nsec() for m in tfs], 20 * MS, end2, "/tf")
         self.assertIn("right_wrist", {t.child_frame_id for t in tfs[0].transforms})
 
-        # /clock never goes back, and ticks on its 5 ms grid (rospy's own /clock subscriber in this process keeps
-        # one message queued, so not every tick reaches this checker).
+        # /clock never goes back, and ticks at clock_rate while time runs, besides where a trial starts and ends
+        # (rospy's own /clock subscriber in this process keeps one message queued, so not every tick reaches this
+        # checker).
         clock = [c.clock.to_nsec() for c in rec.get("/clock")]
         self.assertEqual(clock, sorted(clock), "/clock went backwards")
-        self.assertEqual([c for c in clock if c % (5 * MS)], [], "/clock off its 5 ms grid")
+        period = round(1e9 / rospy.get_param("/drum_sim/clock_rate"))
+        edges_of_trials = {t for d in done for t in (d.start.to_nsec(), d.end.to_nsec())}
+        off_grid = sorted({c for c in clock if c % period and c not in edges_of_trials})
+        self.assertEqual(off_grid, [], f"/clock off its {period / MS:g} ms grid")
+        self.assertGreater(len(set(clock)), end2 // period // 4, "/clock ticks far fewer than clock_rate")
         self.assertEqual(clock[-1], end2)
 
         # Hits windows tile [0, end2) exactly; every hit inside its window.
