@@ -93,10 +93,12 @@ int main(int argc, char** argv)
       noise = number(a, value());
     else if (a == "--seed")
     {
-      const double s = number(a, value());
-      if (s < 0 || s != std::floor(s))
-        usageError("--seed needs a non-negative integer");
-      seed = static_cast<long long>(s);
+      // The node's ~seed is a ROS int parameter: the same range here, so that any seed can be replayed there.
+      const std::string s = value();
+      if (s.empty() || s.size() > 10 || s.find_first_not_of("0123456789") != std::string::npos ||
+          std::stoll(s) > 2147483647LL)
+        usageError("--seed needs an integer from 0 to 2147483647, got '" + s + "'");
+      seed = std::stoll(s);
     }
     else if (a == "--kit")
       kit_path = value();

@@ -153,22 +153,62 @@ TEST(DrumSynth, LoudnessGrowsWithImpactSpeed)
   }
 }
 
-TEST(DrumSynth, TheDrumsSoundDifferent)
+namespace
 {
-  // Power-weighted spectral centroid of the first 0.37 s of a normal hit (the speed the planner aims for).
-  std::map<std::string, double> centroid;
+// Power-weighted spectral centroid of the first 0.37 s of one hit, where the planner's strokes land (strike_radius).
+double centroidHz(std::size_t drum, double speed)
+{
+  const auto x = render(quiet(), { { 0, drum, speed, SynthConfig{}.strike_radius } }, 1 << 14);
+  return spectrum::centroid(spectrum::power(x, 0, 1 << 14), 44100);
+}
+}  // namespace
+
+TEST(DrumSynth, HarderStrikesAreBrighter)
+{
   for (std::size_t drum = 0; drum < kit().drums().size(); ++drum)
   {
-    const auto x = render(quiet(), { { 0, drum, 1.05, 0.1 } }, 1 << 14);
-    centroid[kit().drums()[drum].code] = spectrum::centroid(spectrum::power(x, 0, 1 << 14), 44100);
+    const double ghost = centroidHz(drum, 0.12), accent = centroidHz(drum, 0.4);
+    EXPECT_GT(accent, 1.01 * ghost) << kit().drums()[drum].code;
+    std::printf("[ measure  ] %s spectral centroid %.0f Hz at 0.12 m/s, %.0f Hz at 0.4 m/s\n",
+                kit().drums()[drum].code.c_str(), ghost, accent);
   }
-  for (const auto& [code, c] : centroid)
-    std::printf("[ measure  ] %s spectral centroid %.0f Hz\n", code.c_str(), c);
-  EXPECT_GT(centroid["HH"], centroid["SD"]);
-  EXPECT_GT(centroid["CC"], centroid["SD"]);
-  EXPECT_GT(centroid["SD"], centroid["T1"]);
-  EXPECT_GT(centroid["SD"], centroid["T2"]);
-  EXPECT_GT(centroid["T1"], centroid["T2"]);  // the higher tom is higher
+}
+
+TEST(DrumSynth, TheDrumsSoundDifferent)
+{
+  // At the planner's ghost, normal and accent speeds.
+  for (double speed : { 0.12, 0.28, 0.4 })
+  {
+    std::map<std::string, double> centroid;
+    for (std::size_t drum = 0; drum < kit().drums().size(); ++drum)
+    {
+      centroid[kit().drums()[drum].code] = centroidHz(drum, speed);
+    }
+    for (const auto& [code, c] : centroid)
+      std::printf("[ measure  ] %s at %.2f m/s: spectral centroid %.0f Hz\n", code.c_str(), speed, c);
+    EXPECT_GT(centroid["HH"], centroid["SD"]) << speed << " m/s";
+    EXPECT_GT(centroid["CC"], centroid["SD"]) << speed << " m/s";
+    EXPECT_GT(centroid["SD"], centroid["T1"]) << speed << " m/s";
+    EXPECT_GT(centroid["SD"], centroid["T2"]) << speed << " m/s";
+    EXPECT_GT(centroid["T1"], centroid["T2"]) << speed << " m/s";  // the higher tom is higher
+  }
+}
+
+TEST(DrumSynth, EachTomsDominantFrequencyIsItsPitchWhereThePlannerStrikes)
+{
+  // Off centre the modes with nodal diameters sound too; the fundamental must still be the strongest.
+  for (std::size_t drum = 0; drum < kit().drums().size(); ++drum)
+  {
+    const auto& d = kit().drums()[drum];
+    if (d.code != "T1" && d.code != "T2")
+      continue;
+    const std::size_t n = 1 << 16;
+    const auto x = render(quiet(), { { 0, drum, 0.28, SynthConfig{}.strike_radius } }, n);
+    const double best_f = spectrum::dominant(spectrum::power(x, 0, n), 44100, 40.0, 2000.0);
+    EXPECT_NEAR(best_f, d.synth.pitch_hz, 0.02 * d.synth.pitch_hz) << d.code;
+    std::printf("[ measure  ] %s struck at radius %.1f: dominant frequency %.1f Hz, pitch %.0f Hz\n", d.code.c_str(),
+                SynthConfig{}.strike_radius, best_f, d.synth.pitch_hz);
+  }
 }
 
 TEST(DrumSynth, EveryDrumAtOnceAtFullSpeedNeverClips)

@@ -63,18 +63,21 @@ TEST(SampleVoice, PlaysTheFilesSamplesScaledByImpactSpeed)
   writeWav(dir / "snare.wav", 44100, x);
   auto config = quiet();
   config.sample_dir = dir.path();
-  DrumSynth synth(sampleKit("snare.wav"), config);
-  const double speed = 1.0;  // half the reference speed
-  ASSERT_TRUE(synth.addHit({ 1000, 0, speed, 0.0 }));
-  std::vector<float> out(2000);
-  synth.render(out.data(), out.size());
-  const float scale = static_cast<float>(speed / config.reference_speed * 0.5 * config.master_gain);
-  for (std::size_t i = 0; i < 1000; ++i)
-    ASSERT_EQ(out[i], 0.0f) << i;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    ASSERT_FLOAT_EQ(out[1000 + i], x[i] * scale) << i;
-  for (std::size_t i = 1000 + x.size(); i < out.size(); ++i)
-    ASSERT_EQ(out[i], 0.0f) << i;
+  // The planner's ghost and normal speeds, both below the reference speed, where the level is linear in speed.
+  for (const double speed : { 0.12, 0.28 })
+  {
+    DrumSynth synth(sampleKit("snare.wav"), config);
+    ASSERT_TRUE(synth.addHit({ 1000, 0, speed, 0.0 }));
+    std::vector<float> out(2000);
+    synth.render(out.data(), out.size());
+    const float scale = static_cast<float>(speed / config.reference_speed * 0.5 * config.master_gain);
+    for (std::size_t i = 0; i < 1000; ++i)
+      ASSERT_EQ(out[i], 0.0f) << i;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      ASSERT_FLOAT_EQ(out[1000 + i], x[i] * scale) << speed << " m/s, sample " << i;
+    for (std::size_t i = 1000 + x.size(); i < out.size(); ++i)
+      ASSERT_EQ(out[i], 0.0f) << i;
+  }
 }
 
 TEST(SampleVoice, OverlappingHitsAddUp)

@@ -114,6 +114,9 @@ def test_synth_score_errors_name_the_file_and_leave_no_output(tmp_path):
     usage = run("synth_score", FIXTURES / "sparse.tab")
     assert usage.returncode == 2 and "expected TAB and OUT.wav" in usage.stderr
     assert run("synth_score", FIXTURES / "sparse.tab", out, "--noise", "loud").returncode == 2
+    for seed in ("1e3", "-1", "2147483648"):  # the node's ~seed is an int: only seeds it can replay
+        bad = run("synth_score", FIXTURES / "sparse.tab", out, "--seed", seed)
+        assert bad.returncode == 2 and f"got '{seed}'" in bad.stderr, bad.stderr
 
     unwritable = run("synth_score", FIXTURES / "sparse.tab", tmp_path / "no" / "dir" / "out.wav")
     assert unwritable.returncode != 0 and "out.wav.partial" in unwritable.stderr
