@@ -21,4 +21,5 @@
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>drum_sim_ode</test_depend>
 </package>
