@@ -191,7 +191,7 @@ def test_prune_keeps_the_louder_of_close_beats_per_stick() -> None:
 
 
 def test_stroke_limits_keep_the_likelier_beats_and_soften_too_fast_repeats() -> None:
-    # stroke_limits.yaml: SD first beat 0.669 s, SD normal 0.403 s, ghost 0.290 s apart, SD-T2 0.681 s (+20 ms)
+    # stroke_limits.yaml: SD first beat 0.669 s, SD normal 0.403 s, ghost 0.291 s apart, SD-T2 0.681 s (+20 ms)
     beats = Beats.from_rows([(0.5, "SD", "right", 0.7, 0.95),    # sooner than the stick can leave the ready pose
                              (1.0, "SD", "right", 0.3, 0.9),     # kept
                              (1.35, "SD", "right", 0.7, 0.8),    # too close for a normal stroke: played as a ghost
@@ -208,7 +208,7 @@ def test_stroke_limits_keep_the_likelier_beats_and_soften_too_fast_repeats() -> 
 
 
 def test_repeats_too_fast_for_their_loudness_are_softened_not_dropped() -> None:
-    # SD repeats: normal needs 0.403 s, ghost 0.290 s (+20 ms); 0.4 s apart both become ghosts, 0.2 s apart stay
+    # SD repeats: normal needs 0.403 s, ghost 0.291 s (+20 ms); 0.4 s apart both become ghosts, 0.2 s apart stay
     beats = Beats.from_rows([(1.0, "SD", "right", 0.7), (1.4, "SD", "right", 1.0), (2.0, "SD", "right", 1.0),
                              (2.2, "SD", "right", 0.7), (2.7, "T2", "right", 1.0), (1.4, "HH", "left", 1.0)])
     soft = cl.softened_to_stroke_limits(beats, cl.stroke_limits())

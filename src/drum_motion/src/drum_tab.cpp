@@ -11,6 +11,7 @@
 #include "drum_motion/tab.h"
 #include "package_paths.h"
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -147,16 +148,19 @@ Tab strokes(const drum_description::Drum& drum, const drum_description::Drum& ot
   return tab;
 }
 
-// The smallest value in [0.02, 3] s at which `tab_of(value)` plans, by bisection to 0.5 ms (feasibility
-// grows with the value); infinity when even 3 s is too fast.
+// The smallest whole millisecond in [0.02, 3] s at which `tab_of(value)` plays (feasibility grows with the
+// value): bisection to 0.5 ms, then rounded up and confirmed by playing the rounded value itself, since
+// these figures are published (stroke_limits.yaml) and a tab written at one must play, whereas one rounded
+// to the nearest ms can lie just below the edge. Infinity when even 3 s is too fast.
 template <typename TabOf>
 double smallestFeasible(const StrikePlanner& planner, TabOf tab_of)
 {
+  // Played as `drum_tab check` plays a tab: planned, then checked by forward kinematics, which at the edge can
+  // find a graze the planner's own contact check let through (RC <-> SD at 1.258 s hits RC twice).
   const auto feasible = [&](double value) {
     try
     {
-      planner.plan(tab_of(value));
-      return true;
+      return checkPlan(planner.model(), planner.plan(tab_of(value))).ok();
     }
     catch (const PlanError&)
     {
@@ -168,7 +172,10 @@ double smallestFeasible(const StrikePlanner& planner, TabOf tab_of)
     return INFINITY;
   while (hi - lo > 5e-4)
     (feasible(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
-  return hi;
+  double ms = std::ceil(1000.0 * hi - 1e-6);
+  while (!feasible(ms / 1000.0) && ms < 3000.0)
+    ++ms;
+  return ms / 1000.0;
 }
 
 double fastestInterval(const StrikePlanner& planner, const drum_description::Drum& a,
@@ -195,8 +202,9 @@ int limits(const Files& files, bool yaml)
   if (yaml)
   {
     std::printf("# The fastest intervals (s) the strike planner plays: 8 strokes in a row on one drum per loudness\n"
-                "# mark, and normal strokes alternating between two drums of a stick. Written by\n"
-                "# `rosrun drum_motion drum_tab limits --yaml`; random_tab draws its tabs within them.\n");
+                "# mark, and normal strokes alternating between two drums of a stick; each rounded up to the ms and\n"
+                "# played at that value as `drum_tab check` plays a tab. Written by `rosrun drum_motion drum_tab\n"
+                "# limits --yaml`; random_tab draws its tabs within them (test_stroke_limits.py plays each).\n");
     std::printf("single_stroke:\n");
     for (const auto& drum : kit.drums())
     {
