@@ -7,7 +7,10 @@
 # exactly.
 sample_period: 0.005
 
-# Tracking-lag compensation (calibrate against drum_sim_ode; 0 plans the ideal contact):
+# Tracking-lag compensation (calibrate against drum_sim_ode; 0 plans the ideal contact). Calibrated: 0 and 0,
+# as drum_sim_ode follows the trajectory with no lag (every tab of tabs/: worst onset error 0.003 ms, mean
+# 0.000 ms). Measure with `.venv/bin/python -m pytest src/drum_learning/test/test_tabs_in_simulator.py`
+# (its summary table), or scripts/record.sh TAB BAG then scripts/check_bag.sh BAG; see drum_motion's README.
 # time_advance: every contact is planned this many seconds before its beat (negative: later), for a
 #   simulated arm that follows its command with a delay.
 time_advance: 0.0
