@@ -2,8 +2,9 @@
 """rostest helper (not a pytest file): drives drum_planner as the simulator would.
 
 It holds /clock paused, subscribes to /drum_sim/joint_trajectory, and checks the start-up tab's
-trajectory and score, the play service (bad tab, infeasible tab, good tab), that a node given a
-bad tab exits 1 before publishing, and that a late subscriber still gets the last trajectory.
+trajectory and score, the play service (bad tab and infeasible tab: refused, nothing published; good
+tab), that a node given a bad tab exits 1 before publishing, and that a late subscriber still gets the
+last trajectory.
 """
 import os
 import subprocess
@@ -44,12 +45,39 @@ class PlannerNodeTest(unittest.TestCase):
         cls.clock = PausedClock(12.5)
         cls.trajectories = []
         cls.lock = threading.Lock()
+        cls.scores = 0
         cls.sub = rospy.Subscriber("/drum_sim/joint_trajectory", JointTrajectory, cls._on_trajectory, queue_size=10)
+        cls.score_sub = rospy.Subscriber("/drum/score", Score, cls._on_score, queue_size=10)
 
     @classmethod
     def _on_trajectory(cls, msg):
         with cls.lock:
             cls.trajectories.append(msg)
+
+    @classmethod
+    def _on_score(cls, msg):
+        with cls.lock:
+            cls.scores += 1
+
+    def published(self):
+        with self.lock:
+            return len(self.trajectories), self.scores
+
+    def refuse(self, tab_text, source):
+        """The play service's answer to a tab it must refuse, after checking that the refusal published nothing:
+        a simulator given half a refusal would play a stale or partial trajectory."""
+        # The start-up tab's trajectory and (latched) score first, so that a late one is not taken for a leak.
+        deadline = time.time() + 30.0
+        while min(self.published()) < 1 and time.time() < deadline:
+            time.sleep(0.02)
+        before = self.published()
+        self.assertGreaterEqual(min(before), 1, "the start-up tab's trajectory and score never arrived")
+        answer = self.service()(tab_text=tab_text, source=source)
+        self.assertFalse(answer.ok)
+        time.sleep(1.0)  # longer than a publication takes to arrive on 127.0.0.1
+        self.assertEqual(self.published(), before,
+                         f"{source}: (trajectories, scores) received changed after the refusal: {answer.message}")
+        return answer
 
     def wait_for_trajectories(self, count, timeout=30.0):
         deadline = time.time() + timeout
@@ -90,15 +118,11 @@ class PlannerNodeTest(unittest.TestCase):
         self.assertEqual([round(b.stamp.to_sec(), 6) for b in score.beats], [13.5, 14.5, 15.5, 16.5])
 
     def test_2_service_reports_a_bad_tab_verbatim(self):
-        play = self.service()
-        answer = play(tab_text="tempo: 100\ngrid: 4\nSD|--q-|\n", source="bad.tab")
-        self.assertFalse(answer.ok)
+        answer = self.refuse("tempo: 100\ngrid: 4\nSD|--q-|\n", "bad.tab")
         self.assertEqual(answer.message, "bad.tab:3:6: unknown cell 'q' (- rest, x/o hit, X/O accent, g ghost)")
 
-    def test_3_service_names_an_infeasible_beat(self):
-        play = self.service()
-        answer = play(tab_text="title: fast\ntempo: 120\ngrid: 4\nHH|xxxx|\n", source="fast.tab")
-        self.assertFalse(answer.ok)
+    def test_3_service_names_an_infeasible_beat_and_publishes_nothing(self):
+        answer = self.refuse("title: fast\ntempo: 120\ngrid: 4\nHH|xxxx|\n", "fast.tab")
         self.assertTrue(answer.message.startswith("fast.tab:4:5: beat 2, HH at 1.125 s, left stick: needs "),
                         answer.message)
 
