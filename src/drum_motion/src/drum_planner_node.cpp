@@ -11,6 +11,7 @@
 //   ~tab FILE   play that tab once at start-up, as soon as the simulator's /clock arrives; a bad or
 //               infeasible tab is printed and the node exits 1 before publishing anything.
 //   ~play       drum_msgs/PlayTab service: plan and publish a tab given as text (trial after trial).
+#include "drum_motion/plan_check.h"
 #include "drum_motion/strike_planner.h"
 #include "drum_msgs/PlayTab.h"
 #include "drum_msgs/Score.h"
@@ -74,7 +75,7 @@ public:
   {
     const ros::WallTime began = ros::WallTime::now();
     const Tab tab = parseTab(text, source, planner_->model().kit());
-    const StrikePlan plan = planner_->plan(tab);
+    const StrikePlan plan = checkedPlan(*planner_, tab);
     const double planned_ms = (ros::WallTime::now() - began).toSec() * 1e3;
     std::lock_guard<std::mutex> lock(publishing_);
     const ros::Time start = currentTime();

@@ -204,4 +204,13 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
   return r;
 }
 
+StrikePlan checkedPlan(const StrikePlanner& planner, const Tab& tab)
+{
+  StrikePlan plan = planner.plan(tab);
+  const PlanCheckResult fk = checkPlan(planner.model(), plan);
+  if (!fk.ok())
+    throw PlanError(tab.source + ": " + fk.problems.front() + " (forward kinematics of the planned trajectory)");
+  return plan;
+}
+
 }  // namespace drum_motion

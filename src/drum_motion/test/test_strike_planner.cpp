@@ -161,6 +161,26 @@ TEST(StrikePlanner, ABeatTooFastIsNamedWithTheJointAndLimit)
   EXPECT_TRUE(std::regex_match(error, expected)) << error;
 }
 
+TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
+{
+  // Ride and snare alternating at 1.258 s, just past the edge drum_tab limits found: the planner accepts the
+  // motion, but along the whole plan the right tip touches the ride twice; the node sends checkedPlan's plans.
+  const Tab edge = tab("title: edge\ntempo: 47.69475357710652\ngrid: 1\nlead_in: 1.0\n"
+                       "RC|x-x-x-x-|\nSD|-x-x-x-x|\n", "edge.tab");
+  ASSERT_NO_THROW(planner().plan(edge));
+  ASSERT_FALSE(checkPlan(*model(), planner().plan(edge)).ok());
+  try
+  {
+    checkedPlan(planner(), edge);
+    ADD_FAILURE() << "checkedPlan sent a plan that grazes a drum";
+  }
+  catch (const PlanError& e)
+  {
+    EXPECT_EQ(std::string(e.what()).rfind("edge.tab: ", 0), 0u) << e.what();
+  }
+  EXPECT_NO_THROW(checkedPlan(planner(), tab(kGroove)));
+}
+
 TEST(StrikePlanner, ABeatBeforeTheStickCanGetThereIsNamed)
 {
   const std::string error = planError("title: early\ntempo: 60\ngrid: 1\nlead_in: 0.1\nSD|x|\n");
