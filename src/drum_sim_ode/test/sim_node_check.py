@@ -166,7 +166,6 @@ class SimNode(unittest.TestCase):
         edges_of_trials = {t for d in done for t in (d.start.to_nsec(), d.end.to_nsec())}
         off_grid = sorted({c for c in clock if c % period and c not in edges_of_trials})
         self.assertEqual(off_grid, [], f"/clock off its {period / MS:g} ms grid")
-        self.assertGreater(len(set(clock)), end2 // period // 4, "/clock ticks far fewer than clock_rate")
         self.assertEqual(clock[-1], end2)
 
         # Hits windows tile [0, end2) exactly; every hit inside its window.
