@@ -155,12 +155,12 @@ Tab strokes(const drum_description::Drum& drum, const drum_description::Drum& ot
 template <typename TabOf>
 double smallestFeasible(const StrikePlanner& planner, TabOf tab_of)
 {
-  // Played as `drum_tab check` plays a tab: planned, then checked by forward kinematics, which at the edge can
-  // find a graze the planner's own contact check let through (RC <-> SD at 1.258 s hits RC twice).
+  // Played as the node and `drum_tab check` play a tab: planned, then checked by forward kinematics.
   const auto feasible = [&](double value) {
     try
     {
-      return checkPlan(planner.model(), planner.plan(tab_of(value))).ok();
+      checkedPlan(planner, tab_of(value));
+      return true;
     }
     catch (const PlanError&)
     {
