@@ -2,7 +2,7 @@
 # One trial to a verified rosbag:
 #   scripts/record.sh TAB OUT.bag [--seed N] [--timeout S] [--param name=value ...]
 # Starts a private roscore on a free port bound to 127.0.0.1, loads the description and every node's config
-# (with use_sim_time), starts rosbag record of every SPEC topic, drum_synth, drum_sim and drum_planner, waits
+# (with use_sim_time), starts rosbag record of every topic of docs/contract.md, drum_synth, drum_sim and drum_planner, waits
 # for the trial, stops every process it started (by PID), checks the bag and only then renames
 # OUT.bag.partial to OUT.bag. A bad tab fails before anything starts; any node dying fails the run.
 # --param takes a parameter path, e.g. drum_sim/camera/width=120 or drum_synth/noise_level=0.

@@ -18,7 +18,8 @@ run_tests_rc=$?   # catkin's run_tests fails on a build or launch error, not on 
 grep -E '^\[ *(OK|FAILED|PASSED) *\]|^\[ROSTEST\]|^ \* |FAILURE|ERROR:' build/run_tests.log | grep -v '^\[ *OK' || true
 
 drumsim_log "pytest"
-mapfile -t pytest_dirs < <(find src -path '*/test' -type d | sort)
+mapfile -t pytest_dirs < <(find src -path "*/test" -type d | sort)
+pytest_dirs+=(test)   # the workspace's own: set-up, dependencies, scripts
 python -m pytest -q -p no:cacheprovider -W ignore::DeprecationWarning --junitxml="$results/pytest.xml" "${pytest_dirs[@]}"
 pytest_rc=$?
 [ "$pytest_rc" -eq 5 ] && pytest_rc=0   # no Python tests collected is not a failure

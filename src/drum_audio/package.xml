@@ -19,6 +19,8 @@
   <depend>yaml-cpp</depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>rospy</test_depend>
   <test_depend>python3-numpy</test_depend>
+  <test_depend>python3-pytest</test_depend>
   <test_depend>python3-soundfile</test_depend>
 </package>

@@ -13,6 +13,12 @@
   <depend>urdfdom</depend>
   <depend>yaml-cpp</depend>
   <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>liburdfdom-tools</exec_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>rospy</test_depend>
+  <test_depend>sensor_msgs</test_depend>
+  <test_depend>tf2_ros</test_depend>
+  <test_depend>python3-yaml</test_depend>
+  <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
 </package>

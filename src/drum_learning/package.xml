@@ -19,7 +19,20 @@
   <exec_depend>python3-soundfile</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>drum_description</exec_depend>
-  <!-- rosbags (pip, in the workspace venv made by scripts/setup.sh) has no rosdep key -->
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-catkin-pkg</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>rosnode</exec_depend>
+  <exec_depend>rosparam</exec_depend>
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>rosbash</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>drum_sim_ode</exec_depend>
+  <exec_depend>drum_motion</exec_depend>
+  <exec_depend>drum_audio</exec_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-rosbag</test_depend>
 </package>

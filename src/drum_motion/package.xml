@@ -20,6 +20,8 @@
   <exec_depend>python3-mido</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>rospy</test_depend>
+  <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>drum_sim_ode</test_depend>
 </package>

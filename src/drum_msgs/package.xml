@@ -13,4 +13,8 @@
   <exec_depend>message_runtime</exec_depend>
   <test_depend>rosbag</test_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>rospy</test_depend>
+  <test_depend>python3-numpy</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-rosbags-pip</test_depend>
 </package>

@@ -28,4 +28,6 @@
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>
+  <test_depend>roslib</test_depend>
+  <test_depend>rostopic</test_depend>  <!-- bench/sim waits for the node with rostopic -->
 </package>

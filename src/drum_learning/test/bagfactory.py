@@ -1,4 +1,4 @@
-"""Synthesises small trial bags that follow the SPEC's bag contract, with Debian's python rosbag and genpy
+"""Synthesises small trial bags that follow the bag contract of docs/contract.md, with Debian's python rosbag and genpy
 messages, so that drum_learning can be tested before the simulator, planner and synth exist.
 
 Every signal is known in closed form so tests can check alignment exactly:

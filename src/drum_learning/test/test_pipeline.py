@@ -189,7 +189,7 @@ def test_replaying_the_hits_into_a_fresh_synth_reproduces_the_audio(recorded: Pa
     replayed = tmp_path / "replay.bag"
     script = f"""
 set -euo pipefail
-set -m  # background jobs in their own process groups, which take SIGINT (ROS_ON_DEBIAN.md, trap 3)
+set -m  # background jobs in their own process groups, which take SIGINT (docs/debian.md)
 source scripts/env.sh
 drumsim_source_workspace
 port=$(python -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')

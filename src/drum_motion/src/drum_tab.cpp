@@ -1,4 +1,4 @@
-// drum_tab: the tab tool of SPEC.md.
+// drum_tab: the tab tool (the format is docs/contract.md's).
 //   drum_tab check FILE      validate and plan a tab (no ROS master needed); prints a summary, exits non-zero
 //                            with the parser's or the planner's message when it cannot be played
 //   drum_tab beats FILE      the beats as CSV: time,drum,stick,velocity

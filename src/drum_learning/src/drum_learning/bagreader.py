@@ -2,12 +2,12 @@
 
 This module only reads and checks; it knows nothing about frames or features (that is `data`), so the bag
 checker can reuse it. Times are integer nanoseconds of sim time taken from message header stamps (or the
-fields the SPEC defines: DrumHits windows, AudioChunk first_sample), never the bag's receive times.
+fields the contract defines (docs/contract.md): DrumHits windows, AudioChunk first_sample), never the bag's receive times.
 
 - `read_bag(path)` reads every stream it knows into numpy arrays (`TrialStreams`); a bag that cannot be read
   at all (not a bag, truncated, unindexed, a message that does not deserialise, a required topic missing)
   raises `BagError` naming the file and the problem.
-- `check_streams(streams)` lists what breaks the SPEC's completeness contract (gaps, overlaps, disorder,
+- `check_streams(streams)` lists what breaks the completeness bar of docs/contract.md (gaps, overlaps, disorder,
   a missing trial_done, streams that do not cover the trial) as `StreamProblem`s, so a checker can report
   them all.
 - `read_trial_bag(path)` does both and raises `BagError` listing every problem: what the dataset uses.
@@ -428,7 +428,7 @@ def check_stamps(stream: str, stamps: np.ndarray, gap_factor: float = GAP_FACTOR
 
 def check_streams(s: TrialStreams, arm_joints: Sequence[str] = ARM_JOINTS,
                   require_trial_done: bool = True) -> List[StreamProblem]:
-    """Everything in the bag that breaks the SPEC's completeness contract; empty when the trial is whole."""
+    """Everything in the bag that breaks the completeness bar of docs/contract.md; empty when the trial is whole."""
     problems: List[StreamProblem] = []
     problems += _check_joint_states(s.joint_states, arm_joints)
     problems += check_stamps(TOPIC_IMAGE, s.images.stamp_ns)

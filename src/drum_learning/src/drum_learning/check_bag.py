@@ -1,4 +1,4 @@
-"""Verify a recorded trial against SPEC.md's quality bars: complete streams, every beat struck once on
+"""Verify a recorded trial against the quality bars of docs/contract.md: complete streams, every beat struck once on
 time by the right stick on the right drum, and audio onsets at their hits' samples.
 
     scripts/check_bag.sh BAG [--json] [--sync-tolerance SAMPLES]

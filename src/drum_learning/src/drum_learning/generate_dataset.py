@@ -7,7 +7,7 @@ Trial i is fully determined by (seed, i, the tab list): it is either a tab of --
 generated from the trial's seed, in the original paper's scheme (each stick striking every 0.4-0.9 s over
 its drums for 3 s) or as a random groove. Each of the J workers runs its own ROS master and ONE long-lived
 set of nodes, trial after trial. A trial's bag is written as `trials/NAME.bag.partial`, checked against
-SPEC's bars (check_bag), and renamed to `trials/NAME.bag` with its record `trials/NAME.json` only when it
+quality bars (check_bag, docs/contract.md), and renamed to `trials/NAME.bag` with its record `trials/NAME.json` only when it
 passes. A rerun skips trials that have both and redoes the others; a worker killed mid-trial is restarted
 and its trial redone. `--shard K/N` keeps the trials i with i % N == K-1, so job arrays split one dataset
 into disjoint parts; `--merge` joins their manifests.

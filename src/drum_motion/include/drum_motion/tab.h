@@ -1,4 +1,4 @@
-// The drum tab format of SPEC.md (tabs/*.tab), parsed into timed beats. ROS-free.
+// The drum tab format of docs/contract.md (tabs/*.tab), parsed into timed beats. ROS-free.
 #pragma once
 
 #include "drum_description/kit.h"
