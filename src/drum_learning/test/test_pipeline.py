@@ -50,10 +50,34 @@ def run(*argv: str, timeout: float = 180) -> subprocess.CompletedProcess:
     return subprocess.CompletedProcess(list(argv), proc.returncode, out, err)
 
 
+ROS_PROGRAMS = {"rosmaster", "roscore", "drum_sim", "drum_synth", "drum_planner", "trial_recorder", "record"}
+
+
 def ros_processes() -> List[str]:
-    out = subprocess.run(["ps", "-eo", "pid,args"], capture_output=True, text=True).stdout.splitlines()
-    names = ("rosmaster", "drum_sim", "drum_synth", "drum_planner", "trial_recorder", "rosbag record", "record ")
-    return [line for line in out if any(n in line for n in names) and "pytest" not in line and "ps -eo" not in line]
+    """"PID ARGS" of this workspace's ROS programs (started from it, or run from it): the program (argv[0], or the
+    script that a python interpreter runs) by name, so that a compiler building drum_planner.cpp beside the test is
+    not one, nor a node of another checkout or of another root (a chroot shares the process table)."""
+    ours, root = os.readlink("/proc/self/root"), str(ROOT)
+    found = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            argv = (proc / "cmdline").read_bytes().split(b"\0")
+            if os.readlink(proc / "root") != ours:
+                continue
+            cwd = os.readlink(proc / "cwd")
+        except OSError:   # gone meanwhile, or not ours to read
+            continue
+        args = [a.decode(errors="replace") for a in argv if a]
+        programs = [Path(a).name for a in args[:2] if not a.startswith("-")]
+        if programs and Path(args[0]).name.startswith("python"):
+            programs = programs[1:]
+        elif programs:
+            programs = programs[:1]
+        if set(programs) & ROS_PROGRAMS and (cwd.startswith(root) or any(root in a for a in args)):
+            found.append(f"{proc.name} {' '.join(args)}")
+    return found
 
 
 @pytest.fixture(scope="module")
@@ -143,7 +167,8 @@ def test_a_killed_worker_trial_is_redone(tmp_path: Path) -> None:
     killed = False
     while time.monotonic() < deadline and not killed:  # kill -9 a simulator in the middle of a trial
         partials = list((out / "trials").glob("*.partial")) if (out / "trials").exists() else []
-        sims = [line.split()[0] for line in ros_processes() if "drum_sim " in line or line.endswith("drum_sim")]
+        sims = [line.split()[0] for line in ros_processes()   # this workspace's simulators only
+                if str(ROOT) in line and ("drum_sim " in line or line.endswith("drum_sim"))]
         if partials and sims:
             os.kill(int(sims[0]), signal.SIGKILL)
             killed = True
