@@ -64,7 +64,7 @@ stage_learning() {
   drumsim_log "  dataset/ (bags and manifest.csv), model.pt, model_bilstm.pt, metrics.json, report.md, fig_*.png"
 }
 
-drumsim_step "set-up" "build/build.log"
+drumsim_step "set-up"
 bash scripts/setup.sh
 drumsim_source_workspace
 mkdir -p "$out"

@@ -17,20 +17,33 @@ install_debian_packages() {
     | awk '$1 == "installed" {print $2}' | sort -u | comm -13 - <(printf '%s\n' "${APT_PACKAGES[@]}" | sort -u))
   [ ${#missing[@]} -eq 0 ] && return 0
   [ "$(id -u)" -eq 0 ] || drumsim_die "missing Debian packages (run as root to install): ${missing[*]}"
-  drumsim_log "installing ${#missing[@]} Debian packages: ${missing[*]}"
   export DEBIAN_FRONTEND=noninteractive
   mkdir -p build
-  drumsim_step "apt-get install (${#missing[@]} packages)" "$DRUMSIM_ROOT/build/apt.log"
+  drumsim_step "installing ${#missing[@]} Debian packages: ${missing[*]}" "$DRUMSIM_ROOT/build/apt.log"
   { apt-get update -qq && apt-get install -y -q --no-install-recommends "${missing[@]}"; } > build/apt.log 2>&1 \
     || { tail -n 30 build/apt.log >&2; drumsim_die "apt-get could not install the packages; the whole log is in build/apt.log"; }
 }
 
+# The venv is remade when what deps/rosdep.yaml asks of pip changes (its stamp holds the requirements) or when a
+# requirement is no longer installed in it.
+venv_is_current() {
+  local stamp=$DRUMSIM_VENV/.drumsim_pip_requirements
+  [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$pip" ] || return 1
+  "$DRUMSIM_VENV/bin/python" - "${PIP_PACKAGES[@]}" <<'PY' 2>/dev/null
+import importlib.metadata, re, sys
+import rospy, torch  # Debian's, seen through --system-site-packages
+for requirement in filter(None, sys.argv[1:]):
+    importlib.metadata.version(re.split(r"[=<>!~ ]", requirement)[0])
+PY
+}
+
 make_venv() {
-  if "$DRUMSIM_VENV/bin/python" -c 'import rosbags, rospy, torch' 2>/dev/null; then return 0; fi
+  venv_is_current && return 0
   drumsim_step "making the venv $DRUMSIM_VENV (Debian's python3, with its site packages) and installing ${PIP_PACKAGES[*]}"
   rm -rf "$DRUMSIM_VENV"
   /usr/bin/python3 -m venv --system-site-packages "$DRUMSIM_VENV"
-  "$DRUMSIM_VENV/bin/pip" install -q --disable-pip-version-check "${PIP_PACKAGES[@]}"
+  if [ -n "$pip" ]; then "$DRUMSIM_VENV/bin/pip" install -q --disable-pip-version-check "${PIP_PACKAGES[@]}"; fi
+  printf '%s' "$pip" > "$DRUMSIM_VENV/.drumsim_pip_requirements"
 }
 
 # A fingerprint of the sources (names, sizes, times), so that a build with nothing new is skipped. What
