@@ -25,6 +25,10 @@ message_runtime: {debian: [ros-message-runtime]}
 robot_state_publisher: {debian: [ros-robot-state-publisher]}
 tf2_ros: {debian: [libtf2-ros-dev, python3-tf2-ros]}
 rostest: {debian: [librostest-dev, python3-rostest]}
+# viewing: rviz, and ffmpeg (H.264/AAC encoding, ffprobe, the X11 screenshots of the rviz test) on an Xvfb display
+rviz: {debian: [rviz]}
+ffmpeg: {debian: [ffmpeg]}
+xvfb: {debian: [xvfb]}
 # messages
 std_msgs: {debian: [libstd-msgs-dev, python3-std-msgs, ros-std-msgs]}
 geometry_msgs: {debian: [libgeometry-msgs-dev, python3-geometry-msgs, ros-geometry-msgs]}
@@ -32,6 +36,7 @@ sensor_msgs: {debian: [libsensor-msgs-dev, python3-sensor-msgs, ros-sensor-msgs]
 trajectory_msgs: {debian: [libtrajectory-msgs-dev, python3-trajectory-msgs, ros-trajectory-msgs]}
 rosgraph_msgs: {debian: [libros-rosgraph-msgs-dev, python3-rosgraph-msgs, ros-rosgraph-msgs]}
 tf2_msgs: {debian: [libtf2-msgs-dev, python3-tf2-msgs, ros-tf2-msgs]}
+visualization_msgs: {debian: [libvisualization-msgs-dev, python3-visualization-msgs, ros-visualization-msgs]}
 # C++ libraries
 orocos_kdl: {debian: [liborocos-kdl-dev]}
 kdl_parser: {debian: [libkdl-parser-dev]}

@@ -12,8 +12,14 @@
   <depend>orocos_kdl</depend>
   <depend>urdfdom</depend>
   <depend>yaml-cpp</depend>
+  <depend>roscpp</depend>
+  <depend>visualization_msgs</depend>
+  <depend>drum_msgs</depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>liburdfdom-tools</exec_depend>
+  <exec_depend>rviz</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <exec_depend>roslaunch</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rospy</test_depend>
   <test_depend>sensor_msgs</test_depend>
@@ -21,4 +27,7 @@
   <test_depend>python3-yaml</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>xvfb</test_depend>
+  <test_depend>ffmpeg</test_depend>
+  <test_depend>python3-numpy</test_depend>
 </package>
