@@ -9,7 +9,8 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 find_package(catkin REQUIRED COMPONENTS drum_description)
 set(KIT_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
 set(KIT_LIBRARIES ${catkin_LIBRARIES})
-find_package(catkin REQUIRED COMPONENTS roscpp roslib rosbag drum_msgs drum_description drum_motion)
+find_package(catkin REQUIRED COMPONENTS roscpp roslib rosbag sensor_msgs drum_msgs drum_description drum_motion)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
@@ -29,6 +30,18 @@ target_link_libraries(drum_audio PUBLIC ${KIT_LIBRARIES} PRIVATE PkgConfig::SNDF
 # fast-math reassociation.
 target_compile_options(drum_audio PRIVATE -ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-psabi)
 
+# The video: frame timeline, audio window, upscaling, hit labels and the ffmpeg pipe (ROS-free, OpenCV).
+add_library(drum_audio_video src/video.cpp)
+target_include_directories(drum_audio_video PUBLIC include PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(drum_audio_video PRIVATE ${OpenCV_LIBS})
+target_compile_options(drum_audio_video PRIVATE -Wall -Wextra)
+
+# Bags read with rosbag's C++ API, for the tools.
+add_library(drum_audio_bag src/bag_audio.cpp)
+target_include_directories(drum_audio_bag PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(drum_audio_bag PUBLIC ${catkin_LIBRARIES})
+add_dependencies(drum_audio_bag ${catkin_EXPORTED_TARGETS})
+
 add_executable(drum_synth src/drum_synth_node.cpp)
 target_include_directories(drum_synth PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(drum_synth drum_audio ${catkin_LIBRARIES})
@@ -40,14 +53,19 @@ target_link_libraries(synth_score drum_audio ${catkin_LIBRARIES})
 
 add_executable(bag_to_wav src/bag_to_wav.cpp)
 target_include_directories(bag_to_wav PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(bag_to_wav drum_audio ${catkin_LIBRARIES})
+target_link_libraries(bag_to_wav drum_audio drum_audio_bag ${catkin_LIBRARIES})
 add_dependencies(bag_to_wav ${catkin_EXPORTED_TARGETS})
+
+add_executable(bag_to_video src/bag_to_video.cpp)
+target_include_directories(bag_to_video PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(bag_to_video drum_audio drum_audio_video drum_audio_bag ${catkin_LIBRARIES})
+add_dependencies(bag_to_video ${catkin_EXPORTED_TARGETS})
 
 add_executable(synth_bench src/synth_bench.cpp)
 target_include_directories(synth_bench PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(synth_bench drum_audio ${catkin_LIBRARIES})
 
-install(TARGETS drum_audio drum_synth synth_score bag_to_wav synth_bench
+install(TARGETS drum_audio drum_audio_video drum_audio_bag drum_synth synth_score bag_to_wav bag_to_video synth_bench
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
@@ -64,5 +82,7 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(test_${unit} PRIVATE DRUM_AUDIO_DIR="${PROJECT_SOURCE_DIR}"
       DRUM_DESCRIPTION_DIR="${drum_description_SOURCE_PREFIX}")
   endforeach()
+  catkin_add_gtest(test_video test/test_video.cpp)
+  target_link_libraries(test_video drum_audio_video drum_audio GTest::gtest_main)
   add_rostest(test/synth_node.test DEPENDENCIES drum_synth synth_score)
 endif()

@@ -12,15 +12,20 @@
   <depend>roscpp</depend>
   <depend>roslib</depend>
   <depend>rosbag</depend>
+  <depend>sensor_msgs</depend>
   <depend>drum_msgs</depend>
   <depend>drum_description</depend>
   <depend>drum_motion</depend>
   <depend>libsndfile1-dev</depend>
   <depend>yaml-cpp</depend>
+  <depend>libopencv-dev</depend>
+  <exec_depend>ffmpeg</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>
   <test_depend>python3-numpy</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-soundfile</test_depend>
+  <test_depend>python3-yaml</test_depend>
+  <test_depend>tf2_ros</test_depend>
 </package>

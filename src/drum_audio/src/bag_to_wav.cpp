@@ -1,16 +1,14 @@
 // bag_to_wav BAG OUT.wav: the /drum/audio stream of a recorded bag as a WAV file.
+#include "drum_audio/bag_audio.h"
 #include "drum_audio/voice.h"
 #include "drum_audio/wav_io.h"
 
-#include <drum_msgs/AudioChunk.h>
 #include <rosbag/bag.h>
 #include <rosbag/exceptions.h>
-#include <rosbag/view.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -86,77 +84,24 @@ int main(int argc, char** argv)
   try
   {
     rosbag::Bag bag;
-    try
-    {
-      bag.open(bag_path, rosbag::bagmode::Read);
-    }
-    catch (const rosbag::BagUnindexedException&)
-    {
-      throw drum_audio::SynthError(bag_path + ": the bag has no index (truncated, or its recording never finished); "
-                                              "`rosbag reindex` may recover it");
-    }
-    rosbag::View view(bag, rosbag::TopicQuery(topic));
-    if (view.size() == 0)
-    {
-      rosbag::View all(bag);
-      std::set<std::string> topics;
-      for (const auto* c : all.getConnections())
-        topics.insert(c->topic);
-      std::string list;
-      for (const auto& t : topics)
-        list += (list.empty() ? "" : " ") + t;
-      throw drum_audio::SynthError(bag_path + ": no messages on " + topic +
-                                   (list.empty() ? " (the bag is empty)" : " (topics in the bag: " + list + ")"));
-    }
-
-    std::unique_ptr<drum_audio::WavWriter> wav;
-    std::uint32_t rate = 0;
-    std::uint64_t first = 0, next = 0, gaps = 0, gap_samples = 0, chunks = 0;
-    for (const rosbag::MessageInstance& m : view)
-    {
-      const auto chunk = m.instantiate<drum_msgs::AudioChunk>();
-      if (!chunk)
-        throw drum_audio::SynthError(bag_path + ": " + topic + " holds " + m.getDataType() +
-                                     " messages, not drum_msgs/AudioChunk (or a different version of it)");
-      if (!wav)
-      {
-        if (chunk->sample_rate == 0)
-          throw drum_audio::SynthError(bag_path + ": the first chunk on " + topic + " has a sample rate of 0");
-        rate = chunk->sample_rate;
-        first = from_zero ? 0 : chunk->first_sample;
-        next = first;
-        wav = std::make_unique<drum_audio::WavWriter>(
-            out_path, rate, pcm16 ? drum_audio::WavWriter::Format::Pcm16 : drum_audio::WavWriter::Format::Float32);
-      }
-      if (chunk->sample_rate != rate)
-        throw drum_audio::SynthError(bag_path + ": the sample rate changes from " + std::to_string(rate) + " to " +
-                                     std::to_string(chunk->sample_rate) + " Hz at sample " +
-                                     std::to_string(chunk->first_sample));
-      if (chunk->first_sample < next)
-        throw drum_audio::SynthError(bag_path + ": a chunk at sample " + std::to_string(chunk->first_sample) +
-                                     " overlaps the audio already read up to sample " + std::to_string(next));
-      if (chunk->first_sample > next)
-      {
-        if (!from_zero || next != 0 || chunks > 0)
-        {
-          ++gaps;
-          gap_samples += chunk->first_sample - next;
+    drum_audio::openBag(bag, bag_path);
+    const drum_audio::BagAudio audio =
+        drum_audio::readBagAudio(bag, bag_path, topic, [&](std::uint64_t n, std::uint64_t before) {
           std::fprintf(stderr, "bag_to_wav: %s: gap of %llu samples before sample %llu, filled with silence\n",
-                       bag_path.c_str(), static_cast<unsigned long long>(chunk->first_sample - next),
-                       static_cast<unsigned long long>(chunk->first_sample));
-        }
-        writeSilence(*wav, chunk->first_sample - next);
-      }
-      wav->write(chunk->samples.data(), chunk->samples.size());
-      next = chunk->first_sample + chunk->samples.size();
-      ++chunks;
-    }
-    wav->commit();
+                       bag_path.c_str(), static_cast<unsigned long long>(n), static_cast<unsigned long long>(before));
+        });
+    const std::uint64_t first = from_zero ? 0 : audio.first_sample;
+    drum_audio::WavWriter wav(out_path, audio.sample_rate,
+                              pcm16 ? drum_audio::WavWriter::Format::Pcm16 : drum_audio::WavWriter::Format::Float32);
+    writeSilence(wav, audio.first_sample - first);
+    wav.write(audio.samples.data(), audio.samples.size());
+    wav.commit();
     std::fprintf(stderr,
                  "bag_to_wav: %s: %llu chunks, samples %llu..%llu at %u Hz (%.3f s), %llu gaps (%llu samples)\n",
-                 out_path.c_str(), static_cast<unsigned long long>(chunks), static_cast<unsigned long long>(first),
-                 static_cast<unsigned long long>(next), rate, static_cast<double>(next - first) / rate,
-                 static_cast<unsigned long long>(gaps), static_cast<unsigned long long>(gap_samples));
+                 out_path.c_str(), static_cast<unsigned long long>(audio.chunks),
+                 static_cast<unsigned long long>(first), static_cast<unsigned long long>(audio.end()),
+                 audio.sample_rate, static_cast<double>(audio.end() - first) / audio.sample_rate,
+                 static_cast<unsigned long long>(audio.gaps), static_cast<unsigned long long>(audio.gap_samples));
     return 0;
   }
   catch (const rosbag::BagException& e)

@@ -84,12 +84,14 @@ std::vector<float> resample(const std::vector<float>& in, std::uint32_t from_rat
   return out;
 }
 
-WavWriter::WavWriter(const std::string& path, std::uint32_t sample_rate, Format format)
+WavWriter::WavWriter(const std::string& path, std::uint32_t sample_rate, Format format, int channels)
   : path_(path), partial_(path + ".partial")
 {
+  if (channels < 1)
+    throw SynthError(path + ": a WAV file needs at least one channel");
   SF_INFO info{};
   info.samplerate = static_cast<int>(sample_rate);
-  info.channels = 1;
+  info.channels = channels;
   info.format = SF_FORMAT_WAV | (format == Format::Float32 ? SF_FORMAT_FLOAT : SF_FORMAT_PCM_16);
   file_ = sf_open(partial_.c_str(), SFM_WRITE, &info);
   if (!file_)

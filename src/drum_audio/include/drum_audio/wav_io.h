@@ -34,11 +34,13 @@ public:
     Float32,
     Pcm16
   };
-  WavWriter(const std::string& path, std::uint32_t sample_rate, Format format = Format::Float32);
+  // `channels` > 1: write() takes interleaved frames (left, right, ...).
+  WavWriter(const std::string& path, std::uint32_t sample_rate, Format format = Format::Float32, int channels = 1);
   ~WavWriter();
   WavWriter(const WavWriter&) = delete;
   WavWriter& operator=(const WavWriter&) = delete;
 
+  // n frames: n * channels samples.
   void write(const float* samples, std::size_t n);
   void commit();
   std::uint64_t frames() const { return frames_; }
