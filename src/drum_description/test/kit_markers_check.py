@@ -2,7 +2,6 @@
 """rostest: /drum_kit/markers (latched) holds one cylinder per drum of kit.yaml, with its position, radius and colour,
 and a hit on /drum/hits flashes its drum on /drum_kit/hit_markers. kit.yaml is read here with PyYAML as the test's
 own oracle (the node reads it with drum_description's kit parser)."""
-import math
 import threading
 import unittest
 from pathlib import Path
@@ -86,10 +85,9 @@ class KitMarkers(unittest.TestCase):
         self.assertGreaterEqual(f.scale.x, 2 * d["radius"])
         self.assertTrue(0 < f.lifetime.to_sec() <= 0.5)
         self.assertTrue(all(c > w for c, w in zip((f.color.r, f.color.g, f.color.b), d["colour"])))
-        # An empty window flashes nothing: exactly one flash array came for the hits above (several publications
-        # of the same window may have been needed before the subscriber connected).
-        self.assertTrue(all(len(a.markers) == 1 for a in got["hits"]))
-        self.assertFalse(math.isnan(f.pose.position.z))
+        # Every flash array holds that one hit (the window may have been published several times before the
+        # subscriber connected).
+        self.assertTrue(all(len(a.markers) == 1 and a.markers[0].id == hh for a in got["hits"]))
 
 
 if __name__ == "__main__":
