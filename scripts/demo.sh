@@ -3,10 +3,11 @@
 #   scripts/demo.sh [--only kit|trial|learning]
 # set-up, then three stages, everything under results/demo/ (a rerun resumes what is complete):
 #   kit       the robot and the kit: the URDF checked (check_urdf), stick-down reachability of every drum (KDL)
-#   trial     one recorded and verified trial (scripts/record.sh) with its audio as WAV and the tab's ideal audio
+#   trial     one recorded and verified trial (scripts/record.sh) with its audio as WAV, the tab's ideal audio and
+#             its video (bag_to_video: the head camera 8x with the recorded audio, H.264/AAC)
 #   learning  python -m drum_learning.demo: a dataset of simulated trials from two parallel workers, the LSTM and
 #             the BiLSTM networks trained side by side, their evaluation (reconstruction, retrieval, the closed
-#             loop audio -> motion -> simulator -> audio on held-out and never-seen tabs) and report.md
+#             loop audio -> motion -> simulator -> audio on held-out and never-seen tabs, one trial filmed), report.md
 # Environment: DEMO_TRIALS, DEMO_EPOCHS, DEMO_BILSTM_EPOCHS (defaults 300, 5, 4) size the learning stage;
 # DEMO_HELDOUT_TABS (default 12) held-out trials played in the closed loop; DEMO_TABS (default tabs/*.tab)
 # the never-trained tabs; DEMO_OUT (default results/demo) the output folder.
@@ -50,6 +51,8 @@ stage_trial() {
   drumsim_step "2/3 the trial's audio: $out/rock_basic.wav, the tab's ideal audio: $out/rock_basic_desired.wav"
   rosrun drum_audio bag_to_wav "$out/rock_basic.bag" "$out/rock_basic.wav"
   rosrun drum_audio synth_score tabs/rock_basic.tab "$out/rock_basic_desired.wav" --noise 0
+  drumsim_step "2/3 the trial's video (head camera 8x, its audio, the hits): $out/rock_basic.mp4"
+  rosrun drum_audio bag_to_video "$out/rock_basic.bag" "$out/rock_basic.mp4"
   drumsim_step "2/3 checking $out/rock_basic.bag" "$out/check_rock_basic.txt"
   scripts/check_bag.sh "$out/rock_basic.bag" > "$out/check_rock_basic.txt"
   cat "$out/check_rock_basic.txt"
@@ -60,8 +63,8 @@ stage_learning() {
     "$out/logs"
   python -m drum_learning.demo --out "$out" --trials "$trials" -j 2 --epochs "$epochs" \
     --bilstm-epochs "$bilstm_epochs" --heldout-tabs "$heldout_tabs" --tabs "$tabs"
-  drumsim_log "written under $out: kit_report.txt, rock_basic.bag/.wav, rock_basic_desired.wav, check_rock_basic.txt,"
-  drumsim_log "  dataset/ (bags and manifest.csv), model.pt, model_bilstm.pt, metrics.json, report.md, fig_*.png"
+  drumsim_log "written under $out: kit_report.txt, rock_basic.bag/.wav/.mp4, rock_basic_desired.wav, check_rock_basic.txt,"
+  drumsim_log "  dataset/ (bags and manifest.csv), model.pt, model_bilstm.pt, metrics.json, report.md, fig_*.png, closed_loop_*.mp4"
 }
 
 drumsim_step "set-up" "build/build.log"

@@ -58,6 +58,7 @@ class FakeTools(evaluate.Tools):
         self.recording = recording      # the bag a planner trial of an unseen tab "records"
         self.jobs_seen: List[SimJob] = []
         self.references: Dict[str, Beats] = {}
+        self.filmed: List[tuple] = []
 
     def missing(self):
         return []
@@ -87,8 +88,14 @@ class FakeTools(evaluate.Tools):
                 ref = self.references.get(case) or self.references[case.replace("unseen_", "", 1)]
                 hits = Beats(ref.time_s + 0.005, ref.drum, ref.stick, ref.velocity)
                 out[j.name] = SimResult(j.name, True, hits=hits, joint_time_s=j.trajectory.time_from_start_s,
-                                        joint_position=j.trajectory.positions)
+                                        joint_position=j.trajectory.positions,
+                                        bag=str(self.recording) if j.keep_bag else "")
         return out
+
+    def bag_to_video(self, bag, mp4, desired_wav):
+        self.filmed.append((Path(bag), Path(mp4), Path(desired_wav)))
+        Path(mp4).write_bytes(b"an mp4")
+        return ""
 
 
 def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path, tmp_path: Path, good_bags) -> None:
@@ -100,9 +107,14 @@ def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path
     tools = FakeTools({"heldout_Fill_C": fill_c, "never_seen": fill_c}, recording=good_bags["Rock A"])
     opts = evaluate.EvalOptions(checkpoint=checkpoints["lstm"], data=[bag_dir], out=tmp_path / "eval",
                                 bilstm_checkpoint=checkpoints["bilstm"], cache_dir=tmp_path / "cache", jobs=1,
-                                progress=False, threads=1, tabs=[unseen])
+                                progress=False, threads=1, tabs=[unseen], video=True)
     result = evaluate.evaluate(opts, tools)
     out = tmp_path / "eval"
+    # one closed-loop trial filmed: the first network motion from audio, its bag kept, its desired audio beside it
+    kept = [j for j in tools.jobs_seen if j.keep_bag and not j.name.endswith("__planner")]
+    assert [j.name for j in kept] == ["heldout_Fill_C__audio__lstm__network"]
+    assert tools.filmed == [(good_bags["Rock A"], out / "closed_loop_heldout_Fill_C__audio__lstm__network.mp4",
+                             out / "closed_loop" / "audio" / "heldout_Fill_C.wav")]
     m = json.loads((out / "metrics.json").read_text())
     # the keys the issue names
     assert m["closed_loop"]["audio"]["onset_f1_50ms"] is not None
@@ -134,6 +146,9 @@ def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path
     assert {c["kind"] for c in m["closed_loop"]["cases"]} == {"heldout", "unseen"}
     report = (out / "report.md").read_text()
     assert "## Headline" in report and "## Reconstruction" in report and "LSTM vs BiLSTM" in report
+    video = m["closed_loop"]["trial_video"]
+    assert video["file"] == "closed_loop_heldout_Fill_C__audio__lstm__network.mp4" and "## Videos" in report
+    assert f"]({video['file']})" in report
     for fig in ("fig_reconstructions.png", "fig_joint_trajectories.png", "fig_timing_errors.png",
                 "fig_lstm_vs_bilstm.png", "fig_reconstruction_matrix.png", "fig_retrieval.png",
                 "fig_closed_loop_roll.png"):

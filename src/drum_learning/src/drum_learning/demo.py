@@ -8,7 +8,8 @@ Stages (each resumable: a rerun skips what is complete):
 2. training: the LSTM and the BiLSTM side by side (one core each; tactile as a 4th modality), each for a fixed
              number of epochs (same seed, same networks) -> OUT/model.pt, OUT/model_bilstm.pt
 3. evaluation: drum_learning.evaluate -> OUT/metrics.json, OUT/report.md, OUT/fig_*.png; the --tabs tabs are
-             never trained on and only played in the closed loop
+             never trained on and only played in the closed loop; one closed-loop trial is filmed
+             (OUT/closed_loop_<trial>.mp4, bag_to_video --side-by-side: desired audio left, played audio right)
 4. the headline table, and the time each stage took against its budget.
 """
 from __future__ import annotations
@@ -138,7 +139,7 @@ def run_evaluation(o: DemoOptions, dataset: Path, lstm: Path, bilstm: Path) -> D
     tabs = sorted(Path(p) for p in glob.glob(str(o.root / o.tabs))) if o.tabs else []
     opts = evaluate.EvalOptions(checkpoint=lstm, bilstm_checkpoint=bilstm, data=[dataset], out=o.out,
                                 tabs=tabs, cache_dir=o.out / "cache", jobs=o.jobs, max_heldout_tabs=o.heldout_tabs,
-                                seed=o.seed, closed_loop=o.closed_loop)
+                                seed=o.seed, closed_loop=o.closed_loop, video=True)
     return evaluate.evaluate(opts)
 
 

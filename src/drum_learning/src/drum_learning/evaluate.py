@@ -3,6 +3,7 @@ writes metrics.json, report.md and its figures.
 
     scripts/evaluate.sh --checkpoint results/train/run1/checkpoint_best.pt --data results/dataset --out results/eval
         [--bilstm-checkpoint F] [--tabs 'tabs/*.tab'] [-j 2] [--methods network,retrieval,...] [--no-closed-loop]
+        [--video]
 
 1. Reconstruction: the MSE of every output modality from every non-empty subset of input modalities on the
    held-out tabs' trials, over the training mean and over nearest-neighbour retrieval by the same inputs.
@@ -11,7 +12,8 @@ writes metrics.json, report.md and its figures.
    (synth_score --noise 0) and its video (the held-out recording, or a planner recording of a --tabs tab) ->
    motion by each method (closed_loop.METHODS) -> the simulator -> hits, scored against the tab's beats
    (drum_tab beats): onset F1 at 50 and 20 ms, right-drum accuracy, timing error. The planner playing the tab
-   itself is the reference ("oracle").
+   itself is the reference ("oracle"). With --video one closed-loop trial (the first network motion from audio)
+   keeps its bag and is filmed: OUT/closed_loop_<trial>.mp4 (bag_to_video --side-by-side its desired audio).
 """
 from __future__ import annotations
 
@@ -68,6 +70,7 @@ class EvalOptions:
     threads: int = 0
     progress: bool = True
     smoothing_s: float = 0.02
+    video: bool = False                # one closed-loop trial as OUT/closed_loop_<trial>.mp4 (bag_to_video)
 
 
 # ---------------------------------------------------------------- the simulator and tools, replaceable in tests
@@ -92,6 +95,11 @@ class Tools:
 
     def run(self, jobs: Sequence[SimJob], out_dir: Path) -> Dict[str, SimResult]:
         return cl.run_jobs(jobs, out_dir, self.jobs, self.seed, progress=self.progress)
+
+    def bag_to_video(self, bag: Path, mp4: Path, desired_wav: Path) -> str:
+        """The trial's video, the desired audio on the left channel and the played one on the right."""
+        return cl.run_tool("drum_audio", "bag_to_video", [str(bag), str(mp4), "--side-by-side", str(desired_wav)],
+                           timeout_s=300)
 
 
 # ---------------------------------------------------------------- small helpers
@@ -540,10 +548,43 @@ def run_closed_loop(held: List[Held], opts: EvalOptions, tools: Tools, sources: 
              prep.noise_rms)
     planned, failed = plan_motions(cases, held, opts, prep.desc, prep.cals, prep.banks, tools, work, prep.noise_rms)
     log.info("closed loop: %d simulator trial(s) to run, %d method(s) gave no motion", len(planned), len(failed))
+    filmed = pick_trial_to_film(planned) if opts.video else None
+    if filmed is not None:
+        filmed.job.keep_bag = True
     results = tools.run([p.job for p in planned], work / "sim") if planned else {}
     scores = score_closed_loop(cases, planned, results, failed)
+    if filmed is not None:
+        scores["trial_video"] = film_trial(filmed, results.get(filmed.job.name), opts, tools, work)
     material = {"cases": cases, "planned": planned, "results": results}
     return scores, material
+
+
+def pick_trial_to_film(planned: Sequence[Planned]) -> Optional[Planned]:
+    """The closed-loop trial to film: the first network motion generated from audio (else the first trial)."""
+    for p in planned:
+        if p.input == "audio" and p.method == "network":
+            return p
+    return planned[0] if planned else None
+
+
+def film_trial(p: Planned, r: Optional[SimResult], opts: EvalOptions, tools: Tools, work: Path) -> Dict[str, Any]:
+    """OUT/closed_loop_<trial>.mp4 from the trial's kept bag, its desired audio (the case's synth_score WAV, sim
+    time 0 = TrialDone.start) on the left channel, the played audio on the right; an error is logged, not raised."""
+    info: Dict[str, Any] = {"trial": p.job.name, "desired_wav": str(work / "audio" / f"{p.case}.wav"), "file": None}
+    if r is None or not r.ok or not r.bag:
+        info["error"] = "the trial did not run" if r is None else (r.message or "no bag kept")
+        log.warning("closed-loop video of %s: %s", p.job.name, info["error"])
+        return info
+    mp4 = opts.out / f"closed_loop_{p.job.name}.mp4"
+    info["bag"] = r.bag
+    try:
+        tools.bag_to_video(Path(r.bag), mp4, Path(info["desired_wav"]))
+        info["file"] = mp4.name
+        log.info("closed-loop video: %s (left: the desired audio, right: the played audio)", mp4)
+    except ClosedLoopError as err:
+        info["error"] = str(err)
+        log.warning("closed-loop video of %s failed: %s", p.job.name, err)
+    return info
 
 
 def calibration_summary(held: List[Held], prep: Prepared) -> Dict[str, Any]:
@@ -646,6 +687,8 @@ def parse_args(argv: Optional[Sequence[str]]) -> EvalOptions:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=0, help="torch CPU threads (0: torch's default)")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--video", action="store_true",
+                   help="film one closed-loop trial: OUT/closed_loop_<trial>.mp4, desired audio left, played right")
     a = p.parse_args(argv)
     tabs = sorted(Path(x) for x in glob.glob(a.tabs)) if a.tabs else []
     if a.tabs and not tabs:
@@ -656,7 +699,7 @@ def parse_args(argv: Optional[Sequence[str]]) -> EvalOptions:
         p.error(f"unknown method(s) {unknown}; known: {', '.join(cl.METHODS)}")
     return EvalOptions(a.checkpoint, a.data, a.out, a.bilstm_checkpoint, tabs, a.cache_dir, methods,
                        not a.no_closed_loop, a.max_heldout_tabs, a.jobs, a.segment_frames, a.seed, a.threads,
-                       not a.no_progress, a.smoothing)
+                       not a.no_progress, a.smoothing, a.video)
 
 
 def setup_logging() -> None:

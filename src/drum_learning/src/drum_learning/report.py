@@ -424,6 +424,25 @@ def headline_table(result: Dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def videos_section(out: Path, trial_video: Optional[Dict[str, Any]]) -> List[str]:
+    """Links to the videos in OUT (bag_to_video MP4s, H.264/AAC): the filmed closed-loop trial, and every other MP4
+    there (the demo's recorded trial)."""
+    lines: List[str] = []
+    filmed = (trial_video or {}).get("file")
+    if filmed and (out / filmed).is_file():
+        lines.append(f"- [{filmed}]({filmed}): the closed-loop trial `{trial_video['trial']}`, its desired audio "
+                     f"(`{Path(trial_video['desired_wav']).name}`) on the left channel, the audio it played on the "
+                     "right")
+    elif trial_video and trial_video.get("error"):
+        lines.append(f"- no video of the closed-loop trial `{trial_video['trial']}`: {trial_video['error'][:300]}")
+    for mp4 in sorted(out.glob("*.mp4")):
+        if mp4.name != filmed:
+            lines.append(f"- [{mp4.name}]({mp4.name}): a recorded trial (`{mp4.with_suffix('.bag').name}`), its head "
+                         "camera and its audio")
+    return ["## Videos", "", "Head-camera frames at their own rate, 8x, with the audio and a label per drum lit at "
+            "each hit (`rosrun drum_audio bag_to_video`).", ""] + lines + [""] if lines else []
+
+
 def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) -> None:
     cl = result.get("closed_loop", {})
     md: List[str] = ["# Evaluation report", ""]
@@ -505,6 +524,7 @@ def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) ->
             rows.append([f"{a_} → {b_}"] + [_f(by_model[m]["reconstruction"].get(a_, {}).get(b_, {}).get("vs_mean"))
                                             for m in by_model])
         md += [markdown_table(["MSE / mean"] + list(by_model), rows), ""]
+    md += videos_section(out, cl.get("trial_video"))
     if figures:
         md += ["## Figures", ""]
         for f in figures:
