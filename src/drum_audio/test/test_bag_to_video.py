@@ -210,7 +210,9 @@ def test_the_audio_lines_up_with_the_first_frame(recorded: Path, video, tmp_path
     # mp4[n] matches ref[s0 + n + lag]: lag 0 is the first frame's stamp exactly
     assert abs(lag) <= frame, (lag, corr)
     assert corr > 0.9
-    assert abs(len(mp4) - round(len(rec.stamps) * rec.period_ns * RATE / 1e9)) <= frame
+    # ffmpeg decodes whole AAC frames of 1024 samples: the decoded tail may run up to one of them past the frames
+    # (the container's and the stream's durations, checked above, are the frames')
+    assert 0 <= len(mp4) - round(len(rec.stamps) * rec.period_ns * RATE / 1e9) <= 1024
     if start == "late":
         assert s0 == 30870 and rec.first_sample >= 11025
     figures.setdefault("bag_to_video on a recorded trial", []).append(
