@@ -30,8 +30,8 @@ venv_is_current() {
   local stamp=$DRUMSIM_VENV/.drumsim_pip_requirements
   [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$pip" ] || return 1
   "$DRUMSIM_VENV/bin/python" - "${PIP_PACKAGES[@]}" <<'PY' 2>/dev/null
-import importlib.metadata, re, sys
-import rospy, torch  # Debian's, seen through --system-site-packages
+import importlib.metadata, importlib.util, re, sys
+assert all(importlib.util.find_spec(m) for m in ("rospy", "torch"))  # Debian's, through --system-site-packages
 for requirement in filter(None, sys.argv[1:]):
     importlib.metadata.version(re.split(r"[=<>!~ ]", requirement)[0])
 PY
