@@ -1,6 +1,6 @@
 """Shared by the packages' pytest suites (src/*/test): `figures`, tables of measured figures that a test fills
 (title -> lines) and the run's summary prints, so that the log shows them even when every test passes and its own
-output is captured. (drum_learning/test/conftest.py keeps its own copy for its suite.)"""
+output is captured."""
 from typing import Dict, List
 
 import pytest

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Dict, List
+from typing import Dict
 
 import pytest
 
@@ -52,20 +52,3 @@ def default_bag(tmp_path_factory) -> Path:
 
 def make_bag(path: Path, **defects) -> Path:
     return write_trial_bag(path, SyntheticTrial(defects=Defects(**defects)))
-
-
-FIGURES = pytest.StashKey[Dict[str, List[str]]]()
-
-
-@pytest.fixture(scope="session")
-def figures(pytestconfig) -> Dict[str, List[str]]:
-    """Tables the tests fill (title -> lines), printed in the run's summary: the log shows the measured figures
-    even when every test passes and its own output is captured."""
-    return pytestconfig.stash.setdefault(FIGURES, {})
-
-
-def pytest_terminal_summary(terminalreporter, config) -> None:
-    for title, lines in config.stash.get(FIGURES, {}).items():
-        terminalreporter.section(title)
-        for line in lines:
-            terminalreporter.write_line(line)
