@@ -20,8 +20,10 @@ install_debian_packages() {
   export DEBIAN_FRONTEND=noninteractive
   mkdir -p build
   drumsim_step "installing ${#missing[@]} Debian packages: ${missing[*]}" "$DRUMSIM_ROOT/build/apt.log"
+  local start=$SECONDS
   { apt-get update -qq && apt-get install -y -q --no-install-recommends "${missing[@]}"; } > build/apt.log 2>&1 \
     || { tail -n 30 build/apt.log >&2; drumsim_die "apt-get could not install the packages; the whole log is in build/apt.log"; }
+  drumsim_log "installed in $((SECONDS - start)) s"
 }
 
 # The venv is remade when what deps/rosdep.yaml asks of pip changes (its stamp holds the requirements) or when a
@@ -40,10 +42,12 @@ PY
 make_venv() {
   venv_is_current && return 0
   drumsim_step "making the venv $DRUMSIM_VENV (Debian's python3, with its site packages) and installing ${PIP_PACKAGES[*]}"
+  local start=$SECONDS
   rm -rf "$DRUMSIM_VENV"
   /usr/bin/python3 -m venv --system-site-packages "$DRUMSIM_VENV"
   if [ -n "$pip" ]; then "$DRUMSIM_VENV/bin/pip" install -q --disable-pip-version-check "${PIP_PACKAGES[@]}"; fi
   printf '%s' "$pip" > "$DRUMSIM_VENV/.drumsim_pip_requirements"
+  drumsim_log "made in $((SECONDS - start)) s"
 }
 
 # A fingerprint of the sources (names, sizes, times), so that a build with nothing new is skipped. What
