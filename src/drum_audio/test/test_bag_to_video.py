@@ -126,7 +126,10 @@ class Recording:
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory) -> Path:
     bag = tmp_path_factory.mktemp("video") / "groove.bag"
-    done = subprocess.run(["scripts/record.sh", str(FIXTURES / "played.tab"), str(bag), "--seed", "4"], cwd=ROOT,
+    # Paced at real time: rosbag record drops messages when a busy machine starves it of the 4x that record.sh
+    # paces by default (a gap in /joint_states fails the bag), and this test is about the bag, not the recorder.
+    done = subprocess.run(["scripts/record.sh", str(FIXTURES / "played.tab"), str(bag), "--seed", "4", "--param", "drum_sim/real_time_factor=1"],
+                          cwd=ROOT,
                           capture_output=True, text=True, timeout=240, start_new_session=True)
     assert done.returncode == 0 and bag.is_file(), done.stdout + done.stderr
     return bag

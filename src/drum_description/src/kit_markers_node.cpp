@@ -62,6 +62,11 @@ int main(int argc, char** argv)
       array.markers.push_back(toMsg(s, kit.frame()));
     ros::Publisher kit_pub = nh.advertise<visualization_msgs::MarkerArray>("drum_kit/markers", 1, true);
     kit_pub.publish(array);
+    // rviz clears every display when sim time jumps back (a looped `rosbag play`), and a latched message is not sent
+    // again to a subscriber that has it: so the kit is sent again every wall second.
+    ros::WallTimer republish = nh.createWallTimer(ros::WallDuration(1.0), [&](const ros::WallTimerEvent&) {
+      kit_pub.publish(array);
+    });
 
     ros::Publisher hit_pub = nh.advertise<visualization_msgs::MarkerArray>("drum_kit/hit_markers", 10);
     int unknown = 0;
