@@ -18,13 +18,14 @@ catkin_package(
 
 # ROS-free: tabs, the robot model, motion primitives, the strike planner and its forward-kinematics check.
 add_library(drum_motion src/tab.cpp src/drummer_model.cpp src/motion_primitives.cpp src/strike_planner.cpp
-  src/plan_check.cpp)
+  src/plan_check.cpp
+  src/joint_dynamics.cpp)
 target_include_directories(drum_motion PUBLIC include ${drum_description_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
 target_link_libraries(drum_motion PUBLIC ${drum_description_LIBRARIES} PRIVATE PkgConfig::YAMLCPP)
 
 # Command-line tools: they find drum_description's and this package's files through roslib, else here.
 set(PACKAGE_DIRS DRUM_DESCRIPTION_DIR="${drum_description_SOURCE_PREFIX}" DRUM_MOTION_DIR="${PROJECT_SOURCE_DIR}")
-foreach(tool drum_tab make_primitives)
+foreach(tool drum_tab make_primitives make_joint_limits)
   add_executable(${tool} src/${tool}.cpp)
   target_include_directories(${tool} PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(${tool} drum_motion ${roslib_LIBRARIES})
@@ -38,14 +39,14 @@ target_link_libraries(drum_planner drum_motion ${catkin_LIBRARIES})
 add_dependencies(drum_planner ${catkin_EXPORTED_TARGETS})
 
 catkin_install_python(PROGRAMS scripts/midi_to_tab scripts/random_tab DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS drum_motion drum_tab make_primitives drum_planner
+install(TARGETS drum_motion drum_tab make_primitives make_joint_limits drum_planner
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  foreach(unit tab quintic motion_primitives strike_planner tabs_in_repository)
+  foreach(unit tab quintic motion_primitives strike_planner tabs_in_repository joint_limits)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
     target_link_libraries(test_${unit} drum_motion GTest::gtest_main)
     target_compile_definitions(test_${unit} PRIVATE FIXTURES="${PROJECT_SOURCE_DIR}/test/fixtures"

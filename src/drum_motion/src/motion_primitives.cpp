@@ -18,9 +18,17 @@ KDL::JntArray weightedTipInverse(const Arm& arm, const KDL::JntArray& q, const K
 {
   const KDL::Jacobian jac = arm.jacobian(q);
   const Eigen::MatrixXd J = jac.data.topRows(3);
+  // A joint's weight: how far it can turn within a fast stroke (kStrokeTime, rest to rest), set by its
+  // acceleration limit or, for the very light w2, by its velocity limit (else w2 would take a whole
+  // stroke alone and run past its velocity limit).
+  constexpr double kStrokeTime = 0.06;
   Eigen::VectorXd w(arm.size());
   for (unsigned int i = 0; i < arm.size(); ++i)
-    w(i) = std::pow(arm.limits()[i].acceleration, exponent);
+  {
+    const JointLimits& l = arm.limits()[i];
+    const double reach = std::min(l.acceleration * kStrokeTime * kStrokeTime / 5.7735, l.velocity * kStrokeTime / 1.875);
+    w(i) = std::pow(reach, exponent);
+  }
   const Eigen::MatrixXd JW = J * w.asDiagonal();
   const Eigen::Matrix3d JWJt = JW * J.transpose();
   const Eigen::Vector3d v(tip_linear.x(), tip_linear.y(), tip_linear.z());
@@ -129,7 +137,76 @@ KDL::Vector vectorFrom(const YAML::Node& node, const std::string& where)
   return KDL::Vector(node[0].as<double>(), node[1].as<double>(), node[2].as<double>());
 }
 
+// The drums of a stick and the middle of their centres.
+std::vector<const drum_description::Drum*> drumsOf(const DrummerModel& model, const std::string& side,
+                                                   KDL::Vector& middle)
+{
+  std::vector<const drum_description::Drum*> drums;
+  middle = KDL::Vector::Zero();
+  for (const auto& drum : model.kit().drums())
+    if (drum.stick == side)
+    {
+      drums.push_back(&drum);
+      middle += model.drumFrame(drum).p;
+    }
+  if (!drums.empty())
+    middle = middle / static_cast<double>(drums.size());
+  return drums;
+}
+
+// The contact point lies from the centre toward the middle of the stick's drums, well inside the rim: a
+// drummer's sensible spot, and a shorter way to the next drum.
+KDL::Vector contactPoint(const DrummerModel& model, const Arm& arm, const drum_description::Drum& drum,
+                         const KDL::Vector& middle, const MotionPrimitives::Options& options)
+{
+  const KDL::Frame frame = model.drumFrame(drum);
+  const KDL::Vector normal = frame.M.UnitZ();
+  const KDL::Vector centre = frame * KDL::Vector(0.0, 0.0, arm.tipRadius());
+  KDL::Vector toward = middle - frame.p;
+  toward = toward - normal * KDL::dot(toward, normal);
+  const double offset = std::min(options.contact_offset * drum.radius, length(toward));
+  if (length(toward) > 1e-9)
+    toward = toward / length(toward);
+  return centre + toward * offset;
+}
+
+// Calls `use(attitude, q)` for every stick attitude of the grid that points the stick down into the
+// surface at `point`, with q the inverse kinematics solution keeping `joint_margin` from the limits.
+// Uses nothing of the acceleration limits.
+template <typename Use>
+void forEachStrikeAttitude(const Arm& arm, const KDL::Vector& point, const KDL::Vector& normal,
+                           const MotionPrimitives::Options& options, Use use)
+{
+  const double heading = std::atan2(point.y(), point.x());
+  for (double tilt = options.min_tilt; tilt <= 0.85 + 1e-9; tilt += 0.15)
+    for (double dh = -1.5; dh <= 1.5 + 1e-9; dh += 0.3)
+      for (double roll = -1.8; roll <= 1.8 + 1e-9; roll += 0.3)
+      {
+        const drum_description::StickAttitude attitude{ tilt, heading + dh, roll };
+        const KDL::Frame target = drum_description::stickFrame(point, attitude);
+        if (KDL::dot(target.M.UnitX(), normal) > -std::sin(options.min_tilt) + 1e-9)
+          continue;  // the stick must point down into the surface
+        const auto q = arm.chain().inverse(target, arm.chain().midRange(), options.joint_margin, 4);
+        if (q)
+          use(attitude, *q);
+      }
+}
+
 }  // namespace
+
+std::vector<KDL::JntArray> MotionPrimitives::candidateContacts(const DrummerModel& model, const std::string& side,
+                                                               const Options& options)
+{
+  const Arm& arm = model.arm(side);
+  KDL::Vector middle;
+  std::vector<KDL::JntArray> out;
+  for (const auto* drum : drumsOf(model, side, middle))
+    forEachStrikeAttitude(arm, contactPoint(model, arm, *drum, middle, options), model.drumFrame(*drum).M.UnitZ(),
+                          options, [&](const drum_description::StickAttitude&, const KDL::JntArray& q) {
+                            out.push_back(q);
+                          });
+  return out;
+}
 
 MotionPrimitives MotionPrimitives::generate(const DrummerModel& model, const Options& options)
 {
@@ -137,69 +214,45 @@ MotionPrimitives MotionPrimitives::generate(const DrummerModel& model, const Opt
   for (const std::string side : { "left", "right" })
   {
     const Arm& arm = model.arm(side);
-    std::vector<const drum_description::Drum*> drums;
-    KDL::Vector middle = KDL::Vector::Zero();
-    for (const auto& drum : model.kit().drums())
-      if (drum.stick == side)
-      {
-        drums.push_back(&drum);
-        middle += model.drumFrame(drum).p;
-      }
+    KDL::Vector middle;
+    const std::vector<const drum_description::Drum*> drums = drumsOf(model, side, middle);
     if (drums.empty())
       continue;
-    middle = middle / static_cast<double>(drums.size());
 
     // Every stick attitude of a grid that strikes the drum stick-down with margin, start poses included.
     std::vector<std::vector<Candidate>> candidates;
     for (const auto* drum : drums)
     {
-      const KDL::Frame frame = model.drumFrame(*drum);
       Candidate base;
       MotionPrimitive& p = base.primitive;
       p.drum = drum->code;
       p.stick = side;
-      p.normal = frame.M.UnitZ();
+      p.normal = model.drumFrame(*drum).M.UnitZ();
       p.strike_height = options.strike_height;
-      // The contact point lies from the centre toward the middle of the stick's drums, well inside the
-      // rim: a drummer's sensible spot, and a shorter way to the next drum.
-      const KDL::Vector centre = frame * KDL::Vector(0.0, 0.0, arm.tipRadius());
-      KDL::Vector toward = middle - frame.p;
-      toward = toward - p.normal * KDL::dot(toward, p.normal);
-      const double offset = std::min(options.contact_offset * drum->radius, length(toward));
-      if (length(toward) > 1e-9)
-        toward = toward / length(toward);
-      p.contact_point = centre + toward * offset;
+      p.contact_point = contactPoint(model, arm, *drum, middle, options);
 
       std::vector<Candidate> found;
-      const double heading = std::atan2(p.contact_point.y(), p.contact_point.x());
-      for (double tilt = options.min_tilt; tilt <= 0.85 + 1e-9; tilt += 0.15)
-        for (double dh = -1.5; dh <= 1.5 + 1e-9; dh += 0.3)
-          for (double roll = -1.8; roll <= 1.8 + 1e-9; roll += 0.3)
-          {
-            const drum_description::StickAttitude attitude{ tilt, heading + dh, roll };
-            const KDL::Frame target = drum_description::stickFrame(p.contact_point, attitude);
-            if (KDL::dot(target.M.UnitX(), p.normal) > -std::sin(options.min_tilt) + 1e-9)
-              continue;  // the stick must point down into the surface
-            const auto q = arm.chain().inverse(target, arm.chain().midRange(), options.joint_margin, 4);
-            if (!q)
-              continue;
-            Candidate c = base;
-            c.primitive.attitude = attitude;
-            // The solver stops within a tenth of a millimetre; the last bit straight onto the point.
-            const KDL::Vector miss = p.contact_point - arm.tipFrame(*q).p;
-            c.primitive.contact = alongLine(arm, *q, miss, length(miss));
-            bool ok = arm.chain().limitClearance(c.primitive.contact) >= options.joint_margin;
-            for (Mark mark : kMarks)
-            {
-              KDL::JntArray& start = c.primitive.start[indexOf(mark)];
-              start = alongLine(arm, c.primitive.contact, p.normal, options.strike_height[indexOf(mark)]);
-              ok = ok && arm.chain().limitClearance(start) >= options.joint_margin;
-            }
-            if (!ok)
-              continue;
-            c.capability = strikeCapability(arm, c.primitive.contact, p.normal);
-            found.push_back(std::move(c));
-          }
+      forEachStrikeAttitude(arm, p.contact_point, p.normal, options,
+                            [&](const drum_description::StickAttitude& attitude, const KDL::JntArray& q) {
+                              Candidate c = base;
+                              c.primitive.attitude = attitude;
+                              // The solver stops within a tenth of a millimetre; the last bit straight
+                              // onto the point.
+                              const KDL::Vector miss = p.contact_point - arm.tipFrame(q).p;
+                              c.primitive.contact = alongLine(arm, q, miss, length(miss));
+                              bool ok = arm.chain().limitClearance(c.primitive.contact) >= options.joint_margin;
+                              for (Mark mark : kMarks)
+                              {
+                                KDL::JntArray& start = c.primitive.start[indexOf(mark)];
+                                start = alongLine(arm, c.primitive.contact, p.normal,
+                                                  options.strike_height[indexOf(mark)]);
+                                ok = ok && arm.chain().limitClearance(start) >= options.joint_margin;
+                              }
+                              if (!ok)
+                                return;
+                              c.capability = strikeCapability(arm, c.primitive.contact, p.normal);
+                              found.push_back(std::move(c));
+                            });
       if (found.empty())
         throw PrimitivesError("drum " + drum->code + ": no stick-down strike of the " + side + " stick keeps " +
                               std::to_string(options.joint_margin) + " rad from the joint limits");

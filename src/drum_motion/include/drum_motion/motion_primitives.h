@@ -14,6 +14,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace drum_motion
 {
@@ -46,9 +47,9 @@ class MotionPrimitives
 public:
   struct Options
   {
-    std::array<double, 3> strike_height{ 0.02, 0.04, 0.07 };  // ghost, normal, accent (m)
+    std::array<double, 3> strike_height{ 0.015, 0.03, 0.05 };  // ghost, normal, accent (m)
     double joint_margin = 0.25;   // rad every primitive pose keeps from every joint limit
-    double min_tilt = 0.25;       // rad the stick points below the surface plane at contact, at least
+    double min_tilt = 0.15;       // rad the stick points below the surface plane at contact, at least
     double contact_offset = 0.5;  // share of the radius the contact point lies from the centre toward
                                   // the middle of the stick's drums
     double strike_weight = 0.75;  // s: weight of strong strokes against quick drum changes in the choice
@@ -59,6 +60,12 @@ public:
   // turn the tip around hardest at the surface and move between the stick's drums fastest. Independent
   // of the ready pose (which readyPose() derives from the primitives). Deterministic; throws naming the drum.
   static MotionPrimitives generate(const DrummerModel& model, const Options& options);
+
+  // The inverse kinematics contact poses of `side`'s drums for every stick attitude generate() chooses
+  // among (before the choice, and independent of the acceleration limits): the configurations the
+  // primitives may need, over which the acceleration limits are derived (joint_dynamics.h).
+  static std::vector<KDL::JntArray> candidateContacts(const DrummerModel& model, const std::string& side,
+                                                      const Options& options);
 
   static MotionPrimitives fromYaml(const std::string& text, const std::string& source);
   static MotionPrimitives fromFile(const std::string& path);
@@ -88,9 +95,11 @@ private:
   std::map<std::string, MotionPrimitive> primitives_;
 };
 
-// Minimum-norm joint rates for a tip linear velocity or acceleration, weighted by the joints' acceleration
-// limits (q̇ = W Jᵀ (J W Jᵀ)⁻¹ v with W = diag(a_max^exponent)): the higher the exponent, the more of
-// the work falls to the fast wrist.
+// Minimum-norm joint rates for a tip linear velocity or acceleration, weighted by how far each joint can
+// turn in a fast stroke (q̇ = W Jᵀ (J W Jᵀ)⁻¹ v with W = diag(reach^exponent), reach the rest-to-rest angle
+// its acceleration and velocity limits allow in 60 ms). With exponent 2 this minimises the sum of the
+// squared load ratios (angle / reach) of the joints: the wrist, whose reach is the largest, does most of a
+// stroke, and no joint is driven past its velocity limit for want of a share of the others.
 KDL::JntArray weightedTipInverse(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& tip_linear,
                                  double exponent = 2.0);
 
