@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <regex>
 
 using namespace drum_motion;
@@ -163,21 +164,61 @@ TEST(StrikePlanner, ABeatTooFastIsNamedWithTheJointAndLimit)
 
 TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
 {
-  // Ride and snare alternating at 1.258 s, just past the edge drum_tab limits found: the planner accepts the
-  // motion, but along the whole plan the right tip touches the ride twice; the node sends checkedPlan's plans.
-  const Tab edge = tab("title: edge\ntempo: 47.69475357710652\ngrid: 1\nlead_in: 1.0\n"
-                       "RC|x-x-x-x-|\nSD|-x-x-x-x|\n", "edge.tab");
-  ASSERT_NO_THROW(planner().plan(edge));
-  ASSERT_FALSE(checkPlan(*model(), planner().plan(edge)).ok());
-  try
+  // Near the edge drum_tab limits finds, the planner can accept a motion along which the tip touches a
+  // drum besides its beats (its per-candidate check misses it; the node sends checkedPlan's plans). The
+  // first such tab of a scan of each stick's drum changes in 1 ms steps toward their edge must be refused.
+  const char* pairs[][2] = { { "RC", "SD" }, { "RC", "T2" }, { "SD", "T2" }, { "HH", "T1" }, { "CC", "HH" }, { "CC", "T1" } };
+  const auto edgeTab = [](const char* const* pair, double interval) {
+    return tab("title: edge\ntempo: " + std::to_string(60.0 / interval) + "\ngrid: 1\nlead_in: 1.0\n" + pair[0] +
+                   "|x-x-x-x-|\n" + pair[1] + "|-x-x-x-x|\n",
+               "edge.tab");
+  };
+  const auto plays = [&](const char* const* pair, double interval) {
+    try
+    {
+      planner().plan(edgeTab(pair, interval));
+      return true;
+    }
+    catch (const PlanError&)
+    {
+      return false;
+    }
+  };
+  int grazing = 0;
+  for (const auto& pair : pairs)
   {
-    checkedPlan(planner(), edge);
-    ADD_FAILURE() << "checkedPlan sent a plan that grazes a drum";
+    double edge = 1.5;  // the planner's edge for this pair, to 20 ms
+    while (edge > 0.2 && plays(pair, edge - 0.02))
+      edge -= 0.02;
+    for (double interval = edge + 0.01; interval >= edge - 0.02; interval -= 0.001)
+    {
+      const Tab t = edgeTab(pair, interval);
+      StrikePlan plan;
+      try
+      {
+        plan = planner().plan(t);
+      }
+      catch (const PlanError&)
+      {
+        continue;
+      }
+      if (checkPlan(*model(), plan).ok())
+        continue;
+      ++grazing;
+      try
+      {
+        checkedPlan(planner(), t);
+        ADD_FAILURE() << "checkedPlan sent a plan that grazes a drum: " << pair[0] << "-" << pair[1] << " every "
+                      << interval << " s";
+      }
+      catch (const PlanError& e)
+      {
+        EXPECT_EQ(std::string(e.what()).rfind("edge.tab: ", 0), 0u) << e.what();
+      }
+    }
   }
-  catch (const PlanError& e)
-  {
-    EXPECT_EQ(std::string(e.what()).rfind("edge.tab: ", 0), 0u) << e.what();
-  }
+  std::printf("drum changes near the edge that the planner accepts but graze a drum (all refused): %d\n", grazing);
+  RecordProperty("grazing_plans_found", grazing);
   EXPECT_NO_THROW(checkedPlan(planner(), tab(kGroove)));
 }
 
