@@ -13,7 +13,7 @@ from drum_learning.stroke_rates import (TrialFigures, fastest_per_stick, figures
                                         play_strokes)
 
 ROOT = Path(__file__).resolve().parents[3]
-TABS = sorted((ROOT / "tabs").glob("*.tab"))
+TABS = sorted((ROOT / "tabs").rglob("*.tab"))  # tabs/grooves/ too
 
 
 @pytest.fixture(scope="module")
@@ -54,10 +54,21 @@ def test_there_are_at_least_twelve_tabs() -> None:
 
 
 def test_the_fastest_published_strokes_meet_the_bar(worker: DrumWorker, tmp_path: Path) -> None:
-    # bench/strokes' trial (drum_learning.stroke_rates) on the fastest limit of the file: CC ghost strokes.
+    # bench/strokes' trial (drum_learning.stroke_rates) on the fastest single-stroke limit of the file.
     gen = generator()
-    stick = dict(gen.read_kit(gen.DEFAULT_KIT))["CC"]
-    trial = play_strokes(worker, stick, "CC", "ghost", stroke_limits().single_stroke["CC"]["ghost"], 8, tmp_path)
+    kit = dict(gen.read_kit(gen.DEFAULT_KIT))
+    interval, drum, mark = min((v, d, m) for d, marks in stroke_limits().single_stroke.items() for m, v in marks.items())
+    trial = play_strokes(worker, kit[drum], [drum], mark, interval, 8, tmp_path)
     assert trial.ok, trial.problem
-    assert fastest_per_stick([trial]) == {stick: {"ghost": trial, "any": trial}}
-    assert f"{stick:<6} CC   ghost" in format_tables([trial], list(gen.MARKS))
+    assert fastest_per_stick([trial]) == {kit[drum]: {mark: trial, "any": trial}}
+    assert f"{kit[drum]:<6} {drum:<5} {mark:<6}" in format_tables([trial], list(gen.MARKS))
+
+
+def test_the_fastest_published_drum_change_meets_the_bar(worker: DrumWorker, tmp_path: Path) -> None:
+    # The fastest drum change of the file, the stick alternating between the two drums at its limit.
+    gen = generator()
+    kit = dict(gen.read_kit(gen.DEFAULT_KIT))
+    interval, pair = min((v, p) for p, v in stroke_limits().drum_change.items())
+    trial = play_strokes(worker, kit[pair[0]], list(pair), "normal", interval, 8, tmp_path)
+    assert trial.ok, trial.problem
+    assert trial.figures.beats == 8 and trial.drum == "-".join(pair)

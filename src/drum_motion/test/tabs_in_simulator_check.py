@@ -87,7 +87,7 @@ def compare(tab: str, score: Score, hits: List[Tuple[int, str, str]]) -> TabFigu
 class TabsInSimulatorTest(unittest.TestCase):
     def test_every_tab_is_struck_on_time(self) -> None:
         rospy.init_node("tabs_in_simulator_check")
-        tabs = sorted(Path(rospy.get_param("~tabs")).glob("*.tab"))
+        tabs = sorted(Path(rospy.get_param("~tabs")).rglob("*.tab"))  # tabs/grooves/ too
         self.assertGreaterEqual(len(tabs), 12, f"tabs in {rospy.get_param('~tabs')}")
         listener = Listener()
         rospy.wait_for_service("/drum_planner/play", timeout=60.0)

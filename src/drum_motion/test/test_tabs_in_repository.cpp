@@ -15,7 +15,7 @@ using namespace drum_motion;
 TEST(TabsInRepository, EveryTabPlaysOnTimeInsideTheLimits)
 {
   std::vector<std::string> paths;
-  for (const auto& entry : std::filesystem::directory_iterator(TABS_DIR))
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(TABS_DIR))
     if (entry.path().extension() == ".tab")
       paths.push_back(entry.path().string());
   std::sort(paths.begin(), paths.end());
