@@ -4,17 +4,17 @@
 # move away. Written by `rosrun drum_motion make_primitives --ready-out FILE`.
 # Loaded under the parameter namespace `ready_pose` (a map joint name -> radians).
 head_pan: 0.0
-left_s0: -0.3965
-left_s1: 0.4589
-left_e0: -1.0259
-left_e1: 1.5860
-left_w0: -2.4580
-left_w1: 1.5674
-left_w2: -0.3691
-right_s0: 0.2194
+left_s0: -0.5686
+left_s1: 0.4898
+left_e0: -1.0720
+left_e1: 1.2429
+left_w0: -2.4930
+left_w1: 1.5989
+left_w2: -0.4556
+right_s0: 0.2195
 right_s1: -0.3653
-right_e0: -0.2163
-right_e1: 1.7652
-right_w0: 1.0398
-right_w1: 1.4767
-right_w2: 1.3814
+right_e0: -0.2162
+right_e1: 1.7660
+right_w0: 1.0404
+right_w1: 1.4769
+right_w2: 1.3815

@@ -17,6 +17,20 @@ def test_plan_is_deterministic_and_mixes_kinds(tmp_path: Path) -> None:
     assert all(s.kind != "tab" for s in gd.plan_trials(4, 3, []))
 
 
+def test_schemes_are_selectable(tmp_path: Path) -> None:
+    plan = gd.plan_trials(6, 3, [tmp_path / "a.tab"], ("paper", "human"))
+    assert [s.kind for s in plan] == ["tab", "paper", "human"] * 2
+    assert all("--scheme human" in s.source for s in plan if s.kind == "human")
+    assert gd.parse_schemes("human") == ("human",)
+    for bad in ("", "paper,fast"):
+        try:
+            gd.parse_schemes(bad)
+        except gd.argparse.ArgumentTypeError as e:
+            assert "paper, groove, human" in str(e)
+        else:
+            raise AssertionError(f"--schemes '{bad}' accepted")
+
+
 def test_shards_are_disjoint_and_cover_the_plan() -> None:
     plan = gd.plan_trials(10, 1, [])
     shards = [[s for s in plan if s.index % 3 == k - 1] for k in (1, 2, 3)]

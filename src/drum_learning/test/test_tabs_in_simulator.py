@@ -7,7 +7,7 @@ from typing import Dict, List
 import pytest
 
 from drum_learning import check_bag
-from drum_learning.random_tabs import generator, stroke_limits
+from drum_learning.random_tabs import generator, random_tab, stroke_limits
 from drum_learning.rosworker import DrumWorker
 from drum_learning.stroke_rates import (TrialFigures, fastest_per_stick, figures_of, format_tables, play_and_check,
                                         play_strokes)
@@ -72,3 +72,11 @@ def test_the_fastest_published_drum_change_meets_the_bar(worker: DrumWorker, tmp
     trial = play_strokes(worker, kit[pair[0]], list(pair), "normal", interval, 8, tmp_path)
     assert trial.ok, trial.problem
     assert trial.figures.beats == 8 and trial.drum == "-".join(pair)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_the_human_tempo_scheme_passes_check_bag(worker: DrumWorker, tmp_path: Path, seed: int) -> None:
+    # generate_dataset --schemes human: a tab drawn at human tempi (strokes 0.125-0.5 s apart per stick)
+    text = random_tab("human", seed)
+    report = play_and_check(worker, text, f"human_{seed}", tmp_path / f"human_{seed}.bag.partial")
+    assert report.ok and report.overall.f1_2ms == 1.0, check_bag.format_table(report)

@@ -224,6 +224,14 @@ int limits(const Files& files, bool yaml)
       std::printf("  %s: %.3f\n", drum.code.c_str(), earliestFirstBeat(planner, drum));
     return 0;
   }
+  std::printf("joint limits the planner plays within: velocity (rad/s, the URDF) / acceleration (rad/s^2, %s)\n",
+              files["--limits"].c_str());
+  for (const Arm* arm : { &planner.model().left(), &planner.model().right() })
+  {
+    for (const JointLimits& joint : arm->limits())
+      std::printf("  %s %g/%g", joint.name.c_str(), joint.velocity, joint.acceleration);
+    std::printf("\n");
+  }
   std::printf("natural strokes per mark: down (start -> contact) / up (dip bottom -> end) durations (s), impact speed\n"
               "(m/s), upward tip acceleration through the contact (m/s^2), planned dip below the surface (mm)\n");
   for (const auto& drum : kit.drums())

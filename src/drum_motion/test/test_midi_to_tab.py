@@ -138,3 +138,30 @@ def test_help():
     with pytest.raises(SystemExit) as e:
         midi_to_tab.main(["--help"])
     assert e.value.code == 0
+
+
+# General MIDI grooves at their usual tempi, as a user's groove file would have them: (name, bpm, grid,
+# notes over two bars). 42 closed hi-hat, 38 snare, 36 kick (not in the kit: dropped), 51 ride.
+def gm_grooves():
+    rock = [(b / 2, 42, 90) for b in range(16)] + [(b, 38, 100) for b in (1, 3, 5, 7)] + [(b, 36, 100) for b in (0, 2, 4, 6)]
+    sixteenths = [(b / 4, 42, 80) for b in range(32)] + [(b, 38, 100) for b in (1, 3, 5, 7)]
+    shuffle = [(b + t, 42, 85) for b in range(8) for t in (0.0, 2 / 3)] + [(b, 38, 105) for b in (1, 3, 5, 7)]
+    funk = [(b / 2, 42, 90) for b in range(16)] + [(b, 38, 120) for b in (1, 3, 5, 7)] + \
+        [(b + 0.75, 38, 25) for b in (1, 3, 5)] + [(b + 1.25, 38, 25) for b in (1, 5)]
+    ride = [(b + t, 51, 90) for b in range(8) for t in ((0.0,) if b % 2 == 0 else (0.0, 2 / 3))] + \
+        [(b, 42, 80) for b in (1, 3, 5, 7)]
+    return [("rock", 120, 2, rock), ("sixteenths", 90, 4, sixteenths), ("shuffle", 84, 3, shuffle),
+            ("funk", 96, 4, funk), ("jazz_ride", 120, 3, ride)]
+
+
+@pytest.mark.skipif(not DRUM_TAB.exists(), reason="drum_tab is not built")
+@pytest.mark.parametrize("name,bpm,grid,notes", gm_grooves(), ids=[g[0] for g in gm_grooves()])
+def test_a_gm_groove_at_its_usual_tempo_plays(tmp_path, name, bpm, grid, notes):
+    midi = write_midi(tmp_path / f"{name}.mid", notes, bpm=bpm)
+    out = tmp_path / f"{name}.tab"
+    assert run([midi, out, "--grid", grid]) == 0
+    check = subprocess.run([str(DRUM_TAB), "check", str(out)], capture_output=True, text=True)
+    assert check.returncode == 0, out.read_text() + check.stderr + check.stdout
+    beats = subprocess.run([str(DRUM_TAB), "beats", str(out)], capture_output=True, text=True).stdout
+    # every note of the kit's drums became one beat (the kick is not in the kit)
+    assert len(beats.strip().splitlines()) - 1 == sum(1 for _, note, _ in notes if note != 36)

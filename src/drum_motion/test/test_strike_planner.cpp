@@ -155,10 +155,10 @@ TEST(StrikePlanner, WaypointsJoinWithContinuousPositionVelocityAndAcceleration)
 
 TEST(StrikePlanner, ABeatTooFastIsNamedWithTheJointAndLimit)
 {
-  // Sixteenth notes at 120 bpm on the hi-hat: 0.125 s per stroke, far faster than the arm.
-  const std::string error = planError("title: fast\ntempo: 120\ngrid: 4\n\nHH|xxxx|\n");
+  // 32nd notes at 120 bpm on the hi-hat: 0.0625 s per normal stroke, faster than the arm.
+  const std::string error = planError("title: fast\ntempo: 120\ngrid: 8\n\nHH|xxxx|\n");
   const std::regex expected(
-      R"(t\.tab:5:5: beat 2, HH at 1\.125 s, left stick: needs [0-9.]+ rad/s(\^2)? at left_[sew][012], limit [0-9.]+)");
+      R"(t\.tab:5:5: beat 2, HH at 1\.06[23] s, left stick: needs [0-9.]+ rad/s(\^2)? at left_[sew][012], limit [0-9.]+)");
   EXPECT_TRUE(std::regex_match(error, expected)) << error;
 }
 

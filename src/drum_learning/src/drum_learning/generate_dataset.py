@@ -1,11 +1,12 @@
 """Generate a dataset of recorded drumming trials with parallel workers.
 
-    scripts/generate_dataset.sh --out DIR --trials N -j J [--seed S] [--tabs GLOB] [--shard K/N]
+    scripts/generate_dataset.sh --out DIR --trials N -j J [--seed S] [--tabs GLOB] [--schemes paper,groove,human] [--shard K/N]
     scripts/generate_dataset.sh --merge DIR [DIR ...] --out DIR
 
 Trial i is fully determined by (seed, i, the tab list): it is either a tab of --tabs (in turn) or a tab
 generated from the trial's seed, in the original paper's scheme (each stick striking every 0.4-0.9 s over
-its drums for 3 s) or as a random groove. Each of the J workers runs its own ROS master and ONE long-lived
+its drums for 3 s), as a random groove (0.35-0.7 s) or at human tempi (`human`: 0.125-0.5 s), the generated
+kinds chosen with --schemes (default paper,groove). Each of the J workers runs its own ROS master and ONE long-lived
 set of nodes, trial after trial. A trial's bag is written as `trials/NAME.bag.partial`, checked against
 quality bars (check_bag, docs/contract.md), and renamed to `trials/NAME.bag` with its record `trials/NAME.json` only when it
 passes. A rerun skips trials that have both and redoes the others; a worker killed mid-trial is restarted
@@ -34,14 +35,15 @@ from drum_learning.rosworker import parse_overrides
 
 MANIFEST_FIELDS = ["index", "name", "kind", "source", "seed", "duration_s", "beats", "hits", "f1_2ms",
                    "mean_abs_error_ms", "ok", "bag", "problems"]
-KINDS = ("tab", "paper", "groove")
+KINDS = ("tab", "paper", "groove", "human")
+DEFAULT_SCHEMES = ("paper", "groove")   # generated kinds without --schemes (random_tabs.SCHEMES has them all)
 
 
 @dataclass(frozen=True)
 class TrialSpec:
     index: int
     name: str
-    kind: str           # tab | paper | groove
+    kind: str           # tab | paper | groove | human
     source: str         # the tab file, or the generator and its seed
     seed: int
 
@@ -50,9 +52,10 @@ def trial_seed(seed: int, index: int) -> int:
     return int.from_bytes(hashlib.sha256(f"{seed}:{index}".encode()).digest()[:4], "little") & 0x7FFFFFFF
 
 
-def plan_trials(count: int, seed: int, tabs: Sequence[Path]) -> List[TrialSpec]:
-    """A third each of given tabs, paper-scheme and groove tabs (only generated ones without --tabs)."""
-    kinds = KINDS if tabs else KINDS[1:]
+def plan_trials(count: int, seed: int, tabs: Sequence[Path],
+                schemes: Sequence[str] = DEFAULT_SCHEMES) -> List[TrialSpec]:
+    """Given tabs and each generated scheme in turn (only generated ones without --tabs)."""
+    kinds = (("tab",) if tabs else ()) + tuple(schemes)
     specs = []
     for i in range(count):
         kind, s = kinds[i % len(kinds)], trial_seed(seed, i)
@@ -233,6 +236,15 @@ def merge(dirs: Sequence[Path], out: Path) -> Path:
     return path
 
 
+def parse_schemes(text: str) -> Tuple[str, ...]:
+    from drum_learning.random_tabs import SCHEMES
+    schemes = tuple(t for t in text.split(",") if t)
+    unknown = [t for t in schemes if t not in SCHEMES]
+    if not schemes or unknown:
+        raise argparse.ArgumentTypeError(f"'{text}': expected a comma-separated list of {', '.join(SCHEMES)}")
+    return schemes
+
+
 def parse_shard(text: str) -> Tuple[int, int]:
     try:
         k, n = (int(v) for v in text.split("/"))
@@ -252,6 +264,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("-j", "--jobs", type=int, default=1, help="parallel workers (default 1)")
     parser.add_argument("--seed", type=int, default=0, help="dataset seed (default 0)")
     parser.add_argument("--tabs", help="glob of tab files to play besides generated ones, e.g. 'tabs/*.tab'")
+    parser.add_argument("--schemes", type=parse_schemes, default=DEFAULT_SCHEMES, metavar="A,B",
+                        help="generated kinds in turn: paper (each stick every 0.4-0.9 s, the paper's), groove "
+                             "(0.35-0.7 s), human (0.125-0.5 s, human tempi); default paper,groove")
     parser.add_argument("--shard", type=parse_shard, default=(1, 1), metavar="K/N", help="the K-th of N parts")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                         help="a parameter override, e.g. drum_sim/camera/width=120 (repeatable)")
@@ -266,7 +281,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.tabs and not tabs:
         parser.error(f"--tabs '{args.tabs}' matches no file")
     k, n = args.shard
-    specs = [s for s in plan_trials(args.trials, args.seed, tabs) if s.index % n == k - 1]
+    specs = [s for s in plan_trials(args.trials, args.seed, tabs, args.schemes) if s.index % n == k - 1]
     (args.out / "trials").mkdir(parents=True, exist_ok=True)
     started = time.monotonic()
     complete, errors = generate(args.out, specs, args.jobs, parse_overrides(args.param), args.seed)

@@ -14,8 +14,11 @@ from pathlib import Path
 from types import ModuleType
 
 SCHEMES = {  # dataset kind -> random_tab options
-    "paper": [],
+    "paper": [],   # the paper's trials: each stick every 0.4-0.9 s
     "groove": ["--marks", "mixed", "--min-interval", "0.35", "--max-interval", "0.7"],
+    # human tempi: a stick's strokes 0.125-0.5 s apart (eighths at 120 to sixteenths at 120 on one stick),
+    # drawn within the planner's published stroke limits as every scheme is
+    "human": ["--marks", "mixed", "--min-interval", "0.125", "--max-interval", "0.5"],
 }
 
 

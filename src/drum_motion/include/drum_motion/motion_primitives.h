@@ -47,12 +47,12 @@ class MotionPrimitives
 public:
   struct Options
   {
-    std::array<double, 3> strike_height{ 0.015, 0.03, 0.05 };  // ghost, normal, accent (m)
+    std::array<double, 3> strike_height{ 0.012, 0.025, 0.045 };  // ghost, normal, accent (m)
     double joint_margin = 0.25;   // rad every primitive pose keeps from every joint limit
     double min_tilt = 0.15;       // rad the stick points below the surface plane at contact, at least
     double contact_offset = 0.5;  // share of the radius the contact point lies from the centre toward
                                   // the middle of the stick's drums
-    double strike_weight = 0.75;  // s: weight of strong strokes against quick drum changes in the choice
+    double strike_weight = 1.5;   // s: weight of strong strokes against quick drum changes in the choice
   };
 
   // For every drum, a contact pose that points the stick down and keeps `joint_margin` from the limits,
