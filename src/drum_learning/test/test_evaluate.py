@@ -11,6 +11,8 @@ from typing import Dict, List
 import numpy as np
 import pytest
 
+from drum_learning.random_tabs import generator
+
 from conftest import TINY
 from drum_learning import closed_loop as cl
 from drum_learning import data, evaluate, train
@@ -190,28 +192,45 @@ def test_prune_keeps_the_louder_of_close_beats_per_stick() -> None:
     assert kept.time_s.tolist() == [1.05, 1.05, 1.5] and kept.drum.tolist() == ["T1", "SD", "HH"]
 
 
+def _sd_limits():
+    """stroke_limits.yaml's SD figures and the margin random_tab keeps above them (s)."""
+    limits = cl.stroke_limits()
+    sd = limits.single_stroke["SD"]
+    return limits, sd["ghost"], sd["normal"], sd["accent"], limits.drum_change[("SD", "T2")], limits.first_beat["SD"]
+
+
 def test_stroke_limits_keep_the_likelier_beats_and_soften_too_fast_repeats() -> None:
-    # stroke_limits.yaml: SD first beat 0.669 s, SD normal 0.403 s, ghost 0.291 s apart, SD-T2 0.681 s (+20 ms)
-    beats = Beats.from_rows([(0.5, "SD", "right", 0.7, 0.95),    # sooner than the stick can leave the ready pose
-                             (1.0, "SD", "right", 0.3, 0.9),     # kept
-                             (1.35, "SD", "right", 0.7, 0.8),    # too close for a normal stroke: played as a ghost
-                             (1.6, "T2", "right", 0.7, 0.7),     # a drum change 0.25 s after: too fast
-                             (1.6, "HH", "left", 1.0, 0.1),      # the other stick: kept, however unsure
-                             (2.0, "SD", "right", 1.0, 0.85)])   # an accent 0.65 s after the ghost: kept
-    kept = cl.within_stroke_limits(beats, cl.stroke_limits())
-    assert kept.time_s.tolist() == [1.0, 1.35, 1.6, 2.0]
+    limits, ghost, normal, accent, change, first = _sd_limits()
+    margin = generator().MARGIN   # what Limits keeps above every published interval
+    t1 = first + 0.5
+    t2 = t1 + (ghost + normal) / 2 + margin    # too close for a normal stroke, enough for a ghost
+    assert ghost + margin <= t2 - t1 < normal + margin
+    t3 = t2 + change / 2                       # a drum change far too fast
+    t4 = t2 + accent + margin + 0.05           # an accent after the ghost, with room
+    beats = Beats.from_rows([(first - 0.1, "SD", "right", 0.7, 0.95),   # sooner than the stick can leave the ready pose
+                             (t1, "SD", "right", 0.3, 0.9),             # kept
+                             (t2, "SD", "right", 0.7, 0.8),             # played as a ghost
+                             (t3, "T2", "right", 0.7, 0.7),             # too fast a drum change: goes
+                             (t3, "HH", "left", 1.0, 0.1),              # the other stick: kept, however unsure
+                             (t4, "SD", "right", 1.0, 0.85)])           # kept
+    kept = cl.within_stroke_limits(beats, limits)
+    assert kept.time_s.tolist() == [t1, t2, t3, t4]
     assert kept.drum.tolist() == ["SD", "SD", "HH", "SD"] and kept.velocity.tolist() == [0.3, 0.3, 1.0, 1.0]
     assert kept.confidence.tolist() == [0.9, 0.8, 0.1, 0.85]
     # a kept normal stroke is not softened for a less likely neighbour: that one goes
-    pair = Beats.from_rows([(1.0, "SD", "right", 0.7, 0.9), (1.35, "SD", "right", 0.3, 0.8)])
-    assert cl.within_stroke_limits(pair, cl.stroke_limits()).time_s.tolist() == [1.0]
+    pair = Beats.from_rows([(1.0, "SD", "right", 0.7, 0.9), (1.0 + t2 - t1, "SD", "right", 0.3, 0.8)])
+    assert cl.within_stroke_limits(pair, limits).time_s.tolist() == [1.0]
 
 
 def test_repeats_too_fast_for_their_loudness_are_softened_not_dropped() -> None:
-    # SD repeats: normal needs 0.403 s, ghost 0.291 s (+20 ms); 0.4 s apart both become ghosts, 0.2 s apart stay
-    beats = Beats.from_rows([(1.0, "SD", "right", 0.7), (1.4, "SD", "right", 1.0), (2.0, "SD", "right", 1.0),
-                             (2.2, "SD", "right", 0.7), (2.7, "T2", "right", 1.0), (1.4, "HH", "left", 1.0)])
-    soft = cl.softened_to_stroke_limits(beats, cl.stroke_limits())
+    # SD repeats too close for a normal stroke but not for a ghost both become ghosts; closer still, they stay
+    limits, ghost, normal, accent, change, first = _sd_limits()
+    both_ghosts = (ghost + normal) / 2 + generator().MARGIN
+    too_close = ghost / 2
+    t = [1.0, 1.0 + both_ghosts, 2.0, 2.0 + too_close, 2.0 + too_close + change + 0.1]
+    beats = Beats.from_rows([(t[0], "SD", "right", 0.7), (t[1], "SD", "right", 1.0), (t[2], "SD", "right", 1.0),
+                             (t[3], "SD", "right", 0.7), (t[4], "T2", "right", 1.0), (t[1], "HH", "left", 1.0)])
+    soft = cl.softened_to_stroke_limits(beats, limits)
     assert soft.time_s.tolist() == beats.time_s.tolist()
     assert soft.velocity.tolist() == [0.3, 0.3, 1.0, 1.0, 0.7, 1.0]   # by time; HH is the other stick
 
@@ -246,12 +265,21 @@ def test_kinematic_decoder_finds_strikes_of_a_real_stroke() -> None:
     desc = cl.Description.find(cl.ARM_JOINTS)
     t = np.arange(150) * 0.02
     q = np.tile(desc.limits.ready, (t.size, 1))
-    # a stroke of the right shoulder: s1 dips twice, 0.66 rad (slowly enough) brings the tip down to the snare
+    # a stroke of the right shoulder: s1 dips twice (slowly enough), by the angle that brings the tip from the
+    # ready pose 5 mm into the snare (found by bisection: it depends on the ready pose)
     s1 = cl.ARM_JOINTS.index("right_s1")
-    dips = np.exp(-0.5 * ((t - 1.0) / 0.12) ** 2) + np.exp(-0.5 * ((t - 2.0) / 0.12) ** 2)
-    qq = q.copy()
-    qq[:, s1] += 0.66 * dips
     sd = desc.kit.codes.index("SD")
+    dips = np.exp(-0.5 * ((t - 1.0) / 0.12) ** 2) + np.exp(-0.5 * ((t - 2.0) / 0.12) ** 2)
+
+    def lowest(amplitude: float) -> float:
+        qq = q.copy()
+        qq[:, s1] += amplitude * dips
+        return float(desc.kit.tip_heights(desc.robot.stick_tips(qq, cl.ARM_JOINTS))[:, sd].min())
+    lo, hi = 0.0, 1.5
+    for _ in range(40):
+        lo, hi = ((lo + hi) / 2, hi) if lowest((lo + hi) / 2) > -0.005 else (lo, (lo + hi) / 2)
+    qq = q.copy()
+    qq[:, s1] += hi * dips
     assert abs(desc.kit.tip_heights(desc.robot.stick_tips(qq, cl.ARM_JOINTS))[:, sd].min()) < 0.02
     beats = cl.beats_from_kinematics(qq, t, cl.ARM_JOINTS, desc, cl.DecoderParams(0.03))
     right = [(round(float(x), 2), d) for x, d, s in zip(beats.time_s, beats.drum, beats.stick) if s == "right"]

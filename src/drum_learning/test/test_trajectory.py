@@ -1,6 +1,10 @@
 """kinematics and trajectory: FK of the real URDF and kit, and generated joint angles into a trajectory that keeps
 the simulator's contract (limits, strictly increasing times, joint names, the start at rest at the ready pose)."""
+import subprocess
+from pathlib import Path
+
 import numpy as np
+import yaml
 import pytest
 
 from drum_learning import trajectory as T
@@ -32,8 +36,13 @@ def test_limits_come_from_the_urdf_and_yaml(desc: Description) -> None:
     lim = desc.limits
     assert lim.names == ARM_JOINTS
     i = ARM_JOINTS.index("left_e1")
-    assert (lim.lower[i], lim.upper[i], lim.velocity[i], lim.acceleration[i]) == (-0.05, 2.618, 1.5, 4.0)
-    assert lim.velocity[ARM_JOINTS.index("right_w1")] == 4.0 and lim.acceleration[ARM_JOINTS.index("right_w1")] == 12.0
+    package = Path(subprocess.run(["rospack", "find", "drum_description"], check=True, capture_output=True,
+                                  text=True).stdout.strip())
+    yaml_limits = yaml.safe_load((package / "config" / "joint_limits.yaml").read_text())["joint_limits"]
+    assert (lim.lower[i], lim.upper[i], lim.velocity[i]) == (-0.05, 2.618, 1.5)
+    assert lim.acceleration[i] == yaml_limits["left_e1"]["max_acceleration"]
+    w1 = ARM_JOINTS.index("right_w1")
+    assert lim.velocity[w1] == 4.0 and lim.acceleration[w1] == yaml_limits["right_w1"]["max_acceleration"]
 
 
 def test_a_broken_urdf_is_named(tmp_path) -> None:

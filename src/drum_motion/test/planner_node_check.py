@@ -122,9 +122,9 @@ class PlannerNodeTest(unittest.TestCase):
         self.assertEqual(answer.message, "bad.tab:3:6: unknown cell 'q' (- rest, x/o hit, X/O accent, g ghost)")
 
     def test_3_service_names_an_infeasible_beat_and_publishes_nothing(self):
-        answer = self.refuse("title: fast\ntempo: 120\ngrid: 4\nHH|xxxx|\n", "fast.tab")
-        self.assertTrue(answer.message.startswith("fast.tab:4:5: beat 2, HH at 1.125 s, left stick: needs "),
-                        answer.message)
+        # 32nd notes at 120 on one stick: 16 a second, faster than the arm
+        answer = self.refuse("title: fast\ntempo: 120\ngrid: 8\nHH|xxxx|\n", "fast.tab")
+        self.assertRegex(answer.message, r"^fast\.tab:4:5: beat 2, HH at 1\.06[23] s, left stick: needs ")
 
     def test_4_service_plays_a_good_tab_at_the_new_paused_time(self):
         with self.lock:
