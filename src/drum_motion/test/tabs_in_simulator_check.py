@@ -36,6 +36,7 @@ class Listener:
         self.hits: List[Tuple[int, str, str]] = []  # (stamp ns, drum, stick)
         self.scores: List[Score] = []
         self.done: List[TrialDone] = []
+        self.hits_covered_ns = 0  # the latest window_end of /drum/hits: every hit before it has arrived
         rospy.Subscriber("/drum/hits", DrumHits, self._on_hits, queue_size=None)
         rospy.Subscriber("/drum/score", Score, self._on_score, queue_size=None)
         rospy.Subscriber("/drum_sim/trial_done", TrialDone, self._on_done, queue_size=None)
@@ -43,6 +44,7 @@ class Listener:
     def _on_hits(self, msg: DrumHits) -> None:
         with self.lock:
             self.hits.extend((h.stamp.to_nsec(), h.drum, h.stick) for h in msg.hits)
+            self.hits_covered_ns = max(self.hits_covered_ns, msg.window_end.to_nsec())
 
     def _on_score(self, msg: Score) -> None:
         with self.lock:
@@ -60,6 +62,17 @@ class Listener:
                     return
             time.sleep(0.02)
         raise AssertionError(f"no {what} message #{count} within {timeout_s:.0f} s of wall time")
+
+    def wait_for_hits_until(self, end_ns: int, timeout_s: float) -> None:
+        """TrialDone and the hits come on connections of their own: on a busy machine the trial's last hits windows
+        may still be on their way when TrialDone arrives."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            with self.lock:
+                if self.hits_covered_ns >= end_ns:
+                    return
+            time.sleep(0.02)
+        raise AssertionError(f"/drum/hits windows did not reach {end_ns / 1e9:.3f} s within {timeout_s:.0f} s")
 
 
 def compare(tab: str, score: Score, hits: List[Tuple[int, str, str]]) -> TabFigures:
@@ -98,6 +111,7 @@ class TabsInSimulatorTest(unittest.TestCase):
             self.assertTrue(reply.ok, reply.message)
             listener.wait("scores", n, 30.0)
             listener.wait("done", n, 120.0)
+            listener.wait_for_hits_until(listener.done[n - 1].end.to_nsec(), 60.0)
             with listener.lock:
                 done, score = listener.done[n - 1], listener.scores[n - 1]
                 hits = [h for h in listener.hits if done.start.to_nsec() <= h[0] < done.end.to_nsec()]
