@@ -219,6 +219,7 @@ TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
   }
   std::printf("drum changes near the edge that the planner accepts but graze a drum (all refused): %d\n", grazing);
   RecordProperty("grazing_plans_found", grazing);
+  EXPECT_GT(grazing, 0) << "the scan found no grazing plan: it tested nothing";
   EXPECT_NO_THROW(checkedPlan(planner(), tab(kGroove)));
 }
 
