@@ -3,7 +3,9 @@
 
 #include "drum_motion/strike_planner.h"
 
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 
 namespace test_fixtures
@@ -11,6 +13,14 @@ namespace test_fixtures
 
 inline std::string descriptionFile(const std::string& name) { return std::string(DRUM_DESCRIPTION_DIR) + "/" + name; }
 inline std::string motionFile(const std::string& name) { return std::string(DRUM_MOTION_DIR) + "/" + name; }
+
+inline std::string readFile(const std::string& path)
+{
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 inline std::shared_ptr<const drum_motion::DrummerModel> model()
 {

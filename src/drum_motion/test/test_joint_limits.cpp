@@ -15,17 +15,7 @@ using namespace drum_motion;
 using test_fixtures::descriptionFile;
 using test_fixtures::model;
 using test_fixtures::primitives;
-
-namespace
-{
-std::string readFile(const std::string& path)
-{
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-}  // namespace
+using test_fixtures::readFile;
 
 TEST(JointLimits, TheCommittedFileIsWhatTheDynamicsGive)
 {

@@ -11,17 +11,10 @@
 using namespace drum_motion;
 using test_fixtures::model;
 using test_fixtures::primitives;
+using test_fixtures::readFile;
 
 namespace
 {
-std::string readFile(const std::string& path)
-{
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string errorOf(const MotionPrimitives& p, const DrummerModel& m)
 {
   try
