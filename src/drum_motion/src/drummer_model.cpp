@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -120,6 +121,19 @@ std::string readTextFile(const std::string& path, const std::string& what)
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+void writeTextFileAtomically(const std::string& path, const std::string& text)
+{
+  const std::string partial = path + ".partial";
+  {
+    std::ofstream file(partial);
+    file << text;
+    if (!file.flush())
+      throw std::runtime_error(partial + ": cannot write");
+  }
+  if (std::rename(partial.c_str(), path.c_str()) != 0)
+    throw std::runtime_error(path + ": cannot rename " + partial + " to it");
 }
 
 std::map<std::string, double> readReadyPoseFile(const std::string& path)

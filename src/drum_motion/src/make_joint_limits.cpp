@@ -44,15 +44,7 @@ int main(int argc, char** argv)
     const DrummerModel model =
         DrummerModel::fromFiles(files["--urdf"], files["--kit"], files["--ready"], files["--limits"]);
     const std::string text = jointLimitsYaml(model, urdf);
-    const std::string partial = files["--out"] + ".partial";
-    {
-      std::ofstream file(partial);
-      file << text;
-      if (!file.flush())
-        throw std::runtime_error(partial + ": cannot write");
-    }
-    if (std::rename(partial.c_str(), files["--out"].c_str()) != 0)
-      throw std::runtime_error(files["--out"] + ": cannot rename " + partial + " to it");
+    writeTextFileAtomically(files["--out"], text);
     std::cout << text;
     return 0;
   }

@@ -14,22 +14,6 @@
 
 using namespace drum_motion;
 
-namespace
-{
-void writeAtomically(const std::string& path, const std::string& text)
-{
-  const std::string partial = path + ".partial";
-  {
-    std::ofstream file(partial);
-    file << text;
-    if (!file.flush())
-      throw std::runtime_error(partial + ": cannot write");
-  }
-  if (std::rename(partial.c_str(), path.c_str()) != 0)
-    throw std::runtime_error(path + ": cannot rename " + partial + " to it");
-}
-}  // namespace
-
 int main(int argc, char** argv)
 {
   std::map<std::string, std::string> files{ { "--urdf", descriptionFile("urdf/drummer.urdf") },
@@ -65,7 +49,7 @@ int main(int argc, char** argv)
     const auto started = std::chrono::steady_clock::now();
     const MotionPrimitives primitives = MotionPrimitives::generate(model, MotionPrimitives::Options{});
     primitives.verify(model);
-    writeAtomically(files["--out"], primitives.toYaml());
+    writeTextFileAtomically(files["--out"], primitives.toYaml());
     std::cout << "wrote " << primitives.all().size() << " motion primitives to " << files["--out"] << " in "
               << std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() << " s\n";
     if (!files["--ready-out"].empty())
@@ -85,7 +69,7 @@ int main(int argc, char** argv)
           std::snprintf(line, sizeof line, "%s: %.4f\n", joint.name.c_str(), ready.at(joint.name));
           text << line;
         }
-      writeAtomically(files["--ready-out"], text.str());
+      writeTextFileAtomically(files["--ready-out"], text.str());
       std::cout << "wrote the ready pose to " << files["--ready-out"] << "\n";
     }
     return 0;

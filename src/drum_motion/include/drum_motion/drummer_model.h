@@ -98,5 +98,7 @@ private:
 std::map<std::string, double> readReadyPoseFile(const std::string& path);
 std::map<std::string, double> readAccelerationLimitsFile(const std::string& path);
 std::string readTextFile(const std::string& path, const std::string& what);
+// Writes PATH.partial, then renames it to PATH: a failed run never leaves a half-written file under the final name.
+void writeTextFileAtomically(const std::string& path, const std::string& text);
 
 }  // namespace drum_motion
