@@ -42,7 +42,7 @@ catkin_install_python(PROGRAMS scripts/generate_urdf.py DESTINATION ${CATKIN_PAC
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  foreach(unit kit reachability kit_markers)
+  foreach(unit kit reachability kit_markers quintic)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
     target_link_libraries(test_${unit} drum_description GTest::gtest_main)
     target_compile_definitions(test_${unit} PRIVATE DRUM_DESCRIPTION_DIR="${PROJECT_SOURCE_DIR}")

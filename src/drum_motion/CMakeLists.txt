@@ -46,7 +46,7 @@ install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  foreach(unit tab quintic motion_primitives strike_planner tabs_in_repository joint_limits)
+  foreach(unit tab motion_primitives strike_planner tabs_in_repository joint_limits)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
     target_link_libraries(test_${unit} drum_motion GTest::gtest_main)
     target_compile_definitions(test_${unit} PRIVATE FIXTURES="${PROJECT_SOURCE_DIR}/test/fixtures"

@@ -16,6 +16,9 @@
 namespace drum_motion
 {
 
+using drum_description::JointState1;
+using drum_description::QuinticSegment;
+
 // ---- parameters -------------------------------------------------------------------------------------
 
 namespace

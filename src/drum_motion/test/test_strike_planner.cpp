@@ -10,6 +10,7 @@
 #include <regex>
 
 using namespace drum_motion;
+using drum_description::QuinticSegment;
 using test_fixtures::model;
 using test_fixtures::planner;
 using test_fixtures::tab;

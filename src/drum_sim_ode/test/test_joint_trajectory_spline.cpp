@@ -1,4 +1,5 @@
-// Hermite interpolation of joint trajectories and the reasons a trajectory is refused.
+// Hermite interpolation of joint trajectories and the reasons a trajectory is refused (the segments
+// themselves: drum_description/test/test_quintic.cpp).
 #include "drum_sim_ode/joint_trajectory_spline.h"
 
 #include <gtest/gtest.h>
@@ -42,32 +43,6 @@ std::string refusal(const JointTrajectory& t)
 }
 
 }  // namespace
-
-TEST(HermiteSegment, QuinticMatchesBothEnds)
-{
-  const HermiteSegment s = HermiteSegment::quintic(0.1, -0.4, 2.0, 0.7, 0.3, -1.5, 0.25);
-  double q, qd, qdd;
-  s.evaluate(0.0, q, qd, qdd);
-  EXPECT_NEAR(q, 0.1, 1e-12);
-  EXPECT_NEAR(qd, -0.4, 1e-12);
-  EXPECT_NEAR(qdd, 2.0, 1e-12);
-  s.evaluate(0.25, q, qd, qdd);
-  EXPECT_NEAR(q, 0.7, 1e-12);
-  EXPECT_NEAR(qd, 0.3, 1e-10);
-  EXPECT_NEAR(qdd, -1.5, 1e-9);
-}
-
-TEST(HermiteSegment, CubicMatchesBothEnds)
-{
-  const HermiteSegment s = HermiteSegment::cubic(-0.2, 1.0, 0.4, -0.5, 0.5);
-  double q, qd, qdd;
-  s.evaluate(0.0, q, qd, qdd);
-  EXPECT_NEAR(q, -0.2, 1e-12);
-  EXPECT_NEAR(qd, 1.0, 1e-12);
-  s.evaluate(0.5, q, qd, qdd);
-  EXPECT_NEAR(q, 0.4, 1e-12);
-  EXPECT_NEAR(qd, -0.5, 1e-12);
-}
 
 TEST(JointTrajectorySpline, QuinticThroughEveryPointAndSmoothAtKnots)
 {

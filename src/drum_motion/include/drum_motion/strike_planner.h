@@ -12,9 +12,9 @@
 // is checked by forward kinematics: the tip enters a drum only at a beat, on the beat's drum.
 #pragma once
 
+#include "drum_description/quintic.h"
 #include "drum_motion/drummer_model.h"
 #include "drum_motion/motion_primitives.h"
-#include "drum_motion/quintic.h"
 #include "drum_motion/tab.h"
 
 #include <array>
@@ -80,7 +80,7 @@ public:
   const std::vector<std::string>& jointNames() const { return joints_; }
   const std::vector<Waypoint>& waypoints() const { return waypoints_; }
   // segments()[k][j]: joint j from waypoint k to k + 1.
-  const std::vector<std::vector<QuinticSegment>>& segments() const { return segments_; }
+  const std::vector<std::vector<drum_description::QuinticSegment>>& segments() const { return segments_; }
   double endTime() const { return waypoints_.back().t; }
 
   void state(double t, KDL::JntArray& q, KDL::JntArray& qd, KDL::JntArray& qdd) const;
@@ -90,7 +90,7 @@ private:
   std::string side_;
   std::vector<std::string> joints_;
   std::vector<Waypoint> waypoints_;
-  std::vector<std::vector<QuinticSegment>> segments_;
+  std::vector<std::vector<drum_description::QuinticSegment>> segments_;
 };
 
 // A beat as planned: which tab beat, when the planned tip crosses the surface, how fast.

@@ -1,8 +1,11 @@
 // Joint trajectories and their interpolation, as joint_trajectory_controller does it: between two points a
 // quintic Hermite polynomial when every point has positions, velocities and accelerations, a cubic one when
-// they have positions and velocities, and a straight line when they have positions only. Knows nothing of ROS
+// they have positions and velocities, and a straight line when they have positions only (the segments of
+// drum_description/quintic.h, which the strike planner plans with). Knows nothing of ROS
 // (the node converts trajectory_msgs/JointTrajectory into JointTrajectory) nor of ODE.
 #pragma once
+
+#include "drum_description/quintic.h"
 
 #include <algorithm>
 #include <cmath>
@@ -114,53 +117,6 @@ inline void validateTrajectory(const JointTrajectory& trajectory, const std::vec
   }
 }
 
-// One polynomial p(tau) = c0 + c1 tau + ... + c5 tau^5 on 0 <= tau <= duration (seconds).
-struct HermiteSegment
-{
-  double c[6] = { 0, 0, 0, 0, 0, 0 };
-
-  void evaluate(double tau, double& q, double& qd, double& qdd) const
-  {
-    q = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))));
-    qd = c[1] + tau * (2 * c[2] + tau * (3 * c[3] + tau * (4 * c[4] + tau * 5 * c[5])));
-    qdd = 2 * c[2] + tau * (6 * c[3] + tau * (12 * c[4] + tau * 20 * c[5]));
-  }
-
-  // Matches position, velocity and acceleration at both ends.
-  static HermiteSegment quintic(double p0, double v0, double a0, double p1, double v1, double a1, double T)
-  {
-    HermiteSegment s;
-    const double T2 = T * T, T3 = T2 * T, T4 = T3 * T, T5 = T4 * T;
-    s.c[0] = p0;
-    s.c[1] = v0;
-    s.c[2] = 0.5 * a0;
-    s.c[3] = (20 * (p1 - p0) - (8 * v1 + 12 * v0) * T - (3 * a0 - a1) * T2) / (2 * T3);
-    s.c[4] = (30 * (p0 - p1) + (14 * v1 + 16 * v0) * T + (3 * a0 - 2 * a1) * T2) / (2 * T4);
-    s.c[5] = (12 * (p1 - p0) - 6 * (v1 + v0) * T - (a0 - a1) * T2) / (2 * T5);
-    return s;
-  }
-
-  // Matches position and velocity at both ends.
-  static HermiteSegment cubic(double p0, double v0, double p1, double v1, double T)
-  {
-    HermiteSegment s;
-    const double T2 = T * T, T3 = T2 * T;
-    s.c[0] = p0;
-    s.c[1] = v0;
-    s.c[2] = (3 * (p1 - p0) - (2 * v0 + v1) * T) / T2;
-    s.c[3] = (2 * (p0 - p1) + (v0 + v1) * T) / T3;
-    return s;
-  }
-
-  static HermiteSegment linear(double p0, double p1, double T)
-  {
-    HermiteSegment s;
-    s.c[0] = p0;
-    s.c[1] = (p1 - p0) / T;
-    return s;
-  }
-};
-
 enum class Interpolation
 {
   Linear,
@@ -210,18 +166,19 @@ public:
       const double T = (b.time_from_start_ns - a.time_from_start_ns) * 1e-9;
       for (std::size_t j = 0; j < n; ++j)
       {
-        HermiteSegment& seg = segments_[s * n + j];
+        drum_description::QuinticSegment& seg = segments_[s * n + j];
         switch (interpolation_)
         {
           case Interpolation::Quintic:
-            seg = HermiteSegment::quintic(a.positions[j], a.velocities[j], a.accelerations[j], b.positions[j],
-                                          b.velocities[j], b.accelerations[j], T);
+            seg = drum_description::QuinticSegment(T, { a.positions[j], a.velocities[j], a.accelerations[j] },
+                                                   { b.positions[j], b.velocities[j], b.accelerations[j] });
             break;
           case Interpolation::Cubic:
-            seg = HermiteSegment::cubic(a.positions[j], a.velocities[j], b.positions[j], b.velocities[j], T);
+            seg = drum_description::QuinticSegment::cubic(T, a.positions[j], a.velocities[j], b.positions[j],
+                                                          b.velocities[j]);
             break;
           case Interpolation::Linear:
-            seg = HermiteSegment::linear(a.positions[j], b.positions[j], T);
+            seg = drum_description::QuinticSegment::linear(T, a.positions[j], b.positions[j]);
             break;
         }
       }
@@ -265,14 +222,19 @@ public:
     cursor_ = s;
     const double tau = (t_ns - knots_[s].time_from_start_ns) * 1e-9;
     for (std::size_t j = 0; j < n; ++j)
-      segments_[s * n + j].evaluate(tau, q[j], qd[j], qdd[j]);
+    {
+      const drum_description::QuinticSegment& seg = segments_[s * n + j];
+      q[j] = seg.position(tau);
+      qd[j] = seg.velocity(tau);
+      qdd[j] = seg.acceleration(tau);
+    }
   }
 
 private:
   std::vector<std::string> joint_names_;
   Interpolation interpolation_ = Interpolation::Linear;
   std::vector<TrajectoryPoint> knots_;     // the points, preceded by the start when the first comes later
-  std::vector<HermiteSegment> segments_;   // segment-major: segments_[segment * size() + joint]
+  std::vector<drum_description::QuinticSegment> segments_;  // segment-major: segments_[segment * size() + joint]
   mutable std::size_t cursor_ = 0;
 };
 

@@ -1,9 +1,12 @@
-// Quintic polynomial segments: the spline maths of the strike planner. ROS-free, header-only.
+// Hermite polynomial segments: the spline maths of the strike planner (drum_motion) and of the simulator's
+// trajectory interpolation (drum_sim_ode), in one place so that both use the same rule. ROS-free, header-only.
 //
 // A QuinticSegment joins two states (position, velocity, acceleration) of one joint over a duration T.
 // Chained segments that share their boundary states give a trajectory whose position, velocity and
-// acceleration are continuous; the simulator interpolates a JointTrajectory with the same quintic
-// Hermite rule, so a trajectory sampled at every segment boundary is reproduced there exactly.
+// acceleration are continuous; the simulator interpolates a JointTrajectory with this same segment, so a
+// trajectory sampled at every segment boundary of the planner is reproduced there exactly. The cubic and
+// linear segments (polynomials of lower degree in the same class) serve trajectories without accelerations
+// or without velocities.
 #pragma once
 
 #include <algorithm>
@@ -12,7 +15,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace drum_motion
+namespace drum_description
 {
 
 // Position, velocity and acceleration of one joint.
@@ -36,8 +39,7 @@ public:
   // The unique quintic with the given states at t = 0 and t = T (T > 0).
   QuinticSegment(double T, const JointState1& from, const JointState1& to) : T_(T)
   {
-    if (!(T > 0.0) || !std::isfinite(T))
-      throw std::invalid_argument("QuinticSegment: duration must be positive and finite");
+    checkDuration(T);
     const double T2 = T * T, T3 = T2 * T, T4 = T3 * T, T5 = T4 * T;
     // What the quadratic part alone leaves at the end, removed by t^3..t^5 (the standard closed form).
     const double dp = to.q - (from.q + from.qd * T + 0.5 * from.qdd * T2);
@@ -49,6 +51,22 @@ public:
            (10.0 * dp - 4.0 * dv * T + 0.5 * da * T2) / T3,
            (-15.0 * dp + 7.0 * dv * T - da * T2) / T4,
            (6.0 * dp - 3.0 * dv * T + 0.5 * da * T2) / T5 };
+  }
+
+  // The cubic Hermite segment: the given positions and velocities at t = 0 and t = T (T > 0).
+  static QuinticSegment cubic(double T, double p0, double v0, double p1, double v1)
+  {
+    checkDuration(T);
+    const double T2 = T * T, T3 = T2 * T;
+    return QuinticSegment(T, { p0, v0, (3.0 * (p1 - p0) - (2.0 * v0 + v1) * T) / T2,
+                               (2.0 * (p0 - p1) + (v0 + v1) * T) / T3, 0.0, 0.0 });
+  }
+
+  // The straight line from p0 at t = 0 to p1 at t = T (T > 0).
+  static QuinticSegment linear(double T, double p0, double p1)
+  {
+    checkDuration(T);
+    return QuinticSegment(T, { p0, (p1 - p0) / T, 0.0, 0.0, 0.0, 0.0 });
   }
 
   double duration() const { return T_; }
@@ -91,6 +109,12 @@ public:
   const std::array<double, 6>& coefficients() const { return c_; }
 
 private:
+  QuinticSegment(double T, const std::array<double, 6>& c) : T_(T), c_(c) {}
+  static void checkDuration(double T)
+  {
+    if (!(T > 0.0) || !std::isfinite(T))
+      throw std::invalid_argument("QuinticSegment: duration must be positive and finite");
+  }
   double maxOf(const std::array<double, 6>& c) const;
 
   double T_ = 0.0;
@@ -246,4 +270,4 @@ inline QuinticSegment::Extremes QuinticSegment::extremes() const
   return e;
 }
 
-}  // namespace drum_motion
+}  // namespace drum_description

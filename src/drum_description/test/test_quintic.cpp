@@ -1,12 +1,13 @@
-// QuinticSegment: the boundary states it was asked for, smoothness, and exact extremes.
-#include "drum_motion/quintic.h"
+// QuinticSegment: the boundary states it was asked for (quintic, cubic and linear), smoothness, and exact
+// extremes. The planner plans with these segments and the simulator interpolates with them: tested here once.
+#include "drum_description/quintic.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-using drum_motion::JointState1;
-using drum_motion::QuinticSegment;
+using drum_description::JointState1;
+using drum_description::QuinticSegment;
 
 TEST(QuinticSegment, MeetsBothBoundaryStates)
 {
@@ -18,6 +19,36 @@ TEST(QuinticSegment, MeetsBothBoundaryStates)
   EXPECT_NEAR(s.position(0.37), b.q, 1e-9);
   EXPECT_NEAR(s.velocity(0.37), b.qd, 1e-9);
   EXPECT_NEAR(s.acceleration(0.37), b.qdd, 1e-8);
+}
+
+TEST(QuinticSegment, MeetsBothBoundaryStatesOverAShortSegment)
+{
+  const QuinticSegment s(0.25, { 0.1, -0.4, 2.0 }, { 0.7, 0.3, -1.5 });
+  EXPECT_NEAR(s.position(0.0), 0.1, 1e-12);
+  EXPECT_NEAR(s.velocity(0.0), -0.4, 1e-12);
+  EXPECT_NEAR(s.acceleration(0.0), 2.0, 1e-12);
+  EXPECT_NEAR(s.position(0.25), 0.7, 1e-12);
+  EXPECT_NEAR(s.velocity(0.25), 0.3, 1e-10);
+  EXPECT_NEAR(s.acceleration(0.25), -1.5, 1e-9);
+}
+
+TEST(QuinticSegment, CubicMeetsBothEndsPositionsAndVelocities)
+{
+  const QuinticSegment s = QuinticSegment::cubic(0.5, -0.2, 1.0, 0.4, -0.5);
+  EXPECT_NEAR(s.position(0.0), -0.2, 1e-12);
+  EXPECT_NEAR(s.velocity(0.0), 1.0, 1e-12);
+  EXPECT_NEAR(s.position(0.5), 0.4, 1e-12);
+  EXPECT_NEAR(s.velocity(0.5), -0.5, 1e-12);
+  EXPECT_EQ(s.coefficients()[4], 0.0);
+  EXPECT_EQ(s.coefficients()[5], 0.0);
+}
+
+TEST(QuinticSegment, LinearIsAStraightLine)
+{
+  const QuinticSegment s = QuinticSegment::linear(2.0, 0.5, -0.5);
+  EXPECT_NEAR(s.position(0.5), 0.25, 1e-12);
+  EXPECT_NEAR(s.velocity(1.3), -0.5, 1e-12);
+  EXPECT_EQ(s.acceleration(1.3), 0.0);
 }
 
 TEST(QuinticSegment, DerivativesAgreeWithFiniteDifferences)
@@ -88,4 +119,6 @@ TEST(QuinticSegment, RejectsAnEmptyDuration)
 {
   EXPECT_THROW(QuinticSegment(0.0, {}, {}), std::invalid_argument);
   EXPECT_THROW(QuinticSegment(-1.0, {}, {}), std::invalid_argument);
+  EXPECT_THROW(QuinticSegment::cubic(0.0, 0.0, 0.0, 1.0, 0.0), std::invalid_argument);
+  EXPECT_THROW(QuinticSegment::linear(-1.0, 0.0, 1.0), std::invalid_argument);
 }
