@@ -4,7 +4,8 @@ project(drum_description)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-# The library is ROS-free (KDL and the kit parser); the kit_markers node adds roscpp and the messages.
+# The library is ROS-free (KDL, the kit parser, the description loader, the spline maths); the kit_markers node
+# adds roscpp and the messages, and ros_parameters.h (header-only) is the nodes' way from the parameter server.
 find_package(catkin REQUIRED COMPONENTS kdl_parser)
 set(LIB_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
 set(LIB_LIBRARIES ${catkin_LIBRARIES})
@@ -20,7 +21,8 @@ catkin_package(
   CATKIN_DEPENDS kdl_parser
   DEPENDS orocos_kdl urdfdom)
 
-add_library(drum_description src/kit.cpp src/stick_chain.cpp src/kit_markers.cpp)
+add_library(drum_description src/kit.cpp src/stick_chain.cpp src/kit_markers.cpp src/parameters.cpp
+  src/description.cpp)
 target_include_directories(drum_description PUBLIC include ${LIB_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS}
   ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(drum_description PUBLIC ${LIB_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
@@ -42,7 +44,7 @@ catkin_install_python(PROGRAMS scripts/generate_urdf.py DESTINATION ${CATKIN_PAC
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  foreach(unit kit reachability kit_markers quintic)
+  foreach(unit kit reachability kit_markers quintic parameters description)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
     target_link_libraries(test_${unit} drum_description GTest::gtest_main)
     target_compile_definitions(test_${unit} PRIVATE DRUM_DESCRIPTION_DIR="${PROJECT_SOURCE_DIR}")

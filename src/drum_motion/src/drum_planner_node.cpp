@@ -2,15 +2,18 @@
 // ROS-free drum_motion::StrikePlanner.
 //
 // Reads robot_description, kit_description, ready_pose/<joint>, joint_limits/<joint>/max_acceleration
-// and its private parameters (config/planner.yaml). Publishes the latched drum_msgs/Score on
-// /drum/score and the latched trajectory of both arms on /drum_sim/joint_trajectory, stamped at the
-// (paused) sim time T read from /clock; every Beat is stamped T + its tab time.
+// (drum_description's loader checks them) and its private parameters (config/planner.yaml). Publishes
+// the latched drum_msgs/Score on /drum/score and the latched trajectory of both arms on
+// /drum_sim/joint_trajectory, stamped at the (paused) sim time T read from /clock; every Beat is stamped
+// T + its tab time.
 // Latched because the simulator's /clock can reach the planner before the simulator's subscription
 // to the trajectory is connected: a plain publisher lost the trial now and then (and counting
 // subscribers does not help: rosbag record subscribes to the trajectory too).
 //   ~tab FILE   play that tab once at start-up, as soon as the simulator's /clock arrives; a bad or
 //               infeasible tab is printed and the node exits 1 before publishing anything.
 //   ~play       drum_msgs/PlayTab service: plan and publish a tab given as text (trial after trial).
+#include "drum_description/description.h"
+#include "drum_description/ros_parameters.h"
 #include "drum_motion/plan_check.h"
 #include "drum_motion/strike_planner.h"
 #include "drum_msgs/PlayTab.h"
@@ -22,47 +25,47 @@
 #include <rosgraph_msgs/Clock.h>
 #include <trajectory_msgs/JointTrajectory.h>
 
+#include <cmath>
 #include <fstream>
 #include <memory>
 #include <mutex>
 #include <sstream>
 
-using namespace drum_motion;
-
 namespace
 {
+
+using drum_motion::checkedPlan;
+using drum_motion::DrummerModel;
+using drum_motion::MotionPrimitives;
+using drum_motion::parseTab;
+using drum_motion::PlannerParams;
+using drum_motion::StrikePlan;
+using drum_motion::StrikePlanner;
+using drum_motion::Tab;
+using drum_motion::TabBeat;
+using drum_motion::TabError;
+using drum_motion::TrajectorySample;
 
 class PlannerNode
 {
 public:
   PlannerNode() : private_("~")
   {
-    std::string urdf, kit_text;
-    if (!node_.getParam("robot_description", urdf))
-      throw std::runtime_error("no parameter robot_description (load drum_description/launch/description.launch)");
-    if (!node_.getParam("kit_description", kit_text))
-      throw std::runtime_error("no parameter kit_description (load drum_description/launch/description.launch)");
-    const auto kit = drum_description::Kit::fromString(kit_text, "kit_description");
-    std::map<std::string, double> ready, acceleration;
-    node_.getParam("ready_pose", ready);
-    XmlRpc::XmlRpcValue limits;
-    if (node_.getParam("joint_limits", limits) && limits.getType() == XmlRpc::XmlRpcValue::TypeStruct)
-      for (auto& [joint, entry] : limits)
-        if (entry.getType() == XmlRpc::XmlRpcValue::TypeStruct && entry.hasMember("max_acceleration"))
-          acceleration[joint] = static_cast<double>(entry["max_acceleration"]);
-    const auto model = std::make_shared<const DrummerModel>(urdf, "robot_description", kit, ready, acceleration);
+    const drum_description::Parameters global =
+        drum_description::readParameters(node_, { "robot_description", "kit_description", "ready_pose", "joint_limits" });
+    const drum_description::Description description = drum_description::loadDescription(global);
+    const auto model = std::make_shared<const DrummerModel>(description.urdf, description.urdf_source, description.kit,
+                                                            description.ready_pose, description.max_acceleration);
 
+    const drum_description::Parameters own = drum_description::readAllParameters(private_);
     PlannerParams params;
     for (const std::string& name : PlannerParams::names())
-    {
-      double value;
-      if (private_.getParam(name, value))
-        params.set(name, value);
-    }
-    std::string primitives = private_.param<std::string>("primitives", "");
+      if (own.has(name))
+        params.set(name, own.number(name, 0.0, -INFINITY, INFINITY));
+    std::string primitives = own.text("primitives", "");
     if (primitives.empty())
       primitives = ros::package::getPath("drum_motion") + "/config/primitives.yaml";
-    wait_timeout_ = private_.param("wait_timeout", 30.0);
+    wait_timeout_ = own.number("wait_timeout", 30.0, 0.0, INFINITY);
     planner_ = std::make_unique<StrikePlanner>(model, MotionPrimitives::fromFile(primitives), params);
 
     score_pub_ = node_.advertise<drum_msgs::Score>("/drum/score", 1, true);

@@ -1,11 +1,12 @@
 #include "drum_motion/drummer_model.h"
 
+#include "drum_description/description.h"
+
 #include <kdl/chainjnttojacdotsolver.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/jntarrayvel.hpp>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdio>
@@ -94,8 +95,9 @@ DrummerModel::DrummerModel(const std::string& urdf_xml, const std::string& urdf_
 DrummerModel DrummerModel::fromFiles(const std::string& urdf_path, const std::string& kit_path,
                                      const std::string& ready_pose_path, const std::string& joint_limits_path)
 {
-  return DrummerModel(readTextFile(urdf_path, "URDF"), urdf_path, drum_description::Kit::fromFile(kit_path),
-                      readReadyPoseFile(ready_pose_path), readAccelerationLimitsFile(joint_limits_path));
+  const drum_description::Description d =
+      drum_description::loadDescriptionFiles(urdf_path, kit_path, ready_pose_path, joint_limits_path);
+  return DrummerModel(d.urdf, d.urdf_source, d.kit, d.ready_pose, d.max_acceleration);
 }
 
 const Arm& DrummerModel::arm(const std::string& side) const
@@ -113,16 +115,6 @@ KDL::Frame DrummerModel::drumFrame(const drum_description::Drum& drum) const
                     KDL::Vector(drum.position[0], drum.position[1], drum.position[2]));
 }
 
-std::string readTextFile(const std::string& path, const std::string& what)
-{
-  std::ifstream in(path);
-  if (!in)
-    throw ModelError(path + ": cannot open the " + what);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 void writeTextFileAtomically(const std::string& path, const std::string& text)
 {
   const std::string partial = path + ".partial";
@@ -134,45 +126,6 @@ void writeTextFileAtomically(const std::string& path, const std::string& text)
   }
   if (std::rename(partial.c_str(), path.c_str()) != 0)
     throw std::runtime_error(path + ": cannot rename " + partial + " to it");
-}
-
-std::map<std::string, double> readReadyPoseFile(const std::string& path)
-{
-  std::map<std::string, double> pose;
-  try
-  {
-    const YAML::Node root = YAML::LoadFile(path);
-    if (!root.IsMap())
-      throw ModelError(path + ": expected a map joint name -> radians");
-    for (const auto& entry : root)
-      pose[entry.first.as<std::string>()] = entry.second.as<double>();
-  }
-  catch (const YAML::Exception& e)
-  {
-    throw ModelError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) + ": " +
-                     e.msg);
-  }
-  return pose;
-}
-
-std::map<std::string, double> readAccelerationLimitsFile(const std::string& path)
-{
-  std::map<std::string, double> limits;
-  try
-  {
-    const YAML::Node root = YAML::LoadFile(path)["joint_limits"];
-    if (!root || !root.IsMap())
-      throw ModelError(path + ": expected a 'joint_limits' map");
-    for (const auto& entry : root)
-      if (entry.second["max_acceleration"])
-        limits[entry.first.as<std::string>()] = entry.second["max_acceleration"].as<double>();
-  }
-  catch (const YAML::Exception& e)
-  {
-    throw ModelError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) + ": " +
-                     e.msg);
-  }
-  return limits;
 }
 
 }  // namespace drum_motion

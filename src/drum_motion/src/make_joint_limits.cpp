@@ -2,6 +2,7 @@
 // joint's acceleration limit from the URDF's inertias and effort limits over the configurations the kit
 // may need (drum_motion::jointLimitsYaml) and writes drum_description's config/joint_limits.yaml atomically.
 // --limits is only read to build the model (its values do not enter the derivation).
+#include "drum_description/description.h"
 #include "drum_motion/joint_dynamics.h"
 #include "package_paths.h"
 
@@ -40,7 +41,7 @@ int main(int argc, char** argv)
   }
   try
   {
-    const std::string urdf = readTextFile(files["--urdf"], "URDF");
+    const std::string urdf = drum_description::readTextFile(files["--urdf"], "URDF");
     const DrummerModel model =
         DrummerModel::fromFiles(files["--urdf"], files["--kit"], files["--ready"], files["--limits"]);
     const std::string text = jointLimitsYaml(model, urdf);

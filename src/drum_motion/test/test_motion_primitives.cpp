@@ -2,6 +2,8 @@
 // checks that catch primitives that no longer fit the robot or the kit.
 #include "fixtures.h"
 
+#include "drum_description/description.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -86,10 +88,11 @@ TEST(MotionPrimitives, AMovedDrumIsNamed)
   const std::string from = "position: [0.60, -0.18, -0.18]";  // the snare
   ASSERT_NE(kit.find(from), std::string::npos);
   kit.replace(kit.find(from), from.size(), "position: [0.60, -0.18, -0.16]");
-  const DrummerModel moved(readFile(test_fixtures::descriptionFile("urdf/drummer.urdf")), "drummer.urdf",
-                           drum_description::Kit::fromString(kit, "kit.yaml"),
-                           readReadyPoseFile(test_fixtures::descriptionFile("config/ready_pose.yaml")),
-                           readAccelerationLimitsFile(test_fixtures::descriptionFile("config/joint_limits.yaml")));
+  const DrummerModel moved(
+      readFile(test_fixtures::descriptionFile("urdf/drummer.urdf")), "drummer.urdf",
+      drum_description::Kit::fromString(kit, "kit.yaml"),
+      drum_description::readReadyPoseFile(test_fixtures::descriptionFile("config/ready_pose.yaml")),
+      drum_description::readAccelerationLimitsFile(test_fixtures::descriptionFile("config/joint_limits.yaml")));
   const std::string error = errorOf(primitives(), moved);
   EXPECT_NE(error.find("SD: the contact point"), std::string::npos) << error;
   EXPECT_NE(error.find("make_primitives"), std::string::npos) << error;

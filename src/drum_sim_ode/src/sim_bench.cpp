@@ -8,6 +8,8 @@
 //       real-time factor seen by the subscriber and what arrived.
 //   sim_bench trajectory URDF KIT READY_POSE DRUM:TIME...
 //       Prints a demo trajectory (makeDemoTrajectory) as JSON.
+#include "drum_description/description.h"
+#include "drum_description/ros_parameters.h"
 #include "drum_sim_ode/demo_trajectory.h"
 #include "drum_sim_ode/head_camera_renderer.h"
 #include "drum_sim_ode/simulation.h"
@@ -27,23 +29,18 @@
 #include <ctime>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
-
-using namespace drum_sim_ode;
 
 namespace
 {
 
-std::string readFile(const std::string& path)
-{
-  std::ifstream in(path);
-  if (!in)
-    throw std::runtime_error(path + ": cannot open");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using drum_sim_ode::benchGroove;
+using drum_sim_ode::CameraParams;
+using drum_sim_ode::DemoStroke;
+using drum_sim_ode::HeadCameraRenderer;
+using drum_sim_ode::JointTrajectory;
+using drum_sim_ode::makeDemoTrajectory;
+using drum_sim_ode::Simulation;
+using drum_sim_ode::TrajectoryPoint;
 
 double cpuSeconds()
 {
@@ -70,13 +67,11 @@ bool flag(int argc, char** argv, const char* name)
 
 int physics(int argc, char** argv)
 {
-  const std::string urdf = readFile(argv[2]);
-  const auto kit = drum_description::Kit::fromFile(argv[3]);
-  const auto ready = readyPoseFromYaml(readFile(argv[4]), argv[4]);
+  const drum_description::Description d = drum_description::loadDescriptionFiles(argv[2], argv[3], argv[4], "");
   const double seconds = option(argc, argv, "--seconds", 10.0);
   const bool render = flag(argc, argv, "--render");
-  Simulation sim(urdf, kit, ready, {}, argv[2]);
-  const JointTrajectory trajectory = makeDemoTrajectory(urdf, kit, ready, benchGroove(seconds));
+  Simulation sim(d.urdf, d.kit, d.ready_pose, {}, d.urdf_source);
+  const JointTrajectory trajectory = makeDemoTrajectory(d.urdf, d.kit, d.ready_pose, benchGroove(seconds));
   sim.setTrajectory(trajectory, 0);
   std::unique_ptr<HeadCameraRenderer> camera;
   if (render)
@@ -118,9 +113,7 @@ int physics(int argc, char** argv)
 
 int trajectory(int argc, char** argv)
 {
-  const std::string urdf = readFile(argv[2]);
-  const auto kit = drum_description::Kit::fromFile(argv[3]);
-  const auto ready = readyPoseFromYaml(readFile(argv[4]), argv[4]);
+  const drum_description::Description d = drum_description::loadDescriptionFiles(argv[2], argv[3], argv[4], "");
   std::vector<DemoStroke> strokes;
   for (int i = 5; i < argc; ++i)
   {
@@ -130,7 +123,7 @@ int trajectory(int argc, char** argv)
       throw std::runtime_error("strokes are DRUM:TIME, got '" + arg + "'");
     strokes.push_back({ std::stod(arg.substr(colon + 1)), arg.substr(0, colon) });
   }
-  const JointTrajectory t = makeDemoTrajectory(urdf, kit, ready, strokes);
+  const JointTrajectory t = makeDemoTrajectory(d.urdf, d.kit, d.ready_pose, strokes);
   std::printf("{\"joint_names\": [");
   for (std::size_t j = 0; j < t.joint_names.size(); ++j)
     std::printf("%s\"%s\"", j ? ", " : "", t.joint_names[j].c_str());
@@ -160,18 +153,9 @@ int node(int argc, char** argv)
   ros::NodeHandle nh;
   const double seconds = option(argc, argv, "--seconds", 10.0);
   const double timeout = option(argc, argv, "--timeout", 120.0);
-  std::string urdf, kit_text;
-  XmlRpc::XmlRpcValue ready_param;
-  if (!nh.getParam("robot_description", urdf) || !nh.getParam("kit_description", kit_text) ||
-      !nh.getParam("ready_pose", ready_param))
-    throw std::runtime_error("robot_description, kit_description and ready_pose must be on the parameter server");
-  std::map<std::string, double> ready;
-  for (auto& entry : ready_param)
-    ready[entry.first] = entry.second.getType() == XmlRpc::XmlRpcValue::TypeInt ?
-                             static_cast<double>(static_cast<int>(entry.second)) :
-                             static_cast<double>(entry.second);
-  const auto kit = drum_description::Kit::fromString(kit_text, "kit_description");
-  const JointTrajectory t = makeDemoTrajectory(urdf, kit, ready, benchGroove(seconds));
+  const drum_description::Description d = drum_description::loadDescription(
+      drum_description::readParameters(nh, { "robot_description", "kit_description", "ready_pose" }), false);
+  const JointTrajectory t = makeDemoTrajectory(d.urdf, d.kit, d.ready_pose, benchGroove(seconds));
 
   std::size_t clocks = 0, states = 0, images = 0, infos = 0, tfs = 0, windows = 0, hits = 0;
   int64_t first_window_start = -1, last_window_end = -1;

@@ -76,7 +76,7 @@ public:
                const std::map<std::string, double>& ready_pose, const std::map<std::string, double>& max_acceleration);
 
   // The files of drum_description: urdf/drummer.urdf, config/kit.yaml, config/ready_pose.yaml,
-  // config/joint_limits.yaml (any path may be replaced).
+  // config/joint_limits.yaml (any path may be replaced), through drum_description::loadDescriptionFiles.
   static DrummerModel fromFiles(const std::string& urdf_path, const std::string& kit_path,
                                 const std::string& ready_pose_path, const std::string& joint_limits_path);
 
@@ -93,11 +93,8 @@ private:
   std::shared_ptr<const Arm> left_, right_;
 };
 
-// Readers of drum_description's YAML files: ready_pose.yaml (joint: radians) and joint_limits.yaml
-// (MoveIt's layout; max_acceleration per joint). Errors name the file.
-std::map<std::string, double> readReadyPoseFile(const std::string& path);
-std::map<std::string, double> readAccelerationLimitsFile(const std::string& path);
-std::string readTextFile(const std::string& path, const std::string& what);
+// (drum_description/description.h reads drum_description's files: readTextFile, readReadyPoseFile,
+// readAccelerationLimitsFile.)
 // Writes PATH.partial, then renames it to PATH: a failed run never leaves a half-written file under the final name.
 void writeTextFileAtomically(const std::string& path, const std::string& text);
 
