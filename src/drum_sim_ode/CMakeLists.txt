@@ -24,7 +24,7 @@ catkin_package(
   CATKIN_DEPENDS drum_msgs drum_description
   DEPENDS orocos_kdl urdfdom)
 
-# The ROS-free simulator: world, controller, trajectories, contacts, camera, trial protocol.
+# The ROS-free simulator: world, controller, trajectories, contacts, camera, trial protocol, the node's parameters.
 add_library(drum_sim_ode
   src/robot_world.cpp
   src/joint_position_controller.cpp
@@ -32,7 +32,8 @@ add_library(drum_sim_ode
   src/simulation.cpp
   src/head_camera_renderer.cpp
   src/trial_runner.cpp
-  src/demo_trajectory.cpp)
+  src/demo_trajectory.cpp
+  src/sim_node_params.cpp)
 target_include_directories(drum_sim_ode PUBLIC include ${DESCRIPTION_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS}
   ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(drum_sim_ode PUBLIC ${DESCRIPTION_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
@@ -73,7 +74,7 @@ install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   foreach(unit joint_trajectory_spline robot_world joint_position_controller contact_detector simulation demo_trajectory
-          head_camera_renderer trial_runner)
+          head_camera_renderer trial_runner sim_node_params)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
     target_link_libraries(test_${unit} drum_sim_ode GTest::gtest_main)
     target_compile_definitions(test_${unit} PRIVATE

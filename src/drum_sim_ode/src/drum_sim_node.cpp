@@ -1,7 +1,11 @@
-// drum_sim: the ODE simulator node that replaces Gazebo. Reads parameters, builds the ROS-free Simulation,
-// HeadCameraRenderer and TrialRunner, and wires them to topics; everything about physics, time and the trial
-// protocol lives in the library. Parameters are documented in config/sim.yaml.
+// drum_sim: the ODE simulator node that replaces Gazebo. Reads parameters (readSimNodeParams and the
+// description loader, both ROS-free), builds the ROS-free Simulation, HeadCameraRenderer and TrialRunner, and
+// wires them to topics (SimNode); everything about physics, time and the trial protocol lives in the library.
+// Parameters are documented in config/sim.yaml.
+#include "drum_description/description.h"
+#include "drum_description/ros_parameters.h"
 #include "drum_sim_ode/head_camera_renderer.h"
+#include "drum_sim_ode/sim_node_params.h"
 #include "drum_sim_ode/simulation.h"
 #include "drum_sim_ode/trial_runner.h"
 
@@ -16,12 +20,11 @@
 #include <tf2_msgs/TFMessage.h>
 #include <trajectory_msgs/JointTrajectory.h>
 
-#include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <map>
 #include <memory>
-#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -29,98 +32,6 @@
 
 namespace
 {
-
-using drum_sim_ode::ModelError;
-
-// A parameter problem; what() names the parameter.
-class ParamError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
-
-class Params
-{
-public:
-  explicit Params(const ros::NodeHandle& nh) : nh_(nh) {}
-
-  double number(const std::string& name, double fallback, double lo, double hi) const
-  {
-    XmlRpc::XmlRpcValue v;
-    if (!nh_.getParam(name, v))
-      return fallback;
-    double x;
-    if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble)
-      x = static_cast<double>(v);
-    else if (v.getType() == XmlRpc::XmlRpcValue::TypeInt)
-      x = static_cast<int>(v);
-    else
-      throw ParamError(where(name) + " must be a number");
-    if (!std::isfinite(x) || x < lo || x > hi)
-      throw ParamError(where(name) + " = " + std::to_string(x) + " must lie in [" + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "]");
-    return x;
-  }
-
-  int integer(const std::string& name, int fallback, int lo, int hi) const
-  {
-    XmlRpc::XmlRpcValue v;
-    if (!nh_.getParam(name, v))
-      return fallback;
-    if (v.getType() != XmlRpc::XmlRpcValue::TypeInt)
-      throw ParamError(where(name) + " must be an integer");
-    const int x = static_cast<int>(v);
-    if (x < lo || x > hi)
-      throw ParamError(where(name) + " = " + std::to_string(x) + " must lie in [" + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "]");
-    return x;
-  }
-
-  bool flag(const std::string& name, bool fallback) const
-  {
-    XmlRpc::XmlRpcValue v;
-    if (!nh_.getParam(name, v))
-      return fallback;
-    if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean)
-      throw ParamError(where(name) + " must be true or false");
-    return static_cast<bool>(v);
-  }
-
-  std::string text(const std::string& name, const std::string& fallback) const
-  {
-    XmlRpc::XmlRpcValue v;
-    if (!nh_.getParam(name, v))
-      return fallback;
-    if (v.getType() != XmlRpc::XmlRpcValue::TypeString)
-      throw ParamError(where(name) + " must be a string");
-    return static_cast<std::string>(v);
-  }
-
-  std::vector<std::string> texts(const std::string& name) const
-  {
-    XmlRpc::XmlRpcValue v;
-    std::vector<std::string> out;
-    if (!nh_.getParam(name, v))
-      return out;
-    if (v.getType() != XmlRpc::XmlRpcValue::TypeArray)
-      throw ParamError(where(name) + " must be a list of strings");
-    for (int i = 0; i < v.size(); ++i)
-    {
-      if (v[i].getType() != XmlRpc::XmlRpcValue::TypeString)
-        throw ParamError(where(name) + " must be a list of strings");
-      out.push_back(static_cast<std::string>(v[i]));
-    }
-    return out;
-  }
-
-  std::string where(const std::string& name) const { return "parameter " + nh_.resolveName(name); }
-
-private:
-  ros::NodeHandle nh_;
-};
-
-int64_t seconds(double s) { return std::llround(s * 1e9); }
-int64_t period(double rate_hz) { return rate_hz > 0.0 ? std::llround(1e9 / rate_hz) : 0; }
 
 ros::Time rosTime(int64_t ns)
 {
@@ -372,210 +283,164 @@ double cpuSeconds()
   return t.tv_sec + t.tv_nsec * 1e-9;
 }
 
-}  // namespace
-
-int main(int argc, char** argv)
+// The node: the simulator, its camera and trial runner, their publishers and the trajectory subscriber, and
+// the stepping loop. The constructor throws what is wrong with the parameters or the description.
+class SimNode
 {
-  setvbuf(stdout, nullptr, _IOLBF, 0);  // log lines reach a pipe (roslaunch, a script) as they happen
-  ros::init(argc, argv, "drum_sim");
-  ros::NodeHandle nh;
-  ros::NodeHandle pnh("~");
-  const Params param(pnh);
-
-  drum_sim_ode::SimulationParams sim_params;
-  drum_sim_ode::RunnerParams runner_params;
-  drum_sim_ode::CameraParams camera_params;
-  double real_time_factor = 0.0, paused_clock_rate = 100.0, exit_delay = 0.5;
-  bool exit_when_done = false, camera_enabled = true;
-  std::vector<std::string> wait_for, wait_for_nodes;
-  std::unique_ptr<drum_sim_ode::Simulation> sim;
-  std::unique_ptr<drum_sim_ode::HeadCameraRenderer> camera;
-  try
+public:
+  SimNode()
+    : private_("~")
+    , params_(drum_sim_ode::readSimNodeParams(drum_description::readAllParameters(private_)))
   {
-    const double step = param.number("physics_step", 0.001, 1e-5, 0.01);
-    sim_params.step_ns = seconds(step);
-    sim_params.world.gravity = param.number("gravity", -9.81, -100.0, 100.0);
-    sim_params.world.solver = param.text("solver", "dantzig");
-    if (sim_params.world.solver != "dantzig" && sim_params.world.solver != "quick")
-      throw ParamError(param.where("solver") + " must be 'dantzig' or 'quick'");
-    sim_params.world.quick_iterations = param.integer("quick_iterations", 50, 1, 10000);
-    sim_params.world.erp = param.number("erp", 0.2, 0.0, 1.0);
-    sim_params.world.cfm = param.number("cfm", 1e-9, 0.0, 1.0);
-    sim_params.world.contact_friction = param.number("contact_friction", 0.6, 0.0, 100.0);
-    sim_params.world.contact_bounce_velocity = param.number("contact_bounce_velocity", 0.05, 0.0, 10.0);
-    sim_params.world.surface_thickness = param.number("surface_thickness", 0.02, 1e-4, 1.0);
-    sim_params.controller.position_gain = param.number("position_gain", 200.0, 0.0, 1e6);
-    sim_params.controller.gravity_compensation = param.flag("gravity_compensation", true);
-    sim_params.rearm_height = param.number("rearm_height", 0.005, 0.0, 1.0);
-    sim_params.fast_path = param.flag("fast_path", true);
-
-    real_time_factor = param.number("real_time_factor", 0.0, 0.0, 1000.0);
-    runner_params.clock_period_ns = period(param.number("clock_rate", 50.0, 0.0, 1e6));
-    paused_clock_rate = param.number("paused_clock_rate", 100.0, 0.1, 1000.0);
-    runner_params.joint_state_period_ns = period(param.number("joint_state_rate", 200.0, 0.0, 1e6));
-    runner_params.tf_period_ns = period(param.number("tf_rate", 50.0, 0.0, 1e6));
-    runner_params.hits_window_ns = seconds(param.number("hits_window", 0.01, 1e-6, 10.0));
-    runner_params.tail_ns = seconds(param.number("tail", 0.5, 0.0, 3600.0));
-    exit_when_done = param.flag("exit_when_done", false);
-    exit_delay = param.number("exit_delay", 0.5, 0.0, 60.0);
-    wait_for = param.texts("wait_for_subscribers");
-    for (const std::string& node : param.texts("wait_for_nodes"))
-      wait_for_nodes.push_back(ros::names::resolve(node));
-
-    const double camera_rate = param.number("camera/rate", 50.0, 0.0, 1e6);
-    camera_enabled = camera_rate > 0.0;
-    runner_params.camera_period_ns = period(camera_rate);
-    const int camera_size = param.integer("camera/size", 64, 1, 4096);
-    camera_params.width = param.integer("camera/width", camera_size, 1, 4096);
-    camera_params.height = param.integer("camera/height", camera_size, 1, 4096);
-    camera_params.horizontal_fov = param.number("camera/horizontal_fov", 1.3, 0.01, 3.0);
-    camera_params.optical_frame = param.text("camera/frame", "head_camera_optical");
-    camera_params.floor_height = param.number("camera/floor_height", -0.93, -100.0, 100.0);
-    try
+    const drum_description::Description description = drum_description::loadDescription(
+        drum_description::readParameters(node_, { "robot_description", "kit_description", "ready_pose" }), false);
+    sim_ = std::make_unique<drum_sim_ode::Simulation>(description.urdf, description.kit, description.ready_pose,
+                                                      params_.simulation, description.urdf_source);
+    if (params_.camera_enabled)
+      camera_ = std::make_unique<drum_sim_ode::HeadCameraRenderer>(sim_->world(), params_.camera);
+    outputs_ = std::make_unique<RosOutputs>(node_, *sim_, camera_.get());
+    runner_ = std::make_unique<drum_sim_ode::TrialRunner>(*sim_, params_.runner, *outputs_);
+    for (const std::string& topic : params_.wait_for_subscribers)
     {
-      drum_sim_ode::validateRunnerParams(runner_params, sim_params.step_ns);
+      const ros::Publisher* p = outputs_->publisher(node_.resolveName(topic));
+      if (!p)
+        throw drum_description::ParameterError(waitForSubscribers() + " names '" + topic +
+                                               "', which is not a topic this node publishes");
+      waited_.push_back(p);
     }
-    catch (const ModelError& e)  // "name: problem", the name relative to this node's namespace
-    {
-      throw ParamError("parameter " + pnh.resolveName(std::string(e.what()).substr(0, std::string(e.what()).find(':'))) +
-                       std::string(e.what()).substr(std::string(e.what()).find(':')));
-    }
-
-    std::string urdf, kit_text;
-    if (!nh.getParam("robot_description", urdf))
-      throw ParamError("parameter " + nh.resolveName("robot_description") +
-                       " is missing or not a string (drum_description/launch/description.launch loads it)");
-    if (!nh.getParam("kit_description", kit_text))
-      throw ParamError("parameter " + nh.resolveName("kit_description") +
-                       " is missing or not a string (drum_description/launch/description.launch loads it)");
-    const drum_description::Kit kit = drum_description::Kit::fromString(kit_text, "kit_description");
-    XmlRpc::XmlRpcValue ready_param;
-    std::map<std::string, double> ready;
-    if (!nh.getParam("ready_pose", ready_param) || ready_param.getType() != XmlRpc::XmlRpcValue::TypeStruct)
-      throw ParamError("parameter " + nh.resolveName("ready_pose") +
-                       " is missing or not a map joint -> angle (description.launch loads config/ready_pose.yaml)");
-    for (auto& entry : ready_param)
-    {
-      XmlRpc::XmlRpcValue& v = entry.second;
-      if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble)
-        ready[entry.first] = static_cast<double>(v);
-      else if (v.getType() == XmlRpc::XmlRpcValue::TypeInt)
-        ready[entry.first] = static_cast<int>(v);
-      else
-        throw ParamError("parameter " + nh.resolveName("ready_pose/" + entry.first) + " must be a number");
-    }
-    sim = std::make_unique<drum_sim_ode::Simulation>(urdf, kit, ready, sim_params, "parameter " +
-                                                                                           nh.resolveName("robot_description"));
-    if (camera_enabled)
-      camera = std::make_unique<drum_sim_ode::HeadCameraRenderer>(sim->world(), camera_params);
-  }
-  catch (const std::exception& e)
-  {
-    ROS_FATAL("drum_sim: %s", e.what());
-    std::fprintf(stderr, "drum_sim: %s\n", e.what());
-    return 2;
+    for (const std::string& node : params_.wait_for_nodes)
+      wait_for_nodes_.push_back(ros::names::resolve(node));
+    spin_every_ = std::max<int64_t>(1, 10000000 / params_.simulation.step_ns);
+    subscriber_ = node_.subscribe<trajectory_msgs::JointTrajectory>("/drum_sim/joint_trajectory", 10,
+                                                                    &SimNode::onTrajectory, this);
+    ROS_INFO("drum_sim: %zu joints, %zu drums, physics step %.4f s, paused at %.3f s; waiting for a trajectory on %s",
+             sim_->jointNames().size(), sim_->world().drums().size(), params_.simulation.step_ns * 1e-9,
+             runner_->now() * 1e-9, subscriber_.getTopic().c_str());
   }
 
-  RosOutputs outputs(nh, *sim, camera.get());
-  drum_sim_ode::TrialRunner runner(*sim, runner_params, outputs);
-  std::vector<const ros::Publisher*> waited;
-  for (const std::string& topic : wait_for)
+  // Steps trial after trial until ROS shuts down (or the first trial is done, with exit_when_done).
+  void run()
   {
-    const ros::Publisher* p = outputs.publisher(nh.resolveName(topic));
-    if (!p)
+    while (ros::ok())
     {
-      ROS_FATAL("drum_sim: %s names '%s', which is not a topic this node publishes",
-                param.where("wait_for_subscribers").c_str(), topic.c_str());
-      std::fprintf(stderr, "drum_sim: %s names '%s', which is not a topic this node publishes\n",
-                   param.where("wait_for_subscribers").c_str(), topic.c_str());
-      return 2;
-    }
-    waited.push_back(p);
-  }
-
-  ros::Subscriber sub = nh.subscribe<trajectory_msgs::JointTrajectory>(
-      "/drum_sim/joint_trajectory", 10, [&](const trajectory_msgs::JointTrajectory::ConstPtr& msg) {
-        const std::string reason = runner.submit(fromMessage(*msg), static_cast<int64_t>(msg->header.stamp.toNSec()));
-        if (!reason.empty())
-          ROS_ERROR("drum_sim: trajectory rejected: %s", reason.c_str());
-        else
-          ROS_INFO("drum_sim: trajectory of %zu points accepted; trial %u runs from %.3f s to %.3f s of sim time",
-                   msg->points.size(), runner.trialsStarted(), sim->trajectoryStartNs() * 1e-9,
-                   runner.trialEndNs() * 1e-9);
-      });
-
-  ROS_INFO("drum_sim: %zu joints, %zu drums, physics step %.4f s, paused at %.3f s; waiting for a trajectory on %s",
-           sim->jointNames().size(), sim->world().drums().size(), sim_params.step_ns * 1e-9, runner.now() * 1e-9,
-           sub.getTopic().c_str());
-
-  const ros::WallDuration paused_clock_period(1.0 / paused_clock_rate);
-  ros::WallTime last_paused_clock, last_connection_check;
-  ros::WallTime run_wall_start;
-  double run_cpu_start = 0.0;
-  int64_t run_sim_start = 0;
-  const int64_t spin_every = std::max<int64_t>(1, 10000000 / sim_params.step_ns);  // every 10 ms of sim time
-  int64_t steps_since_spin = 0;
-  while (ros::ok())
-  {
-    if (runner.state() != drum_sim_ode::TrialRunner::State::Running)
-    {
-      ros::spinOnce();
-      if (runner.state() == drum_sim_ode::TrialRunner::State::Ready)
+      if (runner_->state() != drum_sim_ode::TrialRunner::State::Running)
       {
-        const ros::WallTime wall = ros::WallTime::now();
-        if (wall - last_connection_check >= ros::WallDuration(0.02))  // each check asks the master
+        waitForTrial();
+        continue;
+      }
+      if (stepRunning() && params_.exit_when_done)
+      {
+        ros::WallDuration(params_.exit_delay).sleep();  // let the last messages reach their subscribers
+        break;
+      }
+    }
+  }
+
+private:
+  std::string waitForSubscribers() const { return "parameter " + private_.resolveName("wait_for_subscribers"); }
+
+  void onTrajectory(const trajectory_msgs::JointTrajectory::ConstPtr& msg)
+  {
+    const std::string reason = runner_->submit(fromMessage(*msg), static_cast<int64_t>(msg->header.stamp.toNSec()));
+    if (!reason.empty())
+      ROS_ERROR("drum_sim: trajectory rejected: %s", reason.c_str());
+    else
+      ROS_INFO("drum_sim: trajectory of %zu points accepted; trial %u runs from %.3f s to %.3f s of sim time",
+               msg->points.size(), runner_->trialsStarted(), sim_->trajectoryStartNs() * 1e-9,
+               runner_->trialEndNs() * 1e-9);
+  }
+
+  // Paused: takes trajectories, starts a submitted trial once its subscribers are connected, keeps /clock going.
+  void waitForTrial()
+  {
+    ros::spinOnce();
+    if (runner_->state() == drum_sim_ode::TrialRunner::State::Ready)
+    {
+      const ros::WallTime wall = ros::WallTime::now();
+      if (wall - last_connection_check_ >= ros::WallDuration(0.02))  // each check asks the master
+      {
+        last_connection_check_ = wall;
+        if (everySubscriberConnected(waited_, wait_for_nodes_))
         {
-          last_connection_check = wall;
-          if (everySubscriberConnected(waited, wait_for_nodes))
-          {
-            runner.start();
-            run_wall_start = ros::WallTime::now();
-            run_cpu_start = cpuSeconds();
-            run_sim_start = runner.now();
-            continue;
-          }
+          runner_->start();
+          run_wall_start_ = ros::WallTime::now();
+          run_cpu_start_ = cpuSeconds();
+          run_sim_start_ = runner_->now();
+          return;
         }
-        ROS_INFO_THROTTLE(5.0, "drum_sim: waiting for subscribers of every topic in %s",
-                          param.where("wait_for_subscribers").c_str());
       }
-      const ros::WallTime now = ros::WallTime::now();
-      if (now - last_paused_clock >= paused_clock_period)
-      {
-        outputs.publishClock(runner.now());  // late joiners learn the time
-        last_paused_clock = now;
-      }
-      ros::WallDuration(0.001).sleep();
-      continue;
+      ROS_INFO_THROTTLE(5.0, "drum_sim: waiting for subscribers of every topic in %s", waitForSubscribers().c_str());
     }
-
-    const bool done = runner.step();
-    if (++steps_since_spin >= spin_every)
+    const ros::WallTime now = ros::WallTime::now();
+    if (now - last_paused_clock_ >= ros::WallDuration(1.0 / params_.paused_clock_rate))
     {
-      steps_since_spin = 0;
+      outputs_->publishClock(runner_->now());  // late joiners learn the time
+      last_paused_clock_ = now;
+    }
+    ros::WallDuration(0.001).sleep();
+  }
+
+  // One physics step of the running trial, paced by real_time_factor; true when it ended the trial.
+  bool stepRunning()
+  {
+    const bool done = runner_->step();
+    if (++steps_since_spin_ >= spin_every_)
+    {
+      steps_since_spin_ = 0;
       ros::spinOnce();  // a trajectory now is rejected (and says so); it changes nothing of this trial
     }
-    if (real_time_factor > 0.0)
+    if (params_.real_time_factor > 0.0)
     {
       const ros::WallTime due =
-          run_wall_start + ros::WallDuration((runner.now() - run_sim_start) * 1e-9 / real_time_factor);
+          run_wall_start_ + ros::WallDuration((runner_->now() - run_sim_start_) * 1e-9 / params_.real_time_factor);
       const ros::WallTime now = ros::WallTime::now();
       if (due > now)
         (due - now).sleep();
     }
     if (done)
     {
-      const double wall = (ros::WallTime::now() - run_wall_start).toSec();
-      const double cpu = cpuSeconds() - run_cpu_start;
-      const double simulated = (runner.now() - run_sim_start) * 1e-9;
+      const double wall = (ros::WallTime::now() - run_wall_start_).toSec();
+      const double cpu = cpuSeconds() - run_cpu_start_;
+      const double simulated = (runner_->now() - run_sim_start_) * 1e-9;
       ROS_INFO("drum_sim: %.3f s of sim time in %.3f s of wall time (%.1fx real time), %.3f s of CPU time (%.1fx)",
                simulated, wall, wall > 0 ? simulated / wall : 0.0, cpu, cpu > 0 ? simulated / cpu : 0.0);
-      last_paused_clock = ros::WallTime::now();
-      if (exit_when_done)
-      {
-        ros::WallDuration(exit_delay).sleep();  // let the last messages reach their subscribers
-        break;
-      }
+      last_paused_clock_ = ros::WallTime::now();
     }
+    return done;
   }
+
+  ros::NodeHandle node_, private_;
+  drum_sim_ode::SimNodeParams params_;
+  std::unique_ptr<drum_sim_ode::Simulation> sim_;
+  std::unique_ptr<drum_sim_ode::HeadCameraRenderer> camera_;
+  std::unique_ptr<RosOutputs> outputs_;
+  std::unique_ptr<drum_sim_ode::TrialRunner> runner_;
+  std::vector<const ros::Publisher*> waited_;
+  std::vector<std::string> wait_for_nodes_;
+  ros::Subscriber subscriber_;
+  ros::WallTime last_paused_clock_, last_connection_check_, run_wall_start_;
+  double run_cpu_start_ = 0.0;
+  int64_t run_sim_start_ = 0;
+  int64_t spin_every_ = 1;  // steps between two spins while running: every 10 ms of sim time
+  int64_t steps_since_spin_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  setvbuf(stdout, nullptr, _IOLBF, 0);  // log lines reach a pipe (roslaunch, a script) as they happen
+  ros::init(argc, argv, "drum_sim");
+  std::unique_ptr<SimNode> node;
+  try
+  {
+    node = std::make_unique<SimNode>();
+  }
+  catch (const std::exception& e)
+  {
+    ROS_FATAL("drum_sim: %s", e.what());  // rosconsole writes FATAL to stderr
+    return 2;
+  }
+  node->run();
   return 0;
 }
