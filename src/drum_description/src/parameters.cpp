@@ -49,46 +49,26 @@ double Parameters::number(const std::string& name, double fallback, double lo, d
 
 int Parameters::integer(const std::string& name, int fallback, int lo, int hi) const
 {
-  const ParameterValue* v = find(name);
-  if (!v)
-    return fallback;
-  const int* x = std::get_if<int>(v);
-  if (!x)
-    throw ParameterError(where(name) + " must be an integer");
-  return inRange(where(name), *x, lo, hi);
+  const int* x = typed<int>(name, "an integer");
+  return x ? inRange(where(name), *x, lo, hi) : fallback;
 }
 
 bool Parameters::flag(const std::string& name, bool fallback) const
 {
-  const ParameterValue* v = find(name);
-  if (!v)
-    return fallback;
-  const bool* x = std::get_if<bool>(v);
-  if (!x)
-    throw ParameterError(where(name) + " must be true or false");
-  return *x;
+  const bool* x = typed<bool>(name, "true or false");
+  return x ? *x : fallback;
 }
 
 std::string Parameters::text(const std::string& name, const std::string& fallback) const
 {
-  const ParameterValue* v = find(name);
-  if (!v)
-    return fallback;
-  const std::string* x = std::get_if<std::string>(v);
-  if (!x)
-    throw ParameterError(where(name) + " must be a string");
-  return *x;
+  const std::string* x = typed<std::string>(name, "a string");
+  return x ? *x : fallback;
 }
 
 std::vector<std::string> Parameters::texts(const std::string& name) const
 {
-  const ParameterValue* v = find(name);
-  if (!v)
-    return {};
-  const auto* x = std::get_if<std::vector<std::string>>(v);
-  if (!x)
-    throw ParameterError(where(name) + " must be a list of strings");
-  return *x;
+  const auto* x = typed<std::vector<std::string>>(name, "a list of strings");
+  return x ? *x : std::vector<std::string>();
 }
 
 std::string Parameters::requiredText(const std::string& name, const std::string& hint) const

@@ -53,6 +53,18 @@ public:
 
 private:
   const ParameterValue* find(const std::string& name) const;
+  // The value of `name` as a T; nullptr where it is not set; throws "... must be <expected>" where it is not a T.
+  template <typename T>
+  const T* typed(const std::string& name, const char* expected) const
+  {
+    const ParameterValue* v = find(name);
+    if (!v)
+      return nullptr;
+    const T* x = std::get_if<T>(v);
+    if (!x)
+      throw ParameterError(where(name) + " must be " + expected);
+    return x;
+  }
 
   std::map<std::string, ParameterValue> values_;
   std::string ns_;
