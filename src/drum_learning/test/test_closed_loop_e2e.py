@@ -63,6 +63,39 @@ def test_a_replayed_raw_trajectory_strikes_the_same_beats(planner_trial: cl.SimR
     assert abs(score.mean_signed_error_ms) < 20.0
 
 
+def test_a_recorded_command_through_the_conversion_strikes_what_it_struck(planner_trial: cl.SimResult,
+                                                                         work: Path) -> None:
+    """The conversion replay: the planner trial's command, sampled as a learned motion is, through CONVERSION."""
+    from drum_learning import data
+    trial = data.load_trial(planner_trial.bag)
+    t = np.arange(len(trial.command_position)) * data.COMMAND_PERIOD_S
+    desc = Description.find(ARM_JOINTS)
+    traj = cl.learned_trajectory(t, trial.command_position, trial.joints, desc, t[-1])
+    assert check_trajectory(traj, desc.limits) == []
+    result = cl.run_jobs([cl.SimJob("conversion", "trajectory", trajectory=traj)], work, workers=1,
+                         progress=False)["conversion"]
+    score = cl.score_beats(cl.tab_beats(TAB), result.hits)
+    assert score.onset_f1_50ms >= 0.99 and score.mean_timing_error_ms <= 2.0, score
+
+
+def test_a_stroke_library_learned_from_one_recording_drums_new_beat_times(planner_trial: cl.SimResult,
+                                                                          work: Path) -> None:
+    """Learned motion on a short tab: the library of the planner's one recording, asked for the tab's beats 60 ms
+    later, makes a motion that strikes them in the simulator (no planner involved)."""
+    from drum_learning import data
+    from drum_learning.motion.stroke_library import StrokeLibrary
+    library = StrokeLibrary.fit([data.load_trial(planner_trial.bag)], data.COMMAND_PERIOD_S)
+    reference = cl.tab_beats(TAB)
+    later = cl.Beats(reference.time_s + 0.06, reference.drum, reference.stick, reference.velocity)
+    duration = float(later.time_s.max()) + 1.0
+    t, q = library.generate(cl.events_of(later), duration)
+    traj = cl.learned_trajectory(t, q, library.joint_names, Description.find(ARM_JOINTS), duration)
+    result = cl.run_jobs([cl.SimJob("library", "trajectory", trajectory=traj)], work, workers=1,
+                         progress=False)["library"]
+    score = cl.score_beats(later, result.hits)
+    assert score.onset_f1_50ms >= 0.9 and score.right_drum_accuracy == 1.0, score
+
+
 def test_audio_to_motion_to_hits(bag_dir: Path, work: Path) -> None:
     out = work / "model"
     train.train(build_config({**TINY, "bags": [str(bag_dir)], "cache_dir": str(work / "cache"), "out_dir": str(out),

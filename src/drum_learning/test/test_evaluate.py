@@ -1,7 +1,8 @@
 """evaluate and report on a tiny synthetic dataset and checkpoint: metrics.json with its keys, report.md, figures.
 
-The closed loop runs through stand-in tools (a fake simulator that strikes what it is sent), so that the whole
-orchestration, scoring and plotting is exercised without the nodes; test_closed_loop_e2e runs the real one.
+The closed loop runs through stand-in tools, so that the whole orchestration, scoring and plotting is exercised
+without the nodes: the stand-in simulator strikes a tab's beats, and a raw trajectory where forward kinematics puts a
+stick tip through a drum (so a motion that misses the drums strikes nothing); test_closed_loop_e2e runs the real one.
 """
 import json
 import re
@@ -51,8 +52,8 @@ def parse_tab(text: str) -> Beats:
 
 
 class FakeTools(evaluate.Tools):
-    """drum_tab, synth_score and the simulator, stood in for: the 'simulator' strikes the tab it is given, or the
-    reference beats 5 ms late for a raw trajectory."""
+    """drum_tab, synth_score and the simulator, stood in for: the 'simulator' strikes the tab it is given, or, for
+    a raw trajectory, where its stick tips reach a drum's surface (forward kinematics of the positions sent)."""
 
     def __init__(self, audio_of: Dict[str, data.Trial], recording: Path = None):
         super().__init__(progress=False)
@@ -86,9 +87,9 @@ class FakeTools(evaluate.Tools):
                 out[j.name] = SimResult(j.name, True, hits=hits,
                                         bag=str(self.recording) if j.name.endswith("__planner") else "")
             else:
-                case = j.name.split("__")[0]
-                ref = self.references.get(case) or self.references[case.replace("unseen_", "", 1)]
-                hits = Beats(ref.time_s + 0.005, ref.drum, ref.stick, ref.velocity)
+                traj = j.trajectory
+                hits = cl.beats_from_kinematics(traj.positions, traj.time_from_start_s, traj.joint_names,
+                                                cl.Description.find(cl.ARM_JOINTS), cl.DecoderParams(0.0))
                 out[j.name] = SimResult(j.name, True, hits=hits, joint_time_s=j.trajectory.time_from_start_s,
                                         joint_position=j.trajectory.positions,
                                         bag=str(self.recording) if j.keep_bag else "")
@@ -106,7 +107,9 @@ def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path
     unseen = tmp_path / "never_seen.tab"      # a tab the network never saw: planner-recorded for its video
     unseen.write_text(cl.tab_from_beats(Beats.from_rows([(0.3, "SD", "right", 0.7), (0.6, "HH", "left", 1.0)]),
                                         "Never seen", 1.0))
-    tools = FakeTools({"heldout_Fill_C": fill_c, "never_seen": fill_c}, recording=good_bags["Rock A"])
+    rock_b = data.load_trial(good_bags["Rock B"], None, loaded.config.features)
+    tools = FakeTools({"heldout_Fill_C": fill_c, "validation_Rock_B": rock_b, "never_seen": fill_c},
+                      recording=good_bags["Rock A"])
     opts = evaluate.EvalOptions(checkpoint=checkpoints["lstm"], data=[bag_dir], out=tmp_path / "eval",
                                 bilstm_checkpoint=checkpoints["bilstm"], cache_dir=tmp_path / "cache", jobs=1,
                                 progress=False, threads=1, tabs=[unseen], video=True)
@@ -129,13 +132,24 @@ def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path
     assert e["vs_nn"] == pytest.approx(e["mse"] / e["nn_baseline"])
     assert m["retrieval"]["audio->image"]["R@1"] <= m["retrieval"]["audio->image"]["R@5"] <= 1.0
     assert set(m["by_model"]) == {"lstm", "bilstm"}
-    # every method ran, from audio for both networks and from video for the first; a raw trajectory that the fake
-    # simulator plays 5 ms late scores F1 1 at both windows
+    # every method ran, from audio for both networks and from video for the first, on held-out, validation and
+    # unseen tabs; each role's method is the one of its methods best on the validation tab
     methods = m["closed_loop"]["audio"]["methods"]
-    assert {"lstm/network", "lstm/retrieval", "lstm/planner_kinematics", "bilstm/network"} <= set(methods)
-    assert methods["lstm/network"]["heldout"]["onset_f1_50ms"] == 1.0
-    assert methods["lstm/network"]["heldout"]["mean_timing_error_ms"] == pytest.approx(5.0, abs=1e-6)
-    assert m["closed_loop"]["audio"]["onset_f1_50ms"] == 1.0
+    assert {"lstm/network", "lstm/retrieval", "lstm/stroke_library", "lstm/planner_kinematics",
+            "bilstm/network"} <= set(methods)
+    assert all({"heldout", "validation", "unseen_tabs"} <= set(v) for v in methods.values())
+    for input_name in ("audio", "video"):
+        section = m["closed_loop"][input_name]
+        for role, names in evaluate.ROLES.items():
+            row = section[role]
+            candidates = [k for k in section["methods"] if k.split("/")[1] in names]
+            assert row["method"] in candidates and row["chosen_by"] == "validation"
+            best = max(section["methods"][k]["validation"]["onset_f1_50ms"] for k in candidates)
+            assert row["validation"]["onset_f1_50ms"] == best
+            assert row["heldout"] == section["methods"][row["method"]]["heldout"]
+        assert section["onset_f1_50ms"] == section["learned_motion"]["heldout"]["onset_f1_50ms"]
+    # the held-out recording's own command, through the conversion, strikes where it struck
+    assert m["closed_loop"]["conversion_replay"]["heldout"]["beats"] > 0
     assert any(j.kind == "trajectory" for j in tools.jobs_seen)
     for j in tools.jobs_seen:
         if j.kind == "trajectory":
@@ -143,22 +157,24 @@ def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path
     # the oracle is the held-out recording's own hits against its score, and the planner's trial of the unseen tab
     assert m["closed_loop"]["oracle_planner"]["heldout"]["onset_f1_50ms"] == 1.0
     assert m["closed_loop"]["oracle_planner"]["unseen_tabs"]["onset_f1_50ms"] == 1.0
-    assert methods["lstm/network"]["unseen_tabs"]["onset_f1_50ms"] == 1.0
     assert "unseen_tabs" in m["closed_loop"]["video"]["methods"]["lstm/network"]   # its recording gave the video
-    assert {c["kind"] for c in m["closed_loop"]["cases"]} == {"heldout", "unseen"}
+    assert {c["kind"] for c in m["closed_loop"]["cases"]} == {"heldout", "validation", "unseen"}
     report = (out / "report.md").read_text()
     assert "## Headline" in report and "## Reconstruction" in report and "LSTM vs BiLSTM" in report
     video = m["closed_loop"]["trial_video"]
     assert video["file"] == "closed_loop_heldout_Fill_C__audio__lstm__network.mp4" and "## Videos" in report
     assert f"]({video['file']})" in report
-    for fig in ("fig_reconstructions.png", "fig_joint_trajectories.png", "fig_timing_errors.png",
+    # the timing figure shows the errors of matched hits: there is one when any method matched a beat
+    matched = any(v.get("timing_errors_ms") for v in methods.values())
+    assert (out / "fig_timing_errors.png").is_file() == matched
+    for fig in ("fig_reconstructions.png", "fig_joint_trajectories.png",
                 "fig_lstm_vs_bilstm.png", "fig_reconstruction_matrix.png", "fig_retrieval.png",
                 "fig_closed_loop_roll.png"):
         assert (out / fig).read_bytes()[:4] == b"\x89PNG", fig
         assert f"({fig})" in report
     assert not list(out.rglob("*.partial"))
     text = evaluate.headline(result)
-    assert "closed loop audio -> motion" in text and "reconstruction" in text
+    assert "audio -> learned_motion" in text and "audio -> perception_planner" in text and "reconstruction" in text
 
 
 def test_without_the_nodes_the_closed_loop_is_skipped_and_the_rest_written(checkpoints, bag_dir: Path,

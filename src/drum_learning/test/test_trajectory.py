@@ -123,3 +123,30 @@ def test_message_round_trip(desc: Description) -> None:
     back = T.trajectory_from_msg(msg)
     np.testing.assert_allclose(back.time_from_start_s, traj.time_from_start_s, atol=1e-9)
     np.testing.assert_allclose(back.positions, traj.positions)
+
+
+def test_the_conversion_passes_a_feasible_motion_at_its_rate_unchanged(desc: Description) -> None:
+    from drum_learning.closed_loop import CONVERSION
+    t = np.arange(0, 3.0, 1.0 / CONVERSION.rate_hz)
+    w1 = ARM_JOINTS.index("right_w1")
+    q = np.tile(desc.limits.ready, (t.size, 1))
+    # strokes of the right wrist at 4 per second, from rest: within its velocity and acceleration limits
+    q[:, w1] += 0.08 * np.sin(np.pi * 4 * t) ** 2 * np.minimum(t / 0.5, 1.0) ** 3
+    traj = T.make_trajectory(t, q, desc.limits, CONVERSION)
+    assert T.check_trajectory(traj, desc.limits) == []
+    assert np.abs(traj.positions - q).max() < 1e-9
+
+
+def test_an_infeasible_bump_is_followed_without_ringing(desc: Description) -> None:
+    """A 0.1 rad step up and back on right_s1, far faster than its acceleration limit allows: the limiter lags, but
+    overshoots neither the bump nor the rest pose by more than 1% of the bump, and is back on the input, at rest,
+    soon after it (the clipping limiter it replaced rang at +-0.3 rad for the whole trial)."""
+    t = np.arange(0, 6.0, 0.01)
+    s1 = ARM_JOINTS.index("right_s1")
+    q = np.tile(desc.limits.ready, (t.size, 1))
+    q[(t > 1.0) & (t < 1.3), s1] += 0.1
+    traj = T.make_trajectory(t, q, desc.limits, T.TrajectoryOptions(smoothing_s=0.0, blend_s=0.0))
+    y = traj.positions[:, s1] - desc.limits.ready[s1]
+    assert y.max() <= 0.1 + 1e-3 and y.min() >= -1e-3
+    settled = traj.time_from_start_s > 2.5
+    assert np.abs(y[settled]).max() < 1e-9

@@ -12,8 +12,15 @@ Methods (`METHODS`):
               of the same input modality), overlap-added;
 - planner_tactile:    "the planner as a decoder": beats read off the network's tactile output (contact per drum,
               impact speed), written as a tab that the KDL planner plays;
-- planner_kinematics: the same with beats read off the stick-tip heights that the generated joints imply (FK).
+- planner_kinematics: the same with beats read off the stick-tip heights that the generated joints imply (FK);
+- stroke_library: the beats read off the network's tactile output (as planner_tactile) played by the stroke library
+              learned from the training recordings (motion.stroke_library), not by the planner.
 The decoders' thresholds and time offsets are calibrated on training trials (no simulator needed).
+
+By role (evaluate reports them side by side, never as a "best of"): LEARNED_METHODS make the motion with models
+learned from the recorded bags only (nothing of drum_motion runs; their motion reaches the simulator through
+CONVERSION or, for the paper's network, the same steps with its lag and smoothing); PERCEPTION_PLANNER methods
+give the network's decoded beats to drum_motion's planner.
 """
 from __future__ import annotations
 
@@ -38,7 +45,14 @@ from .random_tabs import stroke_limits
 from .rosworker import find_executable
 from .trajectory import Trajectory, TrajectoryOptions, make_trajectory
 
-METHODS = ("network", "retrieval", "planner_tactile", "planner_kinematics")
+METHODS = ("network", "retrieval", "stroke_library", "planner_tactile", "planner_kinematics")
+LEARNED_METHODS = ("network", "retrieval", "stroke_library")
+PERCEPTION_PLANNER = ("planner_tactile", "planner_kinematics")
+# The fixed conversion of a learned motion (joint angles every 5 ms from the trial start) into the simulator's
+# JointTrajectory: no smoothing, no resampling, no blend (the limiter starts at rest at the ready pose anyway),
+# 10 mrad inside the position limits, the velocity and acceleration limits enforced by the braking limiter of
+# trajectory.limit_rates. A recorded command passes unchanged (conversion_replay measures it in the simulator).
+CONVERSION = TrajectoryOptions(smoothing_s=0.0, rate_hz=200.0, blend_s=0.0, limit_factor=1.0)
 FULL_STRIKE_SPEED = 0.4                            # m/s, drum_motion::kFullStrikeSpeed (an accent)
 TAB_TEMPO, TAB_GRID = 400, 30                      # 5 ms cells: the finest the tab format allows in round numbers
 TRAJECTORY_TRIAL_TOPICS = (TOPIC_JOINT_STATES, TOPIC_HITS, TOPIC_TRIAL_DONE)   # no /drum/score without a planner
@@ -773,6 +787,19 @@ def _requeue(name: str, by_name: Mapping[str, SimJob], attempts: Dict[str, int],
 def limits_ok(traj: Trajectory, desc: Description) -> List[str]:
     from .trajectory import check_trajectory
     return check_trajectory(traj, desc.limits)
+
+
+def events_of(beats: Beats) -> List[Any]:
+    """Decoded beats as the stroke library's events (the decoder's confidence decides between two too close)."""
+    from .motion.stroke_library import Event
+    return [Event(float(t), str(d), float(v), float(c))
+            for t, d, v, c in zip(beats.time_s, beats.drum, beats.velocity, beats.priority())]
+
+
+def learned_trajectory(time_s: np.ndarray, joints: np.ndarray, joint_names: Sequence[str], desc: Description,
+                       duration_s: float) -> Trajectory:
+    """A learned motion through CONVERSION, resampled at its rate when it comes at another."""
+    return motion_to_trajectory(joints, time_s, joint_names, desc, CONVERSION, duration_s)
 
 
 def motion_to_trajectory(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,

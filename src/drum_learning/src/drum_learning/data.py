@@ -11,6 +11,8 @@ H hits, B beats, L samples; times in ns of sim time, sample indices counted from
     image (N,S,S,3) uint8 RGB | frame_stamp_ns (N,) | frame_bound_ns (N+1,)
     audio_logmel (N,M,C) float32 dB | audio_samples (L,) float32 | audio_sample_bound (N+1,) int64
     joint_position (N,J) float64 rad | contact_count (N,D) int32 | impact_speed (N,D) float32 max m/s
+    command_position (K,J) float64 rad: the joint trajectory the simulator was sent (/drum_sim/joint_trajectory,
+        linearly interpolated between its points) every COMMAND_PERIOD_S from the trial start; (0,J) if none
     hit_stamp_ns, hit_frame, hit_drum (index into drums), hit_stick (0 left, 1 right), hit_speed (H,), hit_position (H,3)
     beat_stamp_ns, beat_drum, beat_stick, beat_velocity (B,) | drums (D,) str | joints (J,) str
     meta_json: title, bag, key, sample_rate, trial start/end, feature config, cache format
@@ -37,7 +39,8 @@ from .config import FeatureConfig, to_dict
 
 log = logging.getLogger(__name__)
 
-CACHE_FORMAT = 1
+CACHE_FORMAT = 2
+COMMAND_PERIOD_S = 0.005   # the planner's own sample period: its points are at most this far apart
 STICKS = ("left", "right")
 
 
@@ -61,6 +64,7 @@ class Trial:
     audio_samples: np.ndarray
     audio_sample_bound: np.ndarray
     joint_position: np.ndarray
+    command_position: np.ndarray
     contact_count: np.ndarray
     impact_speed: np.ndarray
     hit_stamp_ns: np.ndarray
@@ -75,7 +79,7 @@ class Trial:
     beat_velocity: np.ndarray
 
     ARRAYS = ("image", "frame_stamp_ns", "frame_bound_ns", "audio_logmel", "audio_samples", "audio_sample_bound",
-              "joint_position", "contact_count", "impact_speed", "hit_stamp_ns", "hit_frame", "hit_drum", "hit_stick",
+              "joint_position", "command_position", "contact_count", "impact_speed", "hit_stamp_ns", "hit_frame", "hit_drum", "hit_stick",
               "hit_speed", "hit_position", "beat_stamp_ns", "beat_drum", "beat_stick", "beat_velocity")
 
     @property
@@ -197,13 +201,31 @@ def make_trial(s: TrialStreams, fc: FeatureConfig, key: str = "") -> Trial:
         trial_start_ns=start, trial_end_ns=end, drums=tuple(fc.drums), joints=tuple(fc.joints), features=fc,
         image=resize_frames(s.images.frames[in_trial], fc.image_size), frame_stamp_ns=stamps, frame_bound_ns=bounds,
         audio_logmel=logmel, audio_samples=audio.astype(np.float32), audio_sample_bound=sample_bound,
-        joint_position=joints, contact_count=contact, impact_speed=speed,
-        hit_stamp_ns=hit_stamp, hit_frame=hit_frame.astype(np.int64), hit_drum=hit_drum,
+        joint_position=joints, command_position=command_positions(s, fc.joints, start, end),
+        contact_count=contact, impact_speed=speed, hit_stamp_ns=hit_stamp, hit_frame=hit_frame.astype(np.int64), hit_drum=hit_drum,
         hit_stick=_codes(s.path, h.hit_stick[keep], STICKS, "hits by stick(s)").astype(np.int8),
         hit_speed=h.hit_speed[keep], hit_position=h.hit_position[keep],
         beat_stamp_ns=sc.beat_stamp_ns, beat_drum=_codes(s.path, sc.beat_drum, fc.drums, "beats on drum(s)"),
         beat_stick=_codes(s.path, sc.beat_stick, STICKS, "beats by stick(s)").astype(np.int8),
         beat_velocity=sc.beat_velocity)
+
+
+def command_positions(s: TrialStreams, joints: Sequence[str], start_ns: int, end_ns: int) -> np.ndarray:
+    """The last trajectory command of the trial as joint angles every COMMAND_PERIOD_S from its start (a point's
+    time is the header stamp, or the trial start when the stamp is 0 = 'now', plus its time_from_start); the first
+    and last points are held outside the command."""
+    commands = [c for c in s.trajectories if c.positions.size]
+    if not commands:
+        return np.zeros((0, len(joints)))
+    c = commands[-1]
+    missing = [j for j in joints if j not in c.joint_names]
+    if missing:
+        raise BagError(s.path, f"{bagreader.TOPIC_TRAJECTORY} lacks joint(s) {', '.join(missing)}")
+    stamp = c.stamp_ns if c.stamp_ns > 0 else start_ns
+    t = (stamp - start_ns + c.time_from_start_ns).astype(np.float64) / NS
+    grid = np.arange(0.0, (end_ns - start_ns) / NS + 1e-9, COMMAND_PERIOD_S)
+    cols = [list(c.joint_names).index(j) for j in joints]
+    return np.stack([np.interp(grid, t, c.positions[:, k]) for k in cols], axis=1)
 
 
 # ---------------------------------------------------------------- the cache

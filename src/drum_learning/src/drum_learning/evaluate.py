@@ -39,6 +39,7 @@ from .bagreader import ARM_JOINTS, NS, BagError
 from .checkpoint import CheckpointError
 from .closed_loop import Beats, ClosedLoopError, DecoderParams, Query, SimJob, SimResult
 from .kinematics import Description, DescriptionError
+from .motion.stroke_library import StrokeLibrary, StrokeLibraryError
 from .trajectory import TrajectoryOptions
 
 log = logging.getLogger("drum_learning.evaluate")
@@ -71,6 +72,7 @@ class EvalOptions:
     progress: bool = True
     smoothing_s: float = 0.02
     video: bool = False                # one closed-loop trial as OUT/closed_loop_<trial>.mp4 (bag_to_video)
+    validation_tabs: int = 4           # validation trials played in the closed loop to choose each role's method
 
 
 # ---------------------------------------------------------------- the simulator and tools, replaceable in tests
@@ -154,6 +156,7 @@ class Held:
     loaded: inference.LoadedModel
     train: List[data.Trial]
     test: List[data.Trial]
+    val: List[data.Trial] = field(default_factory=list)
 
 
 def load_models_and_trials(opts: EvalOptions) -> Tuple[List[Held], List[data.Trial]]:
@@ -175,7 +178,7 @@ def load_models_and_trials(opts: EvalOptions) -> Tuple[List[Held], List[data.Tri
                                   f"{[str(d) for d in opts.data]}")
         if not train:
             raise EvaluationError(f"{path}: none of its training tabs has a trial in {[str(d) for d in opts.data]}")
-        held.append(Held(label, loaded, train, test))
+        held.append(Held(label, loaded, train, test, loaded.split.select(loaded_trials.trials, "val")))
         if not all_trials:
             all_trials = loaded_trials.trials
     return held, all_trials
@@ -250,7 +253,7 @@ def calibrate(h: Held, desc: Description, modalities: Sequence[str], methods: Se
         recs = [(inference.encode_trial(h.loaded, t, (m,)), t) for t in trials]
         refs = [Beats.from_trial(t) for t in trials]
         times = [(t.frame_stamp_ns - t.trial_start_ns) / NS for t in trials]
-        if "planner_tactile" in methods and "tactile" in h.loaded.modalities:
+        if {"planner_tactile", "stroke_library"} & set(methods) and "tactile" in h.loaded.modalities:
             cases = [((r.tactile, tt), ref) for (r, _), tt, ref in zip(recs, times, refs)]
             cal.tactile[key], cal.fit_f1[f"{key}/tactile"] = cl.calibrate(
                 lambda x, p: cl.beats_from_tactile(x[0], x[1], drums, stick_of, p), cases, TACTILE_THRESHOLDS)
@@ -262,24 +265,10 @@ def calibrate(h: Held, desc: Description, modalities: Sequence[str], methods: Se
 
 
 def build_cases(held: Held, opts: EvalOptions, tools: Tools, work: Path, sources: Dict[str, str]) -> List[Case]:
-    cases: List[Case] = []
-    seen = set()
-    for trial in held.test:
-        if trial.title in seen:
-            continue
-        seen.add(trial.title)
-        if opts.max_heldout_tabs and len(seen) > opts.max_heldout_tabs:
-            break
-        name = f"heldout_{safe_name(trial.title)}"
-        duration = (trial.trial_end_ns - trial.trial_start_ns) / NS
-        source = sources.get(Path(trial.bag).name, "")
-        if source and Path(source).is_file():
-            tab = Path(source)
-        else:   # a generated tab: written back from the trial's score
-            tab = work / "tabs" / f"{name}.tab"
-            write_atomic(tab, cl.tab_from_beats(Beats.from_trial(trial), trial.title, duration))
-        oracle = cl.score_beats(Beats.from_trial(trial), Beats.hits_of_trial(trial))
-        cases.append(Case(name, trial.title, "heldout", tab, duration, video_trial=trial, oracle=oracle))
+    """The closed loop's tabs: held-out trials (kind heldout), validation trials (kind validation: they choose
+    the method of each role), and the --tabs files (kind unseen)."""
+    cases = recorded_cases(held.test, "heldout", opts.max_heldout_tabs, work, sources)
+    cases += recorded_cases(held.val, "validation", opts.validation_tabs, work, sources)
     for tab in opts.tabs:
         cases.append(Case(f"unseen_{safe_name(Path(tab).stem)}", Path(tab).stem, "unseen", Path(tab), 0.0))
     for c in cases:
@@ -289,6 +278,29 @@ def build_cases(held: Held, opts: EvalOptions, tools: Tools, work: Path, sources
             samples, rate = c.audio
             c.duration_s = max(float(c.reference.time_s.max()) + 0.5 if len(c.reference) else 0.0,
                                len(samples) / rate - 1.0)
+    return cases
+
+
+def recorded_cases(trials: Sequence[data.Trial], kind: str, max_tabs: int, work: Path,
+                   sources: Dict[str, str]) -> List[Case]:
+    cases: List[Case] = []
+    seen = set()
+    for trial in trials:
+        if trial.title in seen:
+            continue
+        seen.add(trial.title)
+        if max_tabs and len(seen) > max_tabs:
+            break
+        name = f"{kind}_{safe_name(trial.title)}"
+        duration = (trial.trial_end_ns - trial.trial_start_ns) / NS
+        source = sources.get(Path(trial.bag).name, "")
+        if source and Path(source).is_file():
+            tab = Path(source)
+        else:   # a generated tab: written back from the trial's score
+            tab = work / "tabs" / f"{name}.tab"
+            write_atomic(tab, cl.tab_from_beats(Beats.from_trial(trial), trial.title, duration))
+        oracle = cl.score_beats(Beats.from_trial(trial), Beats.hits_of_trial(trial))
+        cases.append(Case(name, trial.title, kind, tab, duration, video_trial=trial, oracle=oracle))
     return cases
 
 
@@ -329,7 +341,8 @@ class Planned:
 
 def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOptions, desc: Description,
                  cals: Dict[str, Calibration], banks: Dict[str, cl.RetrievalBank], tools: Tools, work: Path,
-                 noise_rms: float = 0.0) -> Tuple[List[Planned], List[Dict[str, str]]]:
+                 noise_rms: float = 0.0, libraries: Optional[Dict[str, StrokeLibrary]] = None
+                 ) -> Tuple[List[Planned], List[Dict[str, str]]]:
     planned: List[Planned] = []
     failed: List[Dict[str, str]] = []
     stick_of = {d.code: d.stick for d in desc.kit.drums}
@@ -349,7 +362,8 @@ def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOption
                     name = f"{c.name}__{input_name}__{h.label}__{method}"
                     base = dict(case=c.name, input=input_name, model=h.label, method=method, frame_time_s=q.time_s)
                     try:
-                        p = _plan_one(method, name, c, q, rec, h, key, cal, banks, desc, stick_of, opts, tools, work)
+                        p = _plan_one(method, name, c, q, rec, h, key, cal, banks, desc, stick_of, opts, tools, work,
+                                      (libraries or {}).get(h.label))
                     except (ClosedLoopError, ValueError) as err:
                         failed.append(dict(name=name, **{k: v for k, v in base.items() if k != "frame_time_s"},
                                            reason=str(err)))
@@ -363,8 +377,16 @@ def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOption
 
 def _plan_one(method: str, name: str, c: Case, q: Query, rec: inference.Reconstruction, h: Held, key: str,
               cal: Calibration, banks: Dict[str, cl.RetrievalBank], desc: Description, stick_of: Dict[str, str],
-              opts: EvalOptions, tools: Tools, work: Path):
+              opts: EvalOptions, tools: Tools, work: Path, library: Optional[StrokeLibrary] = None):
     names = h.loaded.config.features.joints
+    if method == "stroke_library":
+        if library is None or rec.tactile is None or key not in cal.tactile:
+            return None
+        decoded = cl.beats_from_tactile(rec.tactile, q.time_s, h.loaded.config.features.drums, library.stick_of,
+                                        cal.tactile[key])
+        time_s, joints = library.generate(cl.events_of(decoded), c.duration_s)
+        traj = cl.learned_trajectory(time_s, joints, library.joint_names, desc, c.duration_s)
+        return SimJob(name, "trajectory", trajectory=traj), None, decoded, f"{len(decoded)} decoded beat(s)"
     if method == "network":
         options = TrajectoryOptions(shift_s=cal.lag_s.get(key, 0.0), smoothing_s=opts.smoothing_s)
         traj = cl.motion_to_trajectory(rec.joints, q.time_s, names, desc, options, c.duration_s)
@@ -393,6 +415,27 @@ def _plan_one(method: str, name: str, c: Case, q: Query, rec: inference.Reconstr
     raise ValueError(f"unknown method {method!r} (known: {', '.join(cl.METHODS)})")
 
 
+ROLES = {"learned_motion": cl.LEARNED_METHODS, "perception_planner": cl.PERCEPTION_PLANNER}
+
+
+def role_row(methods: Dict[str, Any], names: Sequence[str]) -> Dict[str, Any]:
+    """A role's row: of the methods ("model/method") whose method is one of `names`, the one with the highest
+    onset F1@50ms on the validation trials (ties: the earlier in `names`, then by model); without validation
+    trials, the first that ran in that order. Its held-out and unseen figures are reported, never chosen on."""
+    candidates = [m for m in methods if m.split("/")[-1] in names]
+    if not candidates:
+        return {"method": None}
+    order = {n: i for i, n in enumerate(names)}
+    validated = [m for m in candidates if methods[m].get("validation", {}).get("beats")]
+    if validated:
+        chosen = max(validated, key=lambda m: (methods[m]["validation"]["onset_f1_50ms"], -order[m.split("/")[-1]]))
+        how = "validation"
+    else:
+        chosen = min(candidates, key=lambda m: (order[m.split("/")[-1]], m))
+        how = "first of the role (no validation trial)"
+    return {"method": chosen, "chosen_by": how, **{k: v for k, v in methods[chosen].items() if k != "timing_errors_ms"}}
+
+
 def score_closed_loop(cases: Sequence[Case], planned: Sequence[Planned], results: Dict[str, SimResult],
                       failed: Sequence[Dict[str, str]]) -> Dict[str, Any]:
     by_case = {c.name: c for c in cases}
@@ -405,7 +448,7 @@ def score_closed_loop(cases: Sequence[Case], planned: Sequence[Planned], results
             s = cl.score_beats(c.reference, r.hits)
         else:   # a trial that did not run scores as one that struck nothing
             s = cl.score_beats(c.reference, Beats.empty())
-        groups.setdefault((p.input, f"{p.model}/{p.method}", c.kind), []).append(s)
+        groups.setdefault((p.input, f"{p.model}/{p.method}" if p.model else p.method, c.kind), []).append(s)
         per_trial.append(dict(name=p.job.name, case=c.name, title=c.title, kind=c.kind, input=p.input, model=p.model,
                               method=p.method, ok=bool(r is not None and r.ok),
                               message="" if r is None else r.message, note=p.note,
@@ -418,25 +461,27 @@ def score_closed_loop(cases: Sequence[Case], planned: Sequence[Planned], results
                               model=f["model"], method=f["method"], ok=False, message=f["reason"], note="",
                               wall_s=0.0, **s.to_dict()))
     out: Dict[str, Any] = {}
-    for input_name in INPUT_MODALITIES:
+    kinds = {"heldout": "heldout", "unseen": "unseen_tabs", "validation": "validation"}
+    for input_name in list(INPUT_MODALITIES) + ["recorded"]:
         methods: Dict[str, Any] = {}
         for (inp, method, kind), scores in sorted(groups.items()):
             if inp != input_name:
                 continue
             entry = methods.setdefault(method, {})
-            entry["heldout" if kind == "heldout" else "unseen_tabs"] = metrics.pool_onsets(scores).to_dict()
+            entry[kinds[kind]] = metrics.pool_onsets(scores).to_dict()
             entry.setdefault("timing_errors_ms", [])
             if kind == "heldout":
                 entry["timing_errors_ms"] = metrics.pool_onsets(scores).timing_errors_ms
-        best = max(methods, key=lambda m: methods[m].get("heldout", methods[m].get("unseen_tabs", {}))
-                   .get("onset_f1_50ms", -1.0), default=None)
-        section: Dict[str, Any] = {"methods": methods, "best_method": best}
-        if best is not None:
-            top = methods[best].get("heldout") or methods[best].get("unseen_tabs")
-            section.update({k: top[k] for k in ("onset_f1_50ms", "onset_f1_20ms", "right_drum_accuracy",
+        if input_name == "recorded":
+            if "conversion_replay" in methods:
+                out["conversion_replay"] = methods["conversion_replay"]
+            continue
+        section: Dict[str, Any] = {"methods": methods}
+        for role, names in ROLES.items():
+            section[role] = role_row(methods, names)
+        top = section["learned_motion"].get("heldout") or section["learned_motion"].get("unseen_tabs") or {}
+        section.update({k: top.get(k) for k in ("onset_f1_50ms", "onset_f1_20ms", "right_drum_accuracy",
                                                 "mean_timing_error_ms", "beats", "hits")})
-        else:
-            section.update(onset_f1_50ms=None, onset_f1_20ms=None)
         out[input_name] = section
     oracle = [c.oracle for c in cases if c.oracle is not None]
     out["oracle_planner"] = {
@@ -458,6 +503,7 @@ class Prepared:
     proxy: DecoderParams            # the kinematic decoder as a stand-in simulator (calibrated on recorded joints)
     proxy_fit_f1: float
     noise_rms: float
+    libraries: Dict[str, StrokeLibrary] = field(default_factory=dict)   # model label -> from its training trials
 
 
 def modalities_of(h: Held, held: Sequence[Held]) -> List[str]:
@@ -478,7 +524,16 @@ def prepare(held: List[Held], opts: EvalOptions) -> Prepared:
     cases = [(cl.strike_profile(t.joint_position, (t.frame_stamp_ns - t.trial_start_ns) / NS, names, desc),
               Beats.from_trial(t)) for t in trials]
     proxy, proxy_f1 = cl.calibrate(cl.strikes, cases, PROXY_THRESHOLDS_M)
-    return Prepared(desc, cals, banks, proxy, proxy_f1, cl.noise_floor_rms(trials))
+    libraries = {}
+    if "stroke_library" in opts.methods:
+        try:
+            for h in held:
+                libraries[h.label] = StrokeLibrary.fit(h.train, data.COMMAND_PERIOD_S)
+            libraries[primary.label].save(opts.out / "stroke_library.npz")
+        except StrokeLibraryError as err:
+            log.warning("no stroke library: %s", err)
+            libraries = {}
+    return Prepared(desc, cals, banks, proxy, proxy_f1, cl.noise_floor_rms(trials), libraries)
 
 
 PROXY_THRESHOLDS_M = (0.0, 0.005, 0.01, 0.02, 0.03)
@@ -546,7 +601,9 @@ def run_closed_loop(held: List[Held], opts: EvalOptions, tools: Tools, sources: 
     record_unseen_videos(cases, primary, opts, tools, work)
     log.info("closed loop: the training recordings' noise floor (%.2g RMS) is added under the desired audio",
              prep.noise_rms)
-    planned, failed = plan_motions(cases, held, opts, prep.desc, prep.cals, prep.banks, tools, work, prep.noise_rms)
+    planned, failed = plan_motions(cases, held, opts, prep.desc, prep.cals, prep.banks, tools, work, prep.noise_rms,
+                                   prep.libraries)
+    planned += conversion_replays(cases, prep.desc)
     log.info("closed loop: %d simulator trial(s) to run, %d method(s) gave no motion", len(planned), len(failed))
     filmed = pick_trial_to_film(planned) if opts.video else None
     if filmed is not None:
@@ -557,6 +614,21 @@ def run_closed_loop(held: List[Held], opts: EvalOptions, tools: Tools, sources: 
         scores["trial_video"] = film_trial(filmed, results.get(filmed.job.name), opts, tools, work)
     material = {"cases": cases, "planned": planned, "results": results}
     return scores, material
+
+
+def conversion_replays(cases: Sequence[Case], desc: Description) -> List[Planned]:
+    """Each held-out recording's own command, sampled as a learned motion is (every data.COMMAND_PERIOD_S) and
+    put through the same conversion (closed_loop.CONVERSION): what the conversion keeps of a motion that drums."""
+    planned = []
+    for c in cases:
+        trial = c.video_trial
+        if c.kind != "heldout" or trial is None or not trial.command_position.size:
+            continue
+        t = np.arange(len(trial.command_position)) * data.COMMAND_PERIOD_S
+        traj = cl.learned_trajectory(t, trial.command_position, trial.joints, desc, c.duration_s)
+        planned.append(Planned(SimJob(f"{c.name}__recorded__conversion_replay", "trajectory", trajectory=traj),
+                               c.name, "recorded", "", "conversion_replay"))
+    return planned
 
 
 def pick_trial_to_film(planned: Sequence[Planned]) -> Optional[Planned]:

@@ -159,12 +159,15 @@ def fig_timing_errors(out: Path, result: Dict[str, Any]) -> Optional[str]:
     cl = result.get("closed_loop", {})
     methods = cl.get("audio", {}).get("methods", {})
     series = {m: v.get("timing_errors_ms", []) for m, v in methods.items() if v.get("timing_errors_ms")}
+    replay = cl.get("conversion_replay", {}).get("timing_errors_ms")
+    if replay:
+        series["recorded command (conversion replay)"] = replay
     if not series:
         return None
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 3.6))
     bins = np.arange(-50, 52.5, 2.5)
-    best = cl["audio"].get("best_method")
+    best = cl["audio"].get("learned_motion", {}).get("method")
     for i, (m, e) in enumerate(sorted(series.items())):
         ax.hist(e, bins=bins, histtype="stepfilled" if m == best else "step", alpha=0.35 if m == best else 1.0,
                 color=f"C{i}", lw=1.5, label=f"{m} (n={len(e)}, mean |e| {np.mean(np.abs(e)):.1f} ms)")
@@ -348,9 +351,14 @@ def closed_loop_rows(result: Dict[str, Any]) -> List[List[str]]:
     cl = result.get("closed_loop", {})
     rows = []
     for input_name in ("audio", "video"):
-        for method, v in sorted(cl.get(input_name, {}).get("methods", {}).items()):
-            best = "**" if method == cl[input_name].get("best_method") else ""
-            rows.append([f"{best}{input_name} → {method}{best}"] + _cl_cells(v.get("heldout"), v.get("unseen_tabs")))
+        section = cl.get(input_name, {})
+        roles = {section.get(r, {}).get("method"): r for r in ROLE_NAMES}
+        for method, v in sorted(section.get("methods", {}).items()):
+            role = f" [{roles[method]}]" if method in roles else ""
+            rows.append([f"{input_name} → {method}{role}"] + _cl_cells(v.get("heldout"), v.get("unseen_tabs")))
+    replay = cl.get("conversion_replay", {})
+    if replay:
+        rows.append(["recorded command → conversion (reference)"] + _cl_cells(replay.get("heldout"), None))
     oracle = cl.get("oracle_planner", {})
     if oracle:
         rows.append(["planner playing the tab (reference)"] + _cl_cells(
@@ -383,6 +391,28 @@ def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     return "\n".join(lines)
 
 
+ROLE_NAMES = ("learned_motion", "perception_planner")
+
+
+def role_lines(cl: Dict[str, Any], bold: str = "") -> List[str]:
+    """One line per input and role: the method chosen on validation trials and its figures."""
+    lines = []
+    for input_name in ("audio", "video"):
+        for role in ROLE_NAMES:
+            r = cl.get(input_name, {}).get(role, {})
+            if not r.get("method"):
+                continue
+            h, u = r.get("heldout", {}), r.get("unseen_tabs", {})
+            lines.append(f"{input_name} → {role} (`{r['method']}`, chosen by {r.get('chosen_by')}): F1@50ms held-out "
+                         f"{bold}{_f(h.get('onset_f1_50ms'))}{bold}, unseen tabs {bold}{_f(u.get('onset_f1_50ms'))}{bold}; "
+                         f"F1@20ms {_f(h.get('onset_f1_20ms'))} / {_f(u.get('onset_f1_20ms'))}")
+    replay = cl.get("conversion_replay", {}).get("heldout")
+    if replay:
+        lines.append(f"recorded commands through the conversion: F1@50ms {_f(replay.get('onset_f1_50ms'))}, mean "
+                     f"|error| {_f(replay.get('mean_timing_error_ms'), 2)} ms")
+    return lines
+
+
 CL_HEADER = ["closed loop", "F1@50ms", "F1@20ms", "right drum", "mean abs err (ms)", "beats/hits",
              "unseen F1@50ms", "unseen F1@20ms"]
 
@@ -395,10 +425,7 @@ def headline_table(result: Dict[str, Any]) -> str:
     if "skipped" in cl:
         lines.append(f"closed loop: skipped ({cl['skipped']})")
     else:
-        lines.append(f"closed loop audio -> motion: onset F1@50ms {_f(a.get('onset_f1_50ms'))}, "
-                     f"F1@20ms {_f(a.get('onset_f1_20ms'))} (best: {a.get('best_method')})")
-        lines.append(f"closed loop video -> motion: onset F1@50ms {_f(v.get('onset_f1_50ms'))}, "
-                     f"F1@20ms {_f(v.get('onset_f1_20ms'))} (best: {v.get('best_method')})")
+        lines += [line.replace("`", "").replace("→", "->") for line in role_lines(cl)]
         lines.append("")
         lines += _plain_table(CL_HEADER, closed_loop_rows(result))
     if decoding_rows(result):
@@ -458,16 +485,15 @@ def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) ->
         md += [f"The closed loop was not run: {cl['skipped']}.", ""]
     else:
         a, v = cl.get("audio", {}), cl.get("video", {})
-        md += [f"- **audio → motion → simulator**: onset F1 at 50 ms **{_f(a.get('onset_f1_50ms'))}**, at 20 ms "
-               f"{_f(a.get('onset_f1_20ms'))}, right drum {_f(a.get('right_drum_accuracy'))}, mean timing error "
-               f"{_f(a.get('mean_timing_error_ms'), 1)} ms (best method: `{a.get('best_method')}`, held-out tabs)",
-               f"- **video → motion → simulator**: onset F1 at 50 ms **{_f(v.get('onset_f1_50ms'))}**, at 20 ms "
-               f"{_f(v.get('onset_f1_20ms'))} (best method: `{v.get('best_method')}`)", ""]
+        md += [f"- {line}" for line in role_lines(cl, "**")] + [""]
         md += ["Held-out tabs of the dataset (the first five columns) and tabs never trained on (`--tabs`, the last "
-               "two); the best method on the held-out tabs in bold.", "",
+               "two). Each role's method (in brackets) is chosen on validation trials, never on these.", "",
                markdown_table(CL_HEADER, closed_loop_rows(result)), ""]
         md += ["Methods: `network` the generated joint angles (smoothed, shifted by the network's lag, limited); "
                "`retrieval` the recorded joints of the nearest training windows in the learned space; "
+               "`stroke_library` the beats decoded from the network's tactile output, played by the stroke library "
+               "learned from the training recordings (their commands between consecutive hits, time-warped; "
+               "nothing of the planner runs); "
                "`planner_tactile` / `planner_kinematics` beats decoded from the network's tactile output / from the "
                "stick-tip heights of its generated joints, played by the KDL planner. A trial that could not be "
                "planned or run counts as one without hits.", ""]

@@ -5,11 +5,12 @@
     msg = to_joint_trajectory_msg(traj)      # trajectory_msgs/JointTrajectory, header.stamp 0 = now
 
 The steps, in order: move the motion `shift_s` earlier (the network's lag: a causal LSTM hears a hit only
-after the stroke that made it); smooth it (Gaussian, `smoothing_s`); resample it at `rate_hz`; blend it in from
+after the stroke that made it); smooth it (Gaussian, `smoothing_s`); resample it at `rate_hz` (a cubic spline,
+none when it comes at that rate); blend it in from
 the ready pose (and back to it at the end) with a smoothstep; keep it `margin_rad` inside the position limits;
 then bound velocity and acceleration (a forward and a backward limiter averaged, so no lag, then one forward
-pass from rest at the ready pose that guarantees the bounds; each limiter also brakes in time for a position
-limit). Velocities and accelerations per point are the central differences of the positions, as the
+pass from rest at the ready pose that guarantees the bounds; each limiter brakes in time for a position limit
+and closes a gap to its target no faster than it can stop there, so an infeasible input does not ring). Velocities and accelerations per point are the central differences of the positions, as the
 simulator's quintic Hermite interpolation wants them.
 """
 from __future__ import annotations
@@ -74,7 +75,10 @@ def limit_forward(x: np.ndarray, dt: float, v_max: np.ndarray, a_max: np.ndarray
                   lower: Optional[np.ndarray] = None, upper: Optional[np.ndarray] = None) -> np.ndarray:
     """Follows x (P, J) as closely as each step allows: |step| <= v_max dt, |change of step| <= a_max dt^2, and
     (with lower/upper) never so fast towards a bound that it could not stop before it. Starts at y0 (default
-    x[0]) moving at v0 (default 0). Always within the rate bounds; lags behind fast changes."""
+    x[0]) moving at v0 (default 0). Where it has fallen behind, it closes the gap no faster than it can brake
+    to the target's own pace by the time it gets there, so it never overshoots and rings; a target within the
+    bounds that it has caught up with is followed exactly. Always within the rate bounds; lags behind fast
+    changes."""
     y = np.empty_like(x)
     y[0] = x[0] if y0 is None else y0
     step = np.zeros(x.shape[1]) if v0 is None else v0 * dt
@@ -85,7 +89,11 @@ def limit_forward(x: np.ndarray, dt: float, v_max: np.ndarray, a_max: np.ndarray
         if bounded:
             hi = np.maximum(np.minimum(hi, braking_step(upper - y[k - 1], dv)), lo)
             lo = np.minimum(np.maximum(lo, -braking_step(y[k - 1] - lower, dv)), hi)
-        step = np.clip(x[k] - y[k - 1], lo, hi)
+        gap = x[k] - y[k - 1]
+        pace = x[k] - x[k - 1]
+        closing = gap - pace     # what is left to close once the step has kept the target's pace
+        wanted = pace + np.sign(closing) * np.minimum(np.abs(closing), braking_step(np.abs(closing), dv))
+        step = np.clip(wanted, lo, hi)
         y[k] = y[k - 1] + step
     return y
 
@@ -105,6 +113,18 @@ def derivatives(t: np.ndarray, q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         return np.zeros_like(q), np.zeros_like(q)
     v = np.gradient(q, t, axis=0)
     return v, np.gradient(v, t, axis=0)
+
+
+def resample(grid: np.ndarray, t: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """q (N, J) at times t onto grid: unchanged where t is the grid, else a cubic spline with zero end slopes
+    (linear interpolation would put a corner, an acceleration spike, at every input frame); outside t the first
+    and last poses are held."""
+    if t.size == grid.size and np.allclose(t, grid, atol=1e-9):
+        return q.copy()
+    if t.size < 4:
+        return np.stack([np.interp(grid, t, q[:, j]) for j in range(q.shape[1])], axis=1)
+    from scipy.interpolate import CubicSpline
+    return CubicSpline(t, q, axis=0, bc_type="clamped")(np.clip(grid, t[0], t[-1]))
 
 
 def make_trajectory(time_s: np.ndarray, positions: np.ndarray, limits: JointLimits,
@@ -127,8 +147,7 @@ def make_trajectory(time_s: np.ndarray, positions: np.ndarray, limits: JointLimi
     grid = np.arange(0.0, end + 0.5 * dt, dt)
     frame_dt = float(np.median(np.diff(t)))
     q = gaussian_smooth(q, options.smoothing_s / frame_dt)
-    # before the first generated frame (after a shift earlier) the motion holds its first pose
-    q = np.stack([np.interp(grid, t, q[:, j]) for j in range(q.shape[1])], axis=1)
+    q = resample(grid, t, q)
     if options.blend_s > 0:
         w_in = smoothstep(grid / options.blend_s)
         w_out = smoothstep((grid[-1] - grid) / options.blend_s)

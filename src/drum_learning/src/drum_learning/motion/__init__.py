@@ -1,0 +1,1 @@
+"""Motion made from what the recordings show: models that turn desired events into joint angles."""
