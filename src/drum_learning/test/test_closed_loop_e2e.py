@@ -137,7 +137,8 @@ def test_evaluate_closes_the_loop(bag_dir: Path, work: Path) -> None:
     c = m["closed_loop"]
     assert "skipped" not in c
     assert c["oracle_planner"]["unseen_tabs"]["onset_f1_20ms"] == 1.0        # the planner plays short.tab
-    assert {t["input"] for t in c["trials"]} == {"audio", "video"}
+    assert {t["input"] for t in c["trials"]} == {"audio", "video", "recorded"}   # recorded: the conversion replay
+    assert c["conversion_replay"]["heldout"]["beats"] > 0
     assert all(t["ok"] or t["message"] for t in c["trials"])
     ran = [t for t in c["trials"] if t["ok"]]
     assert ran and {t["method"] for t in ran} >= {"network", "retrieval"}

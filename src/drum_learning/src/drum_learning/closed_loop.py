@@ -365,12 +365,15 @@ def beats_from_tactile(tactile: np.ndarray, t: np.ndarray, drums: Sequence[str],
                        params: DecoderParams, min_gap_s: float = 0.08) -> Beats:
     """Beats from the network's tactile output (N, 2D): a hit per local maximum of a drum's contact level above
     the threshold, at the contact-weighted time of its frame and neighbours, as loud as its impact speed. A stick
-    strikes one drum at a time: of peaks of one stick closer than min_gap_s, only the highest is kept."""
+    strikes one drum at a time: of peaks of one stick closer than min_gap_s, only the highest is kept. A drum
+    that stick_of gives no stick (one the stroke library never saw struck) is not decoded."""
     d = len(drums)
     dt = float(np.median(np.diff(t)))
     gap = max(1, int(round(min_gap_s / dt)))
     candidates = []     # (level, time, drum, stick, velocity)
     for i, drum in enumerate(drums):
+        if drum not in stick_of:
+            continue
         contact, speed = tactile[:, i], tactile[:, d + i]
         for k in _peaks(contact, params.threshold, gap):
             candidates.append((float(contact[k]), _centroid_time(contact, t, k) + params.offset_s, drum,
