@@ -40,6 +40,7 @@ import numpy as np
 
 from . import data, inference, metrics
 from .bagreader import ARM_JOINTS, NS, TOPIC_HITS, TOPIC_JOINT_STATES, TOPIC_TRIAL_DONE, BagError, read_bag
+from .data import FULL_STRIKE_SPEED
 from .kinematics import Description
 from .random_tabs import stroke_limits
 from .rosworker import find_executable
@@ -53,7 +54,6 @@ PERCEPTION_PLANNER = ("planner_tactile", "planner_kinematics")
 # 10 mrad inside the position limits, the velocity and acceleration limits enforced by the braking limiter of
 # trajectory.limit_rates. A recorded command passes unchanged (conversion_replay measures it in the simulator).
 CONVERSION = TrajectoryOptions(smoothing_s=0.0, rate_hz=200.0, blend_s=0.0, limit_factor=1.0)
-FULL_STRIKE_SPEED = 0.4                            # m/s, drum_motion::kFullStrikeSpeed (an accent)
 TAB_TEMPO, TAB_GRID = 400, 30                      # 5 ms cells: the finest the tab format allows in round numbers
 TRAJECTORY_TRIAL_TOPICS = (TOPIC_JOINT_STATES, TOPIC_HITS, TOPIC_TRIAL_DONE)   # no /drum/score without a planner
 NODES = (("drum_sim_ode", "drum_sim"), ("drum_sim_ode", "trial_recorder"), ("drum_motion", "drum_planner"),

@@ -42,6 +42,7 @@ log = logging.getLogger(__name__)
 CACHE_FORMAT = 2
 COMMAND_PERIOD_S = 0.005   # the planner's own sample period: its points are at most this far apart
 STICKS = ("left", "right")
+FULL_STRIKE_SPEED = 0.4   # m/s, drum_motion::kFullStrikeSpeed (an accent): a hit's loudness is its speed over this
 
 
 # ---------------------------------------------------------------- the trial
@@ -79,7 +80,8 @@ class Trial:
     beat_velocity: np.ndarray
 
     ARRAYS = ("image", "frame_stamp_ns", "frame_bound_ns", "audio_logmel", "audio_samples", "audio_sample_bound",
-              "joint_position", "command_position", "contact_count", "impact_speed", "hit_stamp_ns", "hit_frame", "hit_drum", "hit_stick",
+              "joint_position", "command_position", "contact_count", "impact_speed", "hit_stamp_ns", "hit_frame",
+              "hit_drum", "hit_stick",
               "hit_speed", "hit_position", "beat_stamp_ns", "beat_drum", "beat_stick", "beat_velocity")
 
     @property
@@ -202,7 +204,8 @@ def make_trial(s: TrialStreams, fc: FeatureConfig, key: str = "") -> Trial:
         image=resize_frames(s.images.frames[in_trial], fc.image_size), frame_stamp_ns=stamps, frame_bound_ns=bounds,
         audio_logmel=logmel, audio_samples=audio.astype(np.float32), audio_sample_bound=sample_bound,
         joint_position=joints, command_position=command_positions(s, fc.joints, start, end),
-        contact_count=contact, impact_speed=speed, hit_stamp_ns=hit_stamp, hit_frame=hit_frame.astype(np.int64), hit_drum=hit_drum,
+        contact_count=contact, impact_speed=speed, hit_stamp_ns=hit_stamp, hit_frame=hit_frame.astype(np.int64),
+        hit_drum=hit_drum,
         hit_stick=_codes(s.path, h.hit_stick[keep], STICKS, "hits by stick(s)").astype(np.int8),
         hit_speed=h.hit_speed[keep], hit_position=h.hit_position[keep],
         beat_stamp_ns=sc.beat_stamp_ns, beat_drum=_codes(s.path, sc.beat_drum, fc.drums, "beats on drum(s)"),

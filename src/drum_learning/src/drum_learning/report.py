@@ -421,7 +421,6 @@ def headline_table(result: Dict[str, Any]) -> str:
     """The plain-text table printed at the end of a run."""
     cl = result.get("closed_loop", {})
     lines = ["", "drum_learning evaluation: headline", ""]
-    a, v = cl.get("audio", {}), cl.get("video", {})
     if "skipped" in cl:
         lines.append(f"closed loop: skipped ({cl['skipped']})")
     else:
@@ -484,7 +483,6 @@ def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) ->
     if "skipped" in cl:
         md += [f"The closed loop was not run: {cl['skipped']}.", ""]
     else:
-        a, v = cl.get("audio", {}), cl.get("video", {})
         md += [f"- {line}" for line in role_lines(cl, "**")] + [""]
         md += ["Held-out tabs of the dataset (the first five columns) and tabs never trained on (`--tabs`, the last "
                "two). Each role's method (in brackets) is chosen on validation trials, never on these.", "",

@@ -10,7 +10,8 @@ none when it comes at that rate); blend it in from
 the ready pose (and back to it at the end) with a smoothstep; keep it `margin_rad` inside the position limits;
 then bound velocity and acceleration (a forward and a backward limiter averaged, so no lag, then one forward
 pass from rest at the ready pose that guarantees the bounds; each limiter brakes in time for a position limit
-and closes a gap to its target no faster than it can stop there, so an infeasible input does not ring). Velocities and accelerations per point are the central differences of the positions, as the
+and closes a gap to its target no faster than it can stop there, so an infeasible input does not ring).
+Velocities and accelerations per point are the central differences of the positions, as the
 simulator's quintic Hermite interpolation wants them.
 """
 from __future__ import annotations

@@ -29,12 +29,13 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-FULL_STRIKE_SPEED = 0.4          # m/s: loudness 1 (an accent), as drum_synth hears it
+from ..data import FULL_STRIKE_SPEED, STICKS
+from ..trajectory import smoothstep
+
 LOG_INTERVAL_SCALE = 0.05        # nearest stroke: a 5% longer interval weighs as much as ...
 LOUDNESS_SCALE = 0.3             # ... 0.3 of loudness (a mark apart) of either hit
 THINNING_MARGIN = 0.9            # events closer than this share of the shortest recorded interval are thinned
 LIBRARY_FORMAT = 1
-STICKS = ("left", "right")
 
 
 class StrokeLibraryError(ValueError):
@@ -123,11 +124,6 @@ def warp(q: np.ndarray, length: int) -> np.ndarray:
     u_from = np.linspace(0.0, 1.0, len(q))
     u_to = np.linspace(0.0, 1.0, max(length, 2))
     return np.stack([np.interp(u_to, u_from, q[:, j]) for j in range(q.shape[1])], axis=1)
-
-
-def smoothstep(u: np.ndarray) -> np.ndarray:
-    u = np.clip(u, 0.0, 1.0)
-    return u ** 3 * (10 - 15 * u + 6 * u ** 2)
 
 
 def thin(events: Sequence[Event], shortest_s: Dict[str, float]) -> List[Event]:
