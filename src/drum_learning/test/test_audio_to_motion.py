@@ -69,3 +69,22 @@ def test_planner_method_writes_a_tab_of_the_decoded_beats(loaded) -> None:
     assert len({len(r) for r in rows}) == 1
     with pytest.raises(ValueError, match="no beat decoded"):
         tab_for_audio(loaded, samples, 44100, threshold=1e9)
+
+
+def test_desired_audio_becomes_learned_motion_by_the_stroke_library(loaded) -> None:
+    from test_stroke_library import TRAINING
+
+    from drum_learning.audio_to_motion import METHODS, learned_motion_for_audio
+    from drum_learning.closed_loop import DecoderParams
+    from drum_learning.motion.stroke_library import StrokeLibrary
+    assert METHODS[0] == "stroke_library"               # the node's default
+    library = StrokeLibrary.fit(TRAINING, 0.005)
+    synth = SyntheticTrial(duration_s=2.0, hits=((0.5, "SD", 2.0), (1.2, "HH", 1.5)))
+    samples = audio_signal(synth, int(2.5 * 44100))
+    limits = Description.find(library.joint_names).limits
+    beats, traj = learned_motion_for_audio(loaded, library, samples, 44100, limits, DecoderParams(0.0))
+    assert len(beats) > 0 and set(beats.drum) <= {"SD", "HH"}     # only drums the library saw struck
+    assert traj.joint_names == tuple(library.joint_names) and check_trajectory(traj, limits) == []
+    assert traj.time_from_start_s[-1] == pytest.approx(2.5, abs=0.01)
+    with pytest.raises(ValueError, match="no beat decoded"):
+        learned_motion_for_audio(loaded, library, samples, 44100, limits, DecoderParams(1e9))

@@ -70,7 +70,7 @@ def test_a_recorded_command_through_the_conversion_strikes_what_it_struck(planne
     trial = data.load_trial(planner_trial.bag)
     t = np.arange(len(trial.command_position)) * data.COMMAND_PERIOD_S
     desc = Description.find(ARM_JOINTS)
-    traj = cl.learned_trajectory(t, trial.command_position, trial.joints, desc, t[-1])
+    traj = cl.learned_trajectory(t, trial.command_position, trial.joints, desc.limits, t[-1])
     assert check_trajectory(traj, desc.limits) == []
     result = cl.run_jobs([cl.SimJob("conversion", "trajectory", trajectory=traj)], work, workers=1,
                          progress=False)["conversion"]
@@ -89,7 +89,7 @@ def test_a_stroke_library_learned_from_one_recording_drums_new_beat_times(planne
     later = cl.Beats(reference.time_s + 0.06, reference.drum, reference.stick, reference.velocity)
     duration = float(later.time_s.max()) + 1.0
     t, q = library.generate(cl.events_of(later), duration)
-    traj = cl.learned_trajectory(t, q, library.joint_names, Description.find(ARM_JOINTS), duration)
+    traj = cl.learned_trajectory(t, q, library.joint_names, Description.find(ARM_JOINTS).limits, duration)
     result = cl.run_jobs([cl.SimJob("library", "trajectory", trajectory=traj)], work, workers=1,
                          progress=False)["library"]
     score = cl.score_beats(later, result.hits)
@@ -104,7 +104,7 @@ def test_audio_to_motion_to_hits(bag_dir: Path, work: Path) -> None:
     samples, rate = cl.synth_score(TAB, work / "short.wav")
     reference = cl.tab_beats(TAB)
     duration = float(reference.time_s.max()) + 0.5
-    query = cl.query_from_audio("short", samples, rate, loaded, duration)
+    query = cl.query_from_audio("short", samples, rate, loaded.config.features, duration)
     rec = cl.generate(loaded, query)
     desc = Description.find(ARM_JOINTS)
     traj = cl.motion_to_trajectory(rec.joints, query.time_s, loaded.config.features.joints, desc, TrajectoryOptions(),
@@ -132,7 +132,7 @@ def test_evaluate_closes_the_loop(bag_dir: Path, work: Path) -> None:
                               "threads": 1, "progress": False, "epochs": 1, "tactile": True, "test_tabs": ["Fill C"],
                               "val_tabs": ["Rock B"]}))
     opts = evaluate.EvalOptions(checkpoint=out / train.LAST, data=[bag_dir], out=work / "eval", tabs=[TAB],
-                                cache_dir=work / "cache", jobs=2, progress=False, max_heldout_tabs=1)
+                                cache_dir=work / "cache", jobs=2, progress=False, max_heldout_tabs=1, family_tabs=1)
     m = evaluate.evaluate(opts)
     c = m["closed_loop"]
     assert "skipped" not in c
@@ -143,3 +143,36 @@ def test_evaluate_closes_the_loop(bag_dir: Path, work: Path) -> None:
     ran = [t for t in c["trials"] if t["ok"]]
     assert ran and {t["method"] for t in ran} >= {"network", "retrieval"}
     assert c["audio"]["onset_f1_50ms"] is not None and (work / "eval" / "report.md").is_file()
+    assert c["oracle_planner"]["held_out_family"]["beats"] > 0               # a long-family tab, drawn and played
+
+
+def test_a_tiny_event_network_and_stroke_library_drum_desired_audio(planner_trial: cl.SimResult, work: Path) -> None:
+    """Learned motion end to end: an audio event network trained on the planner's one recording, given the tab's
+    desired audio (synth_score, not the recording), decodes beats that the stroke library of that recording plays
+    in the simulator; nothing of the planner runs at inference."""
+    from drum_learning import data, train_events
+    from drum_learning.motion.stroke_library import StrokeLibrary
+    from drum_learning.nets.event_net import load_event_model
+    out = work / "events_audio.pt"
+    net = train_events.EventNetConfig(modality="audio", channels=(8, 16), features=16, hidden=16, window=32, stride=4,
+                                      epochs=12, lr=5e-3)
+    train_events.train_events(train_events.EventTrainOptions([Path(planner_trial.bag)], out, net, work / "cache",
+                                                             threads=1, progress=False))
+    model = load_event_model(out)
+    trial = data.load_trial(planner_trial.bag, work / "cache", model.features)
+    library = StrokeLibrary.fit([trial], data.COMMAND_PERIOD_S)
+    t = (trial.frame_stamp_ns - trial.trial_start_ns) / 1e9
+    stick_of = {d.code: d.stick for d in Description.find(ARM_JOINTS).kit.drums}
+    params, _ = cl.calibrate(lambda x, p: cl.beats_from_tactile(x, t, model.drums, stick_of, p),
+                             [(model.tactile_of_trial(trial), cl.Beats.from_trial(trial))], (0.3, 0.5, 0.7))
+    samples, rate = cl.synth_score(TAB, work / "desired.wav")
+    reference = cl.tab_beats(TAB)
+    duration = float(reference.time_s.max()) + 0.5
+    tactile, time_s = cl.tactile_for_audio(model, samples, rate, duration, cl.noise_floor_rms([trial]))
+    decoded, traj = cl.library_motion(tactile, time_s, model.drums, library, params,
+                                      Description.find(ARM_JOINTS).limits, duration)
+    result = cl.run_jobs([cl.SimJob("learned", "trajectory", trajectory=traj)], work, workers=1,
+                         progress=False)["learned"]
+    assert result.ok, result.message
+    score = cl.score_beats(reference, result.hits)
+    assert score.onset_f1_50ms >= 0.8 and score.right_drum_accuracy == 1.0, (score, decoded)

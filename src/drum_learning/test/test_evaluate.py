@@ -16,7 +16,7 @@ from drum_learning.random_tabs import generator
 
 from conftest import TINY
 from drum_learning import closed_loop as cl
-from drum_learning import data, evaluate, train
+from drum_learning import data, evaluate, train, train_events
 from drum_learning.closed_loop import Beats, SimJob, SimResult
 from drum_learning.config import build_config
 
@@ -32,8 +32,16 @@ def tiny_model(bags: Path, out: Path, **kw) -> Path:
 @pytest.fixture(scope="module")
 def checkpoints(bag_dir: Path, tmp_path_factory) -> Dict[str, Path]:
     root = tmp_path_factory.mktemp("eval_models")
-    return {"lstm": tiny_model(bag_dir, root / "lstm", epochs=4, tactile=True),
-            "bilstm": tiny_model(bag_dir, root / "bilstm", epochs=2, tactile=True, bidirectional=True)}
+    models = {"lstm": tiny_model(bag_dir, root / "lstm", epochs=4, tactile=True),
+              "bilstm": tiny_model(bag_dir, root / "bilstm", epochs=2, tactile=True, bidirectional=True)}
+    for modality in ("image", "audio"):      # event networks on the LSTM's split
+        net = train_events.EventNetConfig(modality=modality, channels=(4,), features=6, hidden=6, window=8, stride=4,
+                                          epochs=1)
+        models[f"events_{modality}"] = root / f"events_{modality}.pt"
+        train_events.train_events(train_events.EventTrainOptions(
+            [bag_dir], models[f"events_{modality}"], net, root / "cache", split_of=models["lstm"], image_size=16,
+            threads=1, progress=False))
+    return models
 
 
 def parse_tab(text: str) -> Beats:
@@ -62,6 +70,7 @@ class FakeTools(evaluate.Tools):
         self.jobs_seen: List[SimJob] = []
         self.references: Dict[str, Beats] = {}
         self.filmed: List[tuple] = []
+        self.family_seeds: List[int] = []
 
     def missing(self):
         return []
@@ -95,6 +104,10 @@ class FakeTools(evaluate.Tools):
                                         bag=str(self.recording) if j.keep_bag else "")
         return out
 
+    def family_tab(self, seed):
+        self.family_seeds.append(seed)
+        return cl.tab_from_beats(Beats.from_rows([(0.4, "SD", "right", 0.7), (0.5, "HH", "left", 0.7)]), "family", 1.0)
+
     def bag_to_video(self, bag, mp4, desired_wav):
         self.filmed.append((Path(bag), Path(mp4), Path(desired_wav)))
         Path(mp4).write_bytes(b"an mp4")
@@ -108,11 +121,12 @@ def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path
     unseen.write_text(cl.tab_from_beats(Beats.from_rows([(0.3, "SD", "right", 0.7), (0.6, "HH", "left", 1.0)]),
                                         "Never seen", 1.0))
     rock_b = data.load_trial(good_bags["Rock B"], None, loaded.config.features)
-    tools = FakeTools({"heldout_Fill_C": fill_c, "validation_Rock_B": rock_b, "never_seen": fill_c},
-                      recording=good_bags["Rock A"])
+    tools = FakeTools({"heldout_Fill_C": fill_c, "validation_Rock_B": rock_b, "never_seen": fill_c,
+                       "family_00": rock_b}, recording=good_bags["Rock A"])
     opts = evaluate.EvalOptions(checkpoint=checkpoints["lstm"], data=[bag_dir], out=tmp_path / "eval",
                                 bilstm_checkpoint=checkpoints["bilstm"], cache_dir=tmp_path / "cache", jobs=1,
-                                progress=False, threads=1, tabs=[unseen], video=True)
+                                progress=False, threads=1, tabs=[unseen], video=True, family_tabs=1,
+                                events=[checkpoints["events_image"], checkpoints["events_audio"]])
     result = evaluate.evaluate(opts, tools)
     out = tmp_path / "eval"
     # one closed-loop trial filmed: the first network motion from audio, its bag kept, its desired audio beside it
@@ -132,12 +146,23 @@ def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path
     assert e["vs_nn"] == pytest.approx(e["mse"] / e["nn_baseline"])
     assert m["retrieval"]["audio->image"]["R@1"] <= m["retrieval"]["audio->image"]["R@5"] <= 1.0
     assert set(m["by_model"]) == {"lstm", "bilstm"}
-    # every method ran, from audio for both networks and from video for the first, on held-out, validation and
-    # unseen tabs; each role's method is the one of its methods best on the validation tab
+    # from audio, the learned methods of both networks and the planner ones of the last; from video, the first
+    # network's own motion beside the image event network; on held-out, validation, unseen and family tabs; each
+    # role's method is the one of its methods best on the validation tab
     methods = m["closed_loop"]["audio"]["methods"]
-    assert {"lstm/network", "lstm/retrieval", "lstm/stroke_library", "lstm/planner_kinematics",
-            "bilstm/network"} <= set(methods)
-    assert all({"heldout", "validation", "unseen_tabs"} <= set(v) for v in methods.values())
+    assert {f"{n}/{k}" for n in ("lstm", "bilstm") for k in ("network", "retrieval", "stroke_library")} | \
+        {"bilstm/planner_tactile", "bilstm/planner_kinematics"} <= set(methods)
+    assert not {"lstm/planner_tactile", "lstm/planner_kinematics"} & set(methods)
+    assert {k for k in m["closed_loop"]["video"]["methods"] if k.startswith("lstm/")} == {"lstm/network",
+                                                                                          "lstm/retrieval"}
+    assert all({"heldout", "validation", "unseen_tabs", "held_out_family"} <= set(v) for v in methods.values())
+    # the event networks: audio ones play from the desired audio, image ones from the (64x64 here 16x16) video
+    assert {"events_audio/stroke_library", "events_audio/planner_tactile"} <= set(methods)
+    assert {"events_image/stroke_library", "events_image/planner_tactile"} <= set(m["closed_loop"]["video"]["methods"])
+    assert m["models"]["events_image"]["image_size"] == 16 and m["models"]["events_image"]["kind"] == "event_net"
+    assert "events_image/planner_tactile (decoded beats)" in m["decoding"]
+    assert "events_image" in m["closed_loop"]["calibration"]["events"]
+    assert len(tools.family_seeds) == 1
     for input_name in ("audio", "video"):
         section = m["closed_loop"][input_name]
         for role, names in evaluate.ROLES.items():
@@ -158,7 +183,8 @@ def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path
     assert m["closed_loop"]["oracle_planner"]["heldout"]["onset_f1_50ms"] == 1.0
     assert m["closed_loop"]["oracle_planner"]["unseen_tabs"]["onset_f1_50ms"] == 1.0
     assert "unseen_tabs" in m["closed_loop"]["video"]["methods"]["lstm/network"]   # its recording gave the video
-    assert {c["kind"] for c in m["closed_loop"]["cases"]} == {"heldout", "validation", "unseen"}
+    assert {c["kind"] for c in m["closed_loop"]["cases"]} == {"heldout", "validation", "unseen", "family"}
+    assert m["closed_loop"]["oracle_planner"]["held_out_family"]["onset_f1_50ms"] == 1.0
     report = (out / "report.md").read_text()
     assert "## Headline" in report and "## Reconstruction" in report and "LSTM vs BiLSTM" in report
     video = m["closed_loop"]["trial_video"]

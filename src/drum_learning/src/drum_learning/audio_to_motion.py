@@ -1,14 +1,20 @@
 """The online node: the drumming motion for a desired audio file, sent to a running simulator.
 
-    rosrun drum_learning audio_to_motion _wav:=FILE _checkpoint:=F [_shift:=0.04] [_smoothing:=0.02]
-        [_noise:=0.003] [_wait:=true] [_timeout:=120] [_save:=trajectory.npz]
+    rosrun drum_learning audio_to_motion _wav:=FILE _checkpoint:=results/demo/event_net_audio.pt
+        [_library:=results/demo/stroke_library.npz] [_threshold:=0.35] [_offset:=0.0] [_noise:=0.003]
+        [_wait:=true] [_timeout:=120] [_save:=trajectory.npz]
+    rosrun drum_learning audio_to_motion _wav:=FILE _checkpoint:=F _method:=network [_shift:=0.04] [_smoothing:=0.02]
     rosrun drum_learning audio_to_motion _wav:=FILE _checkpoint:=F _method:=planner_tactile [_threshold:=0.3]
 
-Reads the WAV (mono or mixed down; sample 0 = the start of the motion), runs the network on its audio alone
-(inference.joint_trajectory_from_audio), turns the generated joint angles into a trajectory within the
-limits the running system uses (robot_description, joint_limits and ready_pose from the parameter server, or
-drum_description's files when they are not set), and publishes it on /drum_sim/joint_trajectory once the
-simulator subscribes. With _wait (default true) it waits for /drum_sim/trial_done and logs the trial. `_shift`
+Reads the WAV (mono or mixed down; sample 0 = the start of the motion). By default (_method:=stroke_library) it
+plays learned motion: the contacts an audio event network (train_events) or a tactile autoencoder reads off the
+audio are decoded to beats (_threshold, _offset: closed_loop.calibration.events or .tactile in metrics.json) and
+played by the stroke library learned from the training recordings (_library, by default stroke_library.npz beside
+the checkpoint); nothing of the planner runs. With _method:=network it runs the autoencoder on the audio alone
+(inference.joint_trajectory_from_audio) and sends the generated joint angles. Either way the motion becomes a
+trajectory within the limits the running system uses (robot_description, joint_limits and ready_pose from the
+parameter server, or drum_description's files when they are not set), published on /drum_sim/joint_trajectory once
+the simulator subscribes. With _wait (default true) it waits for /drum_sim/trial_done and logs the trial. `_shift`
 (s) plays the motion earlier by the network's lag: evaluate.sh reports the calibrated value as
 closed_loop.calibration.lag_ms. `_noise` (RMS) is white noise added under the audio, the floor the training
 recordings had (drum_synth's noise_level, 0.003 by default; evaluate.sh reports the dataset's as
@@ -22,13 +28,16 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Optional, Sequence
+from typing import Any, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import inference
 from .kinematics import Description, JointLimits, Robot, joint_limits_from
 from .trajectory import Trajectory, TrajectoryOptions, check_trajectory, make_trajectory
+
+
+METHODS = ("stroke_library", "network", "planner_tactile")   # the first is the default
 
 
 @dataclass
@@ -49,6 +58,26 @@ def trajectory_for_audio(loaded: inference.LoadedModel, samples: np.ndarray, sam
         raise ValueError(f"{samples.size} samples: too short for two frames")
     plan = inference.joint_trajectory_from_audio(loaded, with_noise_floor(samples, noise_rms, seed), sample_rate)
     return make_trajectory(plan.time_from_start_s, plan.positions, limits, options, plan.joint_names)
+
+
+def learned_motion_for_audio(model: Any, library: Any, samples: np.ndarray, sample_rate: int, limits: JointLimits,
+                             params: Any, noise_rms: float = 0.0, seed: int = 0) -> Tuple[Any, Trajectory]:
+    """(decoded beats, trajectory): desired audio -> contacts (an event network or a tactile autoencoder) -> beats
+    -> the stroke library's motion through the conversion (closed_loop.library_motion)."""
+    from .closed_loop import library_motion, tactile_for_audio
+    duration = samples.size / sample_rate
+    tactile, t = tactile_for_audio(model, samples, sample_rate, duration, noise_rms, seed)
+    drums = model.drums if hasattr(model, "drums") else model.config.features.drums
+    beats, traj = library_motion(tactile, t, drums, library, params, limits.subset(library.joint_names), duration)
+    if not len(beats):
+        raise ValueError(f"no contact level reaches the threshold {params.threshold}: no beat decoded")
+    return beats, traj
+
+
+def load_any_model(checkpoint: Path) -> Any:
+    """An event network (nets.event_net) or an autoencoder, whichever the checkpoint holds."""
+    from .nets.event_net import is_event_checkpoint, load_event_model
+    return load_event_model(checkpoint) if is_event_checkpoint(checkpoint) else inference.load_model(checkpoint)
 
 
 def tab_for_audio(loaded: inference.LoadedModel, samples: np.ndarray, sample_rate: int, threshold: float,
@@ -95,9 +124,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if not wav or not checkpoint:
         rospy.logfatal("audio_to_motion: set _wav:=FILE.wav and _checkpoint:=CHECKPOINT.pt")
         return 2
-    method = rospy.get_param("~method", "network")
-    if method not in ("network", "planner_tactile"):
-        rospy.logfatal(f"audio_to_motion: _method:={method} is not network or planner_tactile")
+    method = rospy.get_param("~method", "stroke_library")
+    if method not in METHODS:
+        rospy.logfatal(f"audio_to_motion: _method:={method} is not one of {', '.join(METHODS)}")
         return 2
     options = TrajectoryOptions(shift_s=float(rospy.get_param("~shift", 0.0)),
                                 smoothing_s=float(rospy.get_param("~smoothing", 0.02)),
@@ -106,12 +135,24 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     done: list = []
     rospy.Subscriber("/drum_sim/trial_done", TrialDone, done.append, queue_size=1)
     try:
-        loaded = inference.load_model(checkpoint)
         samples, rate = read_wav(Path(wav))
-        if method == "planner_tactile":
+        if method == "stroke_library":
+            from .closed_loop import DecoderParams
+            from .motion.stroke_library import StrokeLibrary
+            model = load_any_model(Path(checkpoint))
+            library = StrokeLibrary.load(Path(rospy.get_param("~library", str(Path(checkpoint).parent /
+                                                                             "stroke_library.npz"))))
+            names = tuple(library.joint_names)
+            limits = limits_from_parameters(rospy.get_param, names) or Description.find(names).limits
+            params = DecoderParams(float(rospy.get_param("~threshold", 0.35)), float(rospy.get_param("~offset", 0.0)))
+            beats, traj = learned_motion_for_audio(model, library, samples, rate, limits, params, noise)
+            rospy.loginfo("audio_to_motion: %d beat(s) decoded; the stroke library plays them", len(beats))
+        elif method == "planner_tactile":
+            loaded = inference.load_model(checkpoint)
             text = tab_for_audio(loaded, samples, rate, float(rospy.get_param("~threshold", 0.3)),
                                  float(rospy.get_param("~offset", 0.0)), noise)
         else:
+            loaded = inference.load_model(checkpoint)
             names = tuple(loaded.config.features.joints)
             limits = limits_from_parameters(rospy.get_param, names) or Description.find(names).limits
             traj = trajectory_for_audio(loaded, samples, rate, limits, options, noise)

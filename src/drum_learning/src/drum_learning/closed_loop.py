@@ -40,8 +40,9 @@ import numpy as np
 
 from . import data, inference, metrics
 from .bagreader import ARM_JOINTS, NS, TOPIC_HITS, TOPIC_JOINT_STATES, TOPIC_TRIAL_DONE, BagError, read_bag
+from .config import FeatureConfig
 from .data import FULL_STRIKE_SPEED
-from .kinematics import Description
+from .kinematics import Description, JointLimits
 from .random_tabs import stroke_limits
 from .rosworker import find_executable
 from .trajectory import Trajectory, TrajectoryOptions, make_trajectory
@@ -500,13 +501,30 @@ def with_noise_floor(samples: np.ndarray, rms: float, seed: int = 0) -> np.ndarr
     return np.clip(samples + noise, -1.0, 1.0).astype(np.float32)
 
 
-def query_from_audio(name: str, samples: np.ndarray, rate: int, loaded: inference.LoadedModel,
+def query_from_audio(name: str, samples: np.ndarray, rate: int, features: FeatureConfig,
                      duration_s: float, noise_rms: float = 0.0, seed: int = 0) -> Query:
-    """Frames of desired audio from sample 0 (the trial start), with the training noise floor added."""
-    frames = inference.audio_frames(with_noise_floor(samples, noise_rms, seed), rate, loaded.config.features)
+    """Frames of desired audio from sample 0 (the trial start), as `features` cut them (a network's), with the
+    training noise floor added."""
+    frames = inference.audio_frames(with_noise_floor(samples, noise_rms, seed), rate, features)
     t = (frames.frame_stamp_ns - frames.frame_stamp_ns[0]) / NS
     keep = t <= duration_s + 1e-9
     return Query(name, "audio", frames.logmel[keep], t[keep], duration_s)
+
+
+def tactile_for_audio(model: Any, samples: np.ndarray, rate: int, duration_s: float, noise_rms: float = 0.0,
+                      seed: int = 0) -> Tuple[np.ndarray, np.ndarray]:
+    """(tactile (N, 2D), frame times) for desired audio, from an audio event network (nets.event_net.EventModel)
+    or from an autoencoder trained with the tactile modality (inference.LoadedModel)."""
+    from .nets.event_net import EventModel
+    if isinstance(model, EventModel):
+        if model.modality != "audio":
+            raise ValueError(f"an event network of {model.modality}, not of audio")
+        q = query_from_audio("audio", samples, rate, model.features, duration_s, noise_rms, seed)
+        return model.tactile(q.signal), q.time_s
+    if "tactile" not in model.modalities:
+        raise ValueError("this network was trained without the tactile modality: no contacts to decode")
+    q = query_from_audio("audio", samples, rate, model.config.features, duration_s, noise_rms, seed)
+    return generate(model, q).tactile, q.time_s
 
 
 def query_from_trial(name: str, trial: data.Trial, modality: str) -> Query:
@@ -799,17 +817,31 @@ def events_of(beats: Beats) -> List[Any]:
             for t, d, v, c in zip(beats.time_s, beats.drum, beats.velocity, beats.priority())]
 
 
-def learned_trajectory(time_s: np.ndarray, joints: np.ndarray, joint_names: Sequence[str], desc: Description,
+def learned_trajectory(time_s: np.ndarray, joints: np.ndarray, joint_names: Sequence[str], limits: JointLimits,
                        duration_s: float) -> Trajectory:
     """A learned motion through CONVERSION, resampled at its rate when it comes at another."""
-    return motion_to_trajectory(joints, time_s, joint_names, desc, CONVERSION, duration_s)
+    return _lasting(joints, time_s, joint_names, limits, CONVERSION, duration_s)
+
+
+def library_motion(tactile: np.ndarray, time_s: np.ndarray, drums: Sequence[str], library: Any,
+                   params: DecoderParams, limits: JointLimits, duration_s: float) -> Tuple[Beats, Trajectory]:
+    """Learned motion from a tactile output (N, 2D) at frame times: its decoded beats, played by the stroke library
+    (motion.stroke_library) and put through CONVERSION; nothing of the planner runs."""
+    decoded = beats_from_tactile(tactile, time_s, drums, library.stick_of, params)
+    t, q = library.generate(events_of(decoded), duration_s)
+    return decoded, learned_trajectory(t, q, library.joint_names, limits, duration_s)
 
 
 def motion_to_trajectory(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
                          options: TrajectoryOptions, duration_s: float) -> Trajectory:
     """Generated joint angles into a trajectory that lasts the trial (the last pose is held to duration_s)."""
-    if t[-1] < duration_s - 1e-9:
+    return _lasting(joints, t, joint_names, desc.limits, options, duration_s)
+
+
+def _lasting(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], limits: JointLimits,
+             options: TrajectoryOptions, duration_s: float) -> Trajectory:
+    if t[-1] < duration_s - 1e-9:     # the last pose is held to the end of the trial
         extra = np.arange(t[-1] + (t[1] - t[0]), duration_s + 1e-9, t[1] - t[0])
         t = np.concatenate([t, extra])
         joints = np.concatenate([joints, np.repeat(joints[-1:], extra.size, axis=0)])
-    return make_trajectory(t, joints, desc.limits, options, joint_names)
+    return make_trajectory(t, joints, limits, options, joint_names)

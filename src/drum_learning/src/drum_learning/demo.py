@@ -6,7 +6,8 @@ closed loop, and the report, all under one folder, on a 2-core CPU in about a qu
 Stages (each resumable: a rerun skips what is complete):
 1. dataset:  scripts/generate_dataset.sh --out OUT/dataset --trials N -j J --seed S   (generated tabs only)
 2. training: the LSTM and the BiLSTM side by side (one core each; tactile as a 4th modality), each for a fixed
-             number of epochs (same seed, same networks) -> OUT/model.pt, OUT/model_bilstm.pt
+             number of epochs (same seed, same networks) -> OUT/model.pt, OUT/model_bilstm.pt; then the event
+             networks (video at the camera's 64x64, and audio; the autoencoders' split) -> OUT/event_net_<input>.pt
 3. evaluation: drum_learning.evaluate -> OUT/metrics.json, OUT/report.md, OUT/fig_*.png; the --tabs tabs are
              never trained on and only played in the closed loop; one closed-loop trial is filmed
              (OUT/closed_loop_<trial>.mp4, bag_to_video --side-by-side: desired audio left, played audio right)
@@ -24,7 +25,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 log = logging.getLogger("drum_learning.demo")
 
@@ -45,7 +46,11 @@ DEMO_MODEL: Dict[str, Any] = {
 # Epochs: 25-80 s (LSTM) and 35-110 s (BiLSTM) each on one core of this (shared, noisy) machine while the other
 # trains, so 5 and 4 take 3 to 8 minutes; the validation loss still falls at the last epoch.
 DEMO_EPOCHS = {"lstm": 5, "bilstm": 4}
-BUDGET_MIN = {"dataset": 2.0, "train": 8.0, "evaluate": 7.0}
+# The event networks (nets.event_net): video at the camera's own 64x64 (the autoencoder's 24x24 puts a stroke
+# under a pixel), and audio; a few epochs each, both cores.
+EVENT_EPOCHS = {"image": 3, "audio": 3}
+EVENT_STRIDE = 64       # frames between training windows of 64: no overlap, half the cost of 32 per epoch
+BUDGET_MIN = {"dataset": 2.0, "train": 10.0, "evaluate": 7.0}
 
 
 @dataclass
@@ -61,6 +66,7 @@ class DemoOptions:
     dataset: Optional[Path] = None   # an existing dataset instead of stage 1
     closed_loop: bool = True
     model: Optional[Dict[str, Any]] = None   # the training config (default DEMO_MODEL); travels to the trainers
+    event_epochs: Dict[str, int] = field(default_factory=lambda: dict(EVENT_EPOCHS))   # per input modality; 0: none
 
 
 def stage(name: str) -> None:
@@ -132,14 +138,33 @@ def train_model(o: DemoOptions, label: str, bidirectional: bool, dataset: Path, 
     return target
 
 
-def run_evaluation(o: DemoOptions, dataset: Path, lstm: Path, bilstm: Path) -> Dict[str, Any]:
+def train_event_nets(o: DemoOptions, dataset: Path, lstm: Path) -> List[Path]:
+    """The event networks, one after the other on every core, with the LSTM's split (its held-out tabs stay held
+    out); a complete checkpoint is kept (delete it to train again)."""
+    from .nets.event_net import EventNetConfig
+    from .train_events import EventTrainOptions, train_events
+    out: List[Path] = []
+    for modality, epochs in o.event_epochs.items():
+        if epochs < 1:
+            continue
+        target = o.out / f"event_net_{modality}.pt"
+        if not target.is_file():
+            net = EventNetConfig(modality=modality, epochs=epochs, stride=EVENT_STRIDE, seed=o.seed)
+            train_events(EventTrainOptions([dataset], target, net, o.out / "cache", split_of=lstm, jobs=max(1, o.jobs),
+                                           progress=False))
+        out.append(target)
+    return out
+
+
+def run_evaluation(o: DemoOptions, dataset: Path, lstm: Path, bilstm: Path, events: Sequence[Path] = ()
+                   ) -> Dict[str, Any]:
     import glob
 
     from . import evaluate
     tabs = sorted(Path(p) for p in glob.glob(str(o.root / o.tabs))) if o.tabs else []
     opts = evaluate.EvalOptions(checkpoint=lstm, bilstm_checkpoint=bilstm, data=[dataset], out=o.out,
                                 tabs=tabs, cache_dir=o.out / "cache", jobs=o.jobs, max_heldout_tabs=o.heldout_tabs,
-                                seed=o.seed, closed_loop=o.closed_loop, video=True)
+                                seed=o.seed, closed_loop=o.closed_loop, video=True, events=list(events))
     return evaluate.evaluate(opts)
 
 
@@ -156,6 +181,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                    help="epochs of the BiLSTM (default %(default)s)")
     p.add_argument("--tabs", default="tabs/*.tab", help="tabs never trained on, played in the closed loop ('' none)")
     p.add_argument("--heldout-tabs", type=int, default=12, help="closed loop on this many held-out tabs (default %(default)s)")
+    p.add_argument("--event-epochs", type=int, default=EVENT_EPOCHS["image"],
+                   help="epochs of each event network (default %(default)s; 0: none)")
     p.add_argument("--dataset", type=Path, help="use this dataset folder instead of generating one (stage 1)")
     p.add_argument("--no-closed-loop", action="store_true", help="evaluate offline only")
     a = p.parse_args(argv)
@@ -166,7 +193,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if min(a.epochs, a.bilstm_epochs) < 1:
         p.error("--epochs and --bilstm-epochs must be at least 1")
     o = DemoOptions(a.out, a.trials, a.jobs, a.seed, {"lstm": a.epochs, "bilstm": a.bilstm_epochs}, a.tabs, a.heldout_tabs,
-                    dataset=a.dataset, closed_loop=not a.no_closed_loop, model=dict(DEMO_MODEL))
+                    dataset=a.dataset, closed_loop=not a.no_closed_loop, model=dict(DEMO_MODEL),
+                    event_epochs={m: a.event_epochs for m in EVENT_EPOCHS})
     o.out.mkdir(parents=True, exist_ok=True)
     took: Dict[str, float] = {}
     t0 = time.monotonic()
@@ -178,14 +206,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         dataset = run_dataset(o)
     took["dataset"] = time.monotonic() - t0
     stage(f"2/3 training: the LSTM and the BiLSTM side by side (image + audio + joints + tactile), "
-          f"{o.epochs['lstm']} and {o.epochs['bilstm']} epochs")
+          f"{o.epochs['lstm']} and {o.epochs['bilstm']} epochs; then the event networks "
+          f"({', '.join(f'{m} {e}' for m, e in o.event_epochs.items() if e)} epochs)")
     t = time.monotonic()
     lstm, bilstm = train_both(o, dataset)
+    events = train_event_nets(o, dataset, lstm)
     took["train"] = time.monotonic() - t
     stage("3/3 evaluation: reconstruction, retrieval, the closed loop, the report")
     t = time.monotonic()
     try:
-        result = run_evaluation(o, dataset, lstm, bilstm)
+        result = run_evaluation(o, dataset, lstm, bilstm, events)
     except Exception as err:  # the trained networks stay; a rerun only evaluates again
         log.exception("the evaluation failed: %s", err)
         return 1

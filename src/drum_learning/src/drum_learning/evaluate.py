@@ -40,6 +40,7 @@ from .checkpoint import CheckpointError
 from .closed_loop import Beats, ClosedLoopError, DecoderParams, Query, SimJob, SimResult
 from .kinematics import Description, DescriptionError
 from .motion.stroke_library import StrokeLibrary, StrokeLibraryError
+from .nets.event_net import EventModel, EventNetError, load_event_model
 from .trajectory import TrajectoryOptions
 
 log = logging.getLogger("drum_learning.evaluate")
@@ -48,6 +49,8 @@ CALIBRATION_TRIALS = 16
 TACTILE_THRESHOLDS = (0.15, 0.25, 0.35, 0.45, 0.55, 0.65)
 HEIGHT_THRESHOLDS_M = (0.0, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12)
 INPUT_MODALITIES = {"audio": "audio", "video": "image"}
+FAMILY_SCHEME = "long"      # random_tabs.SCHEMES: the held-out family, a kind the default datasets never draw
+KINDS = {"heldout": "heldout", "unseen": "unseen_tabs", "validation": "validation", "family": "held_out_family"}
 
 
 class EvaluationError(Exception):
@@ -73,6 +76,8 @@ class EvalOptions:
     smoothing_s: float = 0.02
     video: bool = False                # one closed-loop trial as OUT/closed_loop_<trial>.mp4 (bag_to_video)
     validation_tabs: int = 4           # validation trials played in the closed loop to choose each role's method
+    events: Sequence[Path] = ()        # event network checkpoints (nets.event_net), each read by its own modality
+    family_tabs: int = 4               # tabs of the held-out family (FAMILY_SCHEME) drawn and played
 
 
 # ---------------------------------------------------------------- the simulator and tools, replaceable in tests
@@ -97,6 +102,11 @@ class Tools:
 
     def run(self, jobs: Sequence[SimJob], out_dir: Path) -> Dict[str, SimResult]:
         return cl.run_jobs(jobs, out_dir, self.jobs, self.seed, progress=self.progress)
+
+    def family_tab(self, seed: int) -> str:
+        """A tab of the held-out family (random_tab's FAMILY_SCHEME), deterministic from the seed."""
+        from .random_tabs import random_tab
+        return random_tab(FAMILY_SCHEME, seed)
 
     def bag_to_video(self, bag: Path, mp4: Path, desired_wav: Path) -> str:
         """The trial's video, the desired audio on the left channel and the played one on the right."""
@@ -184,6 +194,39 @@ def load_models_and_trials(opts: EvalOptions) -> Tuple[List[Held], List[data.Tri
     return held, all_trials
 
 
+@dataclass
+class HeldEvents:
+    """An event network and the trials (read with its own features) it is evaluated on."""
+    label: str                          # events_image | events_audio
+    model: EventModel
+    train: List[data.Trial]
+    test: List[data.Trial]
+
+    @property
+    def input(self) -> str:
+        return "video" if self.model.modality == "image" else "audio"
+
+
+def load_event_models(opts: EvalOptions, primary: Held) -> List[HeldEvents]:
+    """The --events networks; each must hold out every tab the first network holds out (its held-out trials are
+    the closed loop's)."""
+    out: List[HeldEvents] = []
+    for path in opts.events:
+        try:
+            model = load_event_model(path)
+        except EventNetError as err:
+            raise EvaluationError(str(err)) from None
+        leaked = sorted(set(primary.loaded.split.test) & set(model.split.train))
+        if leaked:
+            raise EvaluationError(f"{path}: trained on {len(leaked)} tab(s) that {opts.checkpoint} holds out "
+                                  f"(e.g. {leaked[0]!r}); train it with --split-of {opts.checkpoint}")
+        trials = data.load_trials(opts.data, opts.cache_dir, model.features, progress=opts.progress).trials
+        label = f"events_{model.modality}"
+        out.append(HeldEvents(label, model, model.split.select(trials, "train"),
+                              primary.loaded.split.select(trials, "test")))
+    return out
+
+
 def _is_bidirectional(path: Path) -> bool:
     from .checkpoint import load_checkpoint
     _, tree = load_checkpoint(path)
@@ -266,11 +309,20 @@ def calibrate(h: Held, desc: Description, modalities: Sequence[str], methods: Se
 
 def build_cases(held: Held, opts: EvalOptions, tools: Tools, work: Path, sources: Dict[str, str]) -> List[Case]:
     """The closed loop's tabs: held-out trials (kind heldout), validation trials (kind validation: they choose
-    the method of each role), and the --tabs files (kind unseen)."""
+    the method of each role), the --tabs files (kind unseen), and tabs of the held-out family (kind family)."""
     cases = recorded_cases(held.test, "heldout", opts.max_heldout_tabs, work, sources)
     cases += recorded_cases(held.val, "validation", opts.validation_tabs, work, sources)
     for tab in opts.tabs:
         cases.append(Case(f"unseen_{safe_name(Path(tab).stem)}", Path(tab).stem, "unseen", Path(tab), 0.0))
+    drawn = [t.bag for t in held.train if f"_{FAMILY_SCHEME}_" in Path(t.bag).name]
+    if opts.family_tabs and drawn:
+        raise EvaluationError(f"the training trials hold {len(drawn)} of the held-out family {FAMILY_SCHEME!r} "
+                              f"(e.g. {drawn[0]}): it is not held out; --family-tabs 0, or a dataset without it")
+    for k in range(opts.family_tabs):
+        name = f"family_{k:02d}"
+        tab = work / "tabs" / f"{name}.tab"
+        write_atomic(tab, tools.family_tab(1_000_003 * (opts.seed + 1) + k))
+        cases.append(Case(name, f"{FAMILY_SCHEME} family {k}", "family", tab, 0.0))
     for c in cases:
         c.reference = tools.tab_beats(c.tab)
         c.audio = tools.synth_score(c.tab, work / "audio" / f"{c.name}.wav")
@@ -304,16 +356,20 @@ def recorded_cases(trials: Sequence[data.Trial], kind: str, max_tabs: int, work:
     return cases
 
 
+UNRECORDED = ("unseen", "family")     # the kinds of case with no recording of their own
+
+
 def record_unseen_videos(cases: List[Case], held: Held, opts: EvalOptions, tools: Tools, work: Path) -> None:
-    """The planner plays each --tabs tab once: its video for the video->motion loop, and the oracle score."""
+    """The planner plays each --tabs and family tab once: its video for the video->motion loop, and the oracle
+    score."""
     jobs = [SimJob(f"{c.name}__planner", "tab", tab_text=c.tab.read_text(), keep_bag=True)
-            for c in cases if c.kind == "unseen"]
+            for c in cases if c.kind in UNRECORDED]
     if not jobs:
         return
     results = tools.run(jobs, work / "sim")
     for c in cases:
         r = results.get(f"{c.name}__planner")
-        if r is None or c.kind != "unseen":
+        if r is None or c.kind not in UNRECORDED:
             continue
         if not r.ok:
             log.warning("%s: the planner's own trial failed (%s); no video for it", c.title, r.message)
@@ -341,24 +397,45 @@ class Planned:
 
 def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOptions, desc: Description,
                  cals: Dict[str, Calibration], banks: Dict[str, cl.RetrievalBank], tools: Tools, work: Path,
-                 noise_rms: float = 0.0, libraries: Optional[Dict[str, StrokeLibrary]] = None
+                 noise_rms: float = 0.0, libraries: Optional[Dict[str, StrokeLibrary]] = None,
+                 events: Sequence[HeldEvents] = (), event_decoders: Optional[Dict[str, DecoderParams]] = None
                  ) -> Tuple[List[Planned], List[Dict[str, str]]]:
     planned: List[Planned] = []
     failed: List[Dict[str, str]] = []
     stick_of = {d.code: d.stick for d in desc.kit.drums}
+    library = (libraries or {}).get(models[0].label)    # fitted on the first network's training trials
     for c in cases:
+        for ev in events:
+            got = event_inputs(c, ev, opts, noise_rms)
+            if got is None:
+                continue
+            tactile, time_s = got
+            for method in (m for m in opts.methods if m in TACTILE_METHODS):
+                name = f"{c.name}__{ev.input}__{ev.label}__{method}"
+                base = dict(case=c.name, input=ev.input, model=ev.label, method=method, frame_time_s=time_s)
+                try:
+                    p = _from_tactile(method, name, c, tactile, time_s, ev.model.drums, event_decoders[ev.label],
+                                      library, desc, stick_of, tools, work, ev.label)
+                except (ClosedLoopError, ValueError) as err:
+                    failed.append(dict(name=name, **{k: v for k, v in base.items() if k != "frame_time_s"},
+                                       reason=str(err)))
+                    continue
+                if p is not None:
+                    job, joints, decoded, note = p
+                    planned.append(Planned(job, generated_joints=joints, decoded=decoded, note=note, **base))
         for input_name, modality in INPUT_MODALITIES.items():
             for h in models:
                 if input_name == "video" and h is not models[0]:
                     continue            # video through the first model only (keeps the simulator budget)
                 if modality == "image" and c.video_trial is None:
                     continue
-                q = (cl.query_from_audio(c.name, c.audio[0], c.audio[1], h.loaded, c.duration_s, noise_rms, opts.seed)
+                q = (cl.query_from_audio(c.name, c.audio[0], c.audio[1], h.loaded.config.features, c.duration_s,
+                                         noise_rms, opts.seed)
                      if modality == "audio" else cl.query_from_trial(c.name, c.video_trial, "image"))
                 rec = cl.generate(h.loaded, q)
                 key = f"{h.label}/{modality}"
                 cal = cals[h.label]
-                for method in opts.methods:
+                for method in methods_of(h, models, input_name, opts.methods, events):
                     name = f"{c.name}__{input_name}__{h.label}__{method}"
                     base = dict(case=c.name, input=input_name, model=h.label, method=method, frame_time_s=q.time_s)
                     try:
@@ -375,18 +452,27 @@ def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOption
     return planned, failed
 
 
+def methods_of(h: Held, models: Sequence[Held], input_name: str, methods: Sequence[str],
+               events: Sequence[HeldEvents]) -> List[str]:
+    """The closed-loop methods an autoencoder runs for an input (each trial costs a simulator run): the learned
+    methods for every network, the perception + planner ones for the last (the BiLSTM of the demo); from video, when
+    an image event network is there to perceive it, only the autoencoder's own motion (network, retrieval)."""
+    if input_name == "video" and any(ev.input == "video" for ev in events):
+        return [m for m in methods if m in ("network", "retrieval")]
+    if h is not models[-1]:
+        return [m for m in methods if m in cl.LEARNED_METHODS]
+    return list(methods)
+
+
 def _plan_one(method: str, name: str, c: Case, q: Query, rec: inference.Reconstruction, h: Held, key: str,
               cal: Calibration, banks: Dict[str, cl.RetrievalBank], desc: Description, stick_of: Dict[str, str],
               opts: EvalOptions, tools: Tools, work: Path, library: Optional[StrokeLibrary] = None):
     names = h.loaded.config.features.joints
-    if method == "stroke_library":
-        if library is None or rec.tactile is None or key not in cal.tactile:
+    if method in TACTILE_METHODS:
+        if rec.tactile is None or key not in cal.tactile:
             return None
-        decoded = cl.beats_from_tactile(rec.tactile, q.time_s, h.loaded.config.features.drums, library.stick_of,
-                                        cal.tactile[key])
-        time_s, joints = library.generate(cl.events_of(decoded), c.duration_s)
-        traj = cl.learned_trajectory(time_s, joints, library.joint_names, desc, c.duration_s)
-        return SimJob(name, "trajectory", trajectory=traj), None, decoded, f"{len(decoded)} decoded beat(s)"
+        return _from_tactile(method, name, c, rec.tactile, q.time_s, h.loaded.config.features.drums,
+                             cal.tactile[key], library, desc, stick_of, tools, work, key, rec.joints)
     if method == "network":
         options = TrajectoryOptions(shift_s=cal.lag_s.get(key, 0.0), smoothing_s=opts.smoothing_s)
         traj = cl.motion_to_trajectory(rec.joints, q.time_s, names, desc, options, c.duration_s)
@@ -399,20 +485,47 @@ def _plan_one(method: str, name: str, c: Case, q: Query, rec: inference.Reconstr
         traj = cl.motion_to_trajectory(joints, q.time_s, names, desc, TrajectoryOptions(smoothing_s=opts.smoothing_s),
                                        c.duration_s)
         return SimJob(name, "trajectory", trajectory=traj), joints, None, ""
-    if method in ("planner_tactile", "planner_kinematics"):
-        if method == "planner_tactile":
-            if rec.tactile is None or key not in cal.tactile:
-                return None
-            decoded = cl.beats_from_tactile(rec.tactile, q.time_s, h.loaded.config.features.drums, stick_of,
-                                            cal.tactile[key])
-        else:
-            decoded = cl.beats_from_kinematics(rec.joints, q.time_s, names, desc, cal.kinematics[key])
-        text, note = tools.playable_tab(decoded, f"{c.title} ({method} of {key})", c.duration_s,
-                                        work / "tabs" / f"{name}.tab")
-        if text is None:
-            raise ClosedLoopError(note)
-        return SimJob(name, "tab", tab_text=text), rec.joints, decoded, note
+    if method == "planner_kinematics":
+        decoded = cl.beats_from_kinematics(rec.joints, q.time_s, names, desc, cal.kinematics[key])
+        return _planner_job(name, c, decoded, method, key, tools, work, rec.joints)
     raise ValueError(f"unknown method {method!r} (known: {', '.join(cl.METHODS)})")
+
+
+TACTILE_METHODS = ("stroke_library", "planner_tactile")   # the methods that play decoded tactile output
+
+
+def _from_tactile(method: str, name: str, c: Case, tactile: np.ndarray, time_s: np.ndarray, drums: Sequence[str],
+                  params: DecoderParams, library: Optional[StrokeLibrary], desc: Description,
+                  stick_of: Dict[str, str], tools: Tools, work: Path, source: str,
+                  joints: Optional[np.ndarray] = None):
+    """A tactile output (N, 2D) decoded to beats and played by the stroke library or by the planner."""
+    if method == "stroke_library":
+        if library is None:
+            return None
+        decoded, traj = cl.library_motion(tactile, time_s, drums, library, params, desc.limits, c.duration_s)
+        return SimJob(name, "trajectory", trajectory=traj), None, decoded, f"{len(decoded)} decoded beat(s)"
+    decoded = cl.beats_from_tactile(tactile, time_s, drums, stick_of, params)
+    return _planner_job(name, c, decoded, method, source, tools, work, joints)
+
+
+def _planner_job(name: str, c: Case, decoded: Beats, method: str, source: str, tools: Tools, work: Path,
+                 joints: Optional[np.ndarray]):
+    text, note = tools.playable_tab(decoded, f"{c.title} ({method} of {source})", c.duration_s,
+                                    work / "tabs" / f"{name}.tab")
+    if text is None:
+        raise ClosedLoopError(note)
+    return SimJob(name, "tab", tab_text=text), joints, decoded, note
+
+
+def event_inputs(c: Case, ev: HeldEvents, opts: EvalOptions, noise_rms: float) -> Optional[Tuple[np.ndarray, np.ndarray]]:
+    """(tactile (N, 2D), frame times) of an event network for a case: its desired audio, or its video read at
+    the network's own image size; None when the case has no video."""
+    if ev.model.modality == "audio":
+        return cl.tactile_for_audio(ev.model, c.audio[0], c.audio[1], c.duration_s, noise_rms, opts.seed)
+    if c.video_trial is None:
+        return None
+    trial = data.load_trial(c.video_trial.bag, opts.cache_dir, ev.model.features)
+    return ev.model.tactile_of_trial(trial), (trial.frame_stamp_ns - trial.trial_start_ns) / NS
 
 
 ROLES = {"learned_motion": cl.LEARNED_METHODS, "perception_planner": cl.PERCEPTION_PLANNER}
@@ -461,14 +574,13 @@ def score_closed_loop(cases: Sequence[Case], planned: Sequence[Planned], results
                               model=f["model"], method=f["method"], ok=False, message=f["reason"], note="",
                               wall_s=0.0, **s.to_dict()))
     out: Dict[str, Any] = {}
-    kinds = {"heldout": "heldout", "unseen": "unseen_tabs", "validation": "validation"}
     for input_name in list(INPUT_MODALITIES) + ["recorded"]:
         methods: Dict[str, Any] = {}
         for (inp, method, kind), scores in sorted(groups.items()):
             if inp != input_name:
                 continue
             entry = methods.setdefault(method, {})
-            entry[kinds[kind]] = metrics.pool_onsets(scores).to_dict()
+            entry[KINDS[kind]] = metrics.pool_onsets(scores).to_dict()
             entry.setdefault("timing_errors_ms", [])
             if kind == "heldout":
                 entry["timing_errors_ms"] = metrics.pool_onsets(scores).timing_errors_ms
@@ -487,6 +599,7 @@ def score_closed_loop(cases: Sequence[Case], planned: Sequence[Planned], results
     out["oracle_planner"] = {
         "heldout": metrics.pool_onsets([c.oracle for c in cases if c.oracle and c.kind == "heldout"]).to_dict(),
         "unseen_tabs": metrics.pool_onsets([c.oracle for c in cases if c.oracle and c.kind == "unseen"]).to_dict(),
+        "held_out_family": metrics.pool_onsets([c.oracle for c in cases if c.oracle and c.kind == "family"]).to_dict(),
     } if oracle else {}
     out["trials"] = per_trial
     out["cases"] = [dict(name=c.name, title=c.title, kind=c.kind, tab=str(c.tab), beats=len(c.reference),
@@ -504,13 +617,25 @@ class Prepared:
     proxy_fit_f1: float
     noise_rms: float
     libraries: Dict[str, StrokeLibrary] = field(default_factory=dict)   # model label -> from its training trials
+    events: List[HeldEvents] = field(default_factory=list)
+    event_decoders: Dict[str, DecoderParams] = field(default_factory=dict)   # event network label -> its decoder
+    event_fit_f1: Dict[str, float] = field(default_factory=dict)             # on its calibration trials
 
 
 def modalities_of(h: Held, held: Sequence[Held]) -> List[str]:
     return ["audio", "image"] if h is held[0] else ["audio"]
 
 
-def prepare(held: List[Held], opts: EvalOptions) -> Prepared:
+def calibrate_events(ev: HeldEvents, desc: Description) -> Tuple[DecoderParams, float]:
+    """The event network's decoder, from its training trials (as the autoencoder's tactile decoder)."""
+    stick_of = {d.code: d.stick for d in desc.kit.drums}
+    cases = [((ev.model.tactile_of_trial(t), (t.frame_stamp_ns - t.trial_start_ns) / NS), Beats.from_trial(t))
+             for t in ev.train[:CALIBRATION_TRIALS]]
+    return cl.calibrate(lambda x, p: cl.beats_from_tactile(x[0], x[1], ev.model.drums, stick_of, p), cases,
+                        TACTILE_THRESHOLDS)
+
+
+def prepare(held: List[Held], opts: EvalOptions, events: Sequence[HeldEvents] = ()) -> Prepared:
     desc = Description.find(ARM_JOINTS)
     primary = held[0]
     cals, banks = {}, {}
@@ -533,7 +658,10 @@ def prepare(held: List[Held], opts: EvalOptions) -> Prepared:
         except StrokeLibraryError as err:
             log.warning("no stroke library: %s", err)
             libraries = {}
-    return Prepared(desc, cals, banks, proxy, proxy_f1, cl.noise_floor_rms(trials), libraries)
+    prep = Prepared(desc, cals, banks, proxy, proxy_f1, cl.noise_floor_rms(trials), libraries, list(events))
+    for ev in events:
+        prep.event_decoders[ev.label], prep.event_fit_f1[ev.label] = calibrate_events(ev, desc)
+    return prep
 
 
 PROXY_THRESHOLDS_M = (0.0, 0.005, 0.01, 0.02, 0.03)
@@ -584,6 +712,12 @@ def offline_decoding(held: List[Held], prep: Prepared, opts: EvalOptions) -> Dic
                     struck = cl.beats_from_kinematics(traj.positions, traj.time_from_start_s + t[0], names, desc,
                                                       prep.proxy)
                     add(f"{key}/{method} (kinematic stand-in)", ref, struck)
+    for ev in prep.events:
+        for trial in ev.test:
+            t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
+            add(f"{ev.label}/planner_tactile (decoded beats)", Beats.from_trial(trial),
+                cl.beats_from_tactile(ev.model.tactile_of_trial(trial), t, ev.model.drums, stick_of,
+                                      prep.event_decoders[ev.label]))
     for key, s in scores.items():
         out[key] = metrics.pool_onsets(s).to_dict()
     out["stand_in"] = {"params": dataclasses.asdict(prep.proxy), "f1_on_recorded_training_motion": prep.proxy_fit_f1}
@@ -602,7 +736,7 @@ def run_closed_loop(held: List[Held], opts: EvalOptions, tools: Tools, sources: 
     log.info("closed loop: the training recordings' noise floor (%.2g RMS) is added under the desired audio",
              prep.noise_rms)
     planned, failed = plan_motions(cases, held, opts, prep.desc, prep.cals, prep.banks, tools, work, prep.noise_rms,
-                                   prep.libraries)
+                                   prep.libraries, prep.events, prep.event_decoders)
     planned += conversion_replays(cases, prep.desc)
     log.info("closed loop: %d simulator trial(s) to run, %d method(s) gave no motion", len(planned), len(failed))
     filmed = pick_trial_to_film(planned) if opts.video else None
@@ -625,7 +759,7 @@ def conversion_replays(cases: Sequence[Case], desc: Description) -> List[Planned
         if c.kind != "heldout" or trial is None or not trial.command_position.size:
             continue
         t = np.arange(len(trial.command_position)) * data.COMMAND_PERIOD_S
-        traj = cl.learned_trajectory(t, trial.command_position, trial.joints, desc, c.duration_s)
+        traj = cl.learned_trajectory(t, trial.command_position, trial.joints, desc.limits, c.duration_s)
         planned.append(Planned(SimJob(f"{c.name}__recorded__conversion_replay", "trajectory", trajectory=traj),
                                c.name, "recorded", "", "conversion_replay"))
     return planned
@@ -665,7 +799,9 @@ def calibration_summary(held: List[Held], prep: Prepared) -> Dict[str, Any]:
             "lag_ms": {k: v * 1e3 for h in held for k, v in cals[h.label].lag_s.items()},
             "tactile": {k: dataclasses.asdict(v) for h in held for k, v in cals[h.label].tactile.items()},
             "kinematics": {k: dataclasses.asdict(v) for h in held for k, v in cals[h.label].kinematics.items()},
-            "decoder_f1_on_training_trials": {k: v for h in held for k, v in cals[h.label].fit_f1.items()}}
+            "decoder_f1_on_training_trials": {**{k: v for h in held for k, v in cals[h.label].fit_f1.items()},
+                                              **{f"{k}/tactile": v for k, v in prep.event_fit_f1.items()}},
+            "events": {k: dataclasses.asdict(v) for k, v in prep.event_decoders.items()}}
 
 
 # ---------------------------------------------------------------- the job
@@ -682,6 +818,7 @@ def evaluate(opts: EvalOptions, tools: Optional[Tools] = None) -> Dict[str, Any]
     tools = tools or Tools(opts.jobs, opts.seed, opts.progress)
     opts.out.mkdir(parents=True, exist_ok=True)
     held, _ = load_models_and_trials(opts)
+    events = load_event_models(opts, held[0])
     result: Dict[str, Any] = {"checkpoint": str(opts.checkpoint), "data": [str(d) for d in opts.data],
                               "split": dataclasses.asdict(held[0].loaded.split),
                               "trials": {"train": len(held[0].train), "test": len(held[0].test)},
@@ -689,6 +826,9 @@ def evaluate(opts: EvalOptions, tools: Optional[Tools] = None) -> Dict[str, Any]
                                                    "modalities": list(h.loaded.modalities),
                                                    "bidirectional": h.loaded.config.model.bidirectional}
                                          for h, p in zip(held, [opts.checkpoint, opts.bilstm_checkpoint])}}
+    result["models"].update({ev.label: {"checkpoint": str(p), "epoch": ev.model.epoch, "modalities": [ev.model.modality],
+                                        "image_size": ev.model.features.image_size, "kind": "event_net"}
+                             for ev, p in zip(events, opts.events)})
     timings: Dict[str, float] = {}
     baselines: Dict[Any, metrics.NearestBaseline] = {}
     for i, h in enumerate(held):
@@ -704,7 +844,7 @@ def evaluate(opts: EvalOptions, tools: Optional[Tools] = None) -> Dict[str, Any]
     t0 = time.monotonic()
     log.info("calibration on %d training trial(s) and decoding of the held-out ones (no simulator)",
              min(CALIBRATION_TRIALS, len(held[0].train)))
-    prep = prepare(held, opts)
+    prep = prepare(held, opts, events)
     result["decoding"] = offline_decoding(held, prep, opts)
     timings["decoding"] = time.monotonic() - t0
     t0 = time.monotonic()
@@ -748,10 +888,14 @@ def parse_args(argv: Optional[Sequence[str]]) -> EvalOptions:
     p.add_argument("--data", type=Path, nargs="+", required=True, help="dataset folder(s) or bags")
     p.add_argument("--out", type=Path, required=True, help="output folder: metrics.json, report.md, figures")
     p.add_argument("--bilstm-checkpoint", type=Path, help="a second network (the BiLSTM) to compare with")
+    p.add_argument("--events", type=Path, nargs="+", default=[],
+                   help="event network checkpoints (train_events), trained with --split-of CHECKPOINT")
     p.add_argument("--tabs", help="glob of tabs the network never saw, closed loop only, e.g. 'tabs/*.tab'")
     p.add_argument("--cache-dir", type=Path, default=Path("results/cache/trials"), help="trial cache (default %(default)s)")
     p.add_argument("--methods", default=",".join(cl.METHODS), help="closed-loop methods (default %(default)s)")
     p.add_argument("--no-closed-loop", action="store_true", help="only the offline metrics")
+    p.add_argument("--family-tabs", type=int, default=4,
+                   help=f"tabs of the held-out family ({FAMILY_SCHEME!r}, never in a default dataset) (default 4)")
     p.add_argument("--max-heldout-tabs", type=int, default=0, help="closed loop on at most this many held-out tabs (0: all)")
     p.add_argument("-j", "--jobs", type=int, default=1, help="simulator workers (default 1)")
     p.add_argument("--segment-frames", type=int, default=0, help="frames per segment (default: the training window)")
@@ -771,7 +915,7 @@ def parse_args(argv: Optional[Sequence[str]]) -> EvalOptions:
         p.error(f"unknown method(s) {unknown}; known: {', '.join(cl.METHODS)}")
     return EvalOptions(a.checkpoint, a.data, a.out, a.bilstm_checkpoint, tabs, a.cache_dir, methods,
                        not a.no_closed_loop, a.max_heldout_tabs, a.jobs, a.segment_frames, a.seed, a.threads,
-                       not a.no_progress, a.smoothing, a.video)
+                       not a.no_progress, a.smoothing, a.video, events=a.events, family_tabs=a.family_tabs)
 
 
 def setup_logging() -> None:
@@ -788,7 +932,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     opts = parse_args(argv)
     try:
         result = evaluate(opts)
-    except (EvaluationError, CheckpointError, BagError, ClosedLoopError, DescriptionError) as err:
+    except (EvaluationError, CheckpointError, BagError, ClosedLoopError, DescriptionError, EventNetError) as err:
         print(f"evaluate: error: {err}", file=sys.stderr)
         return 1
     print(headline(result))

@@ -19,6 +19,9 @@ SCHEMES = {  # dataset kind -> random_tab options
     # human tempi: a stick's strokes 0.125-0.5 s apart (eighths at 120 to sixteenths at 120 on one stick),
     # drawn within the planner's published stroke limits as every scheme is
     "human": ["--marks", "mixed", "--min-interval", "0.125", "--max-interval", "0.5"],
+    # the evaluation's held-out family (no default dataset draws it): trials twice as long, on a 120 BPM grid
+    # (0.125 s cells, not 0.1 s), each stick every 0.45-0.9 s
+    "long": ["--duration", "6", "--tempo", "120", "--min-interval", "0.45", "--max-interval", "0.9"],
 }
 
 

@@ -338,12 +338,12 @@ def _f(x: Any, digits: int = 3) -> str:
     return str(x)
 
 
-def _cl_cells(held: Optional[Dict[str, Any]], unseen: Optional[Dict[str, Any]]) -> List[str]:
-    h = held or {}
-    u = unseen or {}
+def _cl_cells(held: Optional[Dict[str, Any]], unseen: Optional[Dict[str, Any]],
+              family: Optional[Dict[str, Any]] = None) -> List[str]:
+    h, u, f = held or {}, unseen or {}, family or {}
     return [_f(h.get("onset_f1_50ms")), _f(h.get("onset_f1_20ms")), _f(h.get("right_drum_accuracy")),
             _f(h.get("mean_timing_error_ms"), 1), f"{h['beats']}/{h['hits']}" if h else "–",
-            _f(u.get("onset_f1_50ms")), _f(u.get("onset_f1_20ms"))]
+            _f(u.get("onset_f1_50ms")), _f(u.get("onset_f1_20ms")), _f(f.get("onset_f1_50ms"))]
 
 
 def closed_loop_rows(result: Dict[str, Any]) -> List[List[str]]:
@@ -355,15 +355,16 @@ def closed_loop_rows(result: Dict[str, Any]) -> List[List[str]]:
         roles = {section.get(r, {}).get("method"): r for r in ROLE_NAMES}
         for method, v in sorted(section.get("methods", {}).items()):
             role = f" [{roles[method]}]" if method in roles else ""
-            rows.append([f"{input_name} → {method}{role}"] + _cl_cells(v.get("heldout"), v.get("unseen_tabs")))
+            rows.append([f"{input_name} → {method}{role}"] + _cl_cells(v.get("heldout"), v.get("unseen_tabs"),
+                                                                        v.get("held_out_family")))
     replay = cl.get("conversion_replay", {})
     if replay:
         rows.append(["recorded command → conversion (reference)"] + _cl_cells(replay.get("heldout"), None))
     oracle = cl.get("oracle_planner", {})
     if oracle:
         rows.append(["planner playing the tab (reference)"] + _cl_cells(
-            oracle.get("heldout") if oracle.get("heldout", {}).get("beats") else None,
-            oracle.get("unseen_tabs") if oracle.get("unseen_tabs", {}).get("beats") else None))
+            *(oracle.get(k) if oracle.get(k, {}).get("beats") else None
+              for k in ("heldout", "unseen_tabs", "held_out_family"))))
     return rows
 
 
@@ -402,10 +403,12 @@ def role_lines(cl: Dict[str, Any], bold: str = "") -> List[str]:
             r = cl.get(input_name, {}).get(role, {})
             if not r.get("method"):
                 continue
-            h, u = r.get("heldout", {}), r.get("unseen_tabs", {})
+            h, u, f = r.get("heldout", {}), r.get("unseen_tabs", {}), r.get("held_out_family", {})
             lines.append(f"{input_name} → {role} (`{r['method']}`, chosen by {r.get('chosen_by')}): F1@50ms held-out "
-                         f"{bold}{_f(h.get('onset_f1_50ms'))}{bold}, unseen tabs {bold}{_f(u.get('onset_f1_50ms'))}{bold}; "
-                         f"F1@20ms {_f(h.get('onset_f1_20ms'))} / {_f(u.get('onset_f1_20ms'))}")
+                         f"{bold}{_f(h.get('onset_f1_50ms'))}{bold}, unseen tabs {bold}{_f(u.get('onset_f1_50ms'))}{bold}"
+                         f", held-out family {bold}{_f(f.get('onset_f1_50ms'))}{bold}; "
+                         f"F1@20ms {_f(h.get('onset_f1_20ms'))} / {_f(u.get('onset_f1_20ms'))} / "
+                         f"{_f(f.get('onset_f1_20ms'))}")
     replay = cl.get("conversion_replay", {}).get("heldout")
     if replay:
         lines.append(f"recorded commands through the conversion: F1@50ms {_f(replay.get('onset_f1_50ms'))}, mean "
@@ -414,7 +417,7 @@ def role_lines(cl: Dict[str, Any], bold: str = "") -> List[str]:
 
 
 CL_HEADER = ["closed loop", "F1@50ms", "F1@20ms", "right drum", "mean abs err (ms)", "beats/hits",
-             "unseen F1@50ms", "unseen F1@20ms"]
+             "unseen F1@50ms", "unseen F1@20ms", "family F1@50ms"]
 
 
 def headline_table(result: Dict[str, Any]) -> str:
@@ -477,15 +480,18 @@ def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) ->
            f"{result['trials']['train']} training and {result['trials']['test']} held-out trial(s); held-out tabs: "
            f"{', '.join(split.get('test', []))}.", ""]
     models = result.get("models", {})
-    md += ["Models: " + "; ".join(f"**{k}** (epoch {v['epoch']}, {'+'.join(v['modalities'])}, "
-                                  f"{'BiLSTM' if v['bidirectional'] else 'LSTM'})" for k, v in models.items()), ""]
+    md += ["Models: " + "; ".join(f"**{k}** (epoch {v['epoch']}, {'+'.join(v['modalities'])}, " + (
+        f"event network, {v['image_size']}x{v['image_size']} video" if v.get("kind") == "event_net" and
+        v["modalities"] == ["image"] else "event network" if v.get("kind") == "event_net" else
+        "BiLSTM" if v.get("bidirectional") else "LSTM") + ")" for k, v in models.items()), ""]
     md += ["## Headline", ""]
     if "skipped" in cl:
         md += [f"The closed loop was not run: {cl['skipped']}.", ""]
     else:
         md += [f"- {line}" for line in role_lines(cl, "**")] + [""]
-        md += ["Held-out tabs of the dataset (the first five columns) and tabs never trained on (`--tabs`, the last "
-               "two). Each role's method (in brackets) is chosen on validation trials, never on these.", "",
+        md += ["Held-out tabs of the dataset (the first five columns), tabs never trained on (`--tabs`, the next "
+               "two) and the held-out family (tabs of a kind the dataset never draws, the last). Each role's method "
+               "(in brackets) is chosen on validation trials, never on these.", "",
                markdown_table(CL_HEADER, closed_loop_rows(result)), ""]
         md += ["Methods: `network` the generated joint angles (smoothed, shifted by the network's lag, limited); "
                "`retrieval` the recorded joints of the nearest training windows in the learned space; "
@@ -493,7 +499,9 @@ def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) ->
                "learned from the training recordings (their commands between consecutive hits, time-warped; "
                "nothing of the planner runs); "
                "`planner_tactile` / `planner_kinematics` beats decoded from the network's tactile output / from the "
-               "stick-tip heights of its generated joints, played by the KDL planner. A trial that could not be "
+               "stick-tip heights of its generated joints, played by the KDL planner. `events_image` / `events_audio` "
+               "are the event networks (video or audio to per-frame drum contacts); their output is decoded and "
+               "played as the autoencoder's tactile output is. A trial that could not be "
                "planned or run counts as one without hits.", ""]
         cal = cl.get("calibration", {})
         if cal:

@@ -1,0 +1,1 @@
+"""Networks beside the paper's autoencoder (model.py)."""
