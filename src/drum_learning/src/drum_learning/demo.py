@@ -50,6 +50,11 @@ DEMO_EPOCHS = {"lstm": 5, "bilstm": 4}
 # under a pixel), and audio; a few epochs each, both cores.
 EVENT_EPOCHS = {"image": 3, "audio": 3}
 EVENT_STRIDE = 64       # frames between training windows of 64: no overlap, half the cost of 32 per epoch
+# The closed loop's methods (each trial costs a simulator run, each planner method a drum_tab check): on this demo's
+# networks (results of one full evaluation) retrieval struck no beat from audio or video (F1@50ms 0.000) and
+# planner_kinematics 0.55 against planner_tactile's 0.93; both stay in `evaluate.sh`'s default methods.
+DEMO_METHODS = ("network", "stroke_library", "planner_tactile")
+DECODING_TRIALS = 20    # held-out recordings of the offline decoding section (the closed loop measures all of it)
 BUDGET_MIN = {"dataset": 2.0, "train": 10.0, "evaluate": 7.0}
 
 
@@ -164,7 +169,8 @@ def run_evaluation(o: DemoOptions, dataset: Path, lstm: Path, bilstm: Path, even
     tabs = sorted(Path(p) for p in glob.glob(str(o.root / o.tabs))) if o.tabs else []
     opts = evaluate.EvalOptions(checkpoint=lstm, bilstm_checkpoint=bilstm, data=[dataset], out=o.out,
                                 tabs=tabs, cache_dir=o.out / "cache", jobs=o.jobs, max_heldout_tabs=o.heldout_tabs,
-                                seed=o.seed, closed_loop=o.closed_loop, video=True, events=list(events))
+                                seed=o.seed, closed_loop=o.closed_loop, video=True, events=list(events),
+                                methods=DEMO_METHODS, decoding_trials=DECODING_TRIALS)
     return evaluate.evaluate(opts)
 
 

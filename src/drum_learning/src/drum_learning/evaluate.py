@@ -78,6 +78,7 @@ class EvalOptions:
     validation_tabs: int = 4           # validation trials played in the closed loop to choose each role's method
     events: Sequence[Path] = ()        # event network checkpoints (nets.event_net), each read by its own modality
     family_tabs: int = 4               # tabs of the held-out family (FAMILY_SCHEME) drawn and played
+    decoding_trials: int = 0           # held-out trials of the offline decoding section (0: all)
 
 
 # ---------------------------------------------------------------- the simulator and tools, replaceable in tests
@@ -201,6 +202,7 @@ class HeldEvents:
     model: EventModel
     train: List[data.Trial]
     test: List[data.Trial]
+    val: List[data.Trial] = field(default_factory=list)
 
     @property
     def input(self) -> str:
@@ -223,7 +225,7 @@ def load_event_models(opts: EvalOptions, primary: Held) -> List[HeldEvents]:
         trials = data.load_trials(opts.data, opts.cache_dir, model.features, progress=opts.progress).trials
         label = f"events_{model.modality}"
         out.append(HeldEvents(label, model, model.split.select(trials, "train"),
-                              primary.loaded.split.select(trials, "test")))
+                              primary.loaded.split.select(trials, "test"), model.split.select(trials, "val")))
     return out
 
 
@@ -626,13 +628,17 @@ def modalities_of(h: Held, held: Sequence[Held]) -> List[str]:
     return ["audio", "image"] if h is held[0] else ["audio"]
 
 
+EVENT_THRESHOLDS = (0.15, 0.35, 0.55, 0.75, 0.85, 0.95)   # an event network's outputs are probabilities
+
+
 def calibrate_events(ev: HeldEvents, desc: Description) -> Tuple[DecoderParams, float]:
-    """The event network's decoder, from its training trials (as the autoencoder's tactile decoder)."""
+    """The event network's decoder, from its validation trials (its training ones where it has none): a network
+    that fits its training trials closely is more confident on them than on anything new."""
     stick_of = {d.code: d.stick for d in desc.kit.drums}
     cases = [((ev.model.tactile_of_trial(t), (t.frame_stamp_ns - t.trial_start_ns) / NS), Beats.from_trial(t))
-             for t in ev.train[:CALIBRATION_TRIALS]]
+             for t in (ev.val or ev.train)[:2 * CALIBRATION_TRIALS]]
     return cl.calibrate(lambda x, p: cl.beats_from_tactile(x[0], x[1], ev.model.drums, stick_of, p), cases,
-                        TACTILE_THRESHOLDS)
+                        EVENT_THRESHOLDS)
 
 
 def prepare(held: List[Held], opts: EvalOptions, events: Sequence[HeldEvents] = ()) -> Prepared:
@@ -680,7 +686,8 @@ def offline_decoding(held: List[Held], prep: Prepared, opts: EvalOptions) -> Dic
     def add(key: str, reference: Beats, played: Beats) -> None:
         scores.setdefault(key, []).append(cl.score_beats(reference, played))
 
-    for trial in held[0].test:
+    n = opts.decoding_trials or None
+    for trial in held[0].test[:n]:
         t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
         add("recorded motion (stand-in check)", Beats.from_trial(trial),
             cl.beats_from_kinematics(trial.joint_position, t, names, desc, prep.proxy))
@@ -689,7 +696,7 @@ def offline_decoding(held: List[Held], prep: Prepared, opts: EvalOptions) -> Dic
         drums = h.loaded.config.features.drums
         for m in modalities_of(h, held):
             key = f"{h.label}/{m}"
-            for trial in h.test:
+            for trial in h.test[:n]:
                 ref = Beats.from_trial(trial)
                 t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
                 rec = inference.encode_trial(h.loaded, trial, (m,))
@@ -713,7 +720,7 @@ def offline_decoding(held: List[Held], prep: Prepared, opts: EvalOptions) -> Dic
                                                       prep.proxy)
                     add(f"{key}/{method} (kinematic stand-in)", ref, struck)
     for ev in prep.events:
-        for trial in ev.test:
+        for trial in ev.test[:n]:
             t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
             add(f"{ev.label}/planner_tactile (decoded beats)", Beats.from_trial(trial),
                 cl.beats_from_tactile(ev.model.tactile_of_trial(trial), t, ev.model.drums, stick_of,
@@ -799,9 +806,11 @@ def calibration_summary(held: List[Held], prep: Prepared) -> Dict[str, Any]:
             "lag_ms": {k: v * 1e3 for h in held for k, v in cals[h.label].lag_s.items()},
             "tactile": {k: dataclasses.asdict(v) for h in held for k, v in cals[h.label].tactile.items()},
             "kinematics": {k: dataclasses.asdict(v) for h in held for k, v in cals[h.label].kinematics.items()},
-            "decoder_f1_on_training_trials": {**{k: v for h in held for k, v in cals[h.label].fit_f1.items()},
-                                              **{f"{k}/tactile": v for k, v in prep.event_fit_f1.items()}},
-            "events": {k: dataclasses.asdict(v) for k, v in prep.event_decoders.items()}}
+            "decoder_f1_on_training_trials": {k: v for h in held for k, v in cals[h.label].fit_f1.items()},
+            "events": {ev.label: {**dataclasses.asdict(prep.event_decoders[ev.label]),
+                                  "decoder_f1": prep.event_fit_f1[ev.label],
+                                  "fitted_on": "validation trials" if ev.val else "training trials"}
+                       for ev in prep.events}}
 
 
 # ---------------------------------------------------------------- the job
@@ -896,6 +905,8 @@ def parse_args(argv: Optional[Sequence[str]]) -> EvalOptions:
     p.add_argument("--no-closed-loop", action="store_true", help="only the offline metrics")
     p.add_argument("--family-tabs", type=int, default=4,
                    help=f"tabs of the held-out family ({FAMILY_SCHEME!r}, never in a default dataset) (default 4)")
+    p.add_argument("--decoding-trials", type=int, default=0,
+                   help="held-out trials of the offline decoding section (default 0: all)")
     p.add_argument("--max-heldout-tabs", type=int, default=0, help="closed loop on at most this many held-out tabs (0: all)")
     p.add_argument("-j", "--jobs", type=int, default=1, help="simulator workers (default 1)")
     p.add_argument("--segment-frames", type=int, default=0, help="frames per segment (default: the training window)")
@@ -915,7 +926,8 @@ def parse_args(argv: Optional[Sequence[str]]) -> EvalOptions:
         p.error(f"unknown method(s) {unknown}; known: {', '.join(cl.METHODS)}")
     return EvalOptions(a.checkpoint, a.data, a.out, a.bilstm_checkpoint, tabs, a.cache_dir, methods,
                        not a.no_closed_loop, a.max_heldout_tabs, a.jobs, a.segment_frames, a.seed, a.threads,
-                       not a.no_progress, a.smoothing, a.video, events=a.events, family_tabs=a.family_tabs)
+                       not a.no_progress, a.smoothing, a.video, events=a.events, family_tabs=a.family_tabs,
+                       decoding_trials=a.decoding_trials)
 
 
 def setup_logging() -> None:

@@ -508,7 +508,10 @@ def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) ->
             md += ["Calibration on training trials: lag " +
                    ", ".join(f"{k} {v:.0f} ms" for k, v in cal.get("lag_ms", {}).items()) +
                    "; decoder F1 on training trials " +
-                   ", ".join(f"{k} {v:.3f}" for k, v in cal.get("decoder_f1_on_training_trials", {}).items()) + ".", ""]
+                   ", ".join(f"{k} {v:.3f}" for k, v in cal.get("decoder_f1_on_training_trials", {}).items()) + "." +
+                   "".join(f" The {k} decoder: threshold {v['threshold']:.2f}, offset {v['offset_s'] * 1e3:.1f} ms, "
+                           f"F1 {v['decoder_f1']:.3f} on its {v['fitted_on']}." for k, v in cal.get("events", {}).items()),
+                   ""]
         failed = [t for t in cl.get("trials", []) if not t["ok"]]
         if failed:
             md += [f"{len(failed)} closed-loop trial(s) did not run: " +

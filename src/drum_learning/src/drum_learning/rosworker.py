@@ -61,9 +61,10 @@ def package_path(package: str) -> Path:
 
 
 @functools.lru_cache(maxsize=None)
+@functools.lru_cache(maxsize=None)
 def find_executable(package: str, executable: str) -> Optional[Path]:
-    """Where rosrun would find it (the devel space's libexec, then the package folder), or None. The workers
-    run nodes by path: rosrun's catkin_find costs more CPU than a trial's bag check."""
+    """Where rosrun would find it (the devel space's libexec, then the package folder), or None; looked up once per
+    process. The workers run nodes by path: rosrun's catkin_find costs more CPU than a trial's bag check."""
     for argv in (["catkin_find", "--without-underlays", "--libexec", package], ["rospack", "find", package]):
         try:
             out = subprocess.run(argv, capture_output=True, text=True, timeout=30)

@@ -188,6 +188,8 @@ def parse_args(argv: Optional[Sequence[str]]) -> EventTrainOptions:
     p.add_argument("--image-size", type=int, default=d.image_size, help="video frames, pixels (default %(default)s)")
     p.add_argument("--epochs", type=int, default=n.epochs, help="default %(default)s")
     p.add_argument("--lr", type=float, default=n.lr, help="default %(default)s")
+    p.add_argument("--channels", type=lambda t: tuple(int(c) for c in t.split(",")), default=n.channels,
+                   metavar="C,C,...", help="one stride-2 convolution per entry (default %(default)s)")
     p.add_argument("--window", type=int, default=n.window, help="frames per training window (default %(default)s)")
     p.add_argument("--stride", type=int, default=n.stride, help="frames between windows (default %(default)s)")
     p.add_argument("--seed", type=int, default=n.seed, help="default %(default)s")
@@ -202,7 +204,7 @@ def parse_args(argv: Optional[Sequence[str]]) -> EventTrainOptions:
     if a.epochs < 1:
         p.error("--epochs must be at least 1")
     net = dataclasses.replace(n, modality=a.modality, epochs=a.epochs, lr=a.lr, window=a.window, stride=a.stride,
-                              seed=a.seed)
+                              seed=a.seed, channels=a.channels)
     return EventTrainOptions(a.bags, a.out, net, a.cache_dir, a.split_of, a.image_size, a.val_fraction,
                              a.test_fraction, a.split_seed, a.jobs, a.threads, a.device, not a.no_progress)
 
