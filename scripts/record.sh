@@ -85,7 +85,7 @@ for _ in $(seq 100); do
     2>/dev/null && break
   sleep 0.1
 done
-python -m drum_learning.rosworker --master "$ROS_MASTER_URI" --seed "$seed" "${params[@]}" \
+python -m drum_learning.ros.rosworker --master "$ROS_MASTER_URI" --seed "$seed" "${params[@]}" \
   || fail "could not load the parameters"
 
 topics=(/clock /joint_states /head_camera/image_raw /head_camera/camera_info /tf /tf_static
@@ -97,7 +97,7 @@ start drum_synth rosrun drum_audio drum_synth __name:=drum_synth
 start drum_planner rosrun drum_motion drum_planner __name:=drum_planner _tab:="$(realpath "$tab")"
 # The recorder and the synth subscribe before the simulator exists, which waits for them; the synth's audio
 # reaches the recorder over a connection of its own, so that one is waited for here.
-python -m drum_learning.rosworker --master "$ROS_MASTER_URI" --wait-for-connection /drum_synth /drum/audio \
+python -m drum_learning.ros.rosworker --master "$ROS_MASTER_URI" --wait-for-connection /drum_synth /drum/audio \
   || fail "the recorder did not connect to the synth's /drum/audio"
 start drum_sim rosrun drum_sim_ode drum_sim __name:=drum_sim
 sim_pid=${pids[-1]}

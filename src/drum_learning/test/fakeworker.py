@@ -6,7 +6,7 @@ import os
 from pathlib import Path
 
 from bagfactory import SyntheticTrial, write_trial_bag
-from drum_learning.rosworker import TrialOutcome, WorkerError
+from drum_learning.ros.rosworker import TrialOutcome, WorkerError
 
 HITS = ((0.2, "SD", 1.5), (0.45, "HH", 1.05))
 

@@ -1,4 +1,4 @@
-"""audio_to_motion: desired audio -> a trajectory the simulator accepts (limits, monotone times, joint names), with
+"""ros.audio_to_motion: desired audio -> a trajectory the simulator accepts (limits, monotone times, joint names), with
 the limits of a running system's parameters; the node script is runnable by rosrun."""
 import os
 from pathlib import Path
@@ -9,12 +9,13 @@ import yaml
 
 from bagfactory import SyntheticTrial, audio_signal
 from conftest import TINY
-from drum_learning import inference, train
-from drum_learning.audio_to_motion import limits_from_parameters, tab_for_audio, trajectory_for_audio
-from drum_learning.bagreader import ARM_JOINTS
+from drum_learning import train
 from drum_learning.config import build_config
-from drum_learning.kinematics import Description, description_path
-from drum_learning.trajectory import TrajectoryOptions, check_trajectory
+from drum_learning.io.bagreader import ARM_JOINTS
+from drum_learning.motion.kinematics import Description, description_path
+from drum_learning.motion.trajectory import TrajectoryOptions, check_trajectory
+from drum_learning.nets import inference
+from drum_learning.ros.audio_to_motion import limits_from_parameters, tab_for_audio, trajectory_for_audio
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "audio_to_motion"
 
@@ -57,7 +58,7 @@ def test_limits_from_a_running_systems_parameters() -> None:
 def test_the_node_script_is_runnable_by_rosrun() -> None:
     assert SCRIPT.is_file() and os.access(SCRIPT, os.X_OK)
     assert SCRIPT.read_text().splitlines()[0] == "#!/usr/bin/python3"   # Debian's python: rospy and torch
-    assert "from drum_learning.audio_to_motion import main" in SCRIPT.read_text()
+    assert "from drum_learning.ros.audio_to_motion import main" in SCRIPT.read_text()
 
 
 def test_planner_method_writes_a_tab_of_the_decoded_beats(loaded) -> None:
@@ -74,8 +75,8 @@ def test_planner_method_writes_a_tab_of_the_decoded_beats(loaded) -> None:
 def test_desired_audio_becomes_learned_motion_by_the_stroke_library(loaded) -> None:
     from test_stroke_library import TRAINING
 
-    from drum_learning.audio_to_motion import METHODS, learned_motion_for_audio
-    from drum_learning.closed_loop import DecoderParams
+    from drum_learning.evaluation.decoders import DecoderParams
+    from drum_learning.ros.audio_to_motion import METHODS, learned_motion_for_audio
     from drum_learning.motion.stroke_library import StrokeLibrary
     assert METHODS[0] == "stroke_library"               # the node's default
     library = StrokeLibrary.fit(TRAINING, 0.005)

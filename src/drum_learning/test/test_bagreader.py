@@ -1,4 +1,5 @@
-"""bagreader: every stream of a synthesised bag reads back with header stamps; broken bags give BagError naming them."""
+"""io.bagreader: every stream of a synthesised bag reads back with header stamps; broken bags give BagError naming
+them."""
 from pathlib import Path
 
 import numpy as np
@@ -6,8 +7,8 @@ import pytest
 
 from bagfactory import JOINTS, SyntheticTrial, audio_signal, frame_time, joint_angle
 from conftest import make_bag
-from drum_learning import bagreader
-from drum_learning.bagreader import BagError
+from drum_learning.io import bagreader
+from drum_learning.io.bagreader import BagError
 
 
 def test_streams_read_back(default_bag: Path) -> None:

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from drum_learning import check_bag
-from drum_learning.bagreader import AudioStream, NS
+from drum_learning.io.bagreader import AudioStream, NS
 
 
 def test_perfect_hits_score_one() -> None:

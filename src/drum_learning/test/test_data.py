@@ -1,4 +1,5 @@
-"""data: alignment of every modality to the camera frames, the content-keyed cache, skipping broken bags, splits."""
+"""data.trials: alignment of every modality to the camera frames, the content-keyed cache, skipping broken bags,
+splits."""
 import logging
 import shutil
 from pathlib import Path
@@ -8,19 +9,19 @@ import pytest
 
 from bagfactory import SyntheticTrial, audio_signal, frame_time, joint_angle, write_trial_bag
 from conftest import make_bag
-from drum_learning import data
-from drum_learning.bagreader import BagError
 from drum_learning.config import FeatureConfig
+from drum_learning.data import trials
+from drum_learning.io.bagreader import BagError
 
 FC = FeatureConfig()
 
 
 @pytest.fixture(scope="module")
-def trial(default_bag: Path) -> data.Trial:
-    return data.load_trial(default_bag, None, FC)
+def trial(default_bag: Path) -> trials.Trial:
+    return trials.load_trial(default_bag, None, FC)
 
 
-def test_frames_are_the_camera_frames_of_the_trial(trial: data.Trial) -> None:
+def test_frames_are_the_camera_frames_of_the_trial(trial: trials.Trial) -> None:
     synth = SyntheticTrial()
     # frames stamped in [0.5, 1.5] s: camera frames 25..74 (at 0.0073 + k / 50)
     expected = [round(frame_time(synth, k) * 1e9) for k in range(25, 75)]
@@ -34,7 +35,7 @@ def test_frames_are_the_camera_frames_of_the_trial(trial: data.Trial) -> None:
     assert (b[1:-1] == trial.frame_stamp_ns[:-1] + 10_000_000).all()
 
 
-def test_joints_interpolated_at_frame_times(trial: data.Trial) -> None:
+def test_joints_interpolated_at_frame_times(trial: trials.Trial) -> None:
     t_js = np.arange(0, 321) / 200.0
     q_js = joint_angle(t_js)[:, :14]
     t = trial.frame_stamp_ns / 1e9
@@ -44,7 +45,7 @@ def test_joints_interpolated_at_frame_times(trial: data.Trial) -> None:
     assert trial.joints == FC.joints and trial.joint_position.shape == (50, 14)
 
 
-def test_audio_spans_add_up_to_the_stream(trial: data.Trial) -> None:
+def test_audio_spans_add_up_to_the_stream(trial: trials.Trial) -> None:
     sb = trial.audio_sample_bound
     assert sb[0] == 22050 and sb[-1] == 66031              # the first samples at or after 0.5 s and 1.4973 s
     spans = np.diff(sb)
@@ -57,7 +58,7 @@ def test_audio_spans_add_up_to_the_stream(trial: data.Trial) -> None:
     assert np.isfinite(trial.audio_logmel).all()
 
 
-def test_hits_land_in_the_nearest_frame(trial: data.Trial) -> None:
+def test_hits_land_in_the_nearest_frame(trial: trials.Trial) -> None:
     hits = np.array([700_000_000, 950_000_000, 1_200_000_000])
     nearest = np.abs(hits[:, None] - trial.frame_stamp_ns[None]).argmin(axis=1)
     assert trial.hit_stamp_ns.tolist() == hits.tolist() and trial.hit_frame.tolist() == nearest.tolist()
@@ -75,13 +76,13 @@ def test_hits_land_in_the_nearest_frame(trial: data.Trial) -> None:
 
 
 def test_images_resized_to_the_model_input(default_bag: Path) -> None:
-    small = data.load_trial(default_bag, None, FeatureConfig(image_size=16))
+    small = trials.load_trial(default_bag, None, FeatureConfig(image_size=16))
     assert small.image.shape == (50, 16, 16, 3)
 
 
 def test_cache_reused_and_keyed_by_content(tmp_path: Path, default_bag: Path, monkeypatch) -> None:
     cache = tmp_path / "cache"
-    first = data.load_trial(default_bag, cache, FC)
+    first = trials.load_trial(default_bag, cache, FC)
     entries = list(cache.glob("*.npz"))
     assert len(entries) == 1 and entries[0].name == first.key + ".npz"
     assert not list(cache.glob("*.partial"))
@@ -91,23 +92,23 @@ def test_cache_reused_and_keyed_by_content(tmp_path: Path, default_bag: Path, mo
     def no_reading(*args, **kwargs):
         raise AssertionError("the bag was read again")
 
-    monkeypatch.setattr(data.bagreader, "read_trial_bag", no_reading)
-    again = data.load_trial(default_bag, cache, FC)
+    monkeypatch.setattr(trials.bagreader, "read_trial_bag", no_reading)
+    again = trials.load_trial(default_bag, cache, FC)
     renamed = tmp_path / "renamed.bag"
     shutil.copy(default_bag, renamed)
-    copy = data.load_trial(renamed, cache, FC)            # same bytes, another name: the same entry
+    copy = trials.load_trial(renamed, cache, FC)          # same bytes, another name: the same entry
     assert copy.key == first.key and copy.bag == str(renamed)
-    for name in data.Trial.ARRAYS:
+    for name in trials.Trial.ARRAYS:
         np.testing.assert_array_equal(getattr(again, name), getattr(first, name))
     monkeypatch.undo()
 
     other = write_trial_bag(tmp_path / "other.bag", SyntheticTrial(seed=9))     # other content: another entry
-    assert data.load_trial(other, cache, FC).key != first.key
-    assert data.load_trial(default_bag, cache, FeatureConfig(n_mels=32)).key != first.key  # other features too
+    assert trials.load_trial(other, cache, FC).key != first.key
+    assert trials.load_trial(default_bag, cache, FeatureConfig(n_mels=32)).key != first.key  # other features too
     assert len(list(cache.glob("*.npz"))) == 3
 
     entries[0].write_bytes(b"damaged")                     # a damaged entry is rebuilt, not used
-    rebuilt = data.load_trial(default_bag, cache, FC)
+    rebuilt = trials.load_trial(default_bag, cache, FC)
     np.testing.assert_array_equal(rebuilt.audio_logmel, first.audio_logmel)
 
 
@@ -116,7 +117,7 @@ def test_load_trials_skips_broken_bags_by_name(tmp_path: Path, default_bag: Path
     make_bag(tmp_path / "truncated.bag", truncate_to=0.5)
     make_bag(tmp_path / "no_audio.bag", omit_topics=("/drum/audio",))
     with caplog.at_level(logging.WARNING):
-        loaded = data.load_trials([tmp_path], tmp_path / "cache", FC, progress=False)
+        loaded = trials.load_trials([tmp_path], tmp_path / "cache", FC, progress=False)
     assert [Path(t.bag).name for t in loaded.trials] == ["good.bag"]
     assert sorted(e.path.name for e in loaded.skipped) == ["no_audio.bag", "truncated.bag"]
     assert "truncated.bag" in caplog.text and "no_audio.bag: no messages on /drum/audio" in caplog.text
@@ -126,30 +127,30 @@ def test_load_trials_skips_broken_bags_by_name(tmp_path: Path, default_bag: Path
 def test_unknown_drum_is_an_error(tmp_path: Path) -> None:
     bag = write_trial_bag(tmp_path / "bd.bag", SyntheticTrial(hits=((0.2, "SD", 1.0),)))
     with pytest.raises(BagError, match="bd.bag: hits on drum"):
-        data.load_trial(bag, None, FeatureConfig(drums=("HH",)))
+        trials.load_trial(bag, None, FeatureConfig(drums=("HH",)))
 
 
 def test_split_by_tab_is_disjoint_and_deterministic() -> None:
     titles = [f"tab {i}" for i in range(10)] * 3
-    split = data.split_by_tab(titles, 0.2, 0.2, seed=1)
+    split = trials.split_by_tab(titles, 0.2, 0.2, seed=1)
     assert len(split.train) == 6 and len(split.val) == 2 and len(split.test) == 2
     assert set(split.train) | set(split.val) | set(split.test) == set(titles)
     assert not (set(split.train) & set(split.test)) and not (set(split.val) & set(split.test))
-    assert data.split_by_tab(reversed(titles), 0.2, 0.2, seed=1) == split
-    assert data.split_by_tab(titles, 0.2, 0.2, seed=2) != split
-    forced = data.split_by_tab(titles, 0.2, 0.2, seed=1, test_tabs=["tab 0"])
+    assert trials.split_by_tab(reversed(titles), 0.2, 0.2, seed=1) == split
+    assert trials.split_by_tab(titles, 0.2, 0.2, seed=2) != split
+    forced = trials.split_by_tab(titles, 0.2, 0.2, seed=1, test_tabs=["tab 0"])
     assert "tab 0" in forced.test and len(forced.test) == 2
-    assert data.split_by_tab(["a", "b"], 0.2, 0.2).train == ["a", "b"]   # too few tabs to hold any out
+    assert trials.split_by_tab(["a", "b"], 0.2, 0.2).train == ["a", "b"]   # too few tabs to hold any out
 
 
-def test_windows_cover_every_frame(trial: data.Trial) -> None:
-    norm = data.Normalizer.fit([trial])
-    ds = data.TrialDataset([trial], norm, window=16, stride=10, tactile=True)
+def test_windows_cover_every_frame(trial: trials.Trial) -> None:
+    norm = trials.Normalizer.fit([trial])
+    ds = trials.TrialDataset([trial], norm, window=16, stride=10, tactile=True)
     assert [s for _, s in ds.windows] == [0, 10, 20, 30, 34]   # the last window ends at the last frame
     item = ds[1]
     assert item["image"].shape == (16, 3, 64, 64) and item["audio"].shape == (16, 1, 64, 4)
     assert item["joints"].shape == (16, 14) and item["tactile"].shape == (16, 12)
-    x = data.model_inputs(trial, norm)
+    x = trials.model_inputs(trial, norm)
     assert abs(float(x["joints"].mean())) < 1e-5 and abs(float(x["audio"].mean())) < 1e-4
     np.testing.assert_allclose(norm.denormalize("joints", x["joints"]), trial.joint_position, atol=1e-5)
-    assert data.Normalizer.from_dict(norm.to_dict()) == norm
+    assert trials.Normalizer.from_dict(norm.to_dict()) == norm

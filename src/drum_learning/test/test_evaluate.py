@@ -12,13 +12,19 @@ from typing import Dict, List
 import numpy as np
 import pytest
 
-from drum_learning.random_tabs import generator
+from drum_learning.data.random_tabs import generator, stroke_limits
 
 from conftest import TINY
-from drum_learning import closed_loop as cl
-from drum_learning import data, evaluate, train, train_events
-from drum_learning.closed_loop import Beats, SimJob, SimResult
+from drum_learning import evaluate, train, train_events
 from drum_learning.config import build_config
+from drum_learning.data.trials import Trial, load_trial
+from drum_learning.evaluation import closed_loop as cl
+from drum_learning.evaluation import decoders, tabs
+from drum_learning.evaluation.retrieval import RetrievalBank, retrieval_joints, sliding_means, unit_rows
+from drum_learning.evaluation.sim_pool import SimJob, SimResult
+from drum_learning.evaluation.tabs import Beats
+from drum_learning.io.bagreader import ARM_JOINTS
+from drum_learning.motion.kinematics import Description
 
 
 def tiny_model(bags: Path, out: Path, **kw) -> Path:
@@ -63,7 +69,7 @@ class FakeTools(evaluate.Tools):
     """drum_tab, synth_score and the simulator, stood in for: the 'simulator' strikes the tab it is given, or, for
     a raw trajectory, where its stick tips reach a drum's surface (forward kinematics of the positions sent)."""
 
-    def __init__(self, audio_of: Dict[str, data.Trial], recording: Path = None):
+    def __init__(self, audio_of: Dict[str, Trial], recording: Path = None):
         super().__init__(progress=False)
         self.audio_of = audio_of
         self.recording = recording      # the bag a planner trial of an unseen tab "records"
@@ -85,7 +91,8 @@ class FakeTools(evaluate.Tools):
         return trial.audio_samples, trial.sample_rate
 
     def playable_tab(self, beats, title, duration_s, path):
-        return (cl.tab_from_beats(cl.prune_beats(beats, 0.1), title, duration_s), "ok") if len(beats) else (None, "none")
+        return ((tabs.tab_from_beats(tabs.prune_beats(beats, 0.1), title, duration_s), "ok") if len(beats)
+                else (None, "none"))
 
     def run(self, jobs, out_dir):
         self.jobs_seen += list(jobs)
@@ -97,8 +104,8 @@ class FakeTools(evaluate.Tools):
                                         bag=str(self.recording) if j.name.endswith("__planner") else "")
             else:
                 traj = j.trajectory
-                hits = cl.beats_from_kinematics(traj.positions, traj.time_from_start_s, traj.joint_names,
-                                                cl.Description.find(cl.ARM_JOINTS), cl.DecoderParams(0.0))
+                hits = decoders.beats_from_kinematics(traj.positions, traj.time_from_start_s, traj.joint_names,
+                                                      Description.find(ARM_JOINTS), decoders.DecoderParams(0.0))
                 out[j.name] = SimResult(j.name, True, hits=hits, joint_time_s=j.trajectory.time_from_start_s,
                                         joint_position=j.trajectory.positions,
                                         bag=str(self.recording) if j.keep_bag else "")
@@ -106,7 +113,8 @@ class FakeTools(evaluate.Tools):
 
     def family_tab(self, seed):
         self.family_seeds.append(seed)
-        return cl.tab_from_beats(Beats.from_rows([(0.4, "SD", "right", 0.7), (0.5, "HH", "left", 0.7)]), "family", 1.0)
+        return tabs.tab_from_beats(Beats.from_rows([(0.4, "SD", "right", 0.7), (0.5, "HH", "left", 0.7)]), "family",
+                                   1.0)
 
     def bag_to_video(self, bag, mp4, desired_wav):
         self.filmed.append((Path(bag), Path(mp4), Path(desired_wav)))
@@ -116,11 +124,11 @@ class FakeTools(evaluate.Tools):
 
 def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path, tmp_path: Path, good_bags) -> None:
     loaded = evaluate.inference.load_model(checkpoints["lstm"])
-    fill_c = data.load_trial(good_bags["Fill C"], None, loaded.config.features)
+    fill_c = load_trial(good_bags["Fill C"], None, loaded.config.features)
     unseen = tmp_path / "never_seen.tab"      # a tab the network never saw: planner-recorded for its video
-    unseen.write_text(cl.tab_from_beats(Beats.from_rows([(0.3, "SD", "right", 0.7), (0.6, "HH", "left", 1.0)]),
-                                        "Never seen", 1.0))
-    rock_b = data.load_trial(good_bags["Rock B"], None, loaded.config.features)
+    unseen.write_text(tabs.tab_from_beats(Beats.from_rows([(0.3, "SD", "right", 0.7), (0.6, "HH", "left", 1.0)]),
+                                          "Never seen", 1.0))
+    rock_b = load_trial(good_bags["Rock B"], None, loaded.config.features)
     tools = FakeTools({"heldout_Fill_C": fill_c, "validation_Rock_B": rock_b, "never_seen": fill_c,
                        "family_00": rock_b}, recording=good_bags["Rock A"])
     opts = evaluate.EvalOptions(checkpoint=checkpoints["lstm"], data=[bag_dir], out=tmp_path / "eval",
@@ -178,7 +186,7 @@ def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path
     assert any(j.kind == "trajectory" for j in tools.jobs_seen)
     for j in tools.jobs_seen:
         if j.kind == "trajectory":
-            assert cl.limits_ok(j.trajectory, cl.Description.find(cl.ARM_JOINTS)) == []
+            assert cl.limits_ok(j.trajectory, Description.find(ARM_JOINTS)) == []
     # the oracle is the held-out recording's own hits against its score, and the planner's trial of the unseen tab
     assert m["closed_loop"]["oracle_planner"]["heldout"]["onset_f1_50ms"] == 1.0
     assert m["closed_loop"]["oracle_planner"]["unseen_tabs"]["onset_f1_50ms"] == 1.0
@@ -233,7 +241,7 @@ def test_cli_errors_name_the_problem(tmp_path: Path, capsys, checkpoints) -> Non
 def test_tab_from_beats_round_trip() -> None:
     beats = Beats.from_rows([(0.5, "HH", "left", 1.0), (0.7512, "SD", "right", 0.3), (1.0, "HH", "left", 0.7),
                              (1.0, "SD", "right", 0.7)])
-    text = cl.tab_from_beats(beats, "Round trip", duration_s=2.0)
+    text = tabs.tab_from_beats(beats, "Round trip", duration_s=2.0)
     assert "tempo: 400" in text and "grid: 30" in text and "lead_in: 0.5000" in text
     back = parse_tab(text)
     np.testing.assert_allclose(back.time_s, [0.5, 0.75, 1.0, 1.0], atol=0.0025 + 1e-9)
@@ -245,13 +253,13 @@ def test_tab_from_beats_round_trip() -> None:
 def test_prune_keeps_the_louder_of_close_beats_per_stick() -> None:
     beats = Beats.from_rows([(1.0, "HH", "left", 0.3), (1.05, "T1", "left", 1.0), (1.05, "SD", "right", 0.7),
                              (1.5, "HH", "left", 0.7)])
-    kept = cl.prune_beats(beats, 0.1)
+    kept = tabs.prune_beats(beats, 0.1)
     assert kept.time_s.tolist() == [1.05, 1.05, 1.5] and kept.drum.tolist() == ["T1", "SD", "HH"]
 
 
 def _sd_limits():
     """stroke_limits.yaml's SD figures and the margin random_tab keeps above them (s)."""
-    limits = cl.stroke_limits()
+    limits = stroke_limits()
     sd = limits.single_stroke["SD"]
     return limits, sd["ghost"], sd["normal"], sd["accent"], limits.drum_change[("SD", "T2")], limits.first_beat["SD"]
 
@@ -270,13 +278,13 @@ def test_stroke_limits_keep_the_likelier_beats_and_soften_too_fast_repeats() -> 
                              (t3, "T2", "right", 0.7, 0.7),             # too fast a drum change: goes
                              (t3, "HH", "left", 1.0, 0.1),              # the other stick: kept, however unsure
                              (t4, "SD", "right", 1.0, 0.85)])           # kept
-    kept = cl.within_stroke_limits(beats, limits)
+    kept = tabs.within_stroke_limits(beats, limits)
     assert kept.time_s.tolist() == [t1, t2, t3, t4]
     assert kept.drum.tolist() == ["SD", "SD", "HH", "SD"] and kept.velocity.tolist() == [0.3, 0.3, 1.0, 1.0]
     assert kept.confidence.tolist() == [0.9, 0.8, 0.1, 0.85]
     # a kept normal stroke is not softened for a less likely neighbour: that one goes
     pair = Beats.from_rows([(1.0, "SD", "right", 0.7, 0.9), (1.0 + t2 - t1, "SD", "right", 0.3, 0.8)])
-    assert cl.within_stroke_limits(pair, limits).time_s.tolist() == [1.0]
+    assert tabs.within_stroke_limits(pair, limits).time_s.tolist() == [1.0]
 
 
 def test_repeats_too_fast_for_their_loudness_are_softened_not_dropped() -> None:
@@ -287,7 +295,7 @@ def test_repeats_too_fast_for_their_loudness_are_softened_not_dropped() -> None:
     t = [1.0, 1.0 + both_ghosts, 2.0, 2.0 + too_close, 2.0 + too_close + change + 0.1]
     beats = Beats.from_rows([(t[0], "SD", "right", 0.7), (t[1], "SD", "right", 1.0), (t[2], "SD", "right", 1.0),
                              (t[3], "SD", "right", 0.7), (t[4], "T2", "right", 1.0), (t[1], "HH", "left", 1.0)])
-    soft = cl.softened_to_stroke_limits(beats, limits)
+    soft = tabs.softened_to_stroke_limits(beats, limits)
     assert soft.time_s.tolist() == beats.time_s.tolist()
     assert soft.velocity.tolist() == [0.3, 0.3, 1.0, 1.0, 0.7, 1.0]   # by time; HH is the other stick
 
@@ -296,11 +304,11 @@ def test_the_beat_the_planner_refuses_or_its_less_likely_predecessor_goes() -> N
     beats = Beats.from_rows([(1.0, "SD", "right", 0.7, 0.9), (1.0, "HH", "left", 0.7, 0.2),
                              (1.8, "T2", "right", 0.7, 0.4), (2.6, "SD", "right", 0.7, 0.8)])
     refused = "x.tab:8:609: beat 4, SD at 2.599 s, right stick: the tip would touch T2 at 2.2 s on the way"
-    left = cl.without_refused_beat(beats, refused)
+    left = tabs.without_refused_beat(beats, refused)
     assert left.time_s.tolist() == [1.0, 1.0, 2.6] and left.drum.tolist() == ["SD", "HH", "SD"]   # T2 was less sure
-    left = cl.without_refused_beat(left, "x.tab:8:1: beat 1, HH at 1.000 s, left stick: needs 15 rad/s^2")
+    left = tabs.without_refused_beat(left, "x.tab:8:1: beat 1, HH at 1.000 s, left stick: needs 15 rad/s^2")
     assert left.drum.tolist() == ["SD", "SD"]
-    assert len(cl.without_refused_beat(left, "x.tab: cannot read the file")) == 0
+    assert len(tabs.without_refused_beat(left, "x.tab: cannot read the file")) == 0
 
 
 def test_decoders_on_clean_signals() -> None:
@@ -311,34 +319,34 @@ def test_decoders_on_clean_signals() -> None:
     tactile[25, 6], tactile[60, 7] = 0.28, 0.12                        # speeds m/s: a normal stroke, a ghost
     drums = ("SD", "HH", "CC", "RC", "T1", "T2")
     stick = {"SD": "right", "HH": "left", "CC": "left", "RC": "right", "T1": "left", "T2": "right"}
-    b = cl.beats_from_tactile(tactile, t, drums, stick, cl.DecoderParams(0.4, offset_s=0.001))
+    b = decoders.beats_from_tactile(tactile, t, drums, stick, decoders.DecoderParams(0.4, offset_s=0.001))
     np.testing.assert_allclose(b.time_s, [0.501, 1.201])
     assert b.drum.tolist() == ["SD", "HH"] and b.stick.tolist() == ["right", "left"]
     np.testing.assert_allclose(b.velocity, [0.7, 0.3], atol=1e-6)
-    assert len(cl.beats_from_tactile(tactile, t, drums, stick, cl.DecoderParams(0.95))) == 1
+    assert len(decoders.beats_from_tactile(tactile, t, drums, stick, decoders.DecoderParams(0.95))) == 1
 
 
 def test_kinematic_decoder_finds_strikes_of_a_real_stroke() -> None:
-    desc = cl.Description.find(cl.ARM_JOINTS)
+    desc = Description.find(ARM_JOINTS)
     t = np.arange(150) * 0.02
     q = np.tile(desc.limits.ready, (t.size, 1))
     # a stroke of the right shoulder: s1 dips twice (slowly enough), by the angle that brings the tip from the
     # ready pose 5 mm into the snare (found by bisection: it depends on the ready pose)
-    s1 = cl.ARM_JOINTS.index("right_s1")
+    s1 = ARM_JOINTS.index("right_s1")
     sd = desc.kit.codes.index("SD")
     dips = np.exp(-0.5 * ((t - 1.0) / 0.12) ** 2) + np.exp(-0.5 * ((t - 2.0) / 0.12) ** 2)
 
     def lowest(amplitude: float) -> float:
         qq = q.copy()
         qq[:, s1] += amplitude * dips
-        return float(desc.kit.tip_heights(desc.robot.stick_tips(qq, cl.ARM_JOINTS))[:, sd].min())
+        return float(desc.kit.tip_heights(desc.robot.stick_tips(qq, ARM_JOINTS))[:, sd].min())
     lo, hi = 0.0, 1.5
     for _ in range(40):
         lo, hi = ((lo + hi) / 2, hi) if lowest((lo + hi) / 2) > -0.005 else (lo, (lo + hi) / 2)
     qq = q.copy()
     qq[:, s1] += hi * dips
-    assert abs(desc.kit.tip_heights(desc.robot.stick_tips(qq, cl.ARM_JOINTS))[:, sd].min()) < 0.02
-    beats = cl.beats_from_kinematics(qq, t, cl.ARM_JOINTS, desc, cl.DecoderParams(0.03))
+    assert abs(desc.kit.tip_heights(desc.robot.stick_tips(qq, ARM_JOINTS))[:, sd].min()) < 0.02
+    beats = decoders.beats_from_kinematics(qq, t, ARM_JOINTS, desc, decoders.DecoderParams(0.03))
     right = [(round(float(x), 2), d) for x, d, s in zip(beats.time_s, beats.drum, beats.stick) if s == "right"]
     assert [x for x, _ in right] == pytest.approx([1.0, 2.0], abs=0.011), beats
     assert [d for _, d in right] == ["SD", "SD"]
@@ -347,18 +355,18 @@ def test_kinematic_decoder_finds_strikes_of_a_real_stroke() -> None:
 
 def test_sliding_means_and_retrieval_by_hand() -> None:
     x = np.array([[0.0], [2.0], [4.0], [6.0]])
-    np.testing.assert_allclose(cl.sliding_means(x, 2), [[1.0], [3.0], [5.0]])
+    np.testing.assert_allclose(sliding_means(x, 2), [[1.0], [3.0], [5.0]])
     rng = np.random.default_rng(0)
     latent = rng.standard_normal((40, 6))            # a training trial's LSTM output, frame by frame
     joints = rng.standard_normal((40, 14))
     w = 8
-    bank = cl.RetrievalBank(cl.unit_rows(cl.sliding_means(latent, w)), np.zeros(33, int), np.arange(33), [joints], w)
+    bank = RetrievalBank(unit_rows(sliding_means(latent, w)), np.zeros(33, int), np.arange(33), [joints], w)
     # the query is that very trial: every window finds itself, and the overlap-add gives back its joints
-    np.testing.assert_allclose(cl.retrieval_joints(bank, latent), joints, atol=1e-12)
+    np.testing.assert_allclose(retrieval_joints(bank, latent), joints, atol=1e-12)
     # a query that is the trial's second half finds the matching windows
-    np.testing.assert_allclose(cl.retrieval_joints(bank, latent[16:]), joints[16:], atol=1e-12)
-    with pytest.raises(cl.ClosedLoopError, match="fewer than a retrieval window"):
-        cl.retrieval_joints(bank, latent[:5])
+    np.testing.assert_allclose(retrieval_joints(bank, latent[16:]), joints[16:], atol=1e-12)
+    with pytest.raises(tabs.ClosedLoopError, match="fewer than a retrieval window"):
+        retrieval_joints(bank, latent[:5])
 
 
 def test_tactile_decoder_keeps_one_drum_per_stick_at_a_time() -> None:
@@ -368,5 +376,5 @@ def test_tactile_decoder_keeps_one_drum_per_stick_at_a_time() -> None:
     tactile[21, 0] = 0.7                          # SD (right) at the same time: kept
     drums = ("SD", "HH", "CC", "RC", "T1", "T2")
     stick = {"SD": "right", "HH": "left", "CC": "left", "RC": "right", "T1": "left", "T2": "right"}
-    b = cl.beats_from_tactile(tactile, t, drums, stick, cl.DecoderParams(0.3))
+    b = decoders.beats_from_tactile(tactile, t, drums, stick, decoders.DecoderParams(0.3))
     assert sorted(b.drum.tolist()) == ["HH", "SD"]

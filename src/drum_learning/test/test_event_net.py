@@ -9,9 +9,10 @@ import pytest
 import torch
 
 from conftest import TINY
-from drum_learning import closed_loop as cl
-from drum_learning import data, train, train_events
+from drum_learning import train, train_events
 from drum_learning.config import FeatureConfig, build_config
+from drum_learning.data.trials import FULL_STRIKE_SPEED, Split
+from drum_learning.evaluation import decoders
 from drum_learning.nets.event_net import (EventModel, EventNet, EventNetConfig, EventNetError, InputScale,
                                           event_targets, frame_inputs, load_event_model)
 
@@ -24,8 +25,8 @@ def test_targets_mark_the_frames_that_own_a_hit_with_its_speed() -> None:
                             hit_speed=np.array([0.2, 0.4, 0.1]))
     contact, speed = event_targets(trial)
     assert contact.shape == (10, 2) and contact.sum() == 2 and contact[2, 0] == contact[7, 1] == 1.0
-    assert speed[2, 0] == pytest.approx(0.4 / data.FULL_STRIKE_SPEED)       # the louder of the frame's two hits
-    assert speed[7, 1] == pytest.approx(0.1 / data.FULL_STRIKE_SPEED)
+    assert speed[2, 0] == pytest.approx(0.4 / FULL_STRIKE_SPEED)            # the louder of the frame's two hits
+    assert speed[7, 1] == pytest.approx(0.1 / FULL_STRIKE_SPEED)
 
 
 def test_video_input_is_the_frame_beside_its_difference_from_the_one_before() -> None:
@@ -73,11 +74,11 @@ def test_it_learns_where_and_when_a_stick_strikes() -> None:
         opt.zero_grad()
         loss.backward()
         opt.step()
-    model = EventModel(net.eval(), SMALL, features, scale, data.Split([], [], []), 1)
+    model = EventModel(net.eval(), SMALL, features, scale, Split([], [], []), 1)
     video, hits = trial(1000)                              # never trained on
     t = np.arange(60) * 0.02
-    beats = cl.beats_from_tactile(model.tactile(video), t, DRUMS, {"SD": "right", "HH": "left"},
-                                  cl.DecoderParams(0.5))
+    beats = decoders.beats_from_tactile(model.tactile(video), t, DRUMS, {"SD": "right", "HH": "left"},
+                                        decoders.DecoderParams(0.5))
     want = sorted((k * 0.02, DRUMS[d]) for k, d in hits.items())
     assert len(beats) == len(want)
     assert np.abs(np.sort(beats.time_s) - np.array([w[0] for w in want])).max() <= 0.021
@@ -89,7 +90,7 @@ def test_a_checkpoint_gives_back_the_same_network(tmp_path: Path) -> None:
     features = FeatureConfig(n_mels=16, columns_per_frame=2, drums=DRUMS)
     cfg = EventNetConfig(modality="audio", channels=(4,), features=6, hidden=5)
     scale = InputScale(np.zeros((16, 2), np.float32), 3.0)
-    model = EventModel(EventNet(cfg, (1, 16, 2), 2).eval(), cfg, features, scale, data.Split(["a"], ["b"], ["c"]), 3)
+    model = EventModel(EventNet(cfg, (1, 16, 2), 2).eval(), cfg, features, scale, Split(["a"], ["b"], ["c"]), 3)
     model.save(tmp_path / "ev.pt")
     back = load_event_model(tmp_path / "ev.pt")
     mels = np.random.default_rng(2).normal(-40, 10, (20, 16, 2)).astype(np.float32)

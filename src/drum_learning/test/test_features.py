@@ -1,7 +1,7 @@
-"""features: the log-mel columns of a frame hear what is in the frame's own samples."""
+"""data.features: the log-mel columns of a frame hear what is in the frame's own samples."""
 import numpy as np
 
-from drum_learning import features as feat
+from drum_learning.data import features as feat
 
 
 def test_a_tone_peaks_in_its_mel_band() -> None:

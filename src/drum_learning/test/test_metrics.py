@@ -1,8 +1,9 @@
-"""metrics: every number of the evaluation against values worked out by hand on tiny inputs."""
+"""evaluation.metrics: every number of the evaluation against values worked out by hand on tiny inputs."""
 import numpy as np
 import pytest
 
-from drum_learning import check_bag, metrics
+from drum_learning import check_bag
+from drum_learning.evaluation import metrics
 
 
 def test_subsets_of_three_and_four_modalities() -> None:
@@ -112,7 +113,7 @@ def test_best_lag_finds_a_late_copy() -> None:
 def test_tactile_rms_scale_by_hand() -> None:
     """Normalizer.fit(tactile_scale="rms"): each tactile column by its RMS over frames, with a floor."""
     from types import SimpleNamespace
-    from drum_learning import data
+    from drum_learning.data.trials import Normalizer
 
     contact = np.zeros((4, 2), np.int32)
     contact[1, 0] = 1                                   # drum 0 struck in 1 of 4 frames, drum 1 never
@@ -121,8 +122,8 @@ def test_tactile_rms_scale_by_hand() -> None:
     t = SimpleNamespace(image=np.zeros((4, 2, 2, 3), np.uint8), audio_logmel=np.zeros((4, 3, 2), np.float32),
                         joint_position=np.zeros((4, 14)), impact_speed=speed, drums=("SD", "HH"),
                         tactile=lambda: np.concatenate([contact, speed], axis=1).astype(np.float32))
-    rms = data.Normalizer.fit([t], tactile_scale="rms").tactile_scale
-    np.testing.assert_allclose(rms, [0.5, data.Normalizer.MIN_TACTILE_RMS, 1.0, data.Normalizer.MIN_TACTILE_RMS])
-    assert data.Normalizer.fit([t]).tactile_scale == [1.0, 1.0, 2.0, 2.0]      # "max", the default
+    rms = Normalizer.fit([t], tactile_scale="rms").tactile_scale
+    np.testing.assert_allclose(rms, [0.5, Normalizer.MIN_TACTILE_RMS, 1.0, Normalizer.MIN_TACTILE_RMS])
+    assert Normalizer.fit([t]).tactile_scale == [1.0, 1.0, 2.0, 2.0]           # "max", the default
     with pytest.raises(ValueError, match="tactile_scale"):
-        data.Normalizer.fit([t], tactile_scale="std")
+        Normalizer.fit([t], tactile_scale="std")

@@ -1,4 +1,5 @@
-"""model: shapes for every input subset, the contractive penalty and its gradient, modality dropout, the loss."""
+"""nets.autoencoder: shapes for every input subset, the contractive penalty and its gradient, modality dropout, the
+loss."""
 import itertools
 
 import pytest
@@ -6,8 +7,9 @@ import torch
 
 from conftest import TINY
 from drum_learning.config import FeatureConfig, ModelConfig
-from drum_learning.model import (ContractiveLSTMAutoencoder, ModalityDropout, ModalityShapes, MultimodalAutoencoder,
-                                 contractive_penalty, reconstruction_losses, total_loss)
+from drum_learning.nets.autoencoder import (ContractiveLSTMAutoencoder, ModalityDropout, ModalityShapes,
+                                            MultimodalAutoencoder, contractive_penalty, reconstruction_losses,
+                                            total_loss)
 
 MODEL_FIELDS = {k: v for k, v in TINY.items() if k in ModelConfig.__dataclass_fields__}
 SHAPES = ModalityShapes.from_features(FeatureConfig(image_size=16, n_mels=16, columns_per_frame=2))

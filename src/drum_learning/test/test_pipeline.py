@@ -22,8 +22,8 @@ import pytest
 import rosbag
 
 from drum_learning import check_bag
-from drum_learning.bagreader import read_bag
-from drum_learning.closed_loop import missing_nodes
+from drum_learning.evaluation.tabs import missing_nodes
+from drum_learning.io.bagreader import read_bag
 
 MISSING = missing_nodes()
 pytestmark = pytest.mark.skipif(bool(MISSING), reason="needs the nodes, not built yet: " + ", ".join(MISSING))
@@ -222,10 +222,10 @@ export ROS_MASTER_URI=http://127.0.0.1:$port
 roscore -p $port > {tmp_path}/roscore.log 2>&1 & core=$!
 trap 'kill -INT -- -$synth -$rec 2>/dev/null; kill -INT -- -$core; wait' EXIT
 until rosparam list > /dev/null 2>&1; do sleep 0.1; done
-python -m drum_learning.rosworker --master $ROS_MASTER_URI --seed 3
+python -m drum_learning.ros.rosworker --master $ROS_MASTER_URI --seed 3
 rosrun rosbag record -O {replayed} /drum/audio __name:=replay_recorder > {tmp_path}/rec.log 2>&1 & rec=$!
 rosrun drum_audio drum_synth __name:=drum_synth > {tmp_path}/synth.log 2>&1 & synth=$!
-python -m drum_learning.rosworker --master $ROS_MASTER_URI --wait-for-connection /drum_synth /drum/audio
+python -m drum_learning.ros.rosworker --master $ROS_MASTER_URI --wait-for-connection /drum_synth /drum/audio
 rosbag play --quiet --clock --wait-for-subscribers --topics /drum/hits /drum_sim/trial_done --bags {recorded} -r 5
 sleep 1
 kill -INT -- -$rec; wait $rec || true

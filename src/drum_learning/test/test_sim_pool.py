@@ -1,15 +1,16 @@
-"""closed_loop.run_jobs: the simulator worker pool (one process per worker) with a stand-in worker: results, hits
-relative to TrialDone.start, a worker killed mid-trial is replaced and its trial redone, a refusal is a failed
+"""evaluation.sim_pool.run_jobs: the simulator worker pool (one process per worker) with a stand-in worker: results,
+hits relative to TrialDone.start, a worker killed mid-trial is replaced and its trial redone, a refusal is a failed
 trial and not a dead worker, a worker that cannot start fails the run by name."""
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from drum_learning import closed_loop as cl
-from drum_learning.bagreader import ARM_JOINTS
-from drum_learning.kinematics import Description
-from drum_learning.trajectory import make_trajectory
+from drum_learning.evaluation.sim_pool import SimJob, run_jobs
+from drum_learning.evaluation.tabs import ClosedLoopError
+from drum_learning.io.bagreader import ARM_JOINTS
+from drum_learning.motion.kinematics import Description
+from drum_learning.motion.trajectory import make_trajectory
 
 FAKE = "fakeworker:FakeWorker"
 
@@ -22,10 +23,10 @@ def trajectory():
 
 
 def test_jobs_run_on_two_workers_and_a_dead_one_is_replaced(tmp_path: Path, trajectory) -> None:
-    jobs = [cl.SimJob("a", "trajectory", trajectory=trajectory), cl.SimJob("crash_b", "trajectory", trajectory=trajectory),
-            cl.SimJob("c", "tab", tab_text="title: t\n", keep_bag=True),
-            cl.SimJob("d", "tab", tab_text="refuse\n")]
-    results = cl.run_jobs(jobs, tmp_path, workers=2, progress=False, factory=FAKE)
+    jobs = [SimJob("a", "trajectory", trajectory=trajectory), SimJob("crash_b", "trajectory", trajectory=trajectory),
+            SimJob("c", "tab", tab_text="title: t\n", keep_bag=True),
+            SimJob("d", "tab", tab_text="refuse\n")]
+    results = run_jobs(jobs, tmp_path, workers=2, progress=False, factory=FAKE)
     assert set(results) == {"a", "crash_b", "c", "d"}
     for name in ("a", "crash_b", "c"):
         r = results[name]
@@ -41,6 +42,6 @@ def test_jobs_run_on_two_workers_and_a_dead_one_is_replaced(tmp_path: Path, traj
 
 def test_a_worker_that_cannot_start_fails_the_run(tmp_path: Path, trajectory, monkeypatch) -> None:
     monkeypatch.setenv("FAKE_WORKER_FAIL_START", "1")
-    with pytest.raises(cl.ClosedLoopError, match="could not start.*roscore did not come up"):
-        cl.run_jobs([cl.SimJob("a", "trajectory", trajectory=trajectory)], tmp_path, workers=1, progress=False,
-                    factory=FAKE)
+    with pytest.raises(ClosedLoopError, match="could not start.*roscore did not come up"):
+        run_jobs([SimJob("a", "trajectory", trajectory=trajectory)], tmp_path, workers=1, progress=False,
+                 factory=FAKE)

@@ -27,7 +27,7 @@ def stroke_motion(hits, duration: float) -> np.ndarray:
 
 
 def recorded(hits, duration: float = 3.0, speed: float = 0.28) -> SimpleNamespace:
-    """The parts of a data.Trial that the library reads."""
+    """The parts of a data.trials.Trial that the library reads."""
     return SimpleNamespace(bag="synthetic.bag", joints=JOINTS, drums=DRUMS, trial_start_ns=0,
                            command_position=stroke_motion(hits, duration),
                            hit_stamp_ns=np.array([round(t * 1e9) for t, _ in hits], np.int64),

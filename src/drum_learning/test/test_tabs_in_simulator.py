@@ -7,8 +7,8 @@ from typing import Dict, List
 import pytest
 
 from drum_learning import check_bag
-from drum_learning.random_tabs import generator, random_tab, stroke_limits
-from drum_learning.rosworker import DrumWorker
+from drum_learning.data.random_tabs import generator, random_tab, stroke_limits
+from drum_learning.ros.rosworker import DrumWorker
 from drum_learning.stroke_rates import (TrialFigures, fastest_per_stick, figures_of, format_tables, play_and_check,
                                         play_strokes)
 

@@ -13,9 +13,11 @@ import torch
 import yaml
 
 from conftest import PACKAGE_SRC, TINY
-from drum_learning import data, inference, train
-from drum_learning.checkpoint import load_checkpoint
+from drum_learning import train
 from drum_learning.config import ConfigError, build_config, flatten
+from drum_learning.data.trials import Normalizer, load_trial, load_trials
+from drum_learning.io.checkpoint import load_checkpoint
+from drum_learning.nets import inference
 from drum_learning.torchrun import std_from_str
 
 
@@ -59,8 +61,8 @@ def test_the_image_decoder_starts_from_the_training_mean_image(bag_dir: Path, tm
     cfg = tiny_config(bag_dir, tmp_path / "run", epochs=1, lr=0.0, val_tabs=["Rock B"], test_tabs=["Fill C"])
     train.train(cfg)
     state, tree = load_checkpoint(tmp_path / "run" / train.LAST)
-    normalizer = data.Normalizer.from_dict(tree["normalizer"])
-    trials = data.load_trials([bag_dir], cfg.cache_dir, cfg.features).trials
+    normalizer = Normalizer.from_dict(tree["normalizer"])
+    trials = load_trials([bag_dir], cfg.cache_dir, cfg.features).trials
     training = [t for t in trials if t.title in tree["split"]["train"]]
     pixels = np.concatenate([t.image for t in training]).astype(np.float64).mean(axis=0) / 255.0
     expected = (pixels.transpose(2, 0, 1) - np.array(normalizer.image_mean)[:, None, None]) \
@@ -79,7 +81,7 @@ def test_checkpoint_is_weights_only_and_plain(trained: Path) -> None:
 
 def test_evaluation_hooks(trained: Path, good_bags) -> None:
     loaded = inference.load_model(trained / train.BEST)
-    trial = data.load_trial(good_bags["Fill C"], None, loaded.config.features)   # a held-out tab
+    trial = load_trial(good_bags["Fill C"], None, loaded.config.features)        # a held-out tab
     assert loaded.split.test == ["Fill C"]
     for inputs in (("audio",), ("image",), ("joints",), ("image", "audio"), ("image", "audio", "joints")):
         rec = inference.encode_trial(loaded, trial, inputs)
@@ -185,6 +187,6 @@ def test_tactile_bilstm_trains_and_encodes(bag_dir: Path, tmp_path: Path, good_b
     assert summary["step"] == 2 and "train_tactile" in summary["history"][0]
     loaded = inference.load_model(tmp_path / "tactile" / train.LAST)
     assert loaded.modalities == ("image", "audio", "joints", "tactile")
-    trial = data.load_trial(good_bags["Rock A"], None, loaded.config.features)
+    trial = load_trial(good_bags["Rock A"], None, loaded.config.features)
     rec = inference.encode_trial(loaded, trial, inputs=("tactile",))
     assert rec.tactile.shape == (trial.n_frames, 12) and rec.latent.shape == (trial.n_frames, 24)

@@ -1,5 +1,6 @@
-"""kinematics and trajectory: FK of the real URDF and kit, and generated joint angles into a trajectory that keeps
-the simulator's contract (limits, strictly increasing times, joint names, the start at rest at the ready pose)."""
+"""motion.kinematics and motion.trajectory: FK of the real URDF and kit, and generated joint angles into a
+trajectory that keeps the simulator's contract (limits, strictly increasing times, joint names, the start at rest at
+the ready pose)."""
 import subprocess
 from pathlib import Path
 
@@ -7,9 +8,9 @@ import numpy as np
 import yaml
 import pytest
 
-from drum_learning import trajectory as T
-from drum_learning.bagreader import ARM_JOINTS
-from drum_learning.kinematics import Description, DescriptionError, JointLimits, Robot, rpy_matrix
+from drum_learning.io.bagreader import ARM_JOINTS
+from drum_learning.motion import trajectory as T
+from drum_learning.motion.kinematics import Description, DescriptionError, JointLimits, Robot, rpy_matrix
 
 
 @pytest.fixture(scope="module")
@@ -126,7 +127,7 @@ def test_message_round_trip(desc: Description) -> None:
 
 
 def test_the_conversion_passes_a_feasible_motion_at_its_rate_unchanged(desc: Description) -> None:
-    from drum_learning.closed_loop import CONVERSION
+    from drum_learning.evaluation.closed_loop import CONVERSION
     t = np.arange(0, 3.0, 1.0 / CONVERSION.rate_hz)
     w1 = ARM_JOINTS.index("right_w1")
     q = np.tile(desc.limits.ready, (t.size, 1))

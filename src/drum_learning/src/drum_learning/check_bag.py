@@ -17,7 +17,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import mir_eval
 import numpy as np
 
-from drum_learning.bagreader import NS, AudioStream, BagError, TrialStreams, check_streams, read_bag
+from drum_learning.io.bagreader import NS, AudioStream, BagError, TrialStreams, check_streams, read_bag
 
 WINDOWS_S = (0.002, 0.050)        # onset F-measure tolerances
 TIMING_BAR_S = 0.002              # every beat within 2 ms

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Type, TypeVar
 
-from .bagreader import ARM_JOINTS
+from .io.bagreader import ARM_JOINTS
 
 DRUM_CODES: Tuple[str, ...] = ("SD", "HH", "CC", "RC", "T1", "T2")
 MODALITIES: Tuple[str, ...] = ("image", "audio", "joints", "tactile")
@@ -37,7 +37,7 @@ class FeatureConfig:
 
 @dataclass
 class ModelConfig:
-    """The integration network (see model.MultimodalAutoencoder)."""
+    """The integration network (see nets.autoencoder.MultimodalAutoencoder)."""
     image_channels: Tuple[int, ...] = (16, 32, 64, 64)  # one stride-2 conv per entry
     image_features: int = 64
     audio_channels: Tuple[int, ...] = (16, 32, 32)      # one stride-2 (mel axis) conv per entry

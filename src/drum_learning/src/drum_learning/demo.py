@@ -87,10 +87,10 @@ def run_dataset(o: DemoOptions) -> Path:
 
 def fill_cache(o: DemoOptions, dataset: Path) -> None:
     """Every bag into the trial cache once, before the two trainings read it at the same time."""
-    from . import data
     from .config import build_config
+    from .data.trials import load_trials
     cfg = build_config({**(o.model or DEMO_MODEL), "bags": [str(dataset)]})
-    loaded = data.load_trials([dataset], o.out / "cache", cfg.features, jobs=max(1, o.jobs))
+    loaded = load_trials([dataset], o.out / "cache", cfg.features, jobs=max(1, o.jobs))
     log.info("cache: %d trial(s), %d bag(s) skipped", len(loaded.trials), len(loaded.skipped))
 
 
@@ -220,7 +220,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         log.exception("the evaluation failed: %s", err)
         return 1
     took["evaluate"] = time.monotonic() - t
-    from .report import headline_table
+    from .evaluation.report import headline_table
     print(headline_table(result))
     print("\nstage times (budget): " + ", ".join(f"{k} {v / 60:.1f} min ({BUDGET_MIN.get(k, 0):.1f})"
                                                   for k, v in took.items()) +

@@ -10,7 +10,7 @@ writes metrics.json, report.md and its figures.
 2. Cross-modal retrieval: held-out segments queried by one modality among all, seen through another (R@1, R@5).
 3. The closed loop (needs the nodes): for each held-out tab and each tab of --tabs, its desired audio
    (synth_score --noise 0) and its video (the held-out recording, or a planner recording of a --tabs tab) ->
-   motion by each method (closed_loop.METHODS) -> the simulator -> hits, scored against the tab's beats
+   motion by each method (evaluation.closed_loop.METHODS) -> the simulator -> hits, scored against the tab's beats
    (drum_tab beats): onset F1 at 50 and 20 ms, right-drum accuracy, timing error. The planner playing the tab
    itself is the reference ("oracle"). With --video one closed-loop trial (the first network motion from audio)
    keeps its bag and is filmed: OUT/closed_loop_<trial>.mp4 (bag_to_video --side-by-side its desired audio).
@@ -33,15 +33,20 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 import torch
 
-from . import closed_loop as cl
-from . import data, inference, metrics
-from .bagreader import ARM_JOINTS, NS, BagError
-from .checkpoint import CheckpointError
-from .closed_loop import Beats, ClosedLoopError, DecoderParams, Query, SimJob, SimResult
-from .kinematics import Description, DescriptionError
+from .data.trials import COMMAND_PERIOD_S, Trial, load_trial, load_trials
+from .evaluation import closed_loop as cl
+from .evaluation import decoders, metrics, retrieval, sim_pool, tabs
+from .evaluation.closed_loop import Query
+from .evaluation.decoders import DecoderParams
+from .evaluation.sim_pool import SimJob, SimResult
+from .evaluation.tabs import Beats, ClosedLoopError
+from .io.bagreader import ARM_JOINTS, NS, BagError
+from .io.checkpoint import CheckpointError
+from .motion.kinematics import Description, DescriptionError
 from .motion.stroke_library import StrokeLibrary, StrokeLibraryError
+from .motion.trajectory import TrajectoryOptions
+from .nets import inference
 from .nets.event_net import EventModel, EventNetError, load_event_model
-from .trajectory import TrajectoryOptions
 
 log = logging.getLogger("drum_learning.evaluate")
 
@@ -49,7 +54,7 @@ CALIBRATION_TRIALS = 16
 TACTILE_THRESHOLDS = (0.15, 0.25, 0.35, 0.45, 0.55, 0.65)
 HEIGHT_THRESHOLDS_M = (0.0, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12)
 INPUT_MODALITIES = {"audio": "audio", "video": "image"}
-FAMILY_SCHEME = "long"      # random_tabs.SCHEMES: the held-out family, a kind the default datasets never draw
+FAMILY_SCHEME = "long"      # data.random_tabs.SCHEMES: the held-out family, a kind the default datasets never draw
 KINDS = {"heldout": "heldout", "unseen": "unseen_tabs", "validation": "validation", "family": "held_out_family"}
 
 
@@ -89,29 +94,29 @@ class Tools:
         self.jobs, self.seed, self.progress = jobs, seed, progress
 
     def missing(self) -> List[str]:
-        return cl.missing_nodes()
+        return tabs.missing_nodes()
 
     def tab_beats(self, tab: Path) -> Beats:
-        return cl.tab_beats(tab)
+        return tabs.tab_beats(tab)
 
     def synth_score(self, tab: Path, wav: Path) -> Tuple[np.ndarray, int]:
-        return cl.synth_score(tab, wav)
+        return tabs.synth_score(tab, wav)
 
     def playable_tab(self, beats: Beats, title: str, duration_s: float, path: Path) -> Tuple[Optional[str], str]:
-        return cl.playable_tab(beats, title, duration_s, path)
+        return tabs.playable_tab(beats, title, duration_s, path)
 
     def run(self, jobs: Sequence[SimJob], out_dir: Path) -> Dict[str, SimResult]:
-        return cl.run_jobs(jobs, out_dir, self.jobs, self.seed, progress=self.progress)
+        return sim_pool.run_jobs(jobs, out_dir, self.jobs, self.seed, progress=self.progress)
 
     def family_tab(self, seed: int) -> str:
         """A tab of the held-out family (random_tab's FAMILY_SCHEME), deterministic from the seed."""
-        from .random_tabs import random_tab
+        from .data.random_tabs import random_tab
         return random_tab(FAMILY_SCHEME, seed)
 
     def bag_to_video(self, bag: Path, mp4: Path, desired_wav: Path) -> str:
         """The trial's video, the desired audio on the left channel and the played one on the right."""
-        return cl.run_tool("drum_audio", "bag_to_video", [str(bag), str(mp4), "--side-by-side", str(desired_wav)],
-                           timeout_s=300)
+        return tabs.run_tool("drum_audio", "bag_to_video", [str(bag), str(mp4), "--side-by-side", str(desired_wav)],
+                             timeout_s=300)
 
 
 # ---------------------------------------------------------------- small helpers
@@ -164,20 +169,20 @@ class Held:
     """A model and the trials it is evaluated on."""
     label: str                          # lstm | bilstm
     loaded: inference.LoadedModel
-    train: List[data.Trial]
-    test: List[data.Trial]
-    val: List[data.Trial] = field(default_factory=list)
+    train: List[Trial]
+    test: List[Trial]
+    val: List[Trial] = field(default_factory=list)
 
 
-def load_models_and_trials(opts: EvalOptions) -> Tuple[List[Held], List[data.Trial]]:
+def load_models_and_trials(opts: EvalOptions) -> Tuple[List[Held], List[Trial]]:
     models = [("lstm" if not _is_bidirectional(opts.checkpoint) else "bilstm", opts.checkpoint)]
     if opts.bilstm_checkpoint is not None:
         models.append(("bilstm" if _is_bidirectional(opts.bilstm_checkpoint) else "lstm (2)", opts.bilstm_checkpoint))
     held: List[Held] = []
-    all_trials: List[data.Trial] = []
+    all_trials: List[Trial] = []
     for label, path in models:
         loaded = inference.load_model(path)
-        loaded_trials = data.load_trials(opts.data, opts.cache_dir, loaded.config.features, progress=opts.progress)
+        loaded_trials = load_trials(opts.data, opts.cache_dir, loaded.config.features, progress=opts.progress)
         if not loaded_trials.trials:
             raise EvaluationError(f"no usable trial in {[str(d) for d in opts.data]} "
                                   f"({len(loaded_trials.skipped)} bag(s) skipped)")
@@ -199,8 +204,8 @@ class HeldEvents:
     """An event network and the trials (read with its own features) it is evaluated on."""
     label: str                          # events_image | events_audio
     model: EventModel
-    train: List[data.Trial]
-    test: List[data.Trial]
+    train: List[Trial]
+    test: List[Trial]
 
     @property
     def input(self) -> str:
@@ -220,7 +225,7 @@ def load_event_models(opts: EvalOptions, primary: Held) -> List[HeldEvents]:
         if leaked:
             raise EvaluationError(f"{path}: trained on {len(leaked)} tab(s) that {opts.checkpoint} holds out "
                                   f"(e.g. {leaked[0]!r}); train it with --split-of {opts.checkpoint}")
-        trials = data.load_trials(opts.data, opts.cache_dir, model.features, progress=opts.progress).trials
+        trials = load_trials(opts.data, opts.cache_dir, model.features, progress=opts.progress).trials
         label = f"events_{model.modality}"
         out.append(HeldEvents(label, model, model.split.select(trials, "train"),
                               primary.loaded.split.select(trials, "test")))
@@ -228,7 +233,7 @@ def load_event_models(opts: EvalOptions, primary: Held) -> List[HeldEvents]:
 
 
 def _is_bidirectional(path: Path) -> bool:
-    from .checkpoint import load_checkpoint
+    from .io.checkpoint import load_checkpoint
     _, tree = load_checkpoint(path)
     return bool(tree["config"]["model"].get("bidirectional", False))
 
@@ -272,7 +277,7 @@ class Case:
     duration_s: float
     reference: Beats = field(default_factory=Beats.empty)
     audio: Optional[Tuple[np.ndarray, int]] = None
-    video_trial: Optional[data.Trial] = None
+    video_trial: Optional[Trial] = None
     oracle: Optional[metrics.OnsetScore] = None
 
 
@@ -298,12 +303,14 @@ def calibrate(h: Held, desc: Description, modalities: Sequence[str], methods: Se
         times = [(t.frame_stamp_ns - t.trial_start_ns) / NS for t in trials]
         if {"planner_tactile", "stroke_library"} & set(methods) and "tactile" in h.loaded.modalities:
             cases = [((r.tactile, tt), ref) for (r, _), tt, ref in zip(recs, times, refs)]
-            cal.tactile[key], cal.fit_f1[f"{key}/tactile"] = cl.calibrate(
-                lambda x, p: cl.beats_from_tactile(x[0], x[1], drums, stick_of, p), cases, TACTILE_THRESHOLDS)
+            cal.tactile[key], cal.fit_f1[f"{key}/tactile"] = decoders.calibrate(
+                lambda x, p: decoders.beats_from_tactile(x[0], x[1], drums, stick_of, p), cases, TACTILE_THRESHOLDS)
         if "planner_kinematics" in methods:
             names = h.loaded.config.features.joints
-            cases = [(cl.strike_profile(r.joints, tt, names, desc), ref) for (r, _), tt, ref in zip(recs, times, refs)]
-            cal.kinematics[key], cal.fit_f1[f"{key}/kinematics"] = cl.calibrate(cl.strikes, cases, HEIGHT_THRESHOLDS_M)
+            cases = [(decoders.strike_profile(r.joints, tt, names, desc), ref)
+                     for (r, _), tt, ref in zip(recs, times, refs)]
+            cal.kinematics[key], cal.fit_f1[f"{key}/kinematics"] = decoders.calibrate(decoders.strikes, cases,
+                                                                                      HEIGHT_THRESHOLDS_M)
     return cal
 
 
@@ -333,7 +340,7 @@ def build_cases(held: Held, opts: EvalOptions, tools: Tools, work: Path, sources
     return cases
 
 
-def recorded_cases(trials: Sequence[data.Trial], kind: str, max_tabs: int, work: Path,
+def recorded_cases(trials: Sequence[Trial], kind: str, max_tabs: int, work: Path,
                    sources: Dict[str, str]) -> List[Case]:
     cases: List[Case] = []
     seen = set()
@@ -350,8 +357,8 @@ def recorded_cases(trials: Sequence[data.Trial], kind: str, max_tabs: int, work:
             tab = Path(source)
         else:   # a generated tab: written back from the trial's score
             tab = work / "tabs" / f"{name}.tab"
-            write_atomic(tab, cl.tab_from_beats(Beats.from_trial(trial), trial.title, duration))
-        oracle = cl.score_beats(Beats.from_trial(trial), Beats.hits_of_trial(trial))
+            write_atomic(tab, tabs.tab_from_beats(Beats.from_trial(trial), trial.title, duration))
+        oracle = decoders.score_beats(Beats.from_trial(trial), Beats.hits_of_trial(trial))
         cases.append(Case(name, trial.title, kind, tab, duration, video_trial=trial, oracle=oracle))
     return cases
 
@@ -374,9 +381,9 @@ def record_unseen_videos(cases: List[Case], held: Held, opts: EvalOptions, tools
         if not r.ok:
             log.warning("%s: the planner's own trial failed (%s); no video for it", c.title, r.message)
             continue
-        c.oracle = cl.score_beats(c.reference, r.hits)
+        c.oracle = decoders.score_beats(c.reference, r.hits)
         try:
-            c.video_trial = data.load_trial(r.bag, opts.cache_dir, held.loaded.config.features)
+            c.video_trial = load_trial(r.bag, opts.cache_dir, held.loaded.config.features)
         except BagError as err:
             log.warning("%s: its planner recording is unusable as video (%s)", c.title, err)
 
@@ -396,7 +403,7 @@ class Planned:
 
 
 def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOptions, desc: Description,
-                 cals: Dict[str, Calibration], banks: Dict[str, cl.RetrievalBank], tools: Tools, work: Path,
+                 cals: Dict[str, Calibration], banks: Dict[str, retrieval.RetrievalBank], tools: Tools, work: Path,
                  noise_rms: float = 0.0, libraries: Optional[Dict[str, StrokeLibrary]] = None,
                  events: Sequence[HeldEvents] = (), event_decoders: Optional[Dict[str, DecoderParams]] = None
                  ) -> Tuple[List[Planned], List[Dict[str, str]]]:
@@ -465,7 +472,7 @@ def methods_of(h: Held, models: Sequence[Held], input_name: str, methods: Sequen
 
 
 def _plan_one(method: str, name: str, c: Case, q: Query, rec: inference.Reconstruction, h: Held, key: str,
-              cal: Calibration, banks: Dict[str, cl.RetrievalBank], desc: Description, stick_of: Dict[str, str],
+              cal: Calibration, banks: Dict[str, retrieval.RetrievalBank], desc: Description, stick_of: Dict[str, str],
               opts: EvalOptions, tools: Tools, work: Path, library: Optional[StrokeLibrary] = None):
     names = h.loaded.config.features.joints
     if method in TACTILE_METHODS:
@@ -481,12 +488,12 @@ def _plan_one(method: str, name: str, c: Case, q: Query, rec: inference.Reconstr
         bank = banks.get(key)
         if bank is None:
             return None
-        joints = cl.retrieval_joints(bank, rec.latent)
+        joints = retrieval.retrieval_joints(bank, rec.latent)
         traj = cl.motion_to_trajectory(joints, q.time_s, names, desc, TrajectoryOptions(smoothing_s=opts.smoothing_s),
                                        c.duration_s)
         return SimJob(name, "trajectory", trajectory=traj), joints, None, ""
     if method == "planner_kinematics":
-        decoded = cl.beats_from_kinematics(rec.joints, q.time_s, names, desc, cal.kinematics[key])
+        decoded = decoders.beats_from_kinematics(rec.joints, q.time_s, names, desc, cal.kinematics[key])
         return _planner_job(name, c, decoded, method, key, tools, work, rec.joints)
     raise ValueError(f"unknown method {method!r} (known: {', '.join(cl.METHODS)})")
 
@@ -504,7 +511,7 @@ def _from_tactile(method: str, name: str, c: Case, tactile: np.ndarray, time_s: 
             return None
         decoded, traj = cl.library_motion(tactile, time_s, drums, library, params, desc.limits, c.duration_s)
         return SimJob(name, "trajectory", trajectory=traj), None, decoded, f"{len(decoded)} decoded beat(s)"
-    decoded = cl.beats_from_tactile(tactile, time_s, drums, stick_of, params)
+    decoded = decoders.beats_from_tactile(tactile, time_s, drums, stick_of, params)
     return _planner_job(name, c, decoded, method, source, tools, work, joints)
 
 
@@ -524,7 +531,7 @@ def event_inputs(c: Case, ev: HeldEvents, opts: EvalOptions, noise_rms: float) -
         return cl.tactile_for_audio(ev.model, c.audio[0], c.audio[1], c.duration_s, noise_rms, opts.seed)
     if c.video_trial is None:
         return None
-    trial = data.load_trial(c.video_trial.bag, opts.cache_dir, ev.model.features)
+    trial = load_trial(c.video_trial.bag, opts.cache_dir, ev.model.features)
     return ev.model.tactile_of_trial(trial), (trial.frame_stamp_ns - trial.trial_start_ns) / NS
 
 
@@ -558,9 +565,9 @@ def score_closed_loop(cases: Sequence[Case], planned: Sequence[Planned], results
         r = results.get(p.job.name)
         c = by_case[p.case]
         if r is not None and r.ok:
-            s = cl.score_beats(c.reference, r.hits)
+            s = decoders.score_beats(c.reference, r.hits)
         else:   # a trial that did not run scores as one that struck nothing
-            s = cl.score_beats(c.reference, Beats.empty())
+            s = decoders.score_beats(c.reference, Beats.empty())
         groups.setdefault((p.input, f"{p.model}/{p.method}" if p.model else p.method, c.kind), []).append(s)
         per_trial.append(dict(name=p.job.name, case=c.name, title=c.title, kind=c.kind, input=p.input, model=p.model,
                               method=p.method, ok=bool(r is not None and r.ok),
@@ -568,7 +575,7 @@ def score_closed_loop(cases: Sequence[Case], planned: Sequence[Planned], results
                               wall_s=0.0 if r is None else r.wall_s, **s.to_dict()))
     for f in failed:
         c = by_case[f["case"]]
-        s = cl.score_beats(c.reference, Beats.empty())
+        s = decoders.score_beats(c.reference, Beats.empty())
         groups.setdefault((f["input"], f"{f['model']}/{f['method']}", c.kind), []).append(s)
         per_trial.append(dict(name=f["name"], case=c.name, title=c.title, kind=c.kind, input=f["input"],
                               model=f["model"], method=f["method"], ok=False, message=f["reason"], note="",
@@ -612,7 +619,7 @@ class Prepared:
     """What both the offline decoding and the closed loop use: calibrations, retrieval banks, the noise floor."""
     desc: Description
     cals: Dict[str, Calibration]
-    banks: Dict[str, cl.RetrievalBank]
+    banks: Dict[str, retrieval.RetrievalBank]
     proxy: DecoderParams            # the kinematic decoder as a stand-in simulator (calibrated on recorded joints)
     proxy_fit_f1: float
     noise_rms: float
@@ -631,8 +638,8 @@ def calibrate_events(ev: HeldEvents, desc: Description) -> Tuple[DecoderParams, 
     stick_of = {d.code: d.stick for d in desc.kit.drums}
     cases = [((ev.model.tactile_of_trial(t), (t.frame_stamp_ns - t.trial_start_ns) / NS), Beats.from_trial(t))
              for t in ev.train[:CALIBRATION_TRIALS]]
-    return cl.calibrate(lambda x, p: cl.beats_from_tactile(x[0], x[1], ev.model.drums, stick_of, p), cases,
-                        TACTILE_THRESHOLDS)
+    return decoders.calibrate(lambda x, p: decoders.beats_from_tactile(x[0], x[1], ev.model.drums, stick_of, p),
+                              cases, TACTILE_THRESHOLDS)
 
 
 def prepare(held: List[Held], opts: EvalOptions, events: Sequence[HeldEvents] = ()) -> Prepared:
@@ -643,17 +650,17 @@ def prepare(held: List[Held], opts: EvalOptions, events: Sequence[HeldEvents] = 
         cals[h.label] = calibrate(h, desc, modalities_of(h, held), opts.methods)
         if "retrieval" in opts.methods:
             for m in modalities_of(h, held):
-                banks[f"{h.label}/{m}"] = cl.RetrievalBank.build(h.loaded, h.train, m, h.loaded.config.window)
+                banks[f"{h.label}/{m}"] = retrieval.RetrievalBank.build(h.loaded, h.train, m, h.loaded.config.window)
     trials = primary.train[:CALIBRATION_TRIALS]
     names = primary.loaded.config.features.joints
-    cases = [(cl.strike_profile(t.joint_position, (t.frame_stamp_ns - t.trial_start_ns) / NS, names, desc),
+    cases = [(decoders.strike_profile(t.joint_position, (t.frame_stamp_ns - t.trial_start_ns) / NS, names, desc),
               Beats.from_trial(t)) for t in trials]
-    proxy, proxy_f1 = cl.calibrate(cl.strikes, cases, PROXY_THRESHOLDS_M)
+    proxy, proxy_f1 = decoders.calibrate(decoders.strikes, cases, PROXY_THRESHOLDS_M)
     libraries = {}
     if "stroke_library" in opts.methods:
         try:
             for h in held:
-                libraries[h.label] = StrokeLibrary.fit(h.train, data.COMMAND_PERIOD_S)
+                libraries[h.label] = StrokeLibrary.fit(h.train, COMMAND_PERIOD_S)
             libraries[primary.label].save(opts.out / "stroke_library.npz")
         except StrokeLibraryError as err:
             log.warning("no stroke library: %s", err)
@@ -678,12 +685,12 @@ def offline_decoding(held: List[Held], prep: Prepared, opts: EvalOptions) -> Dic
     scores: Dict[str, List[metrics.OnsetScore]] = {}
 
     def add(key: str, reference: Beats, played: Beats) -> None:
-        scores.setdefault(key, []).append(cl.score_beats(reference, played))
+        scores.setdefault(key, []).append(decoders.score_beats(reference, played))
 
     for trial in held[0].test:
         t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
         add("recorded motion (stand-in check)", Beats.from_trial(trial),
-            cl.beats_from_kinematics(trial.joint_position, t, names, desc, prep.proxy))
+            decoders.beats_from_kinematics(trial.joint_position, t, names, desc, prep.proxy))
     for h in held:
         cal = prep.cals[h.label]
         drums = h.loaded.config.features.drums
@@ -695,29 +702,29 @@ def offline_decoding(held: List[Held], prep: Prepared, opts: EvalOptions) -> Dic
                 rec = inference.encode_trial(h.loaded, trial, (m,))
                 if key in cal.tactile:
                     add(f"{key}/planner_tactile (decoded beats)", ref,
-                        cl.beats_from_tactile(rec.tactile, t, drums, stick_of, cal.tactile[key]))
+                        decoders.beats_from_tactile(rec.tactile, t, drums, stick_of, cal.tactile[key]))
                 if key in cal.kinematics:
                     add(f"{key}/planner_kinematics (decoded beats)", ref,
-                        cl.beats_from_kinematics(rec.joints, t, names, desc, cal.kinematics[key]))
+                        decoders.beats_from_kinematics(rec.joints, t, names, desc, cal.kinematics[key]))
                 duration = (trial.trial_end_ns - trial.trial_start_ns) / NS
                 motions = {}
                 if "network" in opts.methods:
                     motions["network"] = (rec.joints, TrajectoryOptions(shift_s=cal.lag_s.get(key, 0.0),
                                                                         smoothing_s=opts.smoothing_s))
                 if "retrieval" in opts.methods and key in prep.banks:
-                    motions["retrieval"] = (cl.retrieval_joints(prep.banks[key], rec.latent),
+                    motions["retrieval"] = (retrieval.retrieval_joints(prep.banks[key], rec.latent),
                                             TrajectoryOptions(smoothing_s=opts.smoothing_s))
                 for method, (joints, topts) in motions.items():
                     traj = cl.motion_to_trajectory(joints, t - t[0], names, desc, topts, duration)
-                    struck = cl.beats_from_kinematics(traj.positions, traj.time_from_start_s + t[0], names, desc,
-                                                      prep.proxy)
+                    struck = decoders.beats_from_kinematics(traj.positions, traj.time_from_start_s + t[0], names,
+                                                            desc, prep.proxy)
                     add(f"{key}/{method} (kinematic stand-in)", ref, struck)
     for ev in prep.events:
         for trial in ev.test:
             t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
             add(f"{ev.label}/planner_tactile (decoded beats)", Beats.from_trial(trial),
-                cl.beats_from_tactile(ev.model.tactile_of_trial(trial), t, ev.model.drums, stick_of,
-                                      prep.event_decoders[ev.label]))
+                decoders.beats_from_tactile(ev.model.tactile_of_trial(trial), t, ev.model.drums, stick_of,
+                                            prep.event_decoders[ev.label]))
     for key, s in scores.items():
         out[key] = metrics.pool_onsets(s).to_dict()
     out["stand_in"] = {"params": dataclasses.asdict(prep.proxy), "f1_on_recorded_training_motion": prep.proxy_fit_f1}
@@ -751,14 +758,15 @@ def run_closed_loop(held: List[Held], opts: EvalOptions, tools: Tools, sources: 
 
 
 def conversion_replays(cases: Sequence[Case], desc: Description) -> List[Planned]:
-    """Each held-out recording's own command, sampled as a learned motion is (every data.COMMAND_PERIOD_S) and
-    put through the same conversion (closed_loop.CONVERSION): what the conversion keeps of a motion that drums."""
+    """Each held-out recording's own command, sampled as a learned motion is (every data.trials.COMMAND_PERIOD_S)
+    and put through the same conversion (evaluation.closed_loop.CONVERSION): what the conversion keeps of a motion
+    that drums."""
     planned = []
     for c in cases:
         trial = c.video_trial
         if c.kind != "heldout" or trial is None or not trial.command_position.size:
             continue
-        t = np.arange(len(trial.command_position)) * data.COMMAND_PERIOD_S
+        t = np.arange(len(trial.command_position)) * COMMAND_PERIOD_S
         traj = cl.learned_trajectory(t, trial.command_position, trial.joints, desc.limits, c.duration_s)
         planned.append(Planned(SimJob(f"{c.name}__recorded__conversion_replay", "trajectory", trajectory=traj),
                                c.name, "recorded", "", "conversion_replay"))
@@ -808,7 +816,7 @@ def calibration_summary(held: List[Held], prep: Prepared) -> Dict[str, Any]:
 
 def evaluate(opts: EvalOptions, tools: Optional[Tools] = None) -> Dict[str, Any]:
     """Runs the evaluation; writes metrics.json, report.md and figures into opts.out; returns the metrics."""
-    from . import report
+    from .evaluation import report
 
     started = time.monotonic()
     torch.manual_seed(opts.seed)
@@ -876,7 +884,7 @@ def evaluate(opts: EvalOptions, tools: Optional[Tools] = None) -> Dict[str, Any]
 
 
 def headline(result: Dict[str, Any]) -> str:
-    from .report import headline_table
+    from .evaluation.report import headline_table
     return headline_table(result)
 
 

@@ -31,12 +31,12 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 from tqdm import tqdm
 
-from drum_learning.rosworker import parse_overrides
+from drum_learning.ros.rosworker import parse_overrides
 
 MANIFEST_FIELDS = ["index", "name", "kind", "source", "seed", "duration_s", "beats", "hits", "f1_2ms",
                    "mean_abs_error_ms", "ok", "bag", "problems"]
 KINDS = ("tab", "paper", "groove", "human")
-DEFAULT_SCHEMES = ("paper", "groove")   # generated kinds without --schemes (random_tabs.SCHEMES has them all)
+DEFAULT_SCHEMES = ("paper", "groove")   # generated kinds without --schemes (data.random_tabs.SCHEMES has them all)
 
 
 @dataclass(frozen=True)
@@ -74,12 +74,12 @@ REDRAWS = 20  # a generated tab the planner refuses is drawn again, from the nex
 def tab_text(spec: TrialSpec, attempt: int) -> str:
     if spec.kind == "tab":
         return Path(spec.source).read_text()
-    from drum_learning.random_tabs import random_tab  # the generator of drum_motion, see random_tabs
+    from drum_learning.data.random_tabs import random_tab  # the generator of drum_motion, see random_tabs
     return random_tab(spec.kind, trial_seed(spec.seed, attempt) if attempt else spec.seed)
 
 
 def play(worker, spec: TrialSpec, partial: Path):
-    from drum_learning.rosworker import TabRejected
+    from drum_learning.ros.rosworker import TabRejected
     for attempt in range(REDRAWS if spec.kind != "tab" else 1):
         try:
             return worker.play(tab_text(spec, attempt), spec.source, partial)
@@ -101,7 +101,7 @@ def is_complete(out: Path, spec: TrialSpec) -> bool:
 
 def run_trial(worker, out: Path, spec: TrialSpec) -> Dict:
     from drum_learning import check_bag
-    from drum_learning.bagreader import BagError, read_bag
+    from drum_learning.io.bagreader import BagError, read_bag
     bag, record = record_path(out, spec)
     partial = bag.with_name(bag.name + ".partial")
     partial.unlink(missing_ok=True)
@@ -133,7 +133,7 @@ def worker_main(worker_id: int, specs: List[TrialSpec], out: str, overrides: Dic
     trial's audio starts afresh, so a trial is the same on whichever worker it runs. When a node dies the
     process exits (rospy cannot move to a new master): the parent starts it again, and it goes on with the
     trials that are not complete."""
-    from drum_learning.rosworker import DrumWorker, TabRejected, WorkerError
+    from drum_learning.ros.rosworker import DrumWorker, TabRejected, WorkerError
     out_dir = Path(out)
     worker = DrumWorker(out_dir / "logs" / f"worker{worker_id}", overrides, seed=seed)
     try:
@@ -237,7 +237,7 @@ def merge(dirs: Sequence[Path], out: Path) -> Path:
 
 
 def parse_schemes(text: str) -> Tuple[str, ...]:
-    from drum_learning.random_tabs import SCHEMES
+    from drum_learning.data.random_tabs import SCHEMES
     schemes = tuple(t for t in text.split(",") if t)
     unknown = [t for t in schemes if t not in SCHEMES]
     if not schemes or unknown:

@@ -23,9 +23,9 @@ from pathlib import Path
 from typing import Dict, List, Optional, Sequence
 
 from drum_learning import check_bag
-from drum_learning.bagreader import BagError, read_bag
-from drum_learning.random_tabs import generator, stroke_limits
-from drum_learning.rosworker import DrumWorker, TabRejected, WorkerError
+from drum_learning.data.random_tabs import generator, stroke_limits
+from drum_learning.io.bagreader import BagError, read_bag
+from drum_learning.ros.rosworker import DrumWorker, TabRejected, WorkerError
 
 
 @dataclass

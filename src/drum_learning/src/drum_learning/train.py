@@ -34,12 +34,12 @@ import torch.distributed as dist
 from torch import nn
 from torch.utils.data import DataLoader, DistributedSampler
 
-from . import data
-from .bagreader import BagError
-from .checkpoint import CheckpointError, load_checkpoint, save_checkpoint
 from .config import (ConfigError, TrainConfig, add_config_arguments, build_config, flatten, from_dict, load_yaml,
                      to_dict)
-from .model import ModalityShapes, MultimodalAutoencoder, parameter_count, reconstruction_losses, total_loss
+from .data.trials import Normalizer, Split, TrialDataset, load_trials, mean_image, split_by_tab
+from .io.bagreader import BagError
+from .io.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from .nets.autoencoder import ModalityShapes, MultimodalAutoencoder, parameter_count, reconstruction_losses, total_loss
 
 log = logging.getLogger("drum_learning.train")
 
@@ -110,27 +110,27 @@ def epoch_seed(seed: int, epoch: int, rank: int) -> int:
 
 @dataclass
 class PreparedData:
-    train: data.TrialDataset
-    val: Optional[data.TrialDataset]
-    split: data.Split
-    normalizer: data.Normalizer
+    train: TrialDataset
+    val: Optional[TrialDataset]
+    split: Split
+    normalizer: Normalizer
     skipped: List[str]
 
 
-def prepare_data(cfg: TrainConfig, procs: Processes, split: Optional[data.Split] = None,
-                 normalizer: Optional[data.Normalizer] = None) -> PreparedData:
+def prepare_data(cfg: TrainConfig, procs: Processes, split: Optional[Split] = None,
+                 normalizer: Optional[Normalizer] = None) -> PreparedData:
     """Trials of the bags (the main process fills the cache first), split by tab, normalised by the training split."""
     if procs.main:
-        loaded = data.load_trials(cfg.bags, cfg.cache_dir, cfg.features, cfg.jobs, cfg.progress)
+        loaded = load_trials(cfg.bags, cfg.cache_dir, cfg.features, cfg.jobs, cfg.progress)
     procs.barrier()
     if not procs.main:
-        loaded = data.load_trials(cfg.bags, cfg.cache_dir, cfg.features, 1, progress=False)
+        loaded = load_trials(cfg.bags, cfg.cache_dir, cfg.features, 1, progress=False)
     if not loaded.trials:
         raise TrainError(f"no usable trial in {cfg.bags} ({len(loaded.skipped)} bag(s) skipped)")
     titles = [t.title for t in loaded.trials]
     if split is None:
-        split = data.split_by_tab(titles, cfg.val_fraction, cfg.test_fraction, cfg.split_seed, cfg.val_tabs,
-                                  cfg.test_tabs)
+        split = split_by_tab(titles, cfg.val_fraction, cfg.test_fraction, cfg.split_seed, cfg.val_tabs,
+                             cfg.test_tabs)
     else:
         new = sorted(set(titles) - set(split.train + split.val + split.test))
         if new and procs.main:
@@ -138,12 +138,12 @@ def prepare_data(cfg: TrainConfig, procs: Processes, split: Optional[data.Split]
     train_trials = split.select(loaded.trials, "train")
     if not train_trials:
         raise TrainError("no trial of a training tab")
-    normalizer = normalizer or data.Normalizer.fit(train_trials, cfg.tactile_scale)
-    train_set = data.TrialDataset(train_trials, normalizer, cfg.window, cfg.stride, cfg.model.tactile)
+    normalizer = normalizer or Normalizer.fit(train_trials, cfg.tactile_scale)
+    train_set = TrialDataset(train_trials, normalizer, cfg.window, cfg.stride, cfg.model.tactile)
     if len(train_set) == 0:
         raise TrainError(f"every training trial is shorter than a window of {cfg.window} frames")
     val_trials = split.select(loaded.trials, "val")
-    val_set = data.TrialDataset(val_trials, normalizer, cfg.window, cfg.window, cfg.model.tactile) if val_trials else None
+    val_set = TrialDataset(val_trials, normalizer, cfg.window, cfg.window, cfg.model.tactile) if val_trials else None
     if procs.main:
         n = {k: len(split.select(loaded.trials, k)) for k in ("train", "val", "test")}
         log.info("trials: %d train, %d val, %d test (tabs: %d/%d/%d); %d training windows of %d frames",
@@ -198,7 +198,7 @@ def batch_losses(model: nn.Module, module: MultimodalAutoencoder, batch: Dict[st
 
 
 @torch.no_grad()
-def evaluate(module: MultimodalAutoencoder, dataset: data.TrialDataset, cfg: TrainConfig,
+def evaluate(module: MultimodalAutoencoder, dataset: TrialDataset, cfg: TrainConfig,
              device: torch.device) -> Dict[str, float]:
     """Losses with every input, and the RMSE (rad) of the joint angles generated from audio alone."""
     was_training = module.training
@@ -336,8 +336,8 @@ def _train(cfg: TrainConfig, procs: Processes) -> Dict[str, Any]:
     path = resume_path(cfg)
     state, tree = load_checkpoint(path) if path is not None else (None, None)
     prepared = prepare_data(
-        cfg, procs, split=data.Split(**tree["split"]) if tree else None,
-        normalizer=data.Normalizer.from_dict(tree["normalizer"]) if tree else None)
+        cfg, procs, split=Split(**tree["split"]) if tree else None,
+        normalizer=Normalizer.from_dict(tree["normalizer"]) if tree else None)
 
     model = build_model(cfg).to(procs.device)
     optimizer = torch.optim.Adam(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
@@ -345,7 +345,7 @@ def _train(cfg: TrainConfig, procs: Processes) -> Dict[str, Any]:
     first_epoch, step, best = 1, 0, math.inf
     if tree is None:
         model.image_decoder.mean_image.data.copy_(torch.from_numpy(
-            data.mean_image(prepared.train.trials, prepared.normalizer)))
+            mean_image(prepared.train.trials, prepared.normalizer)))
     else:
         model.load_state_dict(state)
         optimizer.load_state_dict(tree["optimizer"])

@@ -22,10 +22,10 @@ import numpy as np
 import torch
 from torch import nn
 
-from . import data
-from .bagreader import BagError
-from .checkpoint import CheckpointError, load_checkpoint
 from .config import ConfigError, FeatureConfig, from_dict
+from .data.trials import Split, Trial, load_trials, split_by_tab
+from .io.bagreader import BagError
+from .io.checkpoint import CheckpointError, load_checkpoint
 from .nets.event_net import (EVENT_MODALITIES, EventModel, EventNet, EventNetConfig, EventNetError, InputScale,
                              event_targets, frame_inputs, frame_shape_of, signal_of)
 from .train import TrainError, pick_device, setup_logging
@@ -50,14 +50,14 @@ class EventTrainOptions:
     progress: bool = True
 
 
-def features_and_split(o: EventTrainOptions) -> Tuple[FeatureConfig, Optional[data.Split]]:
+def features_and_split(o: EventTrainOptions) -> Tuple[FeatureConfig, Optional[Split]]:
     features, split = FeatureConfig(), None
     if o.split_of is not None:
         _, tree = load_checkpoint(o.split_of)
         if "split" not in tree or "config" not in tree:
             raise TrainError(f"{o.split_of}: not an autoencoder checkpoint (no split); --split-of wants one")
         features = from_dict(FeatureConfig, tree["config"]["features"])
-        split = data.Split(**tree["split"])
+        split = Split(**tree["split"])
     if o.net.modality == "image":
         features = dataclasses.replace(features, image_size=o.image_size)
     return features, split
@@ -67,7 +67,7 @@ class Windows:
     """Training windows of `window` frames every `stride` over trials, as (input, contact, speed) batches; the
     input of a window is made when it is drawn (a trial's video as float input would take gigabytes)."""
 
-    def __init__(self, trials: Sequence[data.Trial], modality: str, scale: InputScale, window: int, stride: int):
+    def __init__(self, trials: Sequence[Trial], modality: str, scale: InputScale, window: int, stride: int):
         self.modality, self.scale, self.window = modality, scale, window
         self.items = [(signal_of(t, modality), *event_targets(t)) for t in trials]
         self.index = []
@@ -130,11 +130,11 @@ def train_events(o: EventTrainOptions) -> Dict[str, Any]:
         torch.set_num_threads(o.threads)
     device = pick_device(o.device)
     features, split = features_and_split(o)
-    loaded = data.load_trials(o.bags, o.cache_dir, features, o.jobs, o.progress)
+    loaded = load_trials(o.bags, o.cache_dir, features, o.jobs, o.progress)
     if not loaded.trials:
         raise TrainError(f"no usable trial in {[str(b) for b in o.bags]} ({len(loaded.skipped)} bag(s) skipped)")
     if split is None:
-        split = data.split_by_tab([t.title for t in loaded.trials], o.val_fraction, o.test_fraction, o.split_seed)
+        split = split_by_tab([t.title for t in loaded.trials], o.val_fraction, o.test_fraction, o.split_seed)
     train_trials, val_trials = split.select(loaded.trials, "train"), split.select(loaded.trials, "val")
     if not train_trials:
         raise TrainError("no trial of a training tab")

@@ -33,9 +33,10 @@ from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import bagreader, features as feat
-from .bagreader import NS, BagError, TrialStreams
-from .config import FeatureConfig, to_dict
+from ..config import FeatureConfig, to_dict
+from ..io import bagreader
+from ..io.bagreader import NS, BagError, TrialStreams
+from . import features as feat
 
 log = logging.getLogger(__name__)
 
@@ -111,7 +112,7 @@ class Trial:
 
     @classmethod
     def load(cls, path: Path) -> "Trial":
-        from .config import from_dict
+        from ..config import from_dict
 
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(str(z["meta_json"]))
@@ -164,7 +165,7 @@ def _codes(path: Path, values: np.ndarray, known: Sequence[str], what: str) -> n
 
 
 def make_trial(s: TrialStreams, fc: FeatureConfig, key: str = "") -> Trial:
-    """Per-frame arrays of a checked trial (bagreader.read_trial_bag)."""
+    """Per-frame arrays of a checked trial (io.bagreader.read_trial_bag)."""
     start, end = s.trial_interval_ns()
     a, js, h = s.audio, s.joint_states, s.hits
     audio_start = -((-a.start_sample * NS) // a.sample_rate)    # first instant with a sample at or before it
@@ -504,7 +505,7 @@ class TrialDataset:
 # ---------------------------------------------------------------- command line
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    from .config import ConfigError, add_config_arguments, config_from_args
+    from ..config import ConfigError, add_config_arguments, config_from_args
 
     parser = argparse.ArgumentParser(
         prog="python -m drum_learning.data",

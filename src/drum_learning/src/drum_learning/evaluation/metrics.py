@@ -17,8 +17,9 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 import torch
 
-from . import check_bag, data
-from .inference import LoadedModel
+from .. import check_bag
+from ..data.trials import Normalizer, Trial, model_inputs
+from ..nets.inference import LoadedModel
 
 ONSET_WINDOWS_S = {"50ms": 0.050, "20ms": 0.020}
 
@@ -62,9 +63,9 @@ class SegmentIndex:
 
 # ---------------------------------------------------------------- normalised signals
 
-def targets(trials: Sequence[data.Trial], normalizer: data.Normalizer, tactile: bool) -> List[Dict[str, np.ndarray]]:
+def targets(trials: Sequence[Trial], normalizer: Normalizer, tactile: bool) -> List[Dict[str, np.ndarray]]:
     """Every trial's normalised signals per modality (N, ...), what the network reads and must reconstruct."""
-    return [data.model_inputs(t, normalizer, tactile=tactile) for t in trials]
+    return [model_inputs(t, normalizer, tactile=tactile) for t in trials]
 
 
 @torch.no_grad()

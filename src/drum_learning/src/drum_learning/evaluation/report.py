@@ -20,8 +20,9 @@ from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from . import inference, metrics
-from .bagreader import NS
+from ..io.bagreader import NS
+from ..nets import inference
+from . import metrics
 
 MODALITY_LABEL = {"image": "image", "audio": "audio", "joints": "joints", "tactile": "tactile"}
 

@@ -1,6 +1,6 @@
 """Every stream of one recorded drumming trial, read from a ROS 1 bag with rosbags (no ROS master).
 
-This module only reads and checks; it knows nothing about frames or features (that is `data`), so the bag
+This module only reads and checks; it knows nothing about frames or features (that is `data.trials`), so the bag
 checker can reuse it. Times are integer nanoseconds of sim time taken from message header stamps (or the
 fields the contract defines (docs/contract.md): DrumHits windows, AudioChunk first_sample), never the bag's receive times.
 

@@ -1,1 +1,1 @@
-"""Motion made from what the recordings show: models that turn desired events into joint angles."""
+"""Motion for the robot: its kinematics, joint angles into trajectories it can follow, and the stroke library."""

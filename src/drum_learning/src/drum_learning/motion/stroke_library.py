@@ -29,8 +29,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..data import FULL_STRIKE_SPEED, STICKS
-from ..trajectory import smoothstep
+from ..data.trials import FULL_STRIKE_SPEED, STICKS
+from .trajectory import smoothstep
 
 LOG_INTERVAL_SCALE = 0.05        # nearest stroke: a 5% longer interval weighs as much as ...
 LOUDNESS_SCALE = 0.3             # ... 0.3 of loudness (a mark apart) of either hit
@@ -153,7 +153,7 @@ class StrokeLibrary:
 
     @classmethod
     def fit(cls, trials: Sequence, period_s: float = 0.005, progress: bool = False) -> "StrokeLibrary":
-        """From trials (data.Trial) with commands: every stroke, lead-in and tail of each stick."""
+        """From trials (data.trials.Trial) with commands: every stroke, lead-in and tail of each stick."""
         from tqdm import tqdm
 
         usable = [t for t in trials if t.command_position.size]

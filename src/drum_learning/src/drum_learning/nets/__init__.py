@@ -1,1 +1,1 @@
-"""Networks beside the paper's autoencoder (model.py)."""
+"""The networks: the paper's autoencoder, the event network, and inference with a trained autoencoder."""

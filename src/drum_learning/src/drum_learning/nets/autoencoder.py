@@ -18,7 +18,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import torch
 from torch import Tensor, nn
 
-from .config import FeatureConfig, ModelConfig
+from ..config import FeatureConfig, ModelConfig
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ Two heads per drum: the contact logit of the frame, and the impact speed of a co
 
 Trained on the recorded trials alone: the targets are the frames that own a recorded hit and that hit's speed. Its
 output has the layout of the autoencoder's tactile modality (contact level 0..1 per drum, then impact speed m/s per
-drum), so that the same decoder (closed_loop.beats_from_tactile) turns either into events.
+drum), so that the same decoder (evaluation.decoders.beats_from_tactile) turns either into events.
 """
 from __future__ import annotations
 
@@ -19,9 +19,9 @@ import numpy as np
 import torch
 from torch import Tensor, nn
 
-from .. import data
-from ..checkpoint import load_checkpoint, save_checkpoint
 from ..config import FeatureConfig, from_dict, to_dict
+from ..data.trials import FULL_STRIKE_SPEED, Split, Trial
+from ..io.checkpoint import load_checkpoint, save_checkpoint
 
 EVENT_MODALITIES = ("image", "audio")
 KIND = "event_net"          # the checkpoint's "kind", so that it is never taken for an autoencoder's
@@ -95,7 +95,7 @@ class InputScale:
     std: float              # audio: the dB spread; image: 1
 
     @classmethod
-    def fit(cls, trials: Sequence[data.Trial], modality: str) -> "InputScale":
+    def fit(cls, trials: Sequence[Trial], modality: str) -> "InputScale":
         if modality == "image":
             return cls(np.mean([t.image.mean(0) for t in trials], axis=0).astype(np.float32) / 255.0, 1.0)
         mels = np.concatenate([t.audio_logmel for t in trials])
@@ -112,20 +112,20 @@ def frame_inputs(signal: np.ndarray, modality: str, scale: InputScale) -> np.nda
     return ((signal.astype(np.float32) - scale.mean) / scale.std)[:, None]
 
 
-def signal_of(trial: data.Trial, modality: str) -> np.ndarray:
+def signal_of(trial: Trial, modality: str) -> np.ndarray:
     if modality not in EVENT_MODALITIES:
         raise EventNetError(f"unknown event modality {modality!r} (known: {', '.join(EVENT_MODALITIES)})")
     return trial.image if modality == "image" else trial.audio_logmel
 
 
-def event_targets(trial: data.Trial) -> Tuple[np.ndarray, np.ndarray]:
+def event_targets(trial: Trial) -> Tuple[np.ndarray, np.ndarray]:
     """(contact (N, D), speed (N, D)): 1 in a frame that owns a recorded hit of that drum, and its impact speed
     over FULL_STRIKE_SPEED (the loudest of the frame's hits)."""
     contact = np.zeros((trial.n_frames, len(trial.drums)), np.float32)
     speed = np.zeros_like(contact)
     frames, drums = trial.hit_frame.astype(int), trial.hit_drum.astype(int)
     contact[frames, drums] = 1.0
-    np.maximum.at(speed, (frames, drums), (trial.hit_speed / data.FULL_STRIKE_SPEED).astype(np.float32))
+    np.maximum.at(speed, (frames, drums), (trial.hit_speed / FULL_STRIKE_SPEED).astype(np.float32))
     return contact, speed
 
 
@@ -143,7 +143,7 @@ class EventModel:
     config: EventNetConfig
     features: FeatureConfig          # the frames it reads (its image size, mel bands)
     scale: InputScale
-    split: data.Split                # the tabs it was trained / validated / tested on
+    split: Split                     # the tabs it was trained / validated / tested on
     epoch: int
     device: torch.device = torch.device("cpu")
 
@@ -167,9 +167,9 @@ class EventModel:
             out = self.net(torch.from_numpy(x).to(self.device)[None])[0].cpu().numpy().astype(np.float64)
         d = len(self.drums)
         contact = 1.0 / (1.0 + np.exp(-out[:, :d]))
-        return np.concatenate([contact, np.maximum(out[:, d:], 0.0) * data.FULL_STRIKE_SPEED], axis=1)
+        return np.concatenate([contact, np.maximum(out[:, d:], 0.0) * FULL_STRIKE_SPEED], axis=1)
 
-    def tactile_of_trial(self, trial: data.Trial) -> np.ndarray:
+    def tactile_of_trial(self, trial: Trial) -> np.ndarray:
         return self.tactile(signal_of(trial, self.modality))
 
     def save(self, path: Path, extra: Optional[Dict[str, Any]] = None) -> None:
@@ -195,4 +195,4 @@ def load_event_model(path: Path | str, device: str = "cpu") -> EventModel:
     net.load_state_dict(state)
     dev = torch.device(device)
     return EventModel(net.to(dev).eval(), cfg, features, InputScale(tree["scale_mean"].numpy(), tree["scale_std"]),
-                      data.Split(**tree["split"]), int(tree["epoch"]), dev)
+                      Split(**tree["split"]), int(tree["epoch"]), dev)

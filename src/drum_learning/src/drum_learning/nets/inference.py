@@ -17,10 +17,11 @@ from typing import Dict, Iterable, Optional, Tuple
 import numpy as np
 import torch
 
-from . import data, features as feat
-from .checkpoint import load_checkpoint
-from .config import TrainConfig, from_dict
-from .model import MultimodalAutoencoder, ModalityShapes
+from ..config import TrainConfig, from_dict
+from ..data import features as feat
+from ..data.trials import Normalizer, Split, Trial, frame_bounds, ns_to_sample, resize_frames
+from ..io.checkpoint import load_checkpoint
+from .autoencoder import MultimodalAutoencoder, ModalityShapes
 
 NS = 1_000_000_000
 
@@ -29,8 +30,8 @@ NS = 1_000_000_000
 class LoadedModel:
     model: MultimodalAutoencoder        # in eval mode
     config: TrainConfig
-    normalizer: data.Normalizer
-    split: data.Split                   # the tabs it was trained / validated / tested on
+    normalizer: Normalizer
+    split: Split                        # the tabs it was trained / validated / tested on
     epoch: int
     device: torch.device
 
@@ -45,8 +46,8 @@ def load_model(checkpoint: Path | str, device: str = "cpu") -> LoadedModel:
     model = MultimodalAutoencoder(cfg.model, ModalityShapes.from_features(cfg.features), cfg.modality_dropout)
     model.load_state_dict(state)
     dev = torch.device(device)
-    return LoadedModel(model.to(dev).eval(), cfg, data.Normalizer.from_dict(tree["normalizer"]),
-                       data.Split(**tree["split"]), int(tree["epoch"]), dev)
+    return LoadedModel(model.to(dev).eval(), cfg, Normalizer.from_dict(tree["normalizer"]),
+                       Split(**tree["split"]), int(tree["epoch"]), dev)
 
 
 @dataclass
@@ -74,7 +75,7 @@ def encode(loaded: LoadedModel, image: Optional[np.ndarray] = None, audio_logmel
     norm, shapes = loaded.normalizer, loaded.model.shapes
     given: Dict[str, np.ndarray] = {}
     if image is not None:
-        img = data.resize_frames(np.asarray(image, np.uint8), shapes.image_size)
+        img = resize_frames(np.asarray(image, np.uint8), shapes.image_size)
         given["image"] = norm.normalize("image", img.transpose(0, 3, 1, 2) / 255.0)
     if audio_logmel is not None:
         given["audio"] = norm.normalize("audio", np.asarray(audio_logmel, np.float32)[:, None])
@@ -104,7 +105,7 @@ def encode(loaded: LoadedModel, image: Optional[np.ndarray] = None, audio_logmel
         code=out.code[0].cpu().numpy(), latent=out.latent[0].cpu().numpy())
 
 
-def encode_trial(loaded: LoadedModel, trial: data.Trial, inputs: Iterable[str] = ("image", "audio", "joints")
+def encode_trial(loaded: LoadedModel, trial: Trial, inputs: Iterable[str] = ("image", "audio", "joints")
                  ) -> Reconstruction:
     """A cached trial through the network with only the named input modalities."""
     inputs = set(inputs)
@@ -139,8 +140,8 @@ def audio_frames(samples: np.ndarray, sample_rate: int, fc, first_sample: int = 
     n = int(duration // period) + 1
     stamps = t0 + np.round(np.arange(n) * period).astype(np.int64)
     end = (first_sample + len(samples)) * NS // sample_rate
-    bounds = data.frame_bounds(stamps, t0, end)
-    sample_bound = data.ns_to_sample(bounds, sample_rate)
+    bounds = frame_bounds(stamps, t0, end)
+    sample_bound = ns_to_sample(bounds, sample_rate)
     logmel = feat.log_mel_frames(np.asarray(samples, np.float32), first_sample, sample_rate, sample_bound, fc.n_mels,
                                  fc.columns_per_frame, fc.n_fft, fc.f_min, fc.f_max)
     return AudioFrames(stamps, bounds, sample_bound, logmel)

@@ -11,7 +11,7 @@ plays learned motion: the contacts an audio event network (train_events) or a ta
 audio are decoded to beats (_threshold, _offset: closed_loop.calibration.events or .tactile in metrics.json) and
 played by the stroke library learned from the training recordings (_library, by default stroke_library.npz beside
 the checkpoint); nothing of the planner runs. With _method:=network it runs the autoencoder on the audio alone
-(inference.joint_trajectory_from_audio) and sends the generated joint angles. Either way the motion becomes a
+(nets.inference.joint_trajectory_from_audio) and sends the generated joint angles. Either way the motion becomes a
 trajectory within the limits the running system uses (robot_description, joint_limits and ready_pose from the
 parameter server, or drum_description's files when they are not set), published on /drum_sim/joint_trajectory once
 the simulator subscribes. With _wait (default true) it waits for /drum_sim/trial_done and logs the trial. `_shift`
@@ -32,9 +32,9 @@ from typing import Any, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import inference
-from .kinematics import Description, JointLimits, Robot, joint_limits_from
-from .trajectory import Trajectory, TrajectoryOptions, check_trajectory, make_trajectory
+from ..motion.kinematics import Description, JointLimits, Robot, joint_limits_from
+from ..motion.trajectory import Trajectory, TrajectoryOptions, check_trajectory, make_trajectory
+from ..nets import inference
 
 
 METHODS = ("stroke_library", "network", "planner_tactile")   # the first is the default
@@ -53,7 +53,7 @@ def trajectory_for_audio(loaded: inference.LoadedModel, samples: np.ndarray, sam
     """Desired audio (with white noise of noise_rms added, the training recordings' floor) -> the network's joint
     angles -> a trajectory the simulator accepts (limits, ready pose, strictly increasing times, the model's
     joint names)."""
-    from .closed_loop import with_noise_floor
+    from ..evaluation.closed_loop import with_noise_floor
     if samples.size < 2 * sample_rate / loaded.config.features.frame_rate:
         raise ValueError(f"{samples.size} samples: too short for two frames")
     plan = inference.joint_trajectory_from_audio(loaded, with_noise_floor(samples, noise_rms, seed), sample_rate)
@@ -63,8 +63,8 @@ def trajectory_for_audio(loaded: inference.LoadedModel, samples: np.ndarray, sam
 def learned_motion_for_audio(model: Any, library: Any, samples: np.ndarray, sample_rate: int, limits: JointLimits,
                              params: Any, noise_rms: float = 0.0, seed: int = 0) -> Tuple[Any, Trajectory]:
     """(decoded beats, trajectory): desired audio -> contacts (an event network or a tactile autoencoder) -> beats
-    -> the stroke library's motion through the conversion (closed_loop.library_motion)."""
-    from .closed_loop import library_motion, tactile_for_audio
+    -> the stroke library's motion through the conversion (evaluation.closed_loop.library_motion)."""
+    from ..evaluation.closed_loop import library_motion, tactile_for_audio
     duration = samples.size / sample_rate
     tactile, t = tactile_for_audio(model, samples, sample_rate, duration, noise_rms, seed)
     drums = model.drums if hasattr(model, "drums") else model.config.features.drums
@@ -76,7 +76,7 @@ def learned_motion_for_audio(model: Any, library: Any, samples: np.ndarray, samp
 
 def load_any_model(checkpoint: Path) -> Any:
     """An event network (nets.event_net) or an autoencoder, whichever the checkpoint holds."""
-    from .nets.event_net import is_event_checkpoint, load_event_model
+    from ..nets.event_net import is_event_checkpoint, load_event_model
     return load_event_model(checkpoint) if is_event_checkpoint(checkpoint) else inference.load_model(checkpoint)
 
 
@@ -84,14 +84,16 @@ def tab_for_audio(loaded: inference.LoadedModel, samples: np.ndarray, sample_rat
                   offset_s: float = 0.0, noise_rms: float = 0.0, seed: int = 0, min_interval_s: float = 0.1) -> str:
     """"The planner as a decoder": the beats read off the network's tactile output for the desired audio, as a tab
     for drum_planner (5 ms cells; beats of one stick at least min_interval_s apart)."""
-    from .closed_loop import Beats, DecoderParams, beats_from_tactile, prune_beats, tab_from_beats, with_noise_floor
-    from .kinematics import load_kit
+    from ..evaluation.closed_loop import with_noise_floor
+    from ..evaluation.decoders import DecoderParams, beats_from_tactile
+    from ..evaluation.tabs import Beats, prune_beats, tab_from_beats
+    from ..motion.kinematics import load_kit
     if "tactile" not in loaded.modalities:
         raise ValueError("this network was trained without the tactile modality: use _method:=network")
     frames = inference.audio_frames(with_noise_floor(samples, noise_rms, seed), sample_rate, loaded.config.features)
     rec = inference.encode(loaded, audio_logmel=frames.logmel)
     t = (frames.frame_stamp_ns - frames.frame_stamp_ns[0]) / inference.NS
-    from .kinematics import description_path
+    from ..motion.kinematics import description_path
     kit = load_kit(description_path() / "config" / "kit.yaml")
     beats: Beats = beats_from_tactile(rec.tactile, t, loaded.config.features.drums,
                                       {d.code: d.stick for d in kit.drums}, DecoderParams(threshold, offset_s))
@@ -116,8 +118,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     from drum_msgs.msg import TrialDone
     from trajectory_msgs.msg import JointTrajectory
 
-    from .closed_loop import read_wav
-    from .trajectory import to_joint_trajectory_msg
+    from ..evaluation.tabs import read_wav
+    from ..motion.trajectory import to_joint_trajectory_msg
 
     rospy.init_node("audio_to_motion", argv=list(argv) if argv is not None else sys.argv)
     wav, checkpoint = rospy.get_param("~wav", ""), rospy.get_param("~checkpoint", "")
@@ -137,8 +139,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         samples, rate = read_wav(Path(wav))
         if method == "stroke_library":
-            from .closed_loop import DecoderParams
-            from .motion.stroke_library import StrokeLibrary
+            from ..evaluation.decoders import DecoderParams
+            from ..motion.stroke_library import StrokeLibrary
             model = load_any_model(Path(checkpoint))
             library = StrokeLibrary.load(Path(rospy.get_param("~library", str(Path(checkpoint).parent /
                                                                              "stroke_library.npz"))))

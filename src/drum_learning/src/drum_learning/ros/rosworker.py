@@ -348,7 +348,7 @@ def parse_overrides(items: List[str]) -> Dict[str, Any]:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    """`python -m drum_learning.rosworker --master URI [--seed N] [--param k=v ...]`: load one trial's parameters
+    """`python -m drum_learning.ros.rosworker --master URI [--seed N] [--param k=v ...]`: load one trial's parameters
     into a running master (what scripts/record.sh does before it starts the nodes)."""
     import argparse
     parser = argparse.ArgumentParser(description=main.__doc__)

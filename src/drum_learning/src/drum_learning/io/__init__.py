@@ -1,0 +1,1 @@
+"""Reading what the system records and what training writes: trial bags and checkpoints."""

@@ -1,0 +1,1 @@
+"""ROS at run time: the online node and the simulator worker that plays and records trials."""
