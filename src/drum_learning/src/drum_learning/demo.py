@@ -46,10 +46,14 @@ DEMO_MODEL: Dict[str, Any] = {
 # Epochs: 25-80 s (LSTM) and 35-110 s (BiLSTM) each on one core of this (shared, noisy) machine while the other
 # trains, so 5 and 4 take 3 to 8 minutes; the validation loss still falls at the last epoch.
 DEMO_EPOCHS = {"lstm": 5, "bilstm": 4}
-# The event networks (nets.event_net): video at the camera's own 64x64 (the autoencoder's 24x24 puts a stroke
-# under a pixel), and audio; a few epochs each, both cores.
-EVENT_EPOCHS = {"image": 3, "audio": 3}
-EVENT_STRIDE = 64       # frames between training windows of 64: no overlap, half the cost of 32 per epoch
+# The event networks (nets.event_net), trained beside the autoencoders on one thread: video at the camera's own 64x64
+# (the autoencoder's 24x24 puts a stroke under a pixel), and audio. On the 300-trial dataset, the video network after
+# 4 epochs decoded the held-out recordings at F1@50ms 1.000, the audio one after 8 at 0.98 (about 1 and 0.1 minutes
+# per epoch on one core).
+EVENT_EPOCHS = {"image": 4, "audio": 8}
+EVENT_IMAGE_SIZE = 64
+EVENT_WINDOW = 64       # frames per training window (1.3 s: a stroke and its neighbours)
+EVENT_STRIDE = 32       # frames between training windows
 # The closed loop's methods (each trial costs a simulator run, each planner method a drum_tab check): on this demo's
 # networks (results of one full evaluation) retrieval struck no beat from audio or video (F1@50ms 0.000) and
 # planner_kinematics 0.55 against planner_tactile's 0.93; both stay in `evaluate.sh`'s default methods.
@@ -72,6 +76,8 @@ class DemoOptions:
     closed_loop: bool = True
     model: Optional[Dict[str, Any]] = None   # the training config (default DEMO_MODEL); travels to the trainers
     event_epochs: Dict[str, int] = field(default_factory=lambda: dict(EVENT_EPOCHS))   # per input modality; 0: none
+    event_window: int = EVENT_WINDOW
+    event_stride: int = EVENT_STRIDE
 
 
 def stage(name: str) -> None:
@@ -92,10 +98,10 @@ def run_dataset(o: DemoOptions) -> Path:
 
 def fill_cache(o: DemoOptions, dataset: Path) -> None:
     """Every bag into the trial cache once, before the two trainings read it at the same time."""
-    from . import data
     from .config import build_config
+    from .data.trials import load_trials
     cfg = build_config({**(o.model or DEMO_MODEL), "bags": [str(dataset)]})
-    loaded = data.load_trials([dataset], o.out / "cache", cfg.features, jobs=max(1, o.jobs))
+    loaded = load_trials([dataset], o.out / "cache", cfg.features, jobs=max(1, o.jobs))
     log.info("cache: %d trial(s), %d bag(s) skipped", len(loaded.trials), len(loaded.skipped))
 
 
@@ -105,15 +111,17 @@ def _train_process(o: DemoOptions, label: str, bidirectional: bool, dataset: Pat
     train_model(o, label, bidirectional, dataset, threads=1, progress=False)
 
 
-def train_both(o: DemoOptions, dataset: Path) -> Tuple[Path, Path]:
-    """The LSTM and the BiLSTM side by side, one process and one thread each: on two cores that is faster than
-    one after the other with two threads each (small convolutions scale badly across threads), and each network
-    gets the whole budget."""
+def train_both(o: DemoOptions, dataset: Path) -> Tuple[Path, Path, List[Path]]:
+    """The LSTM and the BiLSTM side by side, one process and one thread each, and the event networks in a third
+    process: on two cores that is faster than one after the other with two threads each (small convolutions scale
+    badly across threads), and each network gets the whole budget."""
     import multiprocessing as mp
     fill_cache(o, dataset)
     ctx = mp.get_context("spawn")
     procs = {label: ctx.Process(target=_train_process, args=(o, label, bi, dataset))
              for label, bi in (("lstm", False), ("bilstm", True))}
+    if any(e > 0 for e in o.event_epochs.values()):
+        procs["event networks"] = ctx.Process(target=_event_process, args=(o, dataset))
     for p in procs.values():
         p.start()
     for p in procs.values():
@@ -121,7 +129,7 @@ def train_both(o: DemoOptions, dataset: Path) -> Tuple[Path, Path]:
     failed = [f"{label} (exit code {p.exitcode})" for label, p in procs.items() if p.exitcode != 0]
     if failed:
         raise SystemExit(f"demo: training failed: {', '.join(failed)}; rerun to resume it")
-    return o.out / "model.pt", o.out / "model_bilstm.pt"
+    return o.out / "model.pt", o.out / "model_bilstm.pt", event_net_paths(o)
 
 
 def train_model(o: DemoOptions, label: str, bidirectional: bool, dataset: Path, threads: int = 0,
@@ -143,22 +151,34 @@ def train_model(o: DemoOptions, label: str, bidirectional: bool, dataset: Path, 
     return target
 
 
-def train_event_nets(o: DemoOptions, dataset: Path, lstm: Path) -> List[Path]:
-    """The event networks, one after the other on every core, with the LSTM's split (its held-out tabs stay held
-    out); a complete checkpoint is kept (delete it to train again)."""
-    from .nets.event_net import EventNetConfig
+def event_net_paths(o: DemoOptions) -> List[Path]:
+    return [o.out / f"event_net_{m}.pt" for m, epochs in o.event_epochs.items() if epochs > 0]
+
+
+def _event_process(o: DemoOptions, dataset: Path) -> None:
+    from . import train
+    train.setup_logging("demo events")
+    train_event_nets(o, dataset)
+
+
+def train_event_nets(o: DemoOptions, dataset: Path) -> None:
+    """The event networks, one after the other on one thread, split by tab as the autoencoders are (the same
+    titles, fractions and seed: evaluate checks that none trained on a held-out tab); a complete checkpoint is kept
+    (delete it to train again)."""
+    from .config import build_config
+    from .nets.event_net import DEFAULT_CHANNELS, EventNetConfig
     from .train_events import EventTrainOptions, train_events
-    out: List[Path] = []
+    cfg = build_config({**(o.model or DEMO_MODEL), "bags": [str(dataset)]})
     for modality, epochs in o.event_epochs.items():
-        if epochs < 1:
-            continue
         target = o.out / f"event_net_{modality}.pt"
-        if not target.is_file():
-            net = EventNetConfig(modality=modality, epochs=epochs, stride=EVENT_STRIDE, seed=o.seed)
-            train_events(EventTrainOptions([dataset], target, net, o.out / "cache", split_of=lstm, jobs=max(1, o.jobs),
-                                           progress=False))
-        out.append(target)
-    return out
+        if epochs < 1 or target.is_file():
+            continue
+        net = EventNetConfig(modality=modality, channels=DEFAULT_CHANNELS[modality], epochs=epochs,
+                             window=o.event_window, stride=o.event_stride, seed=o.seed)
+        train_events(EventTrainOptions([dataset], target, net, o.out / "cache", features=cfg.features,
+                                       image_size=EVENT_IMAGE_SIZE, val_fraction=cfg.val_fraction,
+                                       test_fraction=cfg.test_fraction, split_seed=cfg.split_seed, threads=1,
+                                       progress=False))
 
 
 def run_evaluation(o: DemoOptions, dataset: Path, lstm: Path, bilstm: Path, events: Sequence[Path] = ()
@@ -187,8 +207,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                    help="epochs of the BiLSTM (default %(default)s)")
     p.add_argument("--tabs", default="tabs/*.tab", help="tabs never trained on, played in the closed loop ('' none)")
     p.add_argument("--heldout-tabs", type=int, default=12, help="closed loop on this many held-out tabs (default %(default)s)")
-    p.add_argument("--event-epochs", type=int, default=EVENT_EPOCHS["image"],
-                   help="epochs of each event network (default %(default)s; 0: none)")
+    p.add_argument("--event-epochs", type=int,
+                   help=f"epochs of each event network (default {EVENT_EPOCHS}; 0: none)")
     p.add_argument("--dataset", type=Path, help="use this dataset folder instead of generating one (stage 1)")
     p.add_argument("--no-closed-loop", action="store_true", help="evaluate offline only")
     a = p.parse_args(argv)
@@ -200,7 +220,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         p.error("--epochs and --bilstm-epochs must be at least 1")
     o = DemoOptions(a.out, a.trials, a.jobs, a.seed, {"lstm": a.epochs, "bilstm": a.bilstm_epochs}, a.tabs, a.heldout_tabs,
                     dataset=a.dataset, closed_loop=not a.no_closed_loop, model=dict(DEMO_MODEL),
-                    event_epochs={m: a.event_epochs for m in EVENT_EPOCHS})
+                    event_epochs=dict(EVENT_EPOCHS) if a.event_epochs is None else
+                    {m: a.event_epochs for m in EVENT_EPOCHS}, event_window=EVENT_WINDOW, event_stride=EVENT_STRIDE)
     o.out.mkdir(parents=True, exist_ok=True)
     took: Dict[str, float] = {}
     t0 = time.monotonic()
@@ -215,8 +236,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
           f"{o.epochs['lstm']} and {o.epochs['bilstm']} epochs; then the event networks "
           f"({', '.join(f'{m} {e}' for m, e in o.event_epochs.items() if e)} epochs)")
     t = time.monotonic()
-    lstm, bilstm = train_both(o, dataset)
-    events = train_event_nets(o, dataset, lstm)
+    lstm, bilstm, events = train_both(o, dataset)
     took["train"] = time.monotonic() - t
     stage("3/3 evaluation: reconstruction, retrieval, the closed loop, the report")
     t = time.monotonic()
@@ -226,7 +246,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         log.exception("the evaluation failed: %s", err)
         return 1
     took["evaluate"] = time.monotonic() - t
-    from .report import headline_table
+    from .evaluation.report import headline_table
     print(headline_table(result))
     print("\nstage times (budget): " + ", ".join(f"{k} {v / 60:.1f} min ({BUDGET_MIN.get(k, 0):.1f})"
                                                   for k, v in took.items()) +

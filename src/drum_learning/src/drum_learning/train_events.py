@@ -22,11 +22,12 @@ import numpy as np
 import torch
 from torch import nn
 
-from . import data
-from .bagreader import BagError
-from .checkpoint import CheckpointError, load_checkpoint
 from .config import ConfigError, FeatureConfig, from_dict
-from .nets.event_net import (EVENT_MODALITIES, EventModel, EventNet, EventNetConfig, EventNetError, InputScale,
+from .data.trials import Split, Trial, load_trials, split_by_tab
+from .io.bagreader import BagError
+from .io.checkpoint import CheckpointError, load_checkpoint
+from .nets.event_net import (DEFAULT_CHANNELS, EVENT_MODALITIES, EventModel, EventNet, EventNetConfig, EventNetError,
+                             InputScale,
                              event_targets, frame_inputs, frame_shape_of, signal_of)
 from .train import TrainError, pick_device, setup_logging
 
@@ -40,6 +41,7 @@ class EventTrainOptions:
     net: EventNetConfig = dataclasses.field(default_factory=EventNetConfig)
     cache_dir: Path = Path("results/cache/trials")
     split_of: Optional[Path] = None         # an autoencoder checkpoint whose split and features are used
+    features: Optional[FeatureConfig] = None   # without split_of: the frames to read (default FeatureConfig())
     image_size: int = 64
     val_fraction: float = 0.1
     test_fraction: float = 0.15
@@ -50,14 +52,14 @@ class EventTrainOptions:
     progress: bool = True
 
 
-def features_and_split(o: EventTrainOptions) -> Tuple[FeatureConfig, Optional[data.Split]]:
-    features, split = FeatureConfig(), None
+def features_and_split(o: EventTrainOptions) -> Tuple[FeatureConfig, Optional[Split]]:
+    features, split = o.features or FeatureConfig(), None
     if o.split_of is not None:
         _, tree = load_checkpoint(o.split_of)
         if "split" not in tree or "config" not in tree:
             raise TrainError(f"{o.split_of}: not an autoencoder checkpoint (no split); --split-of wants one")
         features = from_dict(FeatureConfig, tree["config"]["features"])
-        split = data.Split(**tree["split"])
+        split = Split(**tree["split"])
     if o.net.modality == "image":
         features = dataclasses.replace(features, image_size=o.image_size)
     return features, split
@@ -67,7 +69,7 @@ class Windows:
     """Training windows of `window` frames every `stride` over trials, as (input, contact, speed) batches; the
     input of a window is made when it is drawn (a trial's video as float input would take gigabytes)."""
 
-    def __init__(self, trials: Sequence[data.Trial], modality: str, scale: InputScale, window: int, stride: int):
+    def __init__(self, trials: Sequence[Trial], modality: str, scale: InputScale, window: int, stride: int):
         self.modality, self.scale, self.window = modality, scale, window
         self.items = [(signal_of(t, modality), *event_targets(t)) for t in trials]
         self.index = []
@@ -130,11 +132,11 @@ def train_events(o: EventTrainOptions) -> Dict[str, Any]:
         torch.set_num_threads(o.threads)
     device = pick_device(o.device)
     features, split = features_and_split(o)
-    loaded = data.load_trials(o.bags, o.cache_dir, features, o.jobs, o.progress)
+    loaded = load_trials(o.bags, o.cache_dir, features, o.jobs, o.progress)
     if not loaded.trials:
         raise TrainError(f"no usable trial in {[str(b) for b in o.bags]} ({len(loaded.skipped)} bag(s) skipped)")
     if split is None:
-        split = data.split_by_tab([t.title for t in loaded.trials], o.val_fraction, o.test_fraction, o.split_seed)
+        split = split_by_tab([t.title for t in loaded.trials], o.val_fraction, o.test_fraction, o.split_seed)
     train_trials, val_trials = split.select(loaded.trials, "train"), split.select(loaded.trials, "val")
     if not train_trials:
         raise TrainError("no trial of a training tab")
@@ -188,8 +190,8 @@ def parse_args(argv: Optional[Sequence[str]]) -> EventTrainOptions:
     p.add_argument("--image-size", type=int, default=d.image_size, help="video frames, pixels (default %(default)s)")
     p.add_argument("--epochs", type=int, default=n.epochs, help="default %(default)s")
     p.add_argument("--lr", type=float, default=n.lr, help="default %(default)s")
-    p.add_argument("--channels", type=lambda t: tuple(int(c) for c in t.split(",")), default=n.channels,
-                   metavar="C,C,...", help="one stride-2 convolution per entry (default %(default)s)")
+    p.add_argument("--channels", type=lambda t: tuple(int(c) for c in t.split(",") if c), metavar="C,C,...",
+                   help=f"one stride-2 convolution per entry, '' for none (default per modality: {DEFAULT_CHANNELS})")
     p.add_argument("--window", type=int, default=n.window, help="frames per training window (default %(default)s)")
     p.add_argument("--stride", type=int, default=n.stride, help="frames between windows (default %(default)s)")
     p.add_argument("--seed", type=int, default=n.seed, help="default %(default)s")
@@ -204,9 +206,11 @@ def parse_args(argv: Optional[Sequence[str]]) -> EventTrainOptions:
     if a.epochs < 1:
         p.error("--epochs must be at least 1")
     net = dataclasses.replace(n, modality=a.modality, epochs=a.epochs, lr=a.lr, window=a.window, stride=a.stride,
-                              seed=a.seed, channels=a.channels)
-    return EventTrainOptions(a.bags, a.out, net, a.cache_dir, a.split_of, a.image_size, a.val_fraction,
-                             a.test_fraction, a.split_seed, a.jobs, a.threads, a.device, not a.no_progress)
+                              seed=a.seed,
+                              channels=DEFAULT_CHANNELS[a.modality] if a.channels is None else a.channels)
+    return EventTrainOptions(a.bags, a.out, net, a.cache_dir, split_of=a.split_of, image_size=a.image_size,
+                             val_fraction=a.val_fraction, test_fraction=a.test_fraction, split_seed=a.split_seed,
+                             jobs=a.jobs, threads=a.threads, device=a.device, progress=not a.no_progress)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

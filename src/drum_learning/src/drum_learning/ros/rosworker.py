@@ -61,7 +61,6 @@ def package_path(package: str) -> Path:
 
 
 @functools.lru_cache(maxsize=None)
-@functools.lru_cache(maxsize=None)
 def find_executable(package: str, executable: str) -> Optional[Path]:
     """Where rosrun would find it (the devel space's libexec, then the package folder), or None; looked up once per
     process. The workers run nodes by path: rosrun's catkin_find costs more CPU than a trial's bag check."""
@@ -349,7 +348,7 @@ def parse_overrides(items: List[str]) -> Dict[str, Any]:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    """`python -m drum_learning.rosworker --master URI [--seed N] [--param k=v ...]`: load one trial's parameters
+    """`python -m drum_learning.ros.rosworker --master URI [--seed N] [--param k=v ...]`: load one trial's parameters
     into a running master (what scripts/record.sh does before it starts the nodes)."""
     import argparse
     parser = argparse.ArgumentParser(description=main.__doc__)
