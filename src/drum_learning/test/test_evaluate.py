@@ -203,7 +203,7 @@ def test_evaluation_writes_metrics_report_and_figures(checkpoints, bag_dir: Path
     assert (out / "fig_timing_errors.png").is_file() == matched
     for fig in ("fig_reconstructions.png", "fig_joint_trajectories.png",
                 "fig_lstm_vs_bilstm.png", "fig_reconstruction_matrix.png", "fig_retrieval.png",
-                "fig_closed_loop_roll.png"):
+                "fig_closed_loop_roll.png", "fig_tip_heights.png"):
         assert (out / fig).read_bytes()[:4] == b"\x89PNG", fig
         assert f"({fig})" in report
     assert not list(out.rglob("*.partial"))

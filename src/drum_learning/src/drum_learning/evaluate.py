@@ -20,12 +20,14 @@ from __future__ import annotations
 import argparse
 import csv
 import dataclasses
+import functools
 import glob
 import json
 import logging
 import os
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
@@ -80,7 +82,7 @@ class EvalOptions:
     progress: bool = True
     smoothing_s: float = 0.02
     video: bool = False                # one closed-loop trial as OUT/closed_loop_<trial>.mp4 (bag_to_video)
-    validation_tabs: int = 4           # validation trials played in the closed loop to choose each role's method
+    validation_tabs: int = 12          # validation trials played in the closed loop to choose each role's method
     events: Sequence[Path] = ()        # event network checkpoints (nets.event_net), each read by its own modality
     family_tabs: int = 4               # tabs of the held-out family (FAMILY_SCHEME) drawn and played
     decoding_trials: int = 0           # held-out trials of the offline decoding section (0: all)
@@ -242,10 +244,12 @@ def _is_bidirectional(path: Path) -> bool:
 
 # ---------------------------------------------------------------- offline metrics
 
-def offline_metrics(h: Held, segment_frames: int, progress: bool,
-                    baselines: Optional[Dict[Any, metrics.NearestBaseline]] = None) -> Dict[str, Any]:
-    """Reconstruction and retrieval on the held-out trials; `baselines` keeps the nearest-neighbour baseline for
-    the next network with the same trials, normaliser, modalities and segments."""
+def reconstruction_setting(h: Held, segment_frames: int, baselines: Optional[Dict[Any, metrics.NearestBaseline]]
+                           ) -> Tuple[List[Dict[str, np.ndarray]], List[Dict[str, np.ndarray]], int,
+                                      metrics.NearestBaseline]:
+    """(training and held-out signals normalised by the network's normaliser, the segment length, the
+    nearest-neighbour baseline), the baseline kept in `baselines` for the next network with the same trials,
+    normaliser, modalities and segments."""
     tactile = "tactile" in h.loaded.modalities
     train_sig = metrics.targets(h.train, h.loaded.normalizer, tactile)
     test_sig = metrics.targets(h.test, h.loaded.normalizer, tactile)
@@ -256,7 +260,15 @@ def offline_metrics(h: Held, segment_frames: int, progress: bool,
            tuple(t.title for t in h.test))
     if key not in baselines:
         baselines[key] = metrics.NearestBaseline.build(train_sig, test_sig, h.loaded.modalities, length)
-    table = metrics.reconstruction_table(h.loaded, train_sig, test_sig, length, progress, baselines[key])
+    return train_sig, test_sig, length, baselines[key]
+
+
+def offline_metrics(h: Held, segment_frames: int, progress: bool,
+                    baselines: Optional[Dict[Any, metrics.NearestBaseline]] = None) -> Dict[str, Any]:
+    """Reconstruction and retrieval on the held-out trials; `baselines` keeps the nearest-neighbour baseline for
+    the next network with the same trials, normaliser, modalities and segments."""
+    train_sig, test_sig, length, baseline = reconstruction_setting(h, segment_frames, baselines)
+    table = metrics.reconstruction_table(h.loaded, train_sig, test_sig, length, progress, baseline)
     cross = metrics.cross_modal(table)
     return {
         "segment_frames": length,
@@ -409,10 +421,9 @@ def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOption
                  noise_rms: float = 0.0, libraries: Optional[Dict[str, StrokeLibrary]] = None,
                  events: Sequence[HeldEvents] = (), event_decoders: Optional[Dict[str, DecoderParams]] = None
                  ) -> Tuple[List[Planned], List[Dict[str, str]]]:
-    planned: List[Planned] = []
-    failed: List[Dict[str, str]] = []
     stick_of = {d.code: d.stick for d in desc.kit.drums}
     library = (libraries or {}).get(models[0].label)    # fitted on the first network's training trials
+    tasks: List[Tuple[str, Dict[str, Any], Callable[[], Any]]] = []     # (trial name, its row, what plans it)
     for c in cases:
         for ev in events:
             got = event_inputs(c, ev, opts, noise_rms)
@@ -421,17 +432,11 @@ def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOption
             tactile, time_s = got
             for method in (m for m in opts.methods if m in TACTILE_METHODS):
                 name = f"{c.name}__{ev.input}__{ev.label}__{method}"
-                base = dict(case=c.name, input=ev.input, model=ev.label, method=method, frame_time_s=time_s)
-                try:
-                    p = _from_tactile(method, name, c, tactile, time_s, ev.model.drums, event_decoders[ev.label],
-                                      library, desc, stick_of, tools, work, ev.label)
-                except (ClosedLoopError, ValueError) as err:
-                    failed.append(dict(name=name, **{k: v for k, v in base.items() if k != "frame_time_s"},
-                                       reason=str(err)))
-                    continue
-                if p is not None:
-                    job, joints, decoded, note = p
-                    planned.append(Planned(job, generated_joints=joints, decoded=decoded, note=note, **base))
+                tasks.append((name, dict(case=c.name, input=ev.input, model=ev.label, method=method,
+                                         frame_time_s=time_s),
+                              functools.partial(_from_tactile, method, name, c, tactile, time_s, ev.model.drums,
+                                                event_decoders[ev.label], library, desc, stick_of, tools, work,
+                                                ev.label)))
         for input_name, modality in INPUT_MODALITIES.items():
             for h in models:
                 if input_name == "video" and h is not models[0]:
@@ -443,21 +448,31 @@ def plan_motions(cases: Sequence[Case], models: Sequence[Held], opts: EvalOption
                      if modality == "audio" else cl.query_from_trial(c.name, c.video_trial, "image"))
                 rec = cl.generate(h.loaded, q)
                 key = f"{h.label}/{modality}"
-                cal = cals[h.label]
                 for method in methods_of(h, models, input_name, opts.methods, events):
                     name = f"{c.name}__{input_name}__{h.label}__{method}"
-                    base = dict(case=c.name, input=input_name, model=h.label, method=method, frame_time_s=q.time_s)
-                    try:
-                        p = _plan_one(method, name, c, q, rec, h, key, cal, banks, desc, stick_of, opts, tools, work,
-                                      (libraries or {}).get(h.label))
-                    except (ClosedLoopError, ValueError) as err:
-                        failed.append(dict(name=name, **{k: v for k, v in base.items() if k != "frame_time_s"},
-                                           reason=str(err)))
-                        continue
-                    if p is None:
-                        continue
-                    job, joints, decoded, note = p
-                    planned.append(Planned(job, generated_joints=joints, decoded=decoded, note=note, **base))
+                    tasks.append((name, dict(case=c.name, input=input_name, model=h.label, method=method,
+                                             frame_time_s=q.time_s),
+                                  functools.partial(_plan_one, method, name, c, q, rec, h, key, cals[h.label], banks,
+                                                    desc, stick_of, opts, tools, work, (libraries or {}).get(h.label))))
+
+    def plan(task: Tuple[str, Dict[str, Any], Callable[[], Any]]) -> Any:
+        try:
+            return task[2]()
+        except (ClosedLoopError, ValueError, StrokeLibraryError) as err:
+            return err
+
+    # A planner method waits on drum_tab check (a process): the tasks run on a thread per simulator worker.
+    with ThreadPoolExecutor(max_workers=max(1, opts.jobs)) as pool:
+        outcomes = list(pool.map(plan, tasks))
+    planned: List[Planned] = []
+    failed: List[Dict[str, str]] = []
+    for (name, base, _), outcome in zip(tasks, outcomes):
+        if isinstance(outcome, Exception):
+            failed.append(dict(name=name, **{k: v for k, v in base.items() if k != "frame_time_s"},
+                               reason=str(outcome)))
+        elif outcome is not None:
+            job, joints, decoded, note = outcome
+            planned.append(Planned(job, generated_joints=joints, decoded=decoded, note=note, **base))
     return planned, failed
 
 
@@ -738,6 +753,40 @@ def offline_decoding(held: List[Held], prep: Prepared, opts: EvalOptions) -> Dic
     return out
 
 
+def learned_reconstruction(held: List[Held], prep: Prepared, segment_frames: int,
+                           baselines: Dict[Any, metrics.NearestBaseline]) -> Dict[str, metrics.ReconstructionEntry]:
+    """The paper's audio -> joints (and video -> joints) reconstruction, made by the learned motion instead of the
+    autoencoder: each event network's beats, decoded from a held-out recording's own audio or video, played by the
+    stroke library; its command at the frame times against the recorded joint angles, in the first network's
+    normalised units and segments, beside the same training-mean and nearest-neighbour baselines."""
+    h = held[0]
+    library = prep.libraries.get(h.label)
+    if library is None or not prep.events:
+        return {}
+    train_sig, test_sig, _, baseline = reconstruction_setting(h, segment_frames, baselines)
+    order = [list(library.joint_names).index(j) for j in h.loaded.config.features.joints]
+    out: Dict[str, metrics.ReconstructionEntry] = {}
+    for ev in prep.events:
+        by_bag = {t.bag: t for t in ev.test}
+        if any(t.bag not in by_bag for t in h.test):
+            continue
+        predictions = []
+        try:
+            for trial in (by_bag[t.bag] for t in h.test):
+                t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
+                beats = decoders.beats_from_tactile(ev.model.tactile_of_trial(trial), t, ev.model.drums,
+                                                    library.stick_of, prep.event_decoders[ev.label])
+                lt, q = library.generate(cl.events_of(beats), (trial.trial_end_ns - trial.trial_start_ns) / NS)
+                at_frames = np.stack([np.interp(t, lt, q[:, k]) for k in order], axis=1)
+                predictions.append(h.loaded.normalizer.normalize("joints", at_frames).astype(np.float32))
+        except StrokeLibraryError as err:
+            log.warning("%s: no learned-motion reconstruction (%s)", ev.label, err)
+            continue
+        out[f"{ev.model.modality} -> joints ({ev.label}/stroke_library)"] = metrics.subset_errors(
+            predictions, train_sig, test_sig, baseline, (ev.model.modality,), "joints")
+    return out
+
+
 def run_closed_loop(held: List[Held], opts: EvalOptions, tools: Tools, sources: Dict[str, str], prep: Prepared
                     ) -> Tuple[Dict[str, Any], Dict[str, Any]]:
     """(metrics, material for the figures)."""
@@ -863,6 +912,7 @@ def evaluate(opts: EvalOptions, tools: Optional[Tools] = None) -> Dict[str, Any]
              min(CALIBRATION_TRIALS, len(held[0].train)))
     prep = prepare(held, opts, events)
     result["decoding"] = offline_decoding(held, prep, opts)
+    result["learned_motion_reconstruction"] = learned_reconstruction(held, prep, opts.segment_frames, baselines)
     timings["decoding"] = time.monotonic() - t0
     t0 = time.monotonic()
     skipped = None

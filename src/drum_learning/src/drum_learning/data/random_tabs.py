@@ -10,6 +10,7 @@ import io
 import subprocess
 import sys
 import tempfile
+import threading
 from pathlib import Path
 from types import ModuleType
 
@@ -25,8 +26,16 @@ SCHEMES = {  # dataset kind -> random_tab options
 }
 
 
-@functools.lru_cache(maxsize=1)
+_LOADING = threading.Lock()     # the closed loop plans on several threads; the module is loaded once
+
+
 def generator() -> ModuleType:
+    with _LOADING:
+        return _load_generator()
+
+
+@functools.lru_cache(maxsize=1)
+def _load_generator() -> ModuleType:
     package = Path(subprocess.run(["rospack", "find", "drum_motion"], check=True, capture_output=True,
                                   text=True).stdout.strip())
     loader = importlib.machinery.SourceFileLoader("drum_motion_random_tab", str(package / "scripts" / "random_tab"))

@@ -225,23 +225,31 @@ def reconstruction_table(loaded: LoadedModel, train_signals: Sequence[Mapping[st
     modalities = loaded.modalities
     subsets = input_subsets(modalities)
     baseline = baseline or NearestBaseline.build(train_signals, test_signals, modalities, segment_length)
-    segments, bank, nearest = baseline.segments, baseline.bank, baseline.nearest
     means = {m: training_mean(train_signals, m) for m in modalities}
     table: Dict[str, Dict[str, ReconstructionEntry]] = {}
     for subset in tqdm(subsets, desc="reconstruction", disable=not progress, leave=False):
-        sq = {m: [0.0, 0.0, 0.0] for m in modalities}   # model, mean, nn: sums of squared errors
-        count = {m: 0 for m in modalities}
         predictions = [predict(loaded, s, subset) for s in test_signals]
-        for k in range(len(segments)):
-            i, st, L = segments.trial[k], segments.start[k], segments.length
-            for m in modalities:
-                truth = test_signals[i][m][st:st + L].astype(np.float64)
-                sq[m][0] += float(((predictions[i][m][st:st + L] - truth) ** 2).sum())
-                sq[m][1] += float(((means[m][None] - truth) ** 2).sum())
-                sq[m][2] += float(((bank_window(bank, train_signals, nearest[tuple(subset)][k], m) - truth) ** 2).sum())
-                count[m] += truth.size
-        table[subset_name(subset)] = {m: entry(*(v / max(count[m], 1) for v in sq[m])) for m in modalities}
+        table[subset_name(subset)] = {m: subset_errors([p[m] for p in predictions], train_signals, test_signals,
+                                                       baseline, subset, m, means[m]) for m in modalities}
     return table
+
+
+def subset_errors(predictions: Sequence[np.ndarray], train_signals: Sequence[Mapping[str, np.ndarray]],
+                  test_signals: Sequence[Mapping[str, np.ndarray]], baseline: NearestBaseline,
+                  subset: Sequence[str], modality: str, mean: Optional[np.ndarray] = None) -> ReconstructionEntry:
+    """One output modality's entry on the held-out segments: normalised predictions (one (N, ...) array per test
+    trial) made from the inputs `subset`, against the training mean and the nearest training window by `subset`."""
+    segments, bank, nearest = baseline.segments, baseline.bank, baseline.nearest[tuple(subset)]
+    mean = training_mean(train_signals, modality) if mean is None else mean
+    sq, count = [0.0, 0.0, 0.0], 0      # prediction, mean, nearest neighbour: sums of squared errors
+    for k in range(len(segments)):
+        i, st, n = segments.trial[k], segments.start[k], segments.length
+        truth = test_signals[i][modality][st:st + n].astype(np.float64)
+        sq[0] += float(((predictions[i][st:st + n] - truth) ** 2).sum())
+        sq[1] += float(((mean[None] - truth) ** 2).sum())
+        sq[2] += float(((bank_window(bank, train_signals, nearest[k], modality) - truth) ** 2).sum())
+        count += truth.size
+    return entry(*(v / max(count, 1) for v in sq))
 
 
 def cross_modal(table: Mapping[str, Mapping[str, ReconstructionEntry]]) -> List[Tuple[str, str]]:

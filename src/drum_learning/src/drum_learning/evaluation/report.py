@@ -9,7 +9,9 @@ Figures (PNG, each written as *.partial and renamed):
 - fig_lstm_vs_bilstm.png: cross-modal reconstruction and closed-loop F1 of the two networks;
 - fig_reconstruction_matrix.png: MSE over the training mean for every input subset and output modality;
 - fig_retrieval.png: cross-modal retrieval R@1 / R@5;
-- fig_closed_loop_roll.png: beats vs hits of one held-out tab for each method.
+- fig_closed_loop_roll.png: beats vs hits of one held-out tab for each method;
+- fig_tip_heights.png: generated vs desired: the stick tips' heights over their drums, recorded and as each input's
+  learned motion played them, with the beats and hits.
 """
 from __future__ import annotations
 
@@ -321,11 +323,67 @@ def fig_closed_loop_roll(out: Path, material: Dict[str, Any]) -> Optional[str]:
     return save(fig, out / "fig_closed_loop_roll.png")
 
 
+def fig_tip_heights(out: Path, result: Dict[str, Any], material: Dict[str, Any]) -> Optional[str]:
+    """Generated vs desired: over a held-out tab, each stick tip's height above the drum it is over (FK of the
+    joints), as recorded by the planner (desired) and as the learned motion of each input played it in the
+    simulator, with the tab's beats and the hits of that motion."""
+    from ..motion.kinematics import Description
+    from .decoders import strike_profile
+    cases = material.get("cases", [])
+    results = material.get("results", {})
+    case = next((c for c in cases if c.kind == "heldout" and c.video_trial is not None), None)
+    if case is None:
+        return None
+    cl = result.get("closed_loop", {})
+    runs = []       # (label, joint times, joints, joint names, hits)
+    trial = case.video_trial
+    runs.append(("recorded (desired)", (trial.frame_stamp_ns - trial.trial_start_ns) / NS, trial.joint_position,
+                 trial.joints, None))
+    for input_name in ("audio", "video"):
+        method = (cl.get(input_name, {}).get("learned_motion") or {}).get("method")
+        p = next((p for p in material.get("planned", []) if p.case == case.name and p.input == input_name
+                  and f"{p.model}/{p.method}" == method), None)
+        r = results.get(p.job.name) if p is not None else None
+        if r is not None and r.ok and r.joint_position is not None and len(r.joint_time_s) > 3:
+            runs.append((f"learned motion from {input_name} ({method})", r.joint_time_s, r.joint_position,
+                         trial.joints, r.hits))
+    if len(runs) < 2:
+        return None
+    desc = Description.find(tuple(trial.joints))
+    plt = _plt()
+    fig, axes = plt.subplots(2, 1, figsize=(11, 5), sharex=True)
+    for k, (label, t, q, names, hits) in enumerate(runs):
+        profile = strike_profile(np.asarray(q), np.asarray(t), names, desc)
+        for ax, side in zip(axes, ("left", "right")):
+            h = np.where(np.isfinite(profile.height[side]), profile.height[side], np.nan) * 1e3
+            ax.plot(profile.time_s, h, color=f"C{k}", lw=1.6 if k == 0 else 1.0, label=label)
+            if hits is not None and len(hits):
+                mine = hits.stick == side
+                ax.scatter(hits.time_s[mine], np.full(int(mine.sum()), -6.0 - 3 * k), marker="v", s=22,
+                           color=f"C{k}")
+    ref = case.reference
+    for ax, side in zip(axes, ("left", "right")):
+        mine = ref.stick == side
+        for t_beat, drum in zip(ref.time_s[mine], ref.drum[mine]):
+            ax.axvline(t_beat, color="black", alpha=0.25, lw=0.8)
+            ax.text(t_beat, ax.get_ylim()[1] if np.isfinite(ax.get_ylim()[1]) else 0.0, drum, fontsize=7,
+                    ha="center", va="bottom")
+        ax.axhline(0.0, color="black", lw=0.6)
+        ax.set_ylabel(f"{side} tip above\nits drum (mm)")
+        ax.grid(alpha=0.2)
+    axes[0].legend(loc="upper right", fontsize=7)
+    axes[-1].set_xlabel("time from the trial start (s)")
+    fig.suptitle(f"Held-out tab '{case.title}': stick-tip heights, desired vs learned motion (lines: beats; "
+                 "triangles: that motion's hits)", fontsize=10)
+    fig.tight_layout()
+    return save(fig, out / "fig_tip_heights.png")
+
+
 def write_report(out: Path, result: Dict[str, Any], held: Sequence[Any], material: Dict[str, Any]) -> List[str]:
     """Every figure that the material allows; returns their file names."""
     names = [fig_reconstructions(out, held[0]), fig_joint_trajectories(out, held, material),
              fig_timing_errors(out, result), fig_lstm_vs_bilstm(out, result), fig_reconstruction_matrix(out, result),
-             fig_retrieval(out, result), fig_closed_loop_roll(out, material)]
+             fig_retrieval(out, result), fig_closed_loop_roll(out, material), fig_tip_heights(out, result, material)]
     return [n for n in names if n]
 
 
@@ -445,6 +503,9 @@ def headline_table(result: Dict[str, Any]) -> str:
             lines.append("  " + s.ljust(28) + "".join(c.ljust(14) for c in cells))
         worse = result.get("cross_modal_worse_than_mean", [])
         lines.append(f"cross-modal reconstructions worse than the training mean: {', '.join(worse) or 'none'}")
+        for k, v in result.get("learned_motion_reconstruction", {}).items():
+            lines.append(f"learned motion {k}: MSE {v['mse']:.3f}, x{num(v['vs_mean']):.2f} the training mean, "
+                         f"x{num(v['vs_nn']):.2f} nearest neighbour")
     r = result.get("retrieval", {})
     pairs = [k for k in r if "->" in k and k.endswith("->all")]
     if pairs:
@@ -543,6 +604,13 @@ def write_markdown(out: Path, result: Dict[str, Any], figures: Sequence[str]) ->
         wins = result.get("nearest_neighbour_wins", [])
         md += [f"Cross-modal reconstructions that do not beat the training mean: {', '.join(worse) or 'none'}.", "",
                f"Where nearest neighbour beats the network (cross-modal): {', '.join(wins) or 'nowhere'}.", ""]
+        learned = result.get("learned_motion_reconstruction", {})
+        if learned:
+            md += ["The same joints made by the learned motion (an event network's beats from the held-out recording's "
+                   "own audio or video, played by the stroke library; the same segments and baselines):", ""]
+            md += [markdown_table(["learned motion", "joints MSE", "×mean", "×NN"],
+                                  [[k, f"{v['mse']:.3f}", f"{num(v['vs_mean']):.2f}", f"{num(v['vs_nn']):.2f}"]
+                                   for k, v in learned.items()]), ""]
     r = result.get("retrieval", {})
     if r:
         pairs = [k for k in r if "->" in k]
