@@ -6,9 +6,12 @@
 #   trial     one recorded and verified trial (scripts/record.sh) with its audio as WAV, the tab's ideal audio and
 #             its video (bag_to_video: the head camera 8x with the recorded audio, H.264/AAC)
 #   learning  python -m drum_learning.demo: a dataset of simulated trials from two parallel workers, the LSTM and
-#             the BiLSTM networks trained side by side, their evaluation (reconstruction, retrieval, the closed
-#             loop audio -> motion -> simulator -> audio on held-out and never-seen tabs, one trial filmed), report.md
-# Environment: DEMO_TRIALS, DEMO_EPOCHS, DEMO_BILSTM_EPOCHS (defaults 300, 5, 4) size the learning stage;
+#             the BiLSTM networks trained side by side with the event networks (video and audio to drum contacts),
+#             their evaluation (reconstruction, retrieval, the closed loop: desired audio or video -> learned motion
+#             or decoded beats for the planner -> simulator -> hits, on held-out, never-seen and held-out-family
+#             tabs, one trial filmed), report.md
+# Environment: DEMO_TRIALS, DEMO_EPOCHS, DEMO_BILSTM_EPOCHS (defaults 300, 5, 4) size the learning stage, and
+# DEMO_EVENT_EPOCHS the event networks' (default: the demo's, 4 for video and 8 for audio);
 # DEMO_HELDOUT_TABS (default 12) held-out trials played in the closed loop; DEMO_TABS (default tabs/*.tab)
 # the never-trained tabs; DEMO_OUT (default results/demo) the output folder.
 set -euo pipefail
@@ -62,9 +65,11 @@ stage_learning() {
   drumsim_step "3/3 learning: $trials trials, the LSTM ($epochs epochs) and the BiLSTM ($bilstm_epochs), evaluation and the closed loop" \
     "$out/logs"
   python -m drum_learning.demo --out "$out" --trials "$trials" -j 2 --epochs "$epochs" \
-    --bilstm-epochs "$bilstm_epochs" --heldout-tabs "$heldout_tabs" --tabs "$tabs"
+    --bilstm-epochs "$bilstm_epochs" --heldout-tabs "$heldout_tabs" --tabs "$tabs" \
+    ${DEMO_EVENT_EPOCHS:+--event-epochs "$DEMO_EVENT_EPOCHS"}
   drumsim_log "written under $out: kit_report.txt, rock_basic.bag/.wav/.mp4, rock_basic_desired.wav, check_rock_basic.txt,"
-  drumsim_log "  dataset/ (bags and manifest.csv), model.pt, model_bilstm.pt, metrics.json, report.md, fig_*.png, closed_loop_*.mp4"
+  drumsim_log "  dataset/ (bags and manifest.csv), model.pt, model_bilstm.pt, event_net_*.pt, stroke_library.npz, metrics.json,"
+  drumsim_log "  report.md, fig_*.png, closed_loop_*.mp4"
 }
 
 drumsim_step "set-up"

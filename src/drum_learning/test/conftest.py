@@ -52,3 +52,14 @@ def default_bag(tmp_path_factory) -> Path:
 
 def make_bag(path: Path, **defects) -> Path:
     return write_trial_bag(path, SyntheticTrial(defects=Defects(**defects)))
+
+
+@pytest.fixture(autouse=True)
+def package_logger_restored():
+    """A job's main() sets up the package logger for a terminal (its own handler, no propagation); the next test's
+    caplog must still see the package's records, so its state is put back after every test."""
+    import logging
+    package = logging.getLogger("drum_learning")
+    saved = (list(package.handlers), package.level, package.propagate)
+    yield
+    package.handlers[:], package.level, package.propagate = saved[0], saved[1], saved[2]

@@ -54,14 +54,15 @@ class EventNetConfig:
 
 
 class FrameEncoder(nn.Module):
-    """(B, C, H, W) -> (B, F): stride-2 4x4 convolutions, then a linear layer; strides on the mel axis only when
-    the width is the few columns of one audio frame; with no channels, the linear layer alone."""
+    """(B, C, H, W) -> (B, F): stride-2 convolutions, then a linear layer. An image is halved along both axes (4x4
+    kernels); an audio frame along the mel axis only (4x3 kernels: its width is a few columns). With no channels,
+    the linear layer alone."""
 
-    def __init__(self, in_channels: int, height: int, width: int, channels: Sequence[int], features: int):
+    def __init__(self, in_channels: int, height: int, width: int, channels: Sequence[int], features: int,
+                 both: bool = True):
         super().__init__()
         layers: List[nn.Module] = []
         c_in, h, w = in_channels, height, width
-        both = width > 8
         for c in channels:
             stride = (2, 2) if both else (2, 1)
             layers += [nn.Conv2d(c_in, c, (4, 4 if both else 3), stride=stride, padding=(1, 1)), nn.ReLU()]
@@ -79,7 +80,7 @@ class EventNet(nn.Module):
     def __init__(self, cfg: EventNetConfig, frame_shape: Tuple[int, int, int], drums: int):
         super().__init__()
         self.cfg, self.frame_shape, self.drums = cfg, tuple(frame_shape), drums
-        self.encoder = FrameEncoder(*frame_shape, cfg.channels, cfg.features)
+        self.encoder = FrameEncoder(*frame_shape, cfg.channels, cfg.features, both=cfg.modality == "image")
         self.gru = nn.GRU(cfg.features, cfg.hidden, batch_first=True, bidirectional=True)
         self.head = nn.Linear(2 * cfg.hidden, 2 * drums)
 
