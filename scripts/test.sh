@@ -24,7 +24,7 @@ python -m pytest -q -p no:cacheprovider -W ignore::DeprecationWarning --junitxml
 pytest_rc=$?
 [ "$pytest_rc" -eq 5 ] && pytest_rc=0   # no Python tests collected is not a failure
 
-python scripts/test_summary.py "$results"
+python scripts/test_summary.py "$results" --no-skips   # everything is built: a skipped test is a broken build
 summary_rc=$?
 if [ "$run_tests_rc" -ne 0 ]; then
   tail -n 40 build/run_tests.log >&2

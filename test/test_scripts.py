@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import re
 import subprocess
+import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -94,3 +95,15 @@ def test_the_demos_first_stage_survives_many_runs_side_by_side(tmp_path: Path):
     for i, r in enumerate(results):
         assert "robot name is: drummer" in r.stdout.lower() or "robot name is:" in r.stdout, r.stdout[:400]
         assert (tmp_path / f"run{i}" / "kit_report.txt").stat().st_size > 0
+
+
+def test_the_summary_counts_a_skip_as_a_failure_after_a_full_build(tmp_path: Path) -> None:
+    (tmp_path / "pytest.xml").write_text(
+        '<testsuites><testsuite name="s"><testcase classname="a" name="ok"/>'
+        '<testcase classname="a" name="needs_nodes"><skipped message="not built"/></testcase></testsuite></testsuites>')
+    summary = [sys.executable, str(ROOT / "scripts" / "test_summary.py"), str(tmp_path)]
+    lenient = subprocess.run(summary, capture_output=True, text=True)
+    strict = subprocess.run(summary + ["--no-skips"], capture_output=True, text=True)
+    assert lenient.returncode == 0 and "1 passed, 0 failed, 1 skipped" in lenient.stdout
+    assert strict.returncode == 1 and "SKIPPED (after a full build, a failure)" in strict.stdout
+    assert f"{tmp_path.name}/pytest.xml: a.needs_nodes" in strict.stdout
