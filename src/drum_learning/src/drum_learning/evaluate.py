@@ -774,9 +774,9 @@ def learned_reconstruction(held: List[Held], prep: Prepared, segment_frames: int
         try:
             for trial in (by_bag[t.bag] for t in h.test):
                 t = (trial.frame_stamp_ns - trial.trial_start_ns) / NS
-                beats = decoders.beats_from_tactile(ev.model.tactile_of_trial(trial), t, ev.model.drums,
-                                                    library.stick_of, prep.event_decoders[ev.label])
-                lt, q = library.generate(cl.events_of(beats), (trial.trial_end_ns - trial.trial_start_ns) / NS)
+                _, lt, q = cl.library_command(ev.model.tactile_of_trial(trial), t, ev.model.drums, library,
+                                              prep.event_decoders[ev.label],
+                                              (trial.trial_end_ns - trial.trial_start_ns) / NS)
                 at_frames = np.stack([np.interp(t, lt, q[:, k]) for k in order], axis=1)
                 predictions.append(h.loaded.normalizer.normalize("joints", at_frames).astype(np.float32))
         except StrokeLibraryError as err:

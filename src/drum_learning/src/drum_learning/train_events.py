@@ -23,7 +23,7 @@ import torch
 from torch import nn
 
 from .config import ConfigError, FeatureConfig, from_dict
-from .data.trials import Split, Trial, load_trials, split_by_tab
+from .data.trials import Split, Trial, load_trials, split_by_tab, window_starts
 from .io.bagreader import BagError
 from .io.checkpoint import CheckpointError, load_checkpoint
 from .nets.event_net import (DEFAULT_CHANNELS, EVENT_MODALITIES, EventModel, EventNet, EventNetConfig, EventNetError,
@@ -72,15 +72,8 @@ class Windows:
     def __init__(self, trials: Sequence[Trial], modality: str, scale: InputScale, window: int, stride: int):
         self.modality, self.scale, self.window = modality, scale, window
         self.items = [(signal_of(t, modality), *event_targets(t)) for t in trials]
-        self.index = []
-        for i, (signal, _, _) in enumerate(self.items):
-            n = signal.shape[0]
-            if n < window:
-                continue
-            starts = list(range(0, n - window + 1, stride))
-            if starts[-1] != n - window:
-                starts.append(n - window)
-            self.index += [(i, s) for s in starts]
+        self.index = [(i, s) for i, (signal, _, _) in enumerate(self.items)
+                      for s in window_starts(signal.shape[0], window, stride)]
 
     def __len__(self) -> int:
         return len(self.index)

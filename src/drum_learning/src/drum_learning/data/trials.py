@@ -471,6 +471,17 @@ def model_inputs(trial: Trial, normalizer: Normalizer, frames: slice = slice(Non
     return out
 
 
+def window_starts(n_frames: int, window: int, stride: int) -> List[int]:
+    """Training windows of `window` frames over a trial: one every `stride` frames, and one more that ends at its
+    last frame so that no frame is left out; none when the trial is shorter than a window."""
+    if n_frames < window:
+        return []
+    starts = list(range(0, n_frames - window + 1, stride))
+    if starts[-1] != n_frames - window:
+        starts.append(n_frames - window)
+    return starts
+
+
 class TrialDataset:
     """Windows of `window` consecutive frames over trials (torch map-style dataset of dicts of tensors).
 
@@ -483,12 +494,7 @@ class TrialDataset:
         self.trials, self.normalizer, self.window, self.tactile = list(trials), normalizer, window, tactile
         self.windows: List[Tuple[int, int]] = []
         for i, t in enumerate(self.trials):
-            if t.n_frames < window:
-                continue
-            starts = list(range(0, t.n_frames - window + 1, stride))
-            if starts[-1] != t.n_frames - window:
-                starts.append(t.n_frames - window)
-            self.windows += [(i, s) for s in starts]
+            self.windows += [(i, s) for s in window_starts(t.n_frames, window, stride)]
         self.too_short = sum(t.n_frames < window for t in self.trials)
 
     def __len__(self) -> int:

@@ -153,11 +153,18 @@ def learned_trajectory(time_s: np.ndarray, joints: np.ndarray, joint_names: Sequ
 
 def library_motion(tactile: np.ndarray, time_s: np.ndarray, drums: Sequence[str], library: Any,
                    params: DecoderParams, limits: JointLimits, duration_s: float) -> Tuple[Beats, Trajectory]:
-    """Learned motion from a tactile output (N, 2D) at frame times: its decoded beats, played by the stroke library
-    (motion.stroke_library) and put through CONVERSION; nothing of the planner runs."""
+    """Learned motion from a tactile output (N, 2D) at frame times: library_command put through CONVERSION."""
+    decoded, t, q = library_command(tactile, time_s, drums, library, params, duration_s)
+    return decoded, learned_trajectory(t, q, library.joint_names, limits, duration_s)
+
+
+def library_command(tactile: np.ndarray, time_s: np.ndarray, drums: Sequence[str], library: Any,
+                    params: DecoderParams, duration_s: float) -> Tuple[Beats, np.ndarray, np.ndarray]:
+    """(decoded beats, times, joint angles): a tactile output's beats played by the stroke library
+    (motion.stroke_library); nothing of the planner runs."""
     decoded = beats_from_tactile(tactile, time_s, drums, library.stick_of, params)
     t, q = library.generate(events_of(decoded), duration_s)
-    return decoded, learned_trajectory(t, q, library.joint_names, limits, duration_s)
+    return decoded, t, q
 
 
 def motion_to_trajectory(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
