@@ -6,7 +6,9 @@
 # module (python3-*) and the message definitions (ros-*-msgs), which generate_messages needs at build time.
 #
 # The workspace itself: the compilers and tools that set-up and the scripts use, whatever the packages say.
-drumsim-workspace: {debian: [build-essential, cmake, pkg-config, python3-venv, python3-pip, procps]}
+drumsim-workspace: {debian: [build-essential, cmake, pkg-config, python3-venv, python3-pip, procps, clang-format, catkin-lint]}
+# ... and the workspace's pip-only tools: ruff, the Python linter and formatter of scripts/lint.sh
+drumsim-workspace-pip: {debian: {pip: {packages: [ruff==0.17.7]}}}
 catkin: {debian: [catkin, ros-cmake-modules]}
 # ROS core
 roscpp: {debian: [libroscpp-dev, librosconsole-dev]}

@@ -57,6 +57,7 @@ awk -v mode="$mode" -v map="$map" '
       used[k] = 1
     }
     used["drumsim-workspace"] = 1
+    if ("drumsim-workspace-pip" in kind) used["drumsim-workspace-pip"] = 1
     if (!("drumsim-workspace" in kind)) { printf "%s: no drumsim-workspace entry\n", map > "/dev/stderr"; bad = 1 }
     if (bad) exit 1
     if (mode == "keys") exit 0

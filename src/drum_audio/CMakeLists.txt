@@ -18,8 +18,7 @@ pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES drum_audio
-  CATKIN_DEPENDS drum_msgs drum_description
-  DEPENDS SNDFILE)
+  CATKIN_DEPENDS drum_msgs drum_description)
 
 add_library(drum_audio
   src/mode_bank.cpp src/noise_bank.cpp src/modal_voice.cpp src/metal_voice.cpp src/sample_voice.cpp

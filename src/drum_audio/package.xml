@@ -9,10 +9,12 @@
   <license>BSD</license>
 
   <buildtool_depend>catkin</buildtool_depend>
-  <depend>roscpp</depend>
+  <build_depend>roscpp</build_depend>
+  <exec_depend>roscpp</exec_depend>
   <depend>roslib</depend>
   <depend>rosbag</depend>
-  <depend>sensor_msgs</depend>
+  <build_depend>sensor_msgs</build_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <depend>drum_msgs</depend>
   <depend>drum_description</depend>
   <depend>drum_motion</depend>

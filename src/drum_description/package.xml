@@ -12,9 +12,12 @@
   <depend>orocos_kdl</depend>
   <depend>urdfdom</depend>
   <depend>yaml-cpp</depend>
-  <depend>roscpp</depend>
-  <depend>visualization_msgs</depend>
-  <depend>drum_msgs</depend>
+  <build_depend>roscpp</build_depend>
+  <exec_depend>roscpp</exec_depend>
+  <build_depend>visualization_msgs</build_depend>
+  <exec_depend>visualization_msgs</exec_depend>
+  <build_depend>drum_msgs</build_depend>
+  <exec_depend>drum_msgs</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>liburdfdom-tools</exec_depend>
   <exec_depend>rviz</exec_depend>

@@ -9,15 +9,22 @@
   <maintainer email="maintainers@users.noreply.drumsim.example">drumsim maintainers</maintainer>
   <license>BSD</license>
   <buildtool_depend>catkin</buildtool_depend>
-  <depend>roscpp</depend>
-  <depend>rosgraph_msgs</depend>
-  <depend>std_msgs</depend>
-  <depend>geometry_msgs</depend>
-  <depend>sensor_msgs</depend>
-  <depend>trajectory_msgs</depend>
+  <build_depend>roscpp</build_depend>
+  <exec_depend>roscpp</exec_depend>
+  <build_depend>rosgraph_msgs</build_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <build_depend>std_msgs</build_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <build_depend>geometry_msgs</build_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <build_depend>sensor_msgs</build_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <build_depend>trajectory_msgs</build_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
   <depend>tf2_msgs</depend>
   <depend>rosbag</depend>
-  <depend>topic_tools</depend>
+  <build_depend>topic_tools</build_depend>
+  <exec_depend>topic_tools</exec_depend>
   <depend>drum_msgs</depend>
   <depend>drum_description</depend>
   <depend>orocos_kdl</depend>
@@ -25,6 +32,8 @@
   <depend>libode-dev</depend>
   <depend>libosmesa6-dev</depend>
   <depend>libopencv-dev</depend>  <!-- save_head_camera writes PNGs -->
+  <exec_depend>drum_audio</exec_depend>  <!-- record.launch starts the synth and the planner -->
+  <exec_depend>drum_motion</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>
