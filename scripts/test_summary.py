@@ -10,13 +10,13 @@ rostest writes each test node's results in rosunit-*.xml and wraps them in a ros
 test case passes even when test cases of the node fail; so the rosunit files are counted, and a wrapper
 only when it failed itself (a test node that crashed or never reported).
 """
+
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import Dict, List, Tuple
 
 
-def count(path: Path) -> Tuple[int, int, int, List[str], List[str]]:
+def count(path: Path) -> tuple[int, int, int, list[str], list[str]]:
     """(passed, failed, skipped, names of the failed, names of the skipped) of one results file."""
     try:
         root = ET.parse(path).getroot()
@@ -41,9 +41,9 @@ def count(path: Path) -> Tuple[int, int, int, List[str], List[str]]:
 
 
 def main(results: Path, no_skips: bool = False) -> int:
-    totals: Dict[str, int] = {"passed": 0, "failed": 0, "skipped": 0}
-    failures: List[str] = []
-    skips: List[str] = []
+    totals: dict[str, int] = {"passed": 0, "failed": 0, "skipped": 0}
+    failures: list[str] = []
+    skips: list[str] = []
     files = sorted(results.rglob("*.xml"))
     for path in files:
         p, f, s, failed_names, skipped_names = count(path)

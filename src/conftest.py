@@ -1,15 +1,14 @@
 """Shared by the packages' pytest suites (src/*/test): `figures`, tables of measured figures that a test fills
 (title -> lines) and the run's summary prints, so that the log shows them even when every test passes and its own
 output is captured."""
-from typing import Dict, List
 
 import pytest
 
-FIGURES = pytest.StashKey[Dict[str, List[str]]]()
+FIGURES = pytest.StashKey[dict[str, list[str]]]()
 
 
 @pytest.fixture(scope="session")
-def figures(pytestconfig) -> Dict[str, List[str]]:
+def figures(pytestconfig) -> dict[str, list[str]]:
     return pytestconfig.stash.setdefault(FIGURES, {})
 
 

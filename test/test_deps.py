@@ -1,34 +1,43 @@
 """The set-up installs every dependency the package.xml files declare: scripts/deps.sh resolves each key through
 deps/rosdep.yaml to Debian packages (or the venv's pip), and a key without an entry stops the set-up."""
+
 from __future__ import annotations
 
 import re
 import subprocess
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import Dict, List, Set
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DEPS = ROOT / "scripts" / "deps.sh"
 MAP = ROOT / "deps" / "rosdep.yaml"
-DEPEND_TAGS = {"depend", "build_depend", "build_export_depend", "buildtool_depend", "buildtool_export_depend",
-               "exec_depend", "run_depend", "test_depend", "doc_depend"}
+DEPEND_TAGS = {
+    "depend",
+    "build_depend",
+    "build_export_depend",
+    "buildtool_depend",
+    "buildtool_export_depend",
+    "exec_depend",
+    "run_depend",
+    "test_depend",
+    "doc_depend",
+}
 
 
 def resolve(mode: str, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run(["bash", str(DEPS), mode, *args], capture_output=True, text=True, timeout=60)
 
 
-def manifests() -> List[Path]:
+def manifests() -> list[Path]:
     return sorted((ROOT / "src").glob("*/package.xml"))
 
 
-def declared_keys() -> Dict[str, Set[str]]:
+def declared_keys() -> dict[str, set[str]]:
     """Every dependency key of every package.xml (read with an XML parser, not the resolver's awk)."""
     own = {ET.parse(m).getroot().findtext("name") for m in manifests()}
-    keys: Dict[str, Set[str]] = {}
+    keys: dict[str, set[str]] = {}
     for m in manifests():
         for el in ET.parse(m).getroot():
             if el.tag in DEPEND_TAGS and el.text.strip() not in own:
@@ -36,7 +45,7 @@ def declared_keys() -> Dict[str, Set[str]]:
     return keys
 
 
-def map_entries() -> Dict[str, str]:
+def map_entries() -> dict[str, str]:
     entries = {}
     for line in MAP.read_text().splitlines():
         m = re.match(r"^([A-Za-z0-9_.+-]+):\s*(.*)$", line)
@@ -62,9 +71,10 @@ def test_every_resolved_debian_package_is_installed():
     done = resolve("debian")
     assert done.returncode == 0, done.stderr
     packages = done.stdout.split()
-    assert "ros-std-msgs" in packages and "ros-geometry-msgs" in packages   # the .msg files generate_messages reads
-    status = subprocess.run(["dpkg-query", "-W", "-f", "${db:Status-Status} ${Package}\n", *packages],
-                            capture_output=True, text=True)
+    assert "ros-std-msgs" in packages and "ros-geometry-msgs" in packages  # the .msg files generate_messages reads
+    status = subprocess.run(
+        ["dpkg-query", "-W", "-f", "${db:Status-Status} ${Package}\n", *packages], capture_output=True, text=True
+    )
     installed = {line.split()[1] for line in status.stdout.splitlines() if line.startswith("installed ")}
     assert sorted(set(packages) - installed) == []
 

@@ -1,5 +1,6 @@
 """The user-facing scripts never die silently: a failing step says which step, its exit status, where, and the
 log to read; no pipeline can kill its own writer with SIGPIPE; the demo's first stage survives many runs."""
+
 from __future__ import annotations
 
 import os
@@ -12,8 +13,11 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SCRIPTS = sorted(p for p in [*(ROOT / "scripts").glob("*.sh"), *(ROOT / "bench").iterdir()]
-                 if p.is_file() and p.name != "env.sh" and p.read_text().startswith("#!/usr/bin/env bash"))
+SCRIPTS = sorted(
+    p
+    for p in [*(ROOT / "scripts").glob("*.sh"), *(ROOT / "bench").iterdir()]
+    if p.is_file() and p.name != "env.sh" and p.read_text().startswith("#!/usr/bin/env bash")
+)
 # A reader that may stop before its writer ends: under pipefail the writer's SIGPIPE fails the pipeline.
 EARLY_READER = re.compile(r"\|\s*(head\b|tail\s+-n\s*\+|grep\s+(-\w*[qm]\w*)|sed\s+-n\s+'?\d+q|awk\b.*\bexit\b)")
 
@@ -39,7 +43,7 @@ def test_no_pipeline_stops_reading_early(script: Path):
 def test_every_script_reports_a_failing_step(script: Path):
     text = script.read_text()
     assert re.search(r"^source .*env\.sh\"?$", text, re.M), "does not source scripts/env.sh (its error report)"
-    if script.name == "test.sh":   # runs every suite to the end and collects their exit statuses itself
+    if script.name == "test.sh":  # runs every suite to the end and collects their exit statuses itself
         assert "set -uo pipefail" in text
     else:
         assert re.search(r"^set -euo pipefail$", text, re.M)
@@ -58,7 +62,7 @@ echo never
     assert done.returncode == 3
     assert "never" not in done.stdout
     errors = [line for line in done.stderr.splitlines() if "error:" in line]
-    assert len(errors) == 1, done.stderr   # one report, not one per function level
+    assert len(errors) == 1, done.stderr  # one report, not one per function level
     assert re.search(r"making the thing failed with exit status 3 at .*job\.sh:[45]: return 3", errors[0])
     assert "its log: /var/log/thing.log" in done.stderr
 
@@ -72,16 +76,18 @@ def test_a_failure_inside_a_process_substitution_is_not_reported_as_the_scripts(
 
 
 def test_the_demo_refuses_an_unknown_stage():
-    done = subprocess.run(["bash", "scripts/demo.sh", "--only", "dance"], cwd=ROOT, capture_output=True, text=True,
-                          timeout=60)
+    done = subprocess.run(
+        ["bash", "scripts/demo.sh", "--only", "dance"], cwd=ROOT, capture_output=True, text=True, timeout=60
+    )
     assert done.returncode != 0
     assert "unknown stage 'dance'" in done.stderr
 
 
 def run_kit_stage(out: Path) -> subprocess.CompletedProcess:
     env = {**os.environ, "DEMO_OUT": str(out)}
-    return subprocess.run(["bash", "scripts/demo.sh", "--only", "kit"], cwd=ROOT, env=env, capture_output=True,
-                          text=True, timeout=300)
+    return subprocess.run(
+        ["bash", "scripts/demo.sh", "--only", "kit"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300
+    )
 
 
 def test_the_demos_first_stage_survives_many_runs_side_by_side(tmp_path: Path):
@@ -100,7 +106,8 @@ def test_the_demos_first_stage_survives_many_runs_side_by_side(tmp_path: Path):
 def test_the_summary_counts_a_skip_as_a_failure_after_a_full_build(tmp_path: Path) -> None:
     (tmp_path / "pytest.xml").write_text(
         '<testsuites><testsuite name="s"><testcase classname="a" name="ok"/>'
-        '<testcase classname="a" name="needs_nodes"><skipped message="not built"/></testcase></testsuite></testsuites>')
+        '<testcase classname="a" name="needs_nodes"><skipped message="not built"/></testcase></testsuite></testsuites>'
+    )
     summary = [sys.executable, str(ROOT / "scripts" / "test_summary.py"), str(tmp_path)]
     lenient = subprocess.run(summary, capture_output=True, text=True)
     strict = subprocess.run(summary + ["--no-skips"], capture_output=True, text=True)

@@ -19,8 +19,9 @@ void openBag(rosbag::Bag& bag, const std::string& path)
   }
   catch (const rosbag::BagUnindexedException&)
   {
-    throw SynthError(path + ": the bag has no index (truncated, or its recording never finished); "
-                            "`rosbag reindex` may recover it");
+    throw SynthError(path +
+                     ": the bag has no index (truncated, or its recording never finished); "
+                     "`rosbag reindex` may recover it");
   }
   catch (const rosbag::BagException& e)
   {

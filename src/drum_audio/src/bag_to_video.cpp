@@ -65,8 +65,8 @@ int intOption(const std::string& name, const std::string& value, int lo, int hi)
   char* end = nullptr;
   const long v = std::strtol(value.c_str(), &end, 10);
   if (value.empty() || *end || v < lo || v > hi)
-    usageError(name + " needs an integer from " + std::to_string(lo) + " to " + std::to_string(hi) + ", not '" +
-               value + "'");
+    usageError(name + " needs an integer from " + std::to_string(lo) + " to " + std::to_string(hi) + ", not '" + value +
+               "'");
   return static_cast<int>(v);
 }
 
@@ -88,7 +88,8 @@ Camera readCamera(rosbag::Bag& bag, const std::string& path, const std::string& 
   {
     const auto img = m.instantiate<sensor_msgs::Image>();
     if (!img)
-      throw drum_audio::SynthError(path + ": " + topic + " holds " + m.getDataType() + " messages, not sensor_msgs/Image");
+      throw drum_audio::SynthError(path + ": " + topic + " holds " + m.getDataType() +
+                                   " messages, not sensor_msgs/Image");
     const bool rgb = img->encoding == "rgb8", bgr = img->encoding == "bgr8";
     if (!rgb && !bgr)
       throw drum_audio::SynthError(path + ": " + topic + " has " + img->encoding + " images (rgb8 or bgr8 expected)");
@@ -100,9 +101,9 @@ Camera readCamera(rosbag::Bag& bag, const std::string& path, const std::string& 
         throw drum_audio::SynthError(path + ": " + topic + " has empty images");
     }
     if (static_cast<int>(img->width) != cam.width || static_cast<int>(img->height) != cam.height)
-      throw drum_audio::SynthError(path + ": the image size on " + topic + " changes from " + std::to_string(cam.width) +
-                                   "x" + std::to_string(cam.height) + " to " + std::to_string(img->width) + "x" +
-                                   std::to_string(img->height));
+      throw drum_audio::SynthError(path + ": the image size on " + topic + " changes from " +
+                                   std::to_string(cam.width) + "x" + std::to_string(cam.height) + " to " +
+                                   std::to_string(img->width) + "x" + std::to_string(img->height));
     if (img->step < img->width * 3 || img->data.size() < static_cast<std::size_t>(img->step) * img->height)
       throw drum_audio::SynthError(path + ": an image on " + topic + " has fewer bytes than its size needs");
     std::vector<std::uint8_t> px(static_cast<std::size_t>(cam.width) * cam.height * 3);
@@ -205,7 +206,7 @@ int main(int argc, char** argv)
       }
       for (const auto& d : drum_description::Kit::fromFile(kit_path).drums())
       {
-        drum_audio::DrumLabel l{d.code, {}};
+        drum_audio::DrumLabel l{ d.code, {} };
         for (int c = 0; c < 3; ++c)
           l.colour[c] = static_cast<std::uint8_t>(std::lround(std::clamp(d.colour[c], 0.0, 1.0) * 255));
         kit_labels.push_back(l);
@@ -241,7 +242,8 @@ int main(int argc, char** argv)
 
     std::vector<std::pair<std::int64_t, std::size_t>> hits;
     std::optional<std::int64_t> trial_start;
-    for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{"/drum/hits", "/drum_sim/trial_done"})))
+    for (const rosbag::MessageInstance& m :
+         rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{ "/drum/hits", "/drum_sim/trial_done" })))
     {
       if (const auto h = m.instantiate<drum_msgs::DrumHits>())
       {
@@ -269,8 +271,9 @@ int main(int argc, char** argv)
     if (stereo)
     {
       if (!desired_start && !trial_start)
-        throw drum_audio::SynthError(bag_path + ": no successful /drum_sim/trial_done, so the desired audio's start "
-                                                "is unknown (give --desired-start S)");
+        throw drum_audio::SynthError(bag_path +
+                                     ": no successful /drum_sim/trial_done, so the desired audio's start "
+                                     "is unknown (give --desired-start S)");
       const std::int64_t start_ns =
           desired_start ? static_cast<std::int64_t>(std::llround(*desired_start * 1e9)) : *trial_start;
       drum_audio::WavData desired = drum_audio::readWav(desired_path);
@@ -353,8 +356,8 @@ int main(int argc, char** argv)
   }
   catch (const rosbag::BagException& e)
   {
-    std::cerr << "bag_to_video: " << bag_path << ": cannot read the bag (truncated, corrupt or not a bag?): "
-              << e.what() << "\n";
+    std::cerr << "bag_to_video: " << bag_path
+              << ": cannot read the bag (truncated, corrupt or not a bag?): " << e.what() << "\n";
   }
   catch (const std::exception& e)
   {

@@ -40,8 +40,8 @@ DrumSynth::DrumSynth(const drum_description::Kit& kit, const SynthConfig& config
     {
       if (!s.sample.empty())
       {
-        voices_.push_back(std::make_unique<SampleVoice>(
-            SampleVoice::load(resolve(s.sample, config.sample_dir), config.sample_rate)));
+        voices_.push_back(
+            std::make_unique<SampleVoice>(SampleVoice::load(resolve(s.sample, config.sample_dir), config.sample_rate)));
         rendering_.push_back(voices_.back().get());
       }
       else if (s.voice == "membrane" || s.voice == "snare")

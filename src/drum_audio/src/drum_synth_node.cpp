@@ -56,8 +56,8 @@ public:
     // Each trial's audio starts afresh (silence, noise from its own origin), so that it depends on the trial
     // alone and not on the trials a long-lived simulator ran before it.
     done_sub_ = nh_.subscribe("drum_sim/trial_done", 100, &SynthNode::onTrialDone, this);
-    ROS_INFO("drum_synth: %zu drums at %u Hz, noise floor %g RMS, seed %llu", synth_->drumCount(),
-             synth_->sampleRate(), config.noise_level, static_cast<unsigned long long>(config.seed));
+    ROS_INFO("drum_synth: %zu drums at %u Hz, noise floor %g RMS, seed %llu", synth_->drumCount(), synth_->sampleRate(),
+             config.noise_level, static_cast<unsigned long long>(config.seed));
   }
 
 private:
@@ -102,8 +102,10 @@ private:
       return;
     next_trial_sample_ = drum_audio::sampleAtNanos(msg->end.toNSec(), synth_->sampleRate());
     if (synth_->position() > *next_trial_sample_)
-      ROS_WARN("drum_synth: the trial that ended at %.6f s was reported after its audio went on; the next trial's "
-               "audio will not start afresh", msg->end.toSec());
+      ROS_WARN(
+          "drum_synth: the trial that ended at %.6f s was reported after its audio went on; the next trial's "
+          "audio will not start afresh",
+          msg->end.toSec());
   }
 
   void onHits(const drum_msgs::DrumHits::ConstPtr& msg)
@@ -125,17 +127,19 @@ private:
     }
     else if (start_ns > last_end_ns_)
     {
-      ROS_ERROR("drum_synth: GAP in /drum/hits: this window starts at %.9f s but the previous one ended at "
-                "%.9f s; %.6f s of audio are filled with the synth's own output (hits in the gap are lost)",
-                msg->window_start.toSec(), last_end_ns_ * 1e-9, (start_ns - last_end_ns_) * 1e-9);
+      ROS_ERROR(
+          "drum_synth: GAP in /drum/hits: this window starts at %.9f s but the previous one ended at "
+          "%.9f s; %.6f s of audio are filled with the synth's own output (hits in the gap are lost)",
+          msg->window_start.toSec(), last_end_ns_ * 1e-9, (start_ns - last_end_ns_) * 1e-9);
       if (s0 > synth_->position())
         publish(synth_->position(), s0 - synth_->position());
     }
     else if (start_ns < last_end_ns_)
     {
-      ROS_ERROR("drum_synth: /drum/hits went BACK in time: this window starts at %.9f s but the previous one "
-                "ended at %.9f s; the audio stream restarts at sample %llu",
-                msg->window_start.toSec(), last_end_ns_ * 1e-9, static_cast<unsigned long long>(s0));
+      ROS_ERROR(
+          "drum_synth: /drum/hits went BACK in time: this window starts at %.9f s but the previous one "
+          "ended at %.9f s; the audio stream restarts at sample %llu",
+          msg->window_start.toSec(), last_end_ns_ * 1e-9, static_cast<unsigned long long>(s0));
       synth_->reset(s0);
     }
     last_end_ns_ = end_ns;
@@ -146,8 +150,8 @@ private:
       if (drum == drum_audio::DrumSynth::kNoDrum)
       {
         if (unknown_drum_.shouldLog())
-          ROS_WARN("drum_synth: a hit on '%s', which the kit does not have, is ignored (%lu so far)",
-                   h.drum.c_str(), unknown_drum_.count());
+          ROS_WARN("drum_synth: a hit on '%s', which the kit does not have, is ignored (%lu so far)", h.drum.c_str(),
+                   unknown_drum_.count());
         continue;
       }
       const std::uint64_t stamp_ns = h.stamp.toNSec();

@@ -12,15 +12,15 @@ namespace
 // What makes a hi-hat a hi-hat and a crash a crash, beyond the kit's pitch and decay.
 struct Character
 {
-  int clusters;          // clusters of partials between low_ratio*pitch and top_hz
+  int clusters;  // clusters of partials between low_ratio*pitch and top_hz
   double low_ratio;
   double top_hz;
-  double centre_hz;      // where the partials are strongest (a bump in log frequency)
+  double centre_hz;  // where the partials are strongest (a bump in log frequency)
   double width_octaves;
-  double decay_exponent; // t60 ~ (pitch / f)^decay_exponent: small = the highs ring as long as the lows
-  double noise_hz;       // centre and width of the wash
+  double decay_exponent;  // t60 ~ (pitch / f)^decay_exponent: small = the highs ring as long as the lows
+  double noise_hz;        // centre and width of the wash
   double noise_width_hz;
-  int pings;             // single strong partials at the bottom, with the full decay (the ride's ping)
+  int pings;  // single strong partials at the bottom, with the full decay (the ride's ping)
   double ping_weight;
 };
 
@@ -30,7 +30,7 @@ Character characterOf(const std::string& voice)
     return { 8, 1.0, 16000.0, 8000.0, 1.4, 0.25, 9000.0, 8000.0, 0, 0.0 };
   if (voice == "crash")  // long and bright: a wide spread, highs that decay almost as slowly as lows
     return { 10, 1.0, 14000.0, 4000.0, 1.8, 0.15, 6000.0, 9000.0, 0, 0.0 };
-  if (voice == "ride")   // a clear ping over a quieter wash that dies faster above
+  if (voice == "ride")  // a clear ping over a quieter wash that dies faster above
     return { 7, 1.45, 12000.0, 3000.0, 1.4, 0.5, 6500.0, 6000.0, 2, 2.5 };
   throw SynthError("metal voice: unknown voice '" + voice + "' (hihat crash ride)");
 }
@@ -47,8 +47,7 @@ constexpr double kPingRatio[2] = { 1.0, 2.76 };
 
 }  // namespace
 
-std::vector<MetalVoice::Partial> MetalVoice::partialsOf(const drum_description::SynthParams& params,
-                                                       double sample_rate)
+std::vector<MetalVoice::Partial> MetalVoice::partialsOf(const drum_description::SynthParams& params, double sample_rate)
 {
   const Character c = characterOf(params.voice);
   std::vector<Partial> out;
@@ -71,14 +70,17 @@ std::vector<MetalVoice::Partial> MetalVoice::partialsOf(const drum_description::
       out.push_back({ f, params.decay_s * std::pow(params.pitch_hz / f, c.decay_exponent), envelope * spread, false });
     }
   }
-  out.erase(std::remove_if(out.begin(), out.end(), [&](const Partial& p) { return p.frequency_hz >= 0.48 * sample_rate; }),
-            out.end());
+  out.erase(
+      std::remove_if(out.begin(), out.end(), [&](const Partial& p) { return p.frequency_hz >= 0.48 * sample_rate; }),
+      out.end());
   return out;
 }
 
 MetalVoice::MetalVoice(const drum_description::SynthParams& params, double sample_rate, ModeBank& modes,
                        NoiseBank& noise)
-  : params_(params), bank_(modes), noise_(noise)
+  : params_(params)
+  , bank_(modes)
+  , noise_(noise)
 {
   if (!(params.pitch_hz > 0.0) || !(params.decay_s > 0.0))
     throw SynthError("metal voice: pitch_hz and decay_s must be positive");
@@ -124,8 +126,8 @@ void MetalVoice::strike(const Strike& strike)
   peaks(strike, scratch_.data());
   bank_.strike(first_slot_, scratch_.data(), scratch_.size());
   const double r = std::clamp(static_cast<double>(strike.radius), 0.0, 1.0);
-  noise_.excite(lane_, static_cast<float>(strike.amplitude * noise_rms_ * (0.25 + 0.75 * strike.hardness) *
-                                          (0.8 + 0.4 * r)));
+  noise_.excite(lane_,
+                static_cast<float>(strike.amplitude * noise_rms_ * (0.25 + 0.75 * strike.hardness) * (0.8 + 0.4 * r)));
 }
 
 }  // namespace drum_audio

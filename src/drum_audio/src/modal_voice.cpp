@@ -109,7 +109,9 @@ const MembraneTables& membraneTables()
 
 ModalVoice::ModalVoice(const drum_description::SynthParams& params, double sample_rate, ModeBank& modes,
                        NoiseBank& noise)
-  : params_(params), bank_(modes), noise_(noise)
+  : params_(params)
+  , bank_(modes)
+  , noise_(noise)
 {
   if (!(params.pitch_hz > 0.0) || !(params.decay_s > 0.0))
     throw SynthError("membrane voice: pitch_hz and decay_s must be positive");

@@ -7,9 +7,7 @@
 namespace drum_audio
 {
 
-SampleVoice::SampleVoice(std::vector<float> samples) : samples_(std::move(samples))
-{
-}
+SampleVoice::SampleVoice(std::vector<float> samples) : samples_(std::move(samples)) {}
 
 SampleVoice SampleVoice::load(const std::string& path, std::uint32_t sample_rate)
 {

@@ -8,10 +8,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -85,8 +85,8 @@ Case run(const std::string& name, const drum_description::Kit& kit, const drum_a
   for (int r = 0; r < runs; ++r)
   {
     drum_audio::DrumSynth synth(kit, config);
-    const std::uint64_t total = drum_audio::sampleAtNanos(static_cast<std::uint64_t>(std::llround(seconds * 1e9)),
-                                                          synth.sampleRate());
+    const std::uint64_t total =
+        drum_audio::sampleAtNanos(static_cast<std::uint64_t>(std::llround(seconds * 1e9)), synth.sampleRate());
     out.assign(std::min<std::uint64_t>(total, window), 0.0f);
     std::size_t next = 0;
     const auto t0 = std::chrono::steady_clock::now();
@@ -194,15 +194,17 @@ int main(int argc, char** argv)
       const std::string partial = json_path + ".partial";
       {
         std::ofstream j(partial);
-        j << "{\n  \"rtf_synth\": " << cases[0].rtf << ",\n  \"target_rtf\": 1000,\n  \"sample_rate\": "
-          << config.sample_rate << ",\n  \"seconds\": " << seconds << ",\n  \"runs\": " << runs << ",\n  \"tab\": \""
-          << tab_path << "\",\n  \"cases\": [\n";
+        j << "{\n  \"rtf_synth\": " << cases[0].rtf
+          << ",\n  \"target_rtf\": 1000,\n  \"sample_rate\": " << config.sample_rate << ",\n  \"seconds\": " << seconds
+          << ",\n  \"runs\": " << runs << ",\n  \"tab\": \"" << tab_path << "\",\n  \"cases\": [\n";
         for (std::size_t i = 0; i < cases.size(); ++i)
         {
           const auto& c = cases[i];
-          j << "    {\"name\": \"" << c.name << "\", \"hits_per_s\": " << c.hits_per_s << ", \"cpu_s\": " << c.best_cpu_s
-            << ", \"wall_s\": " << c.best_s << ", \"rtf\": " << c.rtf << ", \"rtf_wall\": " << c.rtf_wall << ", \"ns_per_sample\": " << c.ns_per_sample << ", \"peak\": " << c.peak
-            << ", \"limited_fraction\": " << c.limited_fraction << "}" << (i + 1 < cases.size() ? "," : "") << "\n";
+          j << "    {\"name\": \"" << c.name << "\", \"hits_per_s\": " << c.hits_per_s
+            << ", \"cpu_s\": " << c.best_cpu_s << ", \"wall_s\": " << c.best_s << ", \"rtf\": " << c.rtf
+            << ", \"rtf_wall\": " << c.rtf_wall << ", \"ns_per_sample\": " << c.ns_per_sample
+            << ", \"peak\": " << c.peak << ", \"limited_fraction\": " << c.limited_fraction << "}"
+            << (i + 1 < cases.size() ? "," : "") << "\n";
         }
         j << "  ]\n}\n";
         if (!j)

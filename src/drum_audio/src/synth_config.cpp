@@ -14,10 +14,9 @@ namespace drum_audio
 
 const std::vector<std::string>& SynthConfig::keys()
 {
-  static const std::vector<std::string> k = { "sample_rate",     "noise_level",       "seed",
-                                              "reference_speed", "loudness_exponent", "max_level",
-                                              "master_gain",     "limiter_threshold", "limiter_release_s",
-                                              "strike_radius",   "silence_db",        "sample_dir" };
+  static const std::vector<std::string> k = { "sample_rate",       "noise_level",   "seed",        "reference_speed",
+                                              "loudness_exponent", "max_level",     "master_gain", "limiter_threshold",
+                                              "limiter_release_s", "strike_radius", "silence_db",  "sample_dir" };
   return k;
 }
 

@@ -152,7 +152,8 @@ int main(int argc, char** argv)
     drum_audio::DrumSynth synth(kit, config);
     const std::uint32_t rate = synth.sampleRate();
     const double seconds = duration ? *duration : tab.duration() + (tail ? *tail : 1.0);
-    const std::uint64_t total = drum_audio::sampleAtNanos(static_cast<std::uint64_t>(std::llround(seconds * 1e9)), rate);
+    const std::uint64_t total =
+        drum_audio::sampleAtNanos(static_cast<std::uint64_t>(std::llround(seconds * 1e9)), rate);
     for (const auto& beat : tab.beats)
     {
       // Through integer nanoseconds, as a DrumHit stamp would be.

@@ -5,18 +5,18 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fcntl.h>
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace drum_audio
 {
@@ -145,7 +145,10 @@ std::string rate(std::int64_t period_ns)
 }  // namespace
 
 Mp4Writer::Mp4Writer(const std::string& out_path, const Options& options)
-  : path_(out_path), partial_(out_path + ".partial"), log_(options.log_path.empty() ? out_path + ".ffmpeg.log" : options.log_path), options_(options)
+  : path_(out_path)
+  , partial_(out_path + ".partial")
+  , log_(options.log_path.empty() ? out_path + ".ffmpeg.log" : options.log_path)
+  , options_(options)
 {
   if (options.width <= 0 || options.height <= 0 || options.width % 2 || options.height % 2)
     throw SynthError(out_path + ": the frame size " + std::to_string(options.width) + "x" +
@@ -153,16 +156,17 @@ Mp4Writer::Mp4Writer(const std::string& out_path, const Options& options)
   if (options.frame_period_ns <= 0)
     throw SynthError(out_path + ": the frame period must be positive");
   const std::vector<std::string> args = {
-      options.ffmpeg, "-hide_banner", "-loglevel", "error", "-y",
-      // the frames, raw rgb24 on stdin at the camera's own rate
-      "-f", "rawvideo", "-pix_fmt", "rgb24", "-video_size",
-      std::to_string(options.width) + "x" + std::to_string(options.height), "-framerate",
-      rate(options.frame_period_ns), "-i", "pipe:0",
-      // the audio, already cut to start at the first frame's stamp
-      "-i", options.audio_wav, "-map", "0:v:0", "-map", "1:a:0",
-      // H.264 (yuv420p, high profile) and AAC in an MP4 whose index comes first: what browsers play
-      "-c:v", "libx264", "-preset", "medium", "-crf", std::to_string(options.crf), "-pix_fmt", "yuv420p",
-      "-profile:v", "high", "-c:a", "aac", "-b:a", "192k", "-movflags", "+faststart", "-f", "mp4", partial_};
+    options.ffmpeg, "-hide_banner", "-loglevel", "error", "-y",
+    // the frames, raw rgb24 on stdin at the camera's own rate
+    "-f", "rawvideo", "-pix_fmt", "rgb24", "-video_size",
+    std::to_string(options.width) + "x" + std::to_string(options.height), "-framerate", rate(options.frame_period_ns),
+    "-i", "pipe:0",
+    // the audio, already cut to start at the first frame's stamp
+    "-i", options.audio_wav, "-map", "0:v:0", "-map", "1:a:0",
+    // H.264 (yuv420p, high profile) and AAC in an MP4 whose index comes first: what browsers play
+    "-c:v", "libx264", "-preset", "medium", "-crf", std::to_string(options.crf), "-pix_fmt", "yuv420p", "-profile:v",
+    "high", "-c:a", "aac", "-b:a", "192k", "-movflags", "+faststart", "-f", "mp4", partial_
+  };
   int fds[2];
   if (pipe(fds) != 0)
     throw SynthError(out_path + ": cannot make a pipe to ffmpeg: " + std::strerror(errno));

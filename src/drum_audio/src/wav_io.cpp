@@ -85,7 +85,8 @@ std::vector<float> resample(const std::vector<float>& in, std::uint32_t from_rat
 }
 
 WavWriter::WavWriter(const std::string& path, std::uint32_t sample_rate, Format format, int channels)
-  : path_(path), partial_(path + ".partial")
+  : path_(path)
+  , partial_(path + ".partial")
 {
   if (channels < 1)
     throw SynthError(path + ": a WAV file needs at least one channel");

@@ -3,6 +3,7 @@
 
 (Named *_check.py, not test_*.py: pytest must not collect it; rostest runs it.)
 """
+
 import csv
 import io
 import os
@@ -15,6 +16,7 @@ import numpy as np
 import rospy
 import rostest
 import soundfile
+
 from drum_msgs.msg import AudioChunk, DrumHit, DrumHits
 
 RATE = 44100
@@ -38,7 +40,9 @@ class Stream:
         self.pub = rospy.Publisher(f"/{ns}/drum/hits", DrumHits, queue_size=None)
         self.sub = rospy.Subscriber(f"/{ns}/drum/audio", AudioChunk, self.chunks.append, queue_size=None)
         deadline = time.monotonic() + 30.0
-        while time.monotonic() < deadline and (self.pub.get_num_connections() == 0 or self.sub.get_num_connections() == 0):
+        while time.monotonic() < deadline and (
+            self.pub.get_num_connections() == 0 or self.sub.get_num_connections() == 0
+        ):
             time.sleep(0.05)
         assert self.pub.get_num_connections() > 0, f"no drum_synth subscribes /{ns}/drum/hits"
         time.sleep(0.2)
@@ -71,7 +75,12 @@ class SynthNode(unittest.TestCase):
         stream = Stream("quiet")
         # Hits far apart (each rings out to exact silence), at a fractional time, on the last nanosecond of
         # a window, half a sample past one, and exactly on a window's start.
-        hits = [("SD", 123_456_700, 1.2), ("HH", 1_499_999_999, 0.8), ("T1", 2_000_011_338, 1.5), ("T2", 4_000_000_000, 0.5)]
+        hits = [
+            ("SD", 123_456_700, 1.2),
+            ("HH", 1_499_999_999, 0.8),
+            ("T1", 2_000_011_338, 1.5),
+            ("T2", 4_000_000_000, 0.5),
+        ]
         windows = 500
         for k in range(windows):
             start, end = k * WINDOW_NS, (k + 1) * WINDOW_NS
@@ -85,7 +94,9 @@ class SynthNode(unittest.TestCase):
         audio = np.concatenate([np.asarray(c.samples, dtype=np.float32) for c in chunks])
         self.assertEqual(len(audio), 5 * RATE)
         nonzero = np.flatnonzero(audio)
-        onsets = [int(nonzero[0])] + [int(nonzero[i]) for i in range(1, len(nonzero)) if nonzero[i] - nonzero[i - 1] > RATE // 10]
+        onsets = [int(nonzero[0])] + [
+            int(nonzero[i]) for i in range(1, len(nonzero)) if nonzero[i] - nonzero[i - 1] > RATE // 10
+        ]
         self.assertEqual(onsets, [sample_at(ns) for _, ns, _ in hits])
         self.assertLessEqual(float(np.max(np.abs(audio))), 1.0)
 
@@ -95,8 +106,12 @@ class SynthNode(unittest.TestCase):
         tab = os.path.join(rospy.get_param("~fixtures"), "short_groove.tab")
         with tempfile.TemporaryDirectory() as tmp:
             wav = os.path.join(tmp, "score.wav")
-            out = subprocess.run(["rosrun", "drum_audio", "synth_score", tab, wav, "--hits", "--radius", "0"], check=True,
-                                 capture_output=True, text=True).stdout
+            out = subprocess.run(
+                ["rosrun", "drum_audio", "synth_score", tab, wav, "--hits", "--radius", "0"],
+                check=True,
+                capture_output=True,
+                text=True,
+            ).stdout
             expected, rate = soundfile.read(wav, dtype="float32")
         self.assertEqual(rate, RATE)
         hits = [(row[1], int(row[0]), float(row[3])) for row in csv.reader(io.StringIO(out))]
@@ -109,8 +124,10 @@ class SynthNode(unittest.TestCase):
         chunks = stream.wait_for(windows)
         self.assertEqual(len(chunks), windows)
         audio = np.concatenate([np.asarray(c.samples, dtype=np.float32) for c in chunks])[: len(expected)]
-        self.assertTrue(np.array_equal(audio, expected),
-                        f"differs at {np.flatnonzero(audio != expected)[:5]} of {len(expected)} samples")
+        self.assertTrue(
+            np.array_equal(audio, expected),
+            f"differs at {np.flatnonzero(audio != expected)[:5]} of {len(expected)} samples",
+        )
 
     def test_gaps_are_filled_and_time_going_back_restarts(self) -> None:
         stream = Stream("gaps")

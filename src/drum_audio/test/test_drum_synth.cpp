@@ -64,8 +64,8 @@ std::vector<Hit> groove(std::size_t seconds, std::uint32_t seed)
   for (std::uint64_t ns = 20000000; ns < seconds * 1000000000ull; ns += 62500000 + rng() % 40000000)
     for (std::size_t drum = 0; drum < 6; ++drum)
       if (rng() % 3 == 0)
-        hits.push_back({ sampleAtNanos(ns + rng() % 1000, 44100), drum, 0.3 + (rng() % 1000) * 0.0022,
-                         (rng() % 100) * 0.009 });
+        hits.push_back(
+            { sampleAtNanos(ns + rng() % 1000, 44100), drum, 0.3 + (rng() % 1000) * 0.0022, (rng() % 100) * 0.009 });
   return hits;
 }
 
@@ -119,7 +119,8 @@ TEST(DrumSynth, RenderingInChunksGivesTheSameBitsAsAtOnce)
   const SynthConfig config;  // noise floor on
   const std::size_t total = 6 * 44100;
   const auto once = render(config, hits, total);
-  for (std::size_t chunk : { std::size_t{ 441 }, std::size_t{ 1 }, std::size_t{ 64 }, std::size_t{ 1000 }, std::size_t{ 257 } })
+  for (std::size_t chunk :
+       { std::size_t{ 441 }, std::size_t{ 1 }, std::size_t{ 64 }, std::size_t{ 1000 }, std::size_t{ 257 } })
   {
     const auto chunked = render(config, hits, chunk == 1 ? 44100 : total, chunk);
     ASSERT_EQ(std::memcmp(chunked.data(), once.data(), chunked.size() * sizeof(float)), 0) << "chunks of " << chunk;
@@ -213,7 +214,8 @@ TEST(DrumSynth, EachTomsDominantFrequencyIsItsPitchWhereThePlannerStrikes)
 
 TEST(DrumSynth, EveryDrumAtOnceAtFullSpeedNeverClips)
 {
-  for (const auto& [speed, reps] : std::vector<std::pair<double, int>>{ { 2.0, 1 }, { 2.0, 8 }, { 2.5, 8 }, { 6.0, 8 } })
+  for (const auto& [speed, reps] :
+       std::vector<std::pair<double, int>>{ { 2.0, 1 }, { 2.0, 8 }, { 2.5, 8 }, { 6.0, 8 } })
   {
     std::vector<Hit> hits;
     for (std::size_t drum = 0; drum < 6; ++drum)

@@ -74,7 +74,8 @@ TEST(MetalVoice, TheHiHatIsShortTheCrashLongAndBright)
   // The crash's highs ring nearly as long as its lows.
   EXPECT_GT(cc.back().t60_s, 0.5 * cc.front().t60_s);
   // Its strongest partials lie in the kHz.
-  const auto strongest = std::max_element(cc.begin(), cc.end(), [](const auto& a, const auto& b) { return a.weight < b.weight; });
+  const auto strongest =
+      std::max_element(cc.begin(), cc.end(), [](const auto& a, const auto& b) { return a.weight < b.weight; });
   EXPECT_GT(strongest->frequency_hz, 2000.0);
 }
 

@@ -49,7 +49,7 @@ TEST(MembraneModes, AreTheIdealMembranesBesselZeros)
   {
     int m, n;
     double ratio;
-  } expected[] = { { 0, 1, 1.0 },   { 1, 1, 1.5933 }, { 2, 1, 2.1355 }, { 0, 2, 2.2954 },
+  } expected[] = { { 0, 1, 1.0 },    { 1, 1, 1.5933 }, { 2, 1, 2.1355 }, { 0, 2, 2.2954 },
                    { 3, 1, 2.6531 }, { 1, 2, 2.9173 }, { 4, 1, 3.1555 }, { 2, 2, 3.5001 } };
   for (std::size_t k = 0; k < 8; ++k)
   {
@@ -140,6 +140,7 @@ TEST(ModalVoice, EachTomsDominantFrequencyIsItsPitch)
     }
     const double best_f = spectrum::dominant(spectrum::power(x, 0, n), kRate, 40.0, 2000.0);
     EXPECT_NEAR(best_f, params.pitch_hz, 0.02 * params.pitch_hz) << code;
-    std::printf("[ measure  ] %s dominant frequency %.0f Hz, configured pitch %.0f Hz\n", code, best_f, params.pitch_hz);
+    std::printf("[ measure  ] %s dominant frequency %.0f Hz, configured pitch %.0f Hz\n", code, best_f,
+                params.pitch_hz);
   }
 }

@@ -36,8 +36,8 @@ std::vector<float> render(ModeBank& bank, std::size_t n, const std::vector<Strik
       bank.strike(0, strikes[next].peaks.data(), strikes[next].peaks.size());
       ++next;
     }
-    std::size_t len = std::min({ n - pos, pieces.empty() ? std::size_t{ 512 } : pieces[piece++ % pieces.size()],
-                                 std::size_t{ 512 } });
+    std::size_t len = std::min(
+        { n - pos, pieces.empty() ? std::size_t{ 512 } : pieces[piece++ % pieces.size()], std::size_t{ 512 } });
     if (next < strikes.size())
       len = std::min(len, strikes[next].sample - pos);
     for (std::size_t i = 0; i < len; ++i)

@@ -43,7 +43,8 @@ drums:
     shell_depth: 0.1
     colour: [1, 0, 0]
     restitution: 0.5
-    synth: {voice: snare, pitch_hz: 180, decay_s: 0.3, gain: 0.5, sample: )" + sample + "}\n",
+    synth: {voice: snare, pitch_hz: 180, decay_s: 0.3, gain: 0.5, sample: )" +
+                                               sample + "}\n",
                                            "sample kit");
 }
 
@@ -123,7 +124,7 @@ TEST(SampleVoice, ManyCopiesFadeTheOldestInsteadOfCuttingIt)
     }
   }
   EXPECT_NEAR(last, 0.16f, 1e-4f);  // 16 copies left
-  EXPECT_LT(worst, 0.01 / 64.0);     // no step bigger than the fade's slope
+  EXPECT_LT(worst, 0.01 / 64.0);    // no step bigger than the fade's slope
 }
 
 TEST(SampleVoice, AResampledFileKeepsItsDuration)

@@ -1,5 +1,5 @@
 """synth_score and bag_to_wav from the command line: what they write, and how they fail."""
-import os
+
 import shutil
 import subprocess
 from pathlib import Path
@@ -12,7 +12,9 @@ FIXTURES = Path(__file__).resolve().parent / "fixtures"
 KIT = Path(__file__).resolve().parents[2] / "drum_description" / "config" / "kit.yaml"
 RATE = 44100
 
-pytestmark = pytest.mark.skipif(shutil.which("rosrun") is None, reason="needs the built workspace (source devel/setup.bash)")
+pytestmark = pytest.mark.skipif(
+    shutil.which("rosrun") is None, reason="needs the built workspace (source devel/setup.bash)"
+)
 
 
 def run(*args, check=False):
@@ -83,12 +85,22 @@ def test_synth_score_renders_a_kits_own_sample(tmp_path):
     assert "sample: click.wav" in kit
     (tmp_path / "kit.yaml").write_text(kit)
     out = tmp_path / "out.wav"
-    run("synth_score", FIXTURES / "sparse.tab", out, "--noise", "0", "--kit", tmp_path / "kit.yaml", "--duration", "1",
-        check=True)
+    run(
+        "synth_score",
+        FIXTURES / "sparse.tab",
+        out,
+        "--noise",
+        "0",
+        "--kit",
+        tmp_path / "kit.yaml",
+        "--duration",
+        "1",
+        check=True,
+    )
     audio, _ = soundfile.read(out, dtype="float32")
     start = sample_at(0.5)
     assert not np.any(audio[:start])
-    played = audio[start:start + 800]
+    played = audio[start : start + 800]
     assert np.argmax(np.abs(played)) < 5  # the ramp's top comes first
     assert np.count_nonzero(np.abs(played) > 1e-4) == pytest.approx(400, abs=30)  # 200 samples at 22.05 kHz
 
@@ -124,10 +136,13 @@ def test_synth_score_errors_name_the_file_and_leave_no_output(tmp_path):
 
 # --- bag_to_wav -----------------------------------------------------------------------------------------
 
+
 def write_bag(path: Path, chunks, topic="/drum/audio", rate=RATE, extra_topic=True):
     import rosbag
     import rospy
+
     from drum_msgs.msg import AudioChunk, DrumHits
+
     with rosbag.Bag(str(path), "w") as bag:
         for k, (first, samples) in enumerate(chunks):
             msg = AudioChunk(sample_rate=rate, first_sample=first, samples=list(samples))

@@ -154,8 +154,8 @@ Kit Kit::fromString(const std::string& yaml_text, const std::string& source)
   }
   catch (const YAML::ParserException& e)
   {
-    throw KitError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                   ": " + e.msg);
+    throw KitError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) + ": " +
+                   e.msg);
   }
   const KitReader reader(source);
   if (!root.IsMap())

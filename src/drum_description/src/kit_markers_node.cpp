@@ -21,7 +21,7 @@ visualization_msgs::Marker toMsg(const drum_description::MarkerSpec& s, const st
   m.ns = s.ns;
   m.id = s.id;
   m.type = s.shape == drum_description::MarkerSpec::Shape::Cylinder ? visualization_msgs::Marker::CYLINDER
-                                                                      : visualization_msgs::Marker::TEXT_VIEW_FACING;
+                                                                    : visualization_msgs::Marker::TEXT_VIEW_FACING;
   m.action = visualization_msgs::Marker::ADD;
   m.pose.position.x = s.position[0];
   m.pose.position.y = s.position[1];
@@ -53,8 +53,9 @@ int main(int argc, char** argv)
   {
     std::string key, text;
     if (!nh.searchParam("kit_description", key) || !nh.getParam(key, text))
-      throw std::runtime_error("the parameter kit_description is not set (drum_description/launch/description.launch "
-                               "loads it)");
+      throw std::runtime_error(
+          "the parameter kit_description is not set (drum_description/launch/description.launch "
+          "loads it)");
     const drum_description::Kit kit = drum_description::Kit::fromString(text, "kit_description");
 
     visualization_msgs::MarkerArray array;
@@ -64,14 +65,13 @@ int main(int argc, char** argv)
     kit_pub.publish(array);
     // rviz clears every display when sim time jumps back (a looped `rosbag play`), and a latched message is not sent
     // again to a subscriber that has it: so the kit is sent again every wall second.
-    ros::WallTimer republish = nh.createWallTimer(ros::WallDuration(1.0), [&](const ros::WallTimerEvent&) {
-      kit_pub.publish(array);
-    });
+    ros::WallTimer republish =
+        nh.createWallTimer(ros::WallDuration(1.0), [&](const ros::WallTimerEvent&) { kit_pub.publish(array); });
 
     ros::Publisher hit_pub = nh.advertise<visualization_msgs::MarkerArray>("drum_kit/hit_markers", 10);
     int unknown = 0;
-    ros::Subscriber sub = nh.subscribe<drum_msgs::DrumHits>(
-        "drum/hits", 100, [&](const drum_msgs::DrumHits::ConstPtr& msg) {
+    ros::Subscriber sub =
+        nh.subscribe<drum_msgs::DrumHits>("drum/hits", 100, [&](const drum_msgs::DrumHits::ConstPtr& msg) {
           if (msg->hits.empty())
             return;
           visualization_msgs::MarkerArray flashes;

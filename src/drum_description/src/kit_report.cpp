@@ -27,7 +27,8 @@ int main(int argc, char** argv)
     const auto kit = drum_description::Kit::fromFile(argv[2]);
     const std::map<std::string, drum_description::StickChain> chains{
       { "left", drum_description::StickChain(urdf.str(), "left", argv[1]) },
-      { "right", drum_description::StickChain(urdf.str(), "right", argv[1]) } };
+      { "right", drum_description::StickChain(urdf.str(), "right", argv[1]) }
+    };
     std::printf("%-4s %-7s %-6s %-22s %-7s %-10s %s\n", "code", "name", "stick", "surface centre (m)", "radius",
                 "voice", "stick-down strike (joint clearance, tilt)");
     int unreachable = 0;

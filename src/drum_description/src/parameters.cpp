@@ -22,7 +22,8 @@ T inRange(const std::string& where, T x, T lo, T hi)
 }  // namespace
 
 Parameters::Parameters(std::map<std::string, ParameterValue> values, std::string ns)
-  : values_(std::move(values)), ns_(std::move(ns))
+  : values_(std::move(values))
+  , ns_(std::move(ns))
 {
 }
 

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
 """rostest: robot_description and kit_description are loaded and tf reaches every stick tip and the camera."""
+
 import unittest
 
 import rospy

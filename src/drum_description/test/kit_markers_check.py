@@ -2,6 +2,7 @@
 """rostest: /drum_kit/markers (latched) holds one cylinder per drum of kit.yaml, with its position, radius and colour,
 and a hit on /drum/hits flashes its drum on /drum_kit/hit_markers. kit.yaml is read here with PyYAML as the test's
 own oracle (the node reads it with drum_description's kit parser)."""
+
 import threading
 import unittest
 from pathlib import Path
@@ -9,8 +10,9 @@ from pathlib import Path
 import rospy
 import rostest
 import yaml
-from drum_msgs.msg import DrumHit, DrumHits
 from visualization_msgs.msg import Marker, MarkerArray
+
+from drum_msgs.msg import DrumHit, DrumHits
 
 KIT = Path(__file__).resolve().parents[1] / "config" / "kit.yaml"
 
@@ -33,6 +35,7 @@ class KitMarkers(unittest.TestCase):
             def cb(msg):
                 with lock:
                     got.setdefault(name, []).append(msg)
+
             return cb
 
         rospy.Subscriber("/drum_kit/markers", MarkerArray, keep("kit"))
@@ -72,6 +75,7 @@ class KitMarkers(unittest.TestCase):
         def flashed():
             pub.publish(msg)
             return "hits" in got
+
         self.assertTrue(wait_for(flashed), "no flash on /drum_kit/hit_markers after a hit")
         flash = got["hits"][0].markers
         self.assertEqual(len(flash), 1)

@@ -13,8 +13,8 @@ using drum_description::Description;
 using drum_description::DescriptionError;
 using drum_description::loadDescription;
 using drum_description::loadDescriptionFiles;
-using drum_description::ParameterValue;
 using drum_description::Parameters;
+using drum_description::ParameterValue;
 
 namespace
 {
@@ -90,14 +90,17 @@ TEST(LoadDescription, NamesTheParameterAndTheProblem)
     v[name] = std::move(value);
     return v;
   };
-  EXPECT_EQ(errorOf(without("robot_description")), "parameter /robot_description is missing or not a string "
-                                                    "(drum_description/launch/description.launch loads it)");
-  EXPECT_EQ(errorOf(with("robot_description", 3)), "parameter /robot_description is missing or not a string "
-                                                   "(drum_description/launch/description.launch loads it)");
+  EXPECT_EQ(errorOf(without("robot_description")),
+            "parameter /robot_description is missing or not a string "
+            "(drum_description/launch/description.launch loads it)");
+  EXPECT_EQ(errorOf(with("robot_description", 3)),
+            "parameter /robot_description is missing or not a string "
+            "(drum_description/launch/description.launch loads it)");
   EXPECT_EQ(errorOf(with("robot_description", std::string(" \n"))),
             "parameter /robot_description is empty (drum_description/launch/description.launch loads it)");
-  EXPECT_EQ(errorOf(without("kit_description")), "parameter /kit_description is missing or not a string "
-                                                  "(drum_description/launch/description.launch loads it)");
+  EXPECT_EQ(errorOf(without("kit_description")),
+            "parameter /kit_description is missing or not a string "
+            "(drum_description/launch/description.launch loads it)");
   EXPECT_NE(errorOf(with("kit_description", std::string("drums: 3\n"))).find("kit_description"), std::string::npos);
   EXPECT_EQ(errorOf(with("ready_pose/left_s0", std::string("up"))), "parameter /ready_pose/left_s0 must be a number");
   EXPECT_EQ(errorOf(with("ready_pose/left_s1/x", 1.0)), "parameter /ready_pose/left_s1 must be a number");
@@ -105,11 +108,13 @@ TEST(LoadDescription, NamesTheParameterAndTheProblem)
   auto no_pose = goodValues();
   no_pose.erase("ready_pose/left_s0");
   no_pose.erase("ready_pose/head_pan");
-  EXPECT_EQ(errorOf(no_pose), "parameter /ready_pose is missing or not a map joint -> angle (description.launch "
-                              "loads config/ready_pose.yaml)");
+  EXPECT_EQ(errorOf(no_pose),
+            "parameter /ready_pose is missing or not a map joint -> angle (description.launch "
+            "loads config/ready_pose.yaml)");
   no_pose["ready_pose"] = 1.0;  // a number, not a map
-  EXPECT_EQ(errorOf(no_pose), "parameter /ready_pose is missing or not a map joint -> angle (description.launch "
-                              "loads config/ready_pose.yaml)");
+  EXPECT_EQ(errorOf(no_pose),
+            "parameter /ready_pose is missing or not a map joint -> angle (description.launch "
+            "loads config/ready_pose.yaml)");
   EXPECT_EQ(errorOf(with("joint_limits/left_s0/max_acceleration", std::string("fast"))),
             "parameter /joint_limits/left_s0/max_acceleration must be a number");
   EXPECT_EQ(errorOf(with("joint_limits/left_s0/max_acceleration", 0)),
@@ -119,14 +124,14 @@ TEST(LoadDescription, NamesTheParameterAndTheProblem)
 TEST(LoadDescriptionFiles, TheRepositorysFiles)
 {
   const Description d = loadDescriptionFiles(kDir + "/urdf/drummer.urdf", kDir + "/config/kit.yaml",
-                                              kDir + "/config/ready_pose.yaml", kDir + "/config/joint_limits.yaml");
+                                             kDir + "/config/ready_pose.yaml", kDir + "/config/joint_limits.yaml");
   EXPECT_EQ(d.urdf_source, kDir + "/urdf/drummer.urdf");
   EXPECT_EQ(d.ready_pose.size(), 15u);
   EXPECT_EQ(d.max_acceleration.size(), 15u);
   EXPECT_EQ(d.max_acceleration.at("left_s0"), 6.0);
-  EXPECT_TRUE(loadDescriptionFiles(kDir + "/urdf/drummer.urdf", kDir + "/config/kit.yaml",
-                                   kDir + "/config/ready_pose.yaml", "")
-                  .max_acceleration.empty());
+  EXPECT_TRUE(
+      loadDescriptionFiles(kDir + "/urdf/drummer.urdf", kDir + "/config/kit.yaml", kDir + "/config/ready_pose.yaml", "")
+          .max_acceleration.empty());
 }
 
 TEST(LoadDescriptionFiles, NamesTheFileThePlaceAndTheProblem)

@@ -20,16 +20,16 @@ namespace
 std::array<double, 3> rotate(const std::array<double, 4>& q, const std::array<double, 3>& v)
 {
   const double x = q[0], y = q[1], z = q[2], w = q[3];
-  const std::array<double, 3> t{2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0])};
-  return {v[0] + w * t[0] + (y * t[2] - z * t[1]), v[1] + w * t[1] + (z * t[0] - x * t[2]),
-          v[2] + w * t[2] + (x * t[1] - y * t[0])};
+  const std::array<double, 3> t{ 2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0]) };
+  return { v[0] + w * t[0] + (y * t[2] - z * t[1]), v[1] + w * t[1] + (z * t[0] - x * t[2]),
+           v[2] + w * t[2] + (x * t[1] - y * t[0]) };
 }
 
 std::array<double, 3> topCentre(const MarkerSpec& m)
 {
-  const auto n = rotate(m.orientation, {0, 0, 1});
-  return {m.position[0] + n[0] * m.scale[2] / 2, m.position[1] + n[1] * m.scale[2] / 2,
-          m.position[2] + n[2] * m.scale[2] / 2};
+  const auto n = rotate(m.orientation, { 0, 0, 1 });
+  return { m.position[0] + n[0] * m.scale[2] / 2, m.position[1] + n[1] * m.scale[2] / 2,
+           m.position[2] + n[2] * m.scale[2] / 2 };
 }
 
 }  // namespace
@@ -50,12 +50,12 @@ TEST(KitMarkers, OneCylinderAndOneLabelPerDrumOfTheCommittedKit)
   EXPECT_NEAR(sd.scale[0], 0.30, 1e-12);
   EXPECT_NEAR(sd.scale[1], 0.30, 1e-12);
   EXPECT_NEAR(sd.scale[2], 0.14, 1e-12);
-  EXPECT_EQ(sd.rgba, (std::array<double, 4>{0.95, 0.05, 0.05, 1.0}));
+  EXPECT_EQ(sd.rgba, (std::array<double, 4>{ 0.95, 0.05, 0.05, 1.0 }));
   const MarkerSpec& rc = markers[6];
   EXPECT_EQ(rc.drum, "RC");
   EXPECT_NEAR(rc.scale[0], 0.36, 1e-12);
   EXPECT_NEAR(rc.scale[2], 0.02, 1e-12);
-  EXPECT_EQ(rc.rgba, (std::array<double, 4>{0.05, 0.20, 0.95, 1.0}));
+  EXPECT_EQ(rc.rgba, (std::array<double, 4>{ 0.05, 0.20, 0.95, 1.0 }));
 
   for (std::size_t i = 0; i < kit.drums().size(); ++i)
   {
@@ -91,7 +91,7 @@ drums:
                                   "tilted.yaml");
   const auto m = drum_description::kitMarkers(kit).at(0);
   // The cylinder's axis is the drum frame's z: Rz(0.7) Ry(-0.2) Rx(0.3) applied to z.
-  const auto n = rotate(m.orientation, {0, 0, 1});
+  const auto n = rotate(m.orientation, { 0, 0, 1 });
   const double r = 0.3, p = -0.2, y = 0.7;
   EXPECT_NEAR(n[0], std::cos(y) * std::sin(p) * std::cos(r) + std::sin(y) * std::sin(r), 1e-12);
   EXPECT_NEAR(n[1], std::sin(y) * std::sin(p) * std::cos(r) - std::cos(y) * std::sin(r), 1e-12);
@@ -101,7 +101,7 @@ drums:
   EXPECT_NEAR(top[1], -0.5, 1e-12);
   EXPECT_NEAR(top[2], 0.1, 1e-12);
   // The quaternion of rpy: the x axis goes where Rz Ry Rx puts it as well.
-  const auto ex = rotate(m.orientation, {1, 0, 0});
+  const auto ex = rotate(m.orientation, { 1, 0, 0 });
   EXPECT_NEAR(ex[0], std::cos(y) * std::cos(p), 1e-12);
   EXPECT_NEAR(ex[1], std::sin(y) * std::cos(p), 1e-12);
   EXPECT_NEAR(ex[2], -std::sin(p), 1e-12);

@@ -14,8 +14,8 @@ using drum_description::StickChain;
 namespace
 {
 const std::string kDir = DRUM_DESCRIPTION_DIR;
-constexpr double kMargin = 0.1;      // rad from every joint limit
-constexpr double kMinTilt = 0.17;    // the stick points at least 10 degrees below the horizontal
+constexpr double kMargin = 0.1;    // rad from every joint limit
+constexpr double kMinTilt = 0.17;  // the stick points at least 10 degrees below the horizontal
 
 std::string readFile(const std::string& path)
 {
@@ -47,7 +47,8 @@ TEST(Reachability, EveryDrumCentreIsReachableStickDown)
     EXPECT_LT(tip.M.UnitX().z(), -std::sin(kMinTilt)) << drum.code << ": the stick does not point down";
     // ... and into the playing surface, whichever way the drum is tilted.
     const KDL::Vector normal = KDL::Rotation::RPY(drum.rpy[0], drum.rpy[1], drum.rpy[2]).UnitZ();
-    EXPECT_LT(KDL::dot(tip.M.UnitX(), normal), -std::sin(kMinTilt)) << drum.code << ": the stick does not meet the surface";
+    EXPECT_LT(KDL::dot(tip.M.UnitX(), normal), -std::sin(kMinTilt))
+        << drum.code << ": the stick does not meet the surface";
     std::printf("%s (%s stick): clearance %.3f rad at tilt %.2f heading %.2f roll %.2f\n", drum.code.c_str(),
                 drum.stick.c_str(), strike->clearance, strike->attitude.tilt, strike->attitude.heading,
                 strike->attitude.roll);

@@ -1,4 +1,5 @@
 """The committed URDF is what the generator writes, check_urdf accepts it, and it has Baxter's joints."""
+
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -11,8 +12,9 @@ ARM = ["s0", "s1", "e0", "e1", "w0", "w1", "w2"]
 
 def test_committed_urdf_is_generated(tmp_path: Path) -> None:
     out = tmp_path / "drummer.urdf"
-    subprocess.run([sys.executable, str(PKG / "scripts" / "generate_urdf.py"), str(out)], check=True,
-                   capture_output=True)
+    subprocess.run(
+        [sys.executable, str(PKG / "scripts" / "generate_urdf.py"), str(out)], check=True, capture_output=True
+    )
     assert out.read_text() == URDF.read_text(), "run scripts/generate_urdf.py and commit urdf/drummer.urdf"
 
 
@@ -34,8 +36,15 @@ def test_joints_limits_and_links() -> None:
     assert float(revolute["right_w1"].find("limit").get("velocity")) == 4.0
     assert float(revolute["left_s0"].find("limit").get("velocity")) == 1.5
     links = {link.get("name"): link for link in robot.iter("link")}
-    for required in ("pedestal", "torso", "head", "head_camera", "head_camera_optical",
-                     "left_stick_tip", "right_stick_tip"):
+    for required in (
+        "pedestal",
+        "torso",
+        "head",
+        "head_camera",
+        "head_camera_optical",
+        "left_stick_tip",
+        "right_stick_tip",
+    ):
         assert required in links
     for name, link in links.items():
         inertial = link.find("inertial")

@@ -1,11 +1,13 @@
 """A stand-in for DrumWorker in the simulator pool's tests: it 'plays' a job by writing a synthetic trial bag
 (bagfactory) whose hits are known, and can die, refuse or fail to start on cue."""
+
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
 from bagfactory import SyntheticTrial, write_trial_bag
+
 from drum_learning.ros.rosworker import TrialOutcome, WorkerError
 
 HITS = ((0.2, "SD", 1.5), (0.45, "HH", 1.05))
@@ -29,7 +31,7 @@ class FakeWorker:
         crash_marker = partial.parent / "crashed_once"
         if partial.name.startswith("crash") and not crash_marker.exists():
             crash_marker.write_text("x")
-            os._exit(3)                      # the whole worker process dies mid-trial, as under kill -9
+            os._exit(3)  # the whole worker process dies mid-trial, as under kill -9
         write_trial_bag(partial, SyntheticTrial(title="", hits=HITS))
         return TrialOutcome(500_000_000, 1_500_000_000, 1)
 

@@ -1,11 +1,12 @@
 """io.bagreader: every stream of a synthesised bag reads back with header stamps; broken bags give BagError naming
 them."""
+
 from pathlib import Path
 
 import numpy as np
 import pytest
-
 from bagfactory import JOINTS, SyntheticTrial, audio_signal, frame_time, joint_angle
+
 from conftest import make_bag
 from drum_learning.io import bagreader
 from drum_learning.io.bagreader import BagError
@@ -34,14 +35,17 @@ def test_streams_read_back(default_bag: Path) -> None:
     assert bagreader.check_streams(s) == []
 
 
-@pytest.mark.parametrize("defect, expected", [
-    (dict(truncate_to=0.6), "truncated or corrupt"),
-    (dict(omit_topics=("/drum/audio",)), "no messages on /drum/audio"),
-    (dict(drop_audio_chunk=40), "/drum/audio: 1 gap(s); the first of 441 samples after sample 17640"),
-    (dict(drop_hits_window=20), "/drum/hits: 1 gap(s) between windows"),
-    (dict(drop_frames=(30,)), "/head_camera/image_raw: 1 gap(s)"),
-    (dict(no_trial_done=True), "/drum_sim/trial_done: no message"),
-])
+@pytest.mark.parametrize(
+    "defect, expected",
+    [
+        (dict(truncate_to=0.6), "truncated or corrupt"),
+        (dict(omit_topics=("/drum/audio",)), "no messages on /drum/audio"),
+        (dict(drop_audio_chunk=40), "/drum/audio: 1 gap(s); the first of 441 samples after sample 17640"),
+        (dict(drop_hits_window=20), "/drum/hits: 1 gap(s) between windows"),
+        (dict(drop_frames=(30,)), "/head_camera/image_raw: 1 gap(s)"),
+        (dict(no_trial_done=True), "/drum_sim/trial_done: no message"),
+    ],
+)
 def test_broken_bag_names_file_and_problem(tmp_path: Path, defect, expected: str) -> None:
     bag = make_bag(tmp_path / "broken_trial.bag", **defect)
     with pytest.raises(BagError) as err:
@@ -71,6 +75,7 @@ def test_trial_not_covered(tmp_path: Path) -> None:
     """Streams that stop before the trial ends (recording cut) are named."""
     bag = tmp_path / "short.bag"
     from bagfactory import write_trial_bag
+
     write_trial_bag(bag, SyntheticTrial(record_s=-0.3))
     problems = [str(p) for p in bagreader.check_streams(bagreader.read_bag(bag))]
     assert any(p.startswith("/drum/audio: covers") for p in problems)

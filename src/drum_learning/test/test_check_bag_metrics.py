@@ -1,9 +1,10 @@
 """check_bag's scoring and audio-sync detection on hand-made inputs with known answers."""
+
 import numpy as np
 import pytest
 
 from drum_learning import check_bag
-from drum_learning.io.bagreader import AudioStream, NS
+from drum_learning.io.bagreader import NS, AudioStream
 
 
 def test_perfect_hits_score_one() -> None:
@@ -36,8 +37,14 @@ def test_a_hit_on_the_wrong_drum_does_not_count() -> None:
 
 def audio(samples: np.ndarray, rate: int = 44100) -> AudioStream:
     n = samples.size
-    return AudioStream(sample_rate=rate, stamp_ns=np.array([0]), first_sample=np.array([0]), length=np.array([n]),
-                       samples=samples.astype(np.float32), sample_rates=np.array([rate]))
+    return AudioStream(
+        sample_rate=rate,
+        stamp_ns=np.array([0]),
+        first_sample=np.array([0]),
+        length=np.array([n]),
+        samples=samples.astype(np.float32),
+        sample_rates=np.array([rate]),
+    )
 
 
 def test_onset_lag_exact_without_noise() -> None:
@@ -63,12 +70,13 @@ def test_no_onset_found_is_none() -> None:
 
 def report_with_lags(lags) -> check_bag.BagReport:
     perfect = check_bag.score_class(np.array([1.0]), np.array([1.0]))
-    return check_bag.BagReport(path="x.bag", topics={}, stream_problems=[], overall=perfect, per_drum={},
-                               per_stick={}, sync_lags=list(lags))
+    return check_bag.BagReport(
+        path="x.bag", topics={}, stream_problems=[], overall=perfect, per_drum={}, per_stick={}, sync_lags=list(lags)
+    )
 
 
 def test_sync_bar_exact_without_noise_majority_under_noise() -> None:
-    assert check_bag.bars_failed(report_with_lags([0, 0, 1]), 0)            # noise off: every onset exact
+    assert check_bag.bars_failed(report_with_lags([0, 0, 1]), 0)  # noise off: every onset exact
     assert not check_bag.bars_failed(report_with_lags([0, 0, 0, None]), 0)  # a hit too soft to find is no fault
-    assert not check_bag.bars_failed(report_with_lags([0, 2, -40, 3]), 8)   # one detection fooled by the noise
-    assert check_bag.bars_failed(report_with_lags([441, 441, 0]), 8)        # most onsets a window late
+    assert not check_bag.bars_failed(report_with_lags([0, 2, -40, 3]), 8)  # one detection fooled by the noise
+    assert check_bag.bars_failed(report_with_lags([441, 441, 0]), 8)  # most onsets a window late

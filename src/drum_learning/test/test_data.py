@@ -1,13 +1,14 @@
 """data.trials: alignment of every modality to the camera frames, the content-keyed cache, skipping broken bags,
 splits."""
+
 import logging
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
-
 from bagfactory import SyntheticTrial, audio_signal, frame_time, joint_angle, write_trial_bag
+
 from conftest import make_bag
 from drum_learning.config import FeatureConfig
 from drum_learning.data import trials
@@ -27,7 +28,7 @@ def test_frames_are_the_camera_frames_of_the_trial(trial: trials.Trial) -> None:
     expected = [round(frame_time(synth, k) * 1e9) for k in range(25, 75)]
     assert trial.n_frames == 50 and trial.frame_stamp_ns.tolist() == expected
     assert trial.image.shape == (50, 64, 64, 3) and trial.image.dtype == np.uint8
-    assert trial.image[:, 0, 0, 0].tolist() == list(range(25, 75))   # the frame index drawn in pixel (0, 0)
+    assert trial.image[:, 0, 0, 0].tolist() == list(range(25, 75))  # the frame index drawn in pixel (0, 0)
     assert trial.title == "Test beat" and trial.trial_start_ns == 500_000_000 and trial.trial_end_ns == 1_500_000_000
     # bounds half-way between stamps (the outer ones half a period out), clipped to the trial
     b = trial.frame_bound_ns
@@ -41,19 +42,20 @@ def test_joints_interpolated_at_frame_times(trial: trials.Trial) -> None:
     t = trial.frame_stamp_ns / 1e9
     want = np.stack([np.interp(t, t_js, q_js[:, j]) for j in range(14)], axis=1)
     np.testing.assert_allclose(trial.joint_position, want, atol=1e-12)
-    np.testing.assert_allclose(trial.joint_position, joint_angle(t)[:, :14], atol=1e-3)   # close to the motion itself
+    np.testing.assert_allclose(trial.joint_position, joint_angle(t)[:, :14], atol=1e-3)  # close to the motion itself
     assert trial.joints == FC.joints and trial.joint_position.shape == (50, 14)
 
 
 def test_audio_spans_add_up_to_the_stream(trial: trials.Trial) -> None:
     sb = trial.audio_sample_bound
-    assert sb[0] == 22050 and sb[-1] == 66031              # the first samples at or after 0.5 s and 1.4973 s
+    assert sb[0] == 22050 and sb[-1] == 66031  # the first samples at or after 0.5 s and 1.4973 s
     spans = np.diff(sb)
     assert (spans > 0).all() and spans.sum() == trial.audio_samples.size
-    assert (spans[1:-1] == 882).all()                        # 20 ms of 44.1 kHz between interior frames
+    assert (spans[1:-1] == 882).all()  # 20 ms of 44.1 kHz between interior frames
     whole = audio_signal(SyntheticTrial(), 70560)
-    np.testing.assert_array_equal(np.concatenate([trial.audio_of_frame(k) for k in range(trial.n_frames)]),
-                                  whole[22050:66031])
+    np.testing.assert_array_equal(
+        np.concatenate([trial.audio_of_frame(k) for k in range(trial.n_frames)]), whole[22050:66031]
+    )
     assert trial.audio_logmel.shape == (50, FC.n_mels, FC.columns_per_frame)
     assert np.isfinite(trial.audio_logmel).all()
 
@@ -68,7 +70,7 @@ def test_hits_land_in_the_nearest_frame(trial: trials.Trial) -> None:
     for k, d, speed in zip(nearest, trial.hit_drum, [2.0, 1.5, 2.5]):
         assert trial.contact_count[k, d] == 1 and trial.impact_speed[k, d] == pytest.approx(speed)
         # the onset is loudest in the frame the hit belongs to (a 23 ms FFT window leaks into its neighbours)
-        loudness = trial.audio_logmel[k - 2:k + 3].max(axis=(1, 2))
+        loudness = trial.audio_logmel[k - 2 : k + 3].max(axis=(1, 2))
         assert loudness.argmax() == 2 and loudness[2] > loudness[0] + 20
     tactile = trial.tactile()
     assert tactile.shape == (50, 12) and tactile[:, :6].sum() == 3
@@ -86,7 +88,7 @@ def test_cache_reused_and_keyed_by_content(tmp_path: Path, default_bag: Path, mo
     entries = list(cache.glob("*.npz"))
     assert len(entries) == 1 and entries[0].name == first.key + ".npz"
     assert not list(cache.glob("*.partial"))
-    with np.load(entries[0], allow_pickle=False) as z:   # plain arrays, no pickled objects
+    with np.load(entries[0], allow_pickle=False) as z:  # plain arrays, no pickled objects
         assert z["image"].dtype == np.uint8
 
     def no_reading(*args, **kwargs):
@@ -96,18 +98,18 @@ def test_cache_reused_and_keyed_by_content(tmp_path: Path, default_bag: Path, mo
     again = trials.load_trial(default_bag, cache, FC)
     renamed = tmp_path / "renamed.bag"
     shutil.copy(default_bag, renamed)
-    copy = trials.load_trial(renamed, cache, FC)          # same bytes, another name: the same entry
+    copy = trials.load_trial(renamed, cache, FC)  # same bytes, another name: the same entry
     assert copy.key == first.key and copy.bag == str(renamed)
     for name in trials.Trial.ARRAYS:
         np.testing.assert_array_equal(getattr(again, name), getattr(first, name))
     monkeypatch.undo()
 
-    other = write_trial_bag(tmp_path / "other.bag", SyntheticTrial(seed=9))     # other content: another entry
+    other = write_trial_bag(tmp_path / "other.bag", SyntheticTrial(seed=9))  # other content: another entry
     assert trials.load_trial(other, cache, FC).key != first.key
     assert trials.load_trial(default_bag, cache, FeatureConfig(n_mels=32)).key != first.key  # other features too
     assert len(list(cache.glob("*.npz"))) == 3
 
-    entries[0].write_bytes(b"damaged")                     # a damaged entry is rebuilt, not used
+    entries[0].write_bytes(b"damaged")  # a damaged entry is rebuilt, not used
     rebuilt = trials.load_trial(default_bag, cache, FC)
     np.testing.assert_array_equal(rebuilt.audio_logmel, first.audio_logmel)
 
@@ -140,13 +142,13 @@ def test_split_by_tab_is_disjoint_and_deterministic() -> None:
     assert trials.split_by_tab(titles, 0.2, 0.2, seed=2) != split
     forced = trials.split_by_tab(titles, 0.2, 0.2, seed=1, test_tabs=["tab 0"])
     assert "tab 0" in forced.test and len(forced.test) == 2
-    assert trials.split_by_tab(["a", "b"], 0.2, 0.2).train == ["a", "b"]   # too few tabs to hold any out
+    assert trials.split_by_tab(["a", "b"], 0.2, 0.2).train == ["a", "b"]  # too few tabs to hold any out
 
 
 def test_windows_cover_every_frame(trial: trials.Trial) -> None:
     norm = trials.Normalizer.fit([trial])
     ds = trials.TrialDataset([trial], norm, window=16, stride=10, tactile=True)
-    assert [s for _, s in ds.windows] == [0, 10, 20, 30, 34]   # the last window ends at the last frame
+    assert [s for _, s in ds.windows] == [0, 10, 20, 30, 34]  # the last window ends at the last frame
     item = ds[1]
     assert item["image"].shape == (16, 3, 64, 64) and item["audio"].shape == (16, 1, 64, 4)
     assert item["joints"].shape == (16, 14) and item["tactile"].shape == (16, 12)

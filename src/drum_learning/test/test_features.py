@@ -1,4 +1,5 @@
 """data.features: the log-mel columns of a frame hear what is in the frame's own samples."""
+
 import numpy as np
 
 from drum_learning.data import features as feat

@@ -1,4 +1,5 @@
 """The dataset plan: deterministic per seed, disjoint shards, manifests merged in order."""
+
 import csv
 import json
 from pathlib import Path
@@ -44,9 +45,25 @@ def test_merge_joins_shard_manifests_in_index_order(tmp_path: Path) -> None:
         specs = [gd.TrialSpec(i, f"{i:05d}_x", "paper", "gen", i) for i in indices]
         for s in specs:
             (d / "trials" / f"{s.name}.bag").write_bytes(b"")
-            (d / "trials" / f"{s.name}.json").write_text(json.dumps(
-                dict(index=s.index, name=s.name, kind=s.kind, source=s.source, seed=s.seed, duration_s=3.5, beats=8,
-                     hits=8, f1_2ms=1.0, mean_abs_error_ms=0.1, ok=True, bag=f"trials/{s.name}.bag", problems="")))
+            (d / "trials" / f"{s.name}.json").write_text(
+                json.dumps(
+                    dict(
+                        index=s.index,
+                        name=s.name,
+                        kind=s.kind,
+                        source=s.source,
+                        seed=s.seed,
+                        duration_s=3.5,
+                        beats=8,
+                        hits=8,
+                        f1_2ms=1.0,
+                        mean_abs_error_ms=0.1,
+                        ok=True,
+                        bag=f"trials/{s.name}.bag",
+                        problems="",
+                    )
+                )
+            )
         gd.write_manifest(d, specs, f"manifest-{k}-of-2.csv")
     merged = gd.merge([tmp_path / "shard1", tmp_path / "shard2"], tmp_path / "all")
     with open(merged) as f:

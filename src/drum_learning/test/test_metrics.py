@@ -1,4 +1,5 @@
 """evaluation.metrics: every number of the evaluation against values worked out by hand on tiny inputs."""
+
 import numpy as np
 import pytest
 
@@ -45,7 +46,7 @@ def test_nearest_window_never_crosses_trials_and_uses_only_the_inputs() -> None:
     t1 = {"joints": np.array([[0.0], [0.0], [5.0]], np.float32), "audio": np.array([[9.0], [9.0], [9.0]], np.float32)}
     t2 = {"joints": np.array([[5.0], [6.0], [7.0]], np.float32), "audio": np.array([[0.0], [0.0], [0.0]], np.float32)}
     bank = metrics.TrainingBank.build([t1, t2], ("joints", "audio"), 2)
-    assert bank.valid_start.tolist() == [True, True, False, True, True]   # start 2 would join the two trials
+    assert bank.valid_start.tolist() == [True, True, False, True, True]  # start 2 would join the two trials
     query = {"joints": np.array([[5.0], [5.0]], np.float32), "audio": np.array([[9.0], [9.0]], np.float32)}
     seg = metrics.SegmentIndex([0], [0], 2)
     found = metrics.nearest_windows(bank, [query], seg, ("joints", "audio"), [("joints",), ("audio",)])
@@ -56,14 +57,19 @@ def test_nearest_window_never_crosses_trials_and_uses_only_the_inputs() -> None:
 
 
 def test_recall_at_k_by_hand() -> None:
-    sim = np.array([[0.9, 0.1, 0.0],    # query 0: own item first
-                    [0.8, 0.5, 0.7],    # query 1: own item third
-                    [0.2, 0.6, 0.6]])   # query 2: tied with item 1 -> counts as rank 2
+    sim = np.array(
+        [
+            [0.9, 0.1, 0.0],  # query 0: own item first
+            [0.8, 0.5, 0.7],  # query 1: own item third
+            [0.2, 0.6, 0.6],
+        ]
+    )  # query 2: tied with item 1 -> counts as rank 2
     assert metrics.recall_at_k(sim, 1) == pytest.approx(1 / 3)
     assert metrics.recall_at_k(sim, 2) == pytest.approx(2 / 3)
     assert metrics.recall_at_k(sim, 5) == 1.0
-    np.testing.assert_allclose(metrics.cosine_similarity(np.array([[1.0, 0.0]]), np.array([[2.0, 0.0], [0.0, 3.0]])),
-                               [[1.0, 0.0]])
+    np.testing.assert_allclose(
+        metrics.cosine_similarity(np.array([[1.0, 0.0]]), np.array([[2.0, 0.0], [0.0, 3.0]])), [[1.0, 0.0]]
+    )
 
 
 def test_onset_scores_by_hand() -> None:
@@ -88,8 +94,9 @@ def test_onset_scores_by_hand() -> None:
 
 
 def test_simultaneous_beats_on_two_drums() -> None:
-    s = metrics.score_onsets(np.array([1.0, 1.0]), ["HH", "SD"], ["left", "right"],
-                             np.array([1.001, 1.002]), ["SD", "HH"], ["right", "left"])
+    s = metrics.score_onsets(
+        np.array([1.0, 1.0]), ["HH", "SD"], ["left", "right"], np.array([1.001, 1.002]), ["SD", "HH"], ["right", "left"]
+    )
     assert (s.onset_f1_50ms, s.onset_f1_20ms, s.right_drum_accuracy) == (1.0, 1.0, 1.0)
 
 
@@ -105,7 +112,7 @@ def test_pooled_onsets_count_every_match() -> None:
 def test_best_lag_finds_a_late_copy() -> None:
     t = np.arange(200) * 0.02
     ref = np.stack([np.sin(2 * np.pi * 1.3 * t), np.cos(2 * np.pi * 0.7 * t)], axis=1)
-    late = np.roll(ref, 3, axis=0)   # 3 frames = 60 ms late
+    late = np.roll(ref, 3, axis=0)  # 3 frames = 60 ms late
     assert metrics.best_lag(ref, late, 0.02) == pytest.approx(0.06)
     assert metrics.best_lag(ref, np.roll(ref, -2, axis=0), 0.02) == pytest.approx(-0.04)
 
@@ -113,17 +120,23 @@ def test_best_lag_finds_a_late_copy() -> None:
 def test_tactile_rms_scale_by_hand() -> None:
     """Normalizer.fit(tactile_scale="rms"): each tactile column by its RMS over frames, with a floor."""
     from types import SimpleNamespace
+
     from drum_learning.data.trials import Normalizer
 
     contact = np.zeros((4, 2), np.int32)
-    contact[1, 0] = 1                                   # drum 0 struck in 1 of 4 frames, drum 1 never
+    contact[1, 0] = 1  # drum 0 struck in 1 of 4 frames, drum 1 never
     speed = np.zeros((4, 2), np.float32)
     speed[1, 0] = 2.0
-    t = SimpleNamespace(image=np.zeros((4, 2, 2, 3), np.uint8), audio_logmel=np.zeros((4, 3, 2), np.float32),
-                        joint_position=np.zeros((4, 14)), impact_speed=speed, drums=("SD", "HH"),
-                        tactile=lambda: np.concatenate([contact, speed], axis=1).astype(np.float32))
+    t = SimpleNamespace(
+        image=np.zeros((4, 2, 2, 3), np.uint8),
+        audio_logmel=np.zeros((4, 3, 2), np.float32),
+        joint_position=np.zeros((4, 14)),
+        impact_speed=speed,
+        drums=("SD", "HH"),
+        tactile=lambda: np.concatenate([contact, speed], axis=1).astype(np.float32),
+    )
     rms = Normalizer.fit([t], tactile_scale="rms").tactile_scale
     np.testing.assert_allclose(rms, [0.5, Normalizer.MIN_TACTILE_RMS, 1.0, Normalizer.MIN_TACTILE_RMS])
-    assert Normalizer.fit([t]).tactile_scale == [1.0, 1.0, 2.0, 2.0]           # "max", the default
+    assert Normalizer.fit([t]).tactile_scale == [1.0, 1.0, 2.0, 2.0]  # "max", the default
     with pytest.raises(ValueError, match="tactile_scale"):
         Normalizer.fit([t], tactile_scale="std")

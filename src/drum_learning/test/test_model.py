@@ -1,5 +1,6 @@
 """nets.autoencoder: shapes for every input subset, the contractive penalty and its gradient, modality dropout, the
 loss."""
+
 import itertools
 
 import pytest
@@ -7,9 +8,15 @@ import torch
 
 from conftest import TINY
 from drum_learning.config import FeatureConfig, ModelConfig
-from drum_learning.nets.autoencoder import (ContractiveLSTMAutoencoder, ModalityDropout, ModalityShapes,
-                                            MultimodalAutoencoder, contractive_penalty, reconstruction_losses,
-                                            total_loss)
+from drum_learning.nets.autoencoder import (
+    ContractiveLSTMAutoencoder,
+    ModalityDropout,
+    ModalityShapes,
+    MultimodalAutoencoder,
+    contractive_penalty,
+    reconstruction_losses,
+    total_loss,
+)
 
 MODEL_FIELDS = {k: v for k, v in TINY.items() if k in ModelConfig.__dataclass_fields__}
 SHAPES = ModalityShapes.from_features(FeatureConfig(image_size=16, n_mels=16, columns_per_frame=2))
@@ -33,8 +40,9 @@ def test_every_subset_reconstructs_every_modality(tactile: bool, bidirectional: 
         for subset in itertools.combinations(model.modalities, r):
             out = model({m: full[m] for m in subset})
             assert out.present.tolist() == [[m in subset for m in model.modalities]] * 2
-            assert {m: tuple(y.shape) for m, y in out.reconstructions.items()} == \
-                   {m: (2, 5) + SHAPES.frame_shape(m) for m in model.modalities}
+            assert {m: tuple(y.shape) for m, y in out.reconstructions.items()} == {
+                m: (2, 5) + SHAPES.frame_shape(m) for m in model.modalities
+            }
             assert out.features.shape == (2, 5, model.feature_dim)
             assert out.latent.shape == (2, 5, 12 * (2 if bidirectional else 1))
             assert out.code.shape == (2, 5, 16) and out.contractive.dim() == 0
@@ -63,7 +71,7 @@ def test_contractive_penalty_is_the_jacobian_norm() -> None:
 
     jac = [torch.autograd.functional.jacobian(layer, x[b, t]) for b in range(2) for t in range(3)]
     assert jac[0].shape == (4, 5)
-    torch.testing.assert_close(penalty, torch.stack([(j ** 2).sum() for j in jac]).mean())
+    torch.testing.assert_close(penalty, torch.stack([(j**2).sum() for j in jac]).mean())
 
 
 def test_contractive_penalty_gradient() -> None:
@@ -80,7 +88,7 @@ def test_contractive_penalty_gradient() -> None:
         norms = []
         for v in x:
             j = torch.autograd.functional.jacobian(lambda u: torch.sigmoid(u @ w.T + b), v, create_graph=True)
-            norms.append((j ** 2).sum())
+            norms.append((j**2).sum())
         return torch.stack(norms).mean()
 
     g_closed = torch.autograd.grad(closed_form(w, b), (w, b))
@@ -94,12 +102,12 @@ def test_modality_dropout_draws_proper_subsets() -> None:
     drop = ModalityDropout(3, p=1.0).train()
     present = drop(4000, generator=torch.Generator().manual_seed(0))
     counts = present.sum(dim=1)
-    assert counts.min() >= 1 and counts.max() <= 2           # never none, never all when every sequence is dropped
+    assert counts.min() >= 1 and counts.max() <= 2  # never none, never all when every sequence is dropped
     subsets = {tuple(row) for row in present.tolist()}
-    assert len(subsets) == 6                                  # every non-empty proper subset of 3 modalities
+    assert len(subsets) == 6  # every non-empty proper subset of 3 modalities
     half = ModalityDropout(3, p=0.5).train()(4000, generator=torch.Generator().manual_seed(0))
     assert 0.4 < half.all(dim=1).float().mean() < 0.6
-    assert ModalityDropout(3, p=1.0).eval()(5).all()          # evaluation sees everything it is given
+    assert ModalityDropout(3, p=1.0).eval()(5).all()  # evaluation sees everything it is given
 
 
 def test_training_forward_drops_and_loss_is_mean_of_mses() -> None:
@@ -113,5 +121,4 @@ def test_training_forward_drops_and_loss_is_mean_of_mses() -> None:
     loss = total_loss(losses, out.contractive, 0.5)
     torch.testing.assert_close(loss, (losses["image"] + losses["audio"] + losses["joints"]) / 3 + 0.5 * out.contractive)
     loss.backward()
-    assert all(p.grad is not None for p in model.parameters())   # every parameter is used (DDP needs it)
-
+    assert all(p.grad is not None for p in model.parameters())  # every parameter is used (DDP needs it)

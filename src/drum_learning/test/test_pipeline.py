@@ -6,16 +6,15 @@ killed worker's trial is redone; check_bag fails on a bag with a removed audio c
 bag; replaying a bag's /drum/hits into a fresh drum_synth reproduces its audio exactly; record.launch gives a
 bag that check_bag passes.
 """
+
 from __future__ import annotations
 
 import csv
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
-from typing import Dict, List
 
 import numpy as np
 import pytest
@@ -35,8 +34,9 @@ FIXTURES = Path(__file__).resolve().parent / "fixtures"
 def run(*argv: str, timeout: float = 180) -> subprocess.CompletedProcess:
     """The command in a session of its own: on a timeout its whole process group goes, not only its shell
     (a roscore or node left over would fail every later test's "no process left behind")."""
-    proc = subprocess.Popen(list(argv), cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        list(argv), cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
     try:
         out, err = proc.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -53,8 +53,8 @@ def run(*argv: str, timeout: float = 180) -> subprocess.CompletedProcess:
 ROS_PROGRAMS = {"rosmaster", "roscore", "drum_sim", "drum_synth", "drum_planner", "trial_recorder", "record"}
 
 
-def ros_processes() -> List[str]:
-    """"PID ARGS" of this workspace's ROS programs (started from it, or run from it): the program (argv[0], or the
+def ros_processes() -> list[str]:
+    """ "PID ARGS" of this workspace's ROS programs (started from it, or run from it): the program (argv[0], or the
     script that a python interpreter runs) by name, so that a compiler building drum_planner.cpp beside the test is
     not one, nor a node of another checkout or of another root (a chroot shares the process table)."""
     ours, root = os.readlink("/proc/self/root"), str(ROOT)
@@ -67,7 +67,7 @@ def ros_processes() -> List[str]:
             if os.readlink(proc / "root") != ours:
                 continue
             cwd = os.readlink(proc / "cwd")
-        except OSError:   # gone meanwhile, or not ours to read
+        except OSError:  # gone meanwhile, or not ours to read
             continue
         args = [a.decode(errors="replace") for a in argv if a]
         programs = [Path(a).name for a in args[:2] if not a.startswith("-")]
@@ -98,8 +98,9 @@ def test_record_gives_a_bag_that_passes_check_bag(recorded: Path) -> None:
     assert not ros_processes()
 
 
-@pytest.mark.parametrize("tab, message", [("malformed.tab", "malformed.tab:5:8: unknown cell 'q'"),
-                                          ("infeasible.tab", "beat")])
+@pytest.mark.parametrize(
+    "tab, message", [("malformed.tab", "malformed.tab:5:8: unknown cell 'q'"), ("infeasible.tab", "beat")]
+)
 def test_bad_tab_fails_before_anything_starts(tmp_path: Path, tab: str, message: str) -> None:
     bag = tmp_path / "bad.bag"
     result = run("scripts/record.sh", str(FIXTURES / tab), str(bag))
@@ -130,8 +131,8 @@ def test_check_bag_fails_on_a_truncated_bag(recorded: Path, tmp_path: Path) -> N
     assert "truncated.bag" in result.stderr
 
 
-def payloads(bag: Path) -> Dict[str, List[bytes]]:
-    out: Dict[str, List[bytes]] = {}
+def payloads(bag: Path) -> dict[str, list[bytes]]:
+    out: dict[str, list[bytes]] = {}
     with rosbag.Bag(str(bag)) as b:
         for topic, msg, _ in b.read_messages(raw=True):
             if topic not in ("/clock", "/tf_static"):
@@ -140,8 +141,9 @@ def payloads(bag: Path) -> Dict[str, List[bytes]]:
 
 
 def dataset(out: Path, *extra: str) -> subprocess.CompletedProcess:
-    return run("scripts/generate_dataset.sh", "--out", str(out), "--trials", "4", "-j", "2", "--seed", "5", *extra,
-               timeout=300)
+    return run(
+        "scripts/generate_dataset.sh", "--out", str(out), "--trials", "4", "-j", "2", "--seed", "5", *extra, timeout=300
+    )
 
 
 def test_dataset_is_complete_and_deterministic(tmp_path: Path) -> None:
@@ -161,14 +163,22 @@ def test_dataset_is_complete_and_deterministic(tmp_path: Path) -> None:
 
 def test_a_killed_worker_trial_is_redone(tmp_path: Path) -> None:
     out = tmp_path / "killed"
-    proc = subprocess.Popen(["scripts/generate_dataset.sh", "--out", str(out), "--trials", "4", "-j", "2",
-                             "--seed", "5"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(
+        ["scripts/generate_dataset.sh", "--out", str(out), "--trials", "4", "-j", "2", "--seed", "5"],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     deadline = time.monotonic() + 120
     killed = False
     while time.monotonic() < deadline and not killed:  # kill -9 a simulator in the middle of a trial
         partials = list((out / "trials").glob("*.partial")) if (out / "trials").exists() else []
-        sims = [line.split()[0] for line in ros_processes()   # this workspace's simulators only
-                if str(ROOT) in line and ("drum_sim " in line or line.endswith("drum_sim"))]
+        sims = [
+            line.split()[0]
+            for line in ros_processes()  # this workspace's simulators only
+            if str(ROOT) in line and ("drum_sim " in line or line.endswith("drum_sim"))
+        ]
         if partials and sims:
             os.kill(int(sims[0]), signal.SIGKILL)
             killed = True
@@ -196,12 +206,15 @@ def test_record_launch_gives_a_bag_that_passes_check_bag(tmp_path: Path) -> None
     """roslaunch drum_sim_ode record.launch: the same wiring as record.sh, for roslaunch users."""
     bag = tmp_path / "launched.bag"
     import socket
+
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    script = (f"source scripts/env.sh && drumsim_source_workspace && export ROS_MASTER_URI=http://127.0.0.1:{port} "
-              f"ROS_LOG_DIR={tmp_path}/log && roslaunch -p {port} drum_sim_ode record.launch "
-              f"tab:={FIXTURES / 'short.tab'} bag:={bag} seed:=3")
+    script = (
+        f"source scripts/env.sh && drumsim_source_workspace && export ROS_MASTER_URI=http://127.0.0.1:{port} "
+        f"ROS_LOG_DIR={tmp_path}/log && roslaunch -p {port} drum_sim_ode record.launch "
+        f"tab:={FIXTURES / 'short.tab'} bag:={bag} seed:=3"
+    )
     result = run("bash", "-c", script, timeout=120)
     assert result.returncode == 0 and bag.is_file(), result.stdout + result.stderr
     report = check_bag.check(read_bag(bag), sync_tolerance=check_bag.SYNC_TOLERANCE)
@@ -234,8 +247,10 @@ kill -INT -- -$rec; wait $rec || true
     assert replayed.is_file(), result.stdout + result.stderr
     original = read_bag(recorded).audio
     with rosbag.Bag(str(replayed)) as bag:
-        chunks = sorted((m.first_sample, np.asarray(m.samples, dtype=np.float32))
-                        for _, m, _ in bag.read_messages(topics=["/drum/audio"]))
+        chunks = sorted(
+            (m.first_sample, np.asarray(m.samples, dtype=np.float32))
+            for _, m, _ in bag.read_messages(topics=["/drum/audio"])
+        )
     assert chunks and chunks[0][0] == original.start_sample
     again = np.concatenate([c for _, c in chunks])
     n = min(original.samples.size, again.size)

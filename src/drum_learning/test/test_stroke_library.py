@@ -1,4 +1,5 @@
 """The stroke library: what it learns from recorded commands and hits, and what it makes of desired events."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -28,16 +29,23 @@ def stroke_motion(hits, duration: float) -> np.ndarray:
 
 def recorded(hits, duration: float = 3.0, speed: float = 0.28) -> SimpleNamespace:
     """The parts of a data.trials.Trial that the library reads."""
-    return SimpleNamespace(bag="synthetic.bag", joints=JOINTS, drums=DRUMS, trial_start_ns=0,
-                           command_position=stroke_motion(hits, duration),
-                           hit_stamp_ns=np.array([round(t * 1e9) for t, _ in hits], np.int64),
-                           hit_drum=np.array([DRUMS.index(d) for _, d in hits]),
-                           hit_stick=np.array([1 if d == "SD" else 0 for _, d in hits], np.int8),
-                           hit_speed=np.full(len(hits), speed))
+    return SimpleNamespace(
+        bag="synthetic.bag",
+        joints=JOINTS,
+        drums=DRUMS,
+        trial_start_ns=0,
+        command_position=stroke_motion(hits, duration),
+        hit_stamp_ns=np.array([round(t * 1e9) for t, _ in hits], np.int64),
+        hit_drum=np.array([DRUMS.index(d) for _, d in hits]),
+        hit_stick=np.array([1 if d == "SD" else 0 for _, d in hits], np.int8),
+        hit_speed=np.full(len(hits), speed),
+    )
 
 
-TRAINING = [recorded([(0.5, "SD"), (1.0, "SD"), (1.6, "SD"), (0.8, "HH"), (1.5, "HH")]),
-            recorded([(0.6, "SD"), (1.3, "SD"), (0.7, "HH"), (1.1, "HH"), (2.0, "HH")])]
+TRAINING = [
+    recorded([(0.5, "SD"), (1.0, "SD"), (1.6, "SD"), (0.8, "HH"), (1.5, "HH")]),
+    recorded([(0.6, "SD"), (1.3, "SD"), (0.7, "HH"), (1.1, "HH"), (2.0, "HH")]),
+]
 
 
 def test_a_recorded_trial_is_played_back_from_its_own_hits() -> None:
@@ -51,12 +59,12 @@ def test_a_recorded_trial_is_played_back_from_its_own_hits() -> None:
 
 def test_new_intervals_put_the_bottom_of_each_stroke_at_its_event() -> None:
     library = StrokeLibrary.fit(TRAINING, PERIOD)
-    wanted = [0.55, 1.12, 1.71, 2.4]              # intervals the recordings never had
+    wanted = [0.55, 1.12, 1.71, 2.4]  # intervals the recordings never had
     t, q = library.generate([Event(x, "SD") for x in wanted], 3.0)
     w1 = q[:, JOINTS.index("right_w1")]
     bottoms = [t[k] for k in range(1, len(t) - 1) if w1[k] < w1[k - 1] and w1[k] <= w1[k + 1] and w1[k] < -0.09]
     np.testing.assert_allclose(bottoms, wanted, atol=PERIOD)
-    assert np.abs(q[:, JOINTS.index("left_w1")]).max() == 0.0      # no HH event: the left stick rests
+    assert np.abs(q[:, JOINTS.index("left_w1")]).max() == 0.0  # no HH event: the left stick rests
 
 
 def test_the_stick_and_the_shortest_interval_come_from_the_recordings() -> None:
@@ -68,8 +76,12 @@ def test_the_stick_and_the_shortest_interval_come_from_the_recordings() -> None:
 
 def test_events_too_close_for_the_recordings_lose_the_less_confident() -> None:
     shortest = {"SD>SD": 0.5}
-    events = [Event(1.0, "SD", confidence=0.9), Event(1.2, "SD", confidence=0.4), Event(1.4, "SD", confidence=0.8),
-              Event(2.0, "SD", confidence=0.1)]
+    events = [
+        Event(1.0, "SD", confidence=0.9),
+        Event(1.2, "SD", confidence=0.4),
+        Event(1.4, "SD", confidence=0.8),
+        Event(2.0, "SD", confidence=0.1),
+    ]
     assert [e.time_s for e in thin(events, shortest)] == [1.0, 2.0]
     assert [e.time_s for e in thin(events[:3], {"SD>SD": 0.1})] == [1.0, 1.2, 1.4]
 

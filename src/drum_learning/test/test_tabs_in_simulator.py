@@ -1,16 +1,22 @@
 """Every tab in tabs/ played by the real planner on the real simulator (one long-lived set of nodes):
 exactly one hit per beat, on the right drum, by the right stick, within 2 ms; mean |error| at most 1 ms.
 The figures of every tab are printed at the end of the run."""
+
 from pathlib import Path
-from typing import Dict, List
 
 import pytest
 
 from drum_learning import check_bag
 from drum_learning.data.random_tabs import generator, random_tab, stroke_limits
 from drum_learning.ros.rosworker import DrumWorker
-from drum_learning.stroke_rates import (TrialFigures, fastest_per_stick, figures_of, format_tables, play_and_check,
-                                        play_strokes)
+from drum_learning.stroke_rates import (
+    TrialFigures,
+    fastest_per_stick,
+    figures_of,
+    format_tables,
+    play_and_check,
+    play_strokes,
+)
 
 ROOT = Path(__file__).resolve().parents[3]
 TABS = sorted((ROOT / "tabs").rglob("*.tab"))  # tabs/grooves/ too
@@ -23,24 +29,27 @@ def worker(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def played(figures) -> Dict[str, TrialFigures]:
+def played(figures) -> dict[str, TrialFigures]:
     """Each tab's figures, as a table in the run's summary (passing tests' output is captured)."""
-    rows: Dict[str, TrialFigures] = {}
+    rows: dict[str, TrialFigures] = {}
     yield rows
-    lines: List[str] = [f"{'tab':<22} {'beats':>5} {'hits':>5} {'max|e| ms':>9} {'mean|e| ms':>10}"]
-    lines += [f"{name:<22} {f.beats:>5} {f.hits:>5} {f.max_abs_error_ms:>9.3f} {f.mean_abs_error_ms:>10.3f}"
-              for name, f in rows.items()]
+    lines: list[str] = [f"{'tab':<22} {'beats':>5} {'hits':>5} {'max|e| ms':>9} {'mean|e| ms':>10}"]
+    lines += [
+        f"{name:<22} {f.beats:>5} {f.hits:>5} {f.max_abs_error_ms:>9.3f} {f.mean_abs_error_ms:>10.3f}"
+        for name, f in rows.items()
+    ]
     if rows:
         beats = sum(f.beats for f in rows.values())
         mean = sum(f.mean_abs_error_ms * f.beats for f in rows.values()) / max(1, beats)
-        lines.append(f"{f'all {len(rows)} tabs':<22} {beats:>5} {sum(f.hits for f in rows.values()):>5} "
-                     f"{max(f.max_abs_error_ms for f in rows.values()):>9.3f} {mean:>10.3f}")
+        lines.append(
+            f"{f'all {len(rows)} tabs':<22} {beats:>5} {sum(f.hits for f in rows.values()):>5} "
+            f"{max(f.max_abs_error_ms for f in rows.values()):>9.3f} {mean:>10.3f}"
+        )
     figures["tabs/ in the simulator: onset error per tab"] = lines
 
 
 @pytest.mark.parametrize("tab", TABS, ids=[t.stem for t in TABS])
-def test_tab_is_struck_on_time(worker: DrumWorker, played: Dict[str, TrialFigures], tab: Path,
-                               tmp_path: Path) -> None:
+def test_tab_is_struck_on_time(worker: DrumWorker, played: dict[str, TrialFigures], tab: Path, tmp_path: Path) -> None:
     report = play_and_check(worker, tab.read_text(), str(tab), tmp_path / f"{tab.stem}.bag.partial")
     played[tab.stem] = figures_of(report)
     o = report.overall
@@ -57,7 +66,9 @@ def test_the_fastest_published_strokes_meet_the_bar(worker: DrumWorker, tmp_path
     # bench/strokes' trial (drum_learning.stroke_rates) on the fastest single-stroke limit of the file.
     gen = generator()
     kit = dict(gen.read_kit(gen.DEFAULT_KIT))
-    interval, drum, mark = min((v, d, m) for d, marks in stroke_limits().single_stroke.items() for m, v in marks.items())
+    interval, drum, mark = min(
+        (v, d, m) for d, marks in stroke_limits().single_stroke.items() for m, v in marks.items()
+    )
     trial = play_strokes(worker, kit[drum], [drum], mark, interval, 8, tmp_path)
     assert trial.ok, trial.problem
     assert fastest_per_stick([trial]) == {kit[drum]: {mark: trial, "any": trial}}

@@ -1,12 +1,13 @@
 """motion.kinematics and motion.trajectory: FK of the real URDF and kit, and generated joint angles into a
 trajectory that keeps the simulator's contract (limits, strictly increasing times, joint names, the start at rest at
 the ready pose)."""
+
 import subprocess
 from pathlib import Path
 
 import numpy as np
-import yaml
 import pytest
+import yaml
 
 from drum_learning.io.bagreader import ARM_JOINTS
 from drum_learning.motion import trajectory as T
@@ -22,7 +23,9 @@ def test_ready_pose_holds_each_tip_15cm_above_the_middle_of_its_drums(desc: Desc
     tips = desc.robot.stick_tips(desc.limits.ready[None], ARM_JOINTS)[0]
     for i, side in enumerate(("left", "right")):
         middle = np.mean([d.centre for d in desc.kit.drums if d.stick == side], axis=0)
-        np.testing.assert_allclose(tips[i], middle + [0, 0, 0.15], atol=1.2e-2)  # make_primitives places it to within a tip radius
+        np.testing.assert_allclose(
+            tips[i], middle + [0, 0, 0.15], atol=1.2e-2
+        )  # make_primitives places it to within a tip radius
 
 
 def test_rpy_is_urdf_fixed_axis_order() -> None:
@@ -37,8 +40,11 @@ def test_limits_come_from_the_urdf_and_yaml(desc: Description) -> None:
     lim = desc.limits
     assert lim.names == ARM_JOINTS
     i = ARM_JOINTS.index("left_e1")
-    package = Path(subprocess.run(["rospack", "find", "drum_description"], check=True, capture_output=True,
-                                  text=True).stdout.strip())
+    package = Path(
+        subprocess.run(
+            ["rospack", "find", "drum_description"], check=True, capture_output=True, text=True
+        ).stdout.strip()
+    )
     yaml_limits = yaml.safe_load((package / "config" / "joint_limits.yaml").read_text())["joint_limits"]
     assert (lim.lower[i], lim.upper[i], lim.velocity[i]) == (-0.05, 2.618, 1.5)
     assert lim.acceleration[i] == yaml_limits["left_e1"]["max_acceleration"]
@@ -57,7 +63,7 @@ def generated(desc: Description, seconds: float = 3.0, amplitude: float = 0.4, n
     rng = np.random.default_rng(seed)
     t = np.arange(int(seconds * 50)) / 50
     q = desc.limits.ready + amplitude * np.sin(2 * np.pi * 2.5 * t)[:, None] + noise * rng.standard_normal((t.size, 14))
-    q[60:70, ARM_JOINTS.index("left_e1")] = -0.5    # below its lower limit of -0.05
+    q[60:70, ARM_JOINTS.index("left_e1")] = -0.5  # below its lower limit of -0.05
     return t, q
 
 
@@ -75,12 +81,12 @@ def test_trajectory_keeps_the_simulators_contract(desc: Description) -> None:
 
 def test_a_feasible_motion_is_kept_and_shifted(desc: Description) -> None:
     t = np.arange(150) / 50
-    bump = 0.2 * np.exp(-0.5 * ((t - 1.5) / 0.3) ** 2)     # slow enough for every joint (2.2 rad/s^2)
+    bump = 0.2 * np.exp(-0.5 * ((t - 1.5) / 0.3) ** 2)  # slow enough for every joint (2.2 rad/s^2)
     q = desc.limits.ready + bump[:, None]
     traj = T.make_trajectory(t, q, desc.limits, T.TrajectoryOptions(shift_s=0.1, smoothing_s=0.0))
     assert T.check_trajectory(traj, desc.limits) == []
     peak = traj.time_from_start_s[np.argmax(traj.positions[:, 0])]
-    assert peak == pytest.approx(1.4, abs=0.011)            # 0.1 s earlier
+    assert peak == pytest.approx(1.4, abs=0.011)  # 0.1 s earlier
     expected = desc.limits.ready[0] + 0.2 * np.exp(-0.5 * ((traj.time_from_start_s + 0.1 - 1.5) / 0.3) ** 2)
     assert np.abs(traj.positions[:, 0] - expected).max() < 0.01
 
@@ -108,7 +114,7 @@ def test_check_trajectory_finds_what_is_wrong(desc: Description) -> None:
     lim: JointLimits = desc.limits
     t = np.arange(5) * 0.01
     q = np.tile(lim.ready, (5, 1))
-    q[2:, 0] += 0.1          # a 10 rad/s jump
+    q[2:, 0] += 0.1  # a 10 rad/s jump
     v, a = T.derivatives(t, q)
     problems = T.check_trajectory(T.Trajectory(ARM_JOINTS, t, q, v, a), lim)
     assert any("faster than 1.5 rad/s" in p for p in problems)
@@ -128,6 +134,7 @@ def test_message_round_trip(desc: Description) -> None:
 
 def test_the_conversion_passes_a_feasible_motion_at_its_rate_unchanged(desc: Description) -> None:
     from drum_learning.evaluation.closed_loop import CONVERSION
+
     t = np.arange(0, 3.0, 1.0 / CONVERSION.rate_hz)
     w1 = ARM_JOINTS.index("right_w1")
     q = np.tile(desc.limits.ready, (t.size, 1))

@@ -19,9 +19,9 @@
 #include "drum_msgs/PlayTab.h"
 #include "drum_msgs/Score.h"
 
+#include <ros/callback_queue.h>
 #include <ros/package.h>
 #include <ros/ros.h>
-#include <ros/callback_queue.h>
 #include <rosgraph_msgs/Clock.h>
 #include <trajectory_msgs/JointTrajectory.h>
 
@@ -51,8 +51,8 @@ class PlannerNode
 public:
   PlannerNode() : private_("~")
   {
-    const drum_description::Parameters global =
-        drum_description::readParameters(node_, { "robot_description", "kit_description", "ready_pose", "joint_limits" });
+    const drum_description::Parameters global = drum_description::readParameters(
+        node_, { "robot_description", "kit_description", "ready_pose", "joint_limits" });
     const drum_description::Description description = drum_description::loadDescription(global);
     const auto model = std::make_shared<const DrummerModel>(description.urdf, description.urdf_source, description.kit,
                                                             description.ready_pose, description.max_acceleration);

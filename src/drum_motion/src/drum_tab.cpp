@@ -98,8 +98,9 @@ int check(const std::string& path, const Files& files, bool verbose)
               1000.0 * fk.max_time_inside);
   if (verbose)
   {
-    std::printf("  hits by forward kinematics: time (s), drum, stick, through the surface, speed (m/s), dip (mm), "
-                "inside (ms)\n");
+    std::printf(
+        "  hits by forward kinematics: time (s), drum, stick, through the surface, speed (m/s), dip (mm), "
+        "inside (ms)\n");
     for (const DetectedHit& h : fk.hits)
       std::printf("    %.6f %s %-5s %s %.3f %.1f %.0f\n", h.time, h.drum.c_str(), h.stick.c_str(),
                   h.through_surface ? "top " : "side", h.speed, 1000.0 * h.depth, 1000.0 * h.time_inside);
@@ -178,8 +179,8 @@ double smallestFeasible(const StrikePlanner& planner, TabOf tab_of)
   return ms / 1000.0;
 }
 
-double fastestInterval(const StrikePlanner& planner, const drum_description::Drum& a,
-                       const drum_description::Drum& b, Mark mark)
+double fastestInterval(const StrikePlanner& planner, const drum_description::Drum& a, const drum_description::Drum& b,
+                       Mark mark)
 {
   return smallestFeasible(planner, [&](double interval) { return strokes(a, b, mark, interval, 8); });
 }
@@ -189,9 +190,9 @@ double earliestFirstBeat(const StrikePlanner& planner, const drum_description::D
 {
   double earliest = 0.0;
   for (Mark mark : kMarks)
-    earliest = std::max(earliest, smallestFeasible(planner, [&](double lead_in) {
-                          return strokes(drum, drum, mark, 1.0, 1, lead_in);
-                        }));
+    earliest =
+        std::max(earliest,
+                 smallestFeasible(planner, [&](double lead_in) { return strokes(drum, drum, mark, 1.0, 1, lead_in); }));
   return earliest;
 }
 
@@ -201,10 +202,11 @@ int limits(const Files& files, bool yaml)
   const auto& kit = planner.model().kit();
   if (yaml)
   {
-    std::printf("# The fastest intervals (s) the strike planner plays: 8 strokes in a row on one drum per loudness\n"
-                "# mark, and normal strokes alternating between two drums of a stick; each rounded up to the ms and\n"
-                "# played at that value as `drum_tab check` plays a tab. Written by `rosrun drum_motion drum_tab\n"
-                "# limits --yaml`; random_tab draws its tabs within them (test_stroke_limits.py plays each).\n");
+    std::printf(
+        "# The fastest intervals (s) the strike planner plays: 8 strokes in a row on one drum per loudness\n"
+        "# mark, and normal strokes alternating between two drums of a stick; each rounded up to the ms and\n"
+        "# played at that value as `drum_tab check` plays a tab. Written by `rosrun drum_motion drum_tab\n"
+        "# limits --yaml`; random_tab draws its tabs within them (test_stroke_limits.py plays each).\n");
     std::printf("single_stroke:\n");
     for (const auto& drum : kit.drums())
     {
@@ -232,8 +234,9 @@ int limits(const Files& files, bool yaml)
       std::printf("  %s %g/%g", joint.name.c_str(), joint.velocity, joint.acceleration);
     std::printf("\n");
   }
-  std::printf("natural strokes per mark: down (start -> contact) / up (dip bottom -> end) durations (s), impact speed\n"
-              "(m/s), upward tip acceleration through the contact (m/s^2), planned dip below the surface (mm)\n");
+  std::printf(
+      "natural strokes per mark: down (start -> contact) / up (dip bottom -> end) durations (s), impact speed\n"
+      "(m/s), upward tip acceleration through the contact (m/s^2), planned dip below the surface (mm)\n");
   for (const auto& drum : kit.drums())
   {
     std::printf("%-4s %-6s", drum.code.c_str(), drum.stick.c_str());
@@ -318,8 +321,8 @@ int main(int argc, char** argv)
     }
   }
   const bool needs_file = command != "limits";
-  if (needs_file == file.empty() || (command != "check" && command != "beats" && command != "limits" &&
-                                     command != "trajectory"))
+  if (needs_file == file.empty() ||
+      (command != "check" && command != "beats" && command != "limits" && command != "trajectory"))
   {
     std::cerr << kUsage;
     return 2;

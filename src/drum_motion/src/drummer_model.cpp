@@ -2,11 +2,11 @@
 
 #include "drum_description/description.h"
 
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
 #include <kdl/chainjnttojacdotsolver.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/jntarrayvel.hpp>
-#include <urdf_model/model.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
 #include <cstdio>
@@ -44,7 +44,8 @@ double tipSphereRadius(const std::string& urdf_xml, const std::string& side, con
 
 Arm::Arm(const std::string& urdf_xml, const std::string& side, const std::string& source,
          const std::map<std::string, double>& ready_pose, const std::map<std::string, double>& max_acceleration)
-  : side_(side), chain_(urdf_xml, side, source)
+  : side_(side)
+  , chain_(urdf_xml, side, source)
 {
   ready_.resize(chain_.size());
   for (unsigned int i = 0; i < chain_.size(); ++i)

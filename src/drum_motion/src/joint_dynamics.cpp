@@ -1,11 +1,11 @@
 #include "drum_motion/joint_dynamics.h"
 
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
-#include <urdf_model/model.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
 #include <cmath>
@@ -113,10 +113,14 @@ std::string jointLimitsYaml(const DrummerModel& model, const std::string& urdf_x
          "# derived from the URDF's inertias and effort limits (drum_motion::deriveAccelerationLimits, KDL's\n"
          "# ChainDynParam): each joint's effort limit over the largest inertia its motor turns (M_ii of the\n"
          "# joint-space inertia matrix) among the configurations the kit may need (the contact pose of every stick\n"
-         "# attitude make_primitives chooses among, on every drum of the arm's stick), divided by a margin of " << buf << ": the rest of the torque\n"
+         "# attitude make_primitives chooses among, on every drum of the arm's stick), divided by a margin of "
+      << buf
+      << ": the rest of the torque\n"
          "# is left to the coupling with the arm's other joints, the velocity terms and the motors' correction of\n"
          "# tracking error. Gravity takes nothing: the simulator compensates it on top of the effort limit, as\n"
-         "# Baxter does. Rounded down to " << options.rounding << " rad/s^2; each line's comment: effort / inertia.\n"
+         "# Baxter does. Rounded down to "
+      << options.rounding
+      << " rad/s^2; each line's comment: effort / inertia.\n"
          "# Written by `rosrun drum_motion make_joint_limits`; do not edit (test_joint_limits checks it).\n"
          "joint_limits:\n";
   const auto line = [&](const DerivedAcceleration& d) {

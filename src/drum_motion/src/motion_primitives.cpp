@@ -1,7 +1,7 @@
 #include "drum_motion/motion_primitives.h"
 
-#include <Eigen/Dense>
 #include <yaml-cpp/yaml.h>
+#include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
@@ -13,8 +13,7 @@
 namespace drum_motion
 {
 
-KDL::JntArray weightedTipInverse(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& tip_linear,
-                                 double exponent)
+KDL::JntArray weightedTipInverse(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& tip_linear, double exponent)
 {
   const KDL::Jacobian jac = arm.jacobian(q);
   const Eigen::MatrixXd J = jac.data.topRows(3);
@@ -26,7 +25,8 @@ KDL::JntArray weightedTipInverse(const Arm& arm, const KDL::JntArray& q, const K
   for (unsigned int i = 0; i < arm.size(); ++i)
   {
     const JointLimits& l = arm.limits()[i];
-    const double reach = std::min(l.acceleration * kStrokeTime * kStrokeTime / 5.7735, l.velocity * kStrokeTime / 1.875);
+    const double reach =
+        std::min(l.acceleration * kStrokeTime * kStrokeTime / 5.7735, l.velocity * kStrokeTime / 1.875);
     w(i) = std::pow(reach, exponent);
   }
   const Eigen::MatrixXd JW = J * w.asDiagonal();
@@ -202,9 +202,8 @@ std::vector<KDL::JntArray> MotionPrimitives::candidateContacts(const DrummerMode
   std::vector<KDL::JntArray> out;
   for (const auto* drum : drumsOf(model, side, middle))
     forEachStrikeAttitude(arm, contactPoint(model, arm, *drum, middle, options), model.drumFrame(*drum).M.UnitZ(),
-                          options, [&](const drum_description::StickAttitude&, const KDL::JntArray& q) {
-                            out.push_back(q);
-                          });
+                          options,
+                          [&](const drum_description::StickAttitude&, const KDL::JntArray& q) { out.push_back(q); });
   return out;
 }
 
@@ -244,8 +243,8 @@ MotionPrimitives MotionPrimitives::generate(const DrummerModel& model, const Opt
                               for (Mark mark : kMarks)
                               {
                                 KDL::JntArray& start = c.primitive.start[indexOf(mark)];
-                                start = alongLine(arm, c.primitive.contact, p.normal,
-                                                  options.strike_height[indexOf(mark)]);
+                                start =
+                                    alongLine(arm, c.primitive.contact, p.normal, options.strike_height[indexOf(mark)]);
                                 ok = ok && arm.chain().limitClearance(start) >= options.joint_margin;
                               }
                               if (!ok)
@@ -373,8 +372,8 @@ std::string MotionPrimitives::toYaml() const
     std::snprintf(buf, sizeof buf, "    stick_at_contact: {tilt: %.4f, heading: %.4f}\n", p.attitude.tilt,
                   p.attitude.heading);
     out << buf;
-    std::snprintf(buf, sizeof buf, "    strike_height: {ghost: %.4f, normal: %.4f, accent: %.4f}\n",
-                  p.strike_height[0], p.strike_height[1], p.strike_height[2]);
+    std::snprintf(buf, sizeof buf, "    strike_height: {ghost: %.4f, normal: %.4f, accent: %.4f}\n", p.strike_height[0],
+                  p.strike_height[1], p.strike_height[2]);
     out << buf;
     out << "    contact: " << vectorText(p.contact) << "\n";
     out << "    start:\n";

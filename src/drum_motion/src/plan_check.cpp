@@ -32,7 +32,10 @@ std::uint32_t DrumContacts::touching(const KDL::Vector& tip) const
   return mask;
 }
 
-double DrumContacts::height(std::size_t k, const KDL::Vector& tip) const { return (drums_[k].to_drum * tip).z(); }
+double DrumContacts::height(std::size_t k, const KDL::Vector& tip) const
+{
+  return (drums_[k].to_drum * tip).z();
+}
 
 std::size_t DrumContacts::indexOf(const std::string& code) const
 {
@@ -157,8 +160,8 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
            std::abs(plan.beats[b].surface_time - hit.time) < std::abs(plan.beats[best].surface_time - hit.time)))
         best = b;
     if (best == plan.beats.size())
-      r.problems.push_back(line("%s stick hits %s at %.4f s with no beat to play", hit.stick.c_str(), hit.drum.c_str(),
-                                hit.time));
+      r.problems.push_back(
+          line("%s stick hits %s at %.4f s with no beat to play", hit.stick.c_str(), hit.drum.c_str(), hit.time));
     else
       assigned[best].push_back(&hit);
   }
@@ -166,8 +169,8 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
   for (std::size_t b = 0; b < plan.beats.size(); ++b)
   {
     const PlannedBeat& beat = plan.beats[b];
-    const std::string name =
-        line("beat %zu (%s at %.3f s, %s stick)", beat.index + 1, beat.drum.c_str(), beat.beat_time, beat.stick.c_str());
+    const std::string name = line("beat %zu (%s at %.3f s, %s stick)", beat.index + 1, beat.drum.c_str(),
+                                  beat.beat_time, beat.stick.c_str());
     if (assigned[b].size() != 1)
     {
       r.problems.push_back(line("%s: %zu hits instead of 1", name.c_str(), assigned[b].size()));
@@ -193,11 +196,11 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
   }
   r.mean_timing_error = r.matched ? error_sum / static_cast<double>(r.matched) : 0.0;
   if (r.min_position_clearance < 0.0)
-    r.problems.push_back(line("%s leaves its position limits by %.4f rad", r.min_position_joint.c_str(),
-                              -r.min_position_clearance));
+    r.problems.push_back(
+        line("%s leaves its position limits by %.4f rad", r.min_position_joint.c_str(), -r.min_position_clearance));
   if (r.max_velocity_ratio > 1.0 + 1e-9)
-    r.problems.push_back(line("%s reaches %.1f%% of its velocity limit", r.max_velocity_joint.c_str(),
-                              100.0 * r.max_velocity_ratio));
+    r.problems.push_back(
+        line("%s reaches %.1f%% of its velocity limit", r.max_velocity_joint.c_str(), 100.0 * r.max_velocity_ratio));
   if (r.max_acceleration_ratio > 1.0 + 1e-9)
     r.problems.push_back(line("%s reaches %.1f%% of its acceleration limit", r.max_acceleration_joint.c_str(),
                               100.0 * r.max_acceleration_ratio));

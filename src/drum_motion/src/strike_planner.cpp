@@ -75,7 +75,10 @@ const std::vector<std::string>& PlannerParams::nodeKeys()
   return keys;
 }
 
-double PlannerParams::get(const std::string& name) const { return this->*specOf(name).field; }
+double PlannerParams::get(const std::string& name) const
+{
+  return this->*specOf(name).field;
+}
 
 void PlannerParams::set(const std::string& name, double value)
 {
@@ -136,7 +139,9 @@ PlannerParams PlannerParams::fromFile(const std::string& path)
 // ---- trajectories -----------------------------------------------------------------------------------
 
 StickTrajectory::StickTrajectory(std::string side, std::vector<std::string> joints, const Waypoint& first)
-  : side_(std::move(side)), joints_(std::move(joints)), waypoints_{ first }
+  : side_(std::move(side))
+  , joints_(std::move(joints))
+  , waypoints_{ first }
 {
 }
 
@@ -260,9 +265,9 @@ std::vector<TrajectorySample> StrikePlan::sample(double period) const
 namespace
 {
 
-constexpr double kContactLoad = 0.9;    // share of an acceleration limit the contact acceleration may take
-constexpr double kStrokeLoad = 0.95;    // share of the limits a natural stroke may take
-constexpr double kLiftClearance = 0.02; // m a lifted transition keeps the tip above the drums it passes
+constexpr double kContactLoad = 0.9;     // share of an acceleration limit the contact acceleration may take
+constexpr double kStrokeLoad = 0.95;     // share of the limits a natural stroke may take
+constexpr double kLiftClearance = 0.02;  // m a lifted transition keeps the tip above the drums it passes
 
 // How hard a motion works the joints: the largest share of a velocity or acceleration limit it uses
 // (> 1: infeasible), and what to say about the worst joint.
@@ -339,7 +344,7 @@ std::vector<Waypoint> through(const Arm& arm, const Waypoint& from, const std::v
       else
       {
         const double span = times[k + 1] - times[k - 1];
-        w.qdd(j) = -gamma * 8.0 * ((*chain[k])(j) - 0.5 * ((*chain[k - 1])(j) + (*chain[k + 1])(j))) / (span * span);
+        w.qdd(j) = -gamma * 8.0 * ((*chain[k])(j)-0.5 * ((*chain[k - 1])(j) + (*chain[k + 1])(j))) / (span * span);
       }
     }
     out.push_back(w);
@@ -359,7 +364,10 @@ struct StrikePlanner::Impl
   std::map<std::string, DrumContacts> contacts;          // side -> the drums as its tip meets them
 
   Impl(std::shared_ptr<const DrummerModel> m, MotionPrimitives p, const PlannerParams& pp)
-    : model_ptr(std::move(m)), model(*model_ptr), primitives(std::move(p)), params(pp)
+    : model_ptr(std::move(m))
+    , model(*model_ptr)
+    , primitives(std::move(p))
+    , params(pp)
   {
     for (const std::string side : { "left", "right" })
       contacts.emplace(side, DrumContacts(model, model.arm(side).tipRadius()));
@@ -573,9 +581,18 @@ StrikePlanner::StrikePlanner(std::shared_ptr<const DrummerModel> model, MotionPr
   impl_ = std::make_shared<const Impl>(std::move(model), std::move(primitives), params);
 }
 
-const DrummerModel& StrikePlanner::model() const { return impl_->model; }
-const MotionPrimitives& StrikePlanner::primitives() const { return impl_->primitives; }
-const PlannerParams& StrikePlanner::params() const { return impl_->params; }
+const DrummerModel& StrikePlanner::model() const
+{
+  return impl_->model;
+}
+const MotionPrimitives& StrikePlanner::primitives() const
+{
+  return impl_->primitives;
+}
+const PlannerParams& StrikePlanner::params() const
+{
+  return impl_->params;
+}
 
 const StrikePlanner::Stroke& StrikePlanner::stroke(const std::string& drum, Mark mark) const
 {
@@ -609,8 +626,8 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
   const auto beatName = [&](std::size_t index) {
     const TabBeat& b = tab.beats[index];
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%s:%d:%d: beat %zu, %s at %.3f s, %s stick: ", tab.source.c_str(), b.line,
-                  b.column, index + 1, b.drum.c_str(), b.time, b.stick.c_str());
+    std::snprintf(buf, sizeof buf, "%s:%d:%d: beat %zu, %s at %.3f s, %s stick: ", tab.source.c_str(), b.line, b.column,
+                  index + 1, b.drum.c_str(), b.time, b.stick.c_str());
     return std::string(buf);
   };
   const auto strokeOf = [&](const TabBeat& b) -> const Stroke& { return impl.strokes.at(b.drum)[indexOf(b.mark)]; };
@@ -635,8 +652,7 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
       for (Candidate& c : candidates)
         c.load = impl.load(arm, from, c.path);
       // The canonical motions first when they are feasible, then the rest from the lightest load.
-      std::stable_sort(candidates.begin() + static_cast<long>(std::min(canonical, candidates.size())),
-                       candidates.end(),
+      std::stable_sort(candidates.begin() + static_cast<long>(std::min(canonical, candidates.size())), candidates.end(),
                        [](const Candidate& a, const Candidate& b) { return a.load.badness() < b.load.badness(); });
       std::string touch;
       for (const Candidate& c : candidates)
@@ -651,9 +667,9 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
       }
       if (candidates.empty())
         throw PlanError(name + "has no time to move");
-      const Candidate& best = *std::min_element(
-          candidates.begin(), candidates.end(),
-          [](const Candidate& a, const Candidate& b) { return a.load.badness() < b.load.badness(); });
+      const Candidate& best =
+          *std::min_element(candidates.begin(), candidates.end(),
+                            [](const Candidate& a, const Candidate& b) { return a.load.badness() < b.load.badness(); });
       throw PlanError(name + (best.load.feasible() ? touch : best.load.what));
     };
 
@@ -685,8 +701,8 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
       std::vector<std::string> passing{ beat.drum };
       if (previous)
         passing.push_back(previous->drum);
-      const std::vector<KDL::JntArray> lifted = samePose(end, start) ? std::vector<KDL::JntArray>{}
-                                                                      : impl.lifts(arm, end, start, passing);
+      const std::vector<KDL::JntArray> lifted =
+          samePose(end, start) ? std::vector<KDL::JntArray>{} : impl.lifts(arm, end, start, passing);
 
       std::vector<Candidate> candidates;
       // The paper's primitive: up to the end pose, over to the next start pose, down to the contact.
@@ -698,7 +714,7 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
           moves.push_back(0.0);
         else if (spare > 0.05)
           moves = spare > impl.params.transition_time ? std::vector<double>{ impl.params.transition_time, spare }
-                                                  : std::vector<double>{ spare };
+                                                      : std::vector<double>{ spare };
         const std::vector<KDL::JntArray> direct;
         for (const std::vector<KDL::JntArray>* via : { &direct, &lifted })
         {

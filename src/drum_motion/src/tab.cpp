@@ -62,10 +62,7 @@ std::string trim(const std::string& s)
 class TabReader
 {
 public:
-  TabReader(std::string source, const drum_description::Kit& kit) : kit_(kit)
-  {
-    tab_.source = std::move(source);
-  }
+  TabReader(std::string source, const drum_description::Kit& kit) : kit_(kit) { tab_.source = std::move(source); }
 
   Tab read(const std::string& text)
   {
@@ -171,8 +168,8 @@ private:
       fail(line, row.code_column, "unknown instrument '" + row.drum + "' (the kit has " + kit_.codeList() + ")");
     for (const Row& other : block_)
       if (other.drum == row.drum)
-        fail(line, row.code_column, "'" + row.drum + "' appears twice in one block (first on line " +
-                                        std::to_string(other.line) + ")");
+        fail(line, row.code_column,
+             "'" + row.drum + "' appears twice in one block (first on line " + std::to_string(other.line) + ")");
     const std::size_t end = content.find_last_not_of(" \t\r");
     for (std::size_t i = bar + 1; i <= end; ++i)
     {
@@ -224,8 +221,9 @@ private:
   {
     for (auto it = tab_.beats.rbegin(); it != tab_.beats.rend() && it->cell == beat.cell; ++it)
       if (it->stick == beat.stick)
-        fail(beat.line, beat.column, "the " + beat.stick + " stick cannot play " + it->drum + " and " + beat.drum +
-                                         " at once (cell " + std::to_string(beat.cell) + ")");
+        fail(beat.line, beat.column,
+             "the " + beat.stick + " stick cannot play " + it->drum + " and " + beat.drum + " at once (cell " +
+                 std::to_string(beat.cell) + ")");
   }
 
   void timeBeats()

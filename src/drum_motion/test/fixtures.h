@@ -11,8 +11,14 @@
 namespace test_fixtures
 {
 
-inline std::string descriptionFile(const std::string& name) { return std::string(DRUM_DESCRIPTION_DIR) + "/" + name; }
-inline std::string motionFile(const std::string& name) { return std::string(DRUM_MOTION_DIR) + "/" + name; }
+inline std::string descriptionFile(const std::string& name)
+{
+  return std::string(DRUM_DESCRIPTION_DIR) + "/" + name;
+}
+inline std::string motionFile(const std::string& name)
+{
+  return std::string(DRUM_MOTION_DIR) + "/" + name;
+}
 
 inline std::string readFile(const std::string& path)
 {
@@ -36,7 +42,10 @@ inline const drum_motion::MotionPrimitives& primitives()
   return p;
 }
 
-inline drum_motion::PlannerParams params() { return drum_motion::PlannerParams::fromFile(motionFile("config/planner.yaml")); }
+inline drum_motion::PlannerParams params()
+{
+  return drum_motion::PlannerParams::fromFile(motionFile("config/planner.yaml"));
+}
 
 // The planner with the committed configuration (built once: it precomputes every stroke).
 inline const drum_motion::StrikePlanner& planner()

@@ -6,6 +6,7 @@ trajectory and score, the play service (bad tab and infeasible tab: refused, not
 tab), that a node given a bad tab exits 1 before publishing, and that a late subscriber still gets the
 last trajectory.
 """
+
 import os
 import subprocess
 import tempfile
@@ -16,9 +17,10 @@ import unittest
 import rosgraph_msgs.msg
 import rospy
 import rostest
+from trajectory_msgs.msg import JointTrajectory
+
 from drum_msgs.msg import Score
 from drum_msgs.srv import PlayTab
-from trajectory_msgs.msg import JointTrajectory
 
 JOINTS = [f"{side}_{j}" for side in ("left", "right") for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")]
 
@@ -75,8 +77,11 @@ class PlannerNodeTest(unittest.TestCase):
         answer = self.service()(tab_text=tab_text, source=source)
         self.assertFalse(answer.ok)
         time.sleep(1.0)  # longer than a publication takes to arrive on 127.0.0.1
-        self.assertEqual(self.published(), before,
-                         f"{source}: (trajectories, scores) received changed after the refusal: {answer.message}")
+        self.assertEqual(
+            self.published(),
+            before,
+            f"{source}: (trajectories, scores) received changed after the refusal: {answer.message}",
+        )
         return answer
 
     def wait_for_trajectories(self, count, timeout=30.0):
@@ -113,8 +118,9 @@ class PlannerNodeTest(unittest.TestCase):
         score = rospy.wait_for_message("/drum/score", Score, timeout=10.0)  # latched
         self.assertAlmostEqual(score.header.stamp.to_sec(), 12.5, places=6)
         self.assertEqual(score.title, "Startup")
-        self.assertEqual([(b.drum, b.stick) for b in score.beats],
-                         [("HH", "left"), ("SD", "right"), ("HH", "left"), ("SD", "right")])
+        self.assertEqual(
+            [(b.drum, b.stick) for b in score.beats], [("HH", "left"), ("SD", "right"), ("HH", "left"), ("SD", "right")]
+        )
         self.assertEqual([round(b.stamp.to_sec(), 6) for b in score.beats], [13.5, 14.5, 15.5, 16.5])
 
     def test_2_service_reports_a_bad_tab_verbatim(self):
@@ -145,8 +151,13 @@ class PlannerNodeTest(unittest.TestCase):
         with tempfile.NamedTemporaryFile("w", suffix=".tab", delete=False) as f:
             f.write("title: broken\ntempo: 100\ngrid: 4\nBD|x---|\n")
         try:
-            run = subprocess.run(["rosrun", "drum_motion", "drum_planner", "__name:=bad_planner", f"_tab:={f.name}"],
-                                 capture_output=True, text=True, timeout=60, env=os.environ.copy())
+            run = subprocess.run(
+                ["rosrun", "drum_motion", "drum_planner", "__name:=bad_planner", f"_tab:={f.name}"],
+                capture_output=True,
+                text=True,
+                timeout=60,
+                env=os.environ.copy(),
+            )
         finally:
             os.unlink(f.name)
         self.assertEqual(run.returncode, 1, run.stdout + run.stderr)

@@ -2,15 +2,16 @@
 """rostest helper (not a pytest file): every tab in tabs/ played by the real drum_planner on the real drum_sim,
 one trial after another without restarting either node. For each tab: exactly one hit per beat, on the beat's
 drum, by the beat's stick, within 2 ms of its time; mean |error| at most 1 ms. Prints a table of the figures."""
+
 import threading
 import time
 import unittest
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, List, Tuple
 
 import rospy
 import rostest
+
 from drum_msgs.msg import DrumHits, Score, TrialDone
 from drum_msgs.srv import PlayTab
 
@@ -25,7 +26,7 @@ class TabFigures:
     hits: int
     max_error_ms: float
     mean_error_ms: float
-    problems: List[str]
+    problems: list[str]
 
 
 class Listener:
@@ -33,9 +34,9 @@ class Listener:
 
     def __init__(self) -> None:
         self.lock = threading.Lock()
-        self.hits: List[Tuple[int, str, str]] = []  # (stamp ns, drum, stick)
-        self.scores: List[Score] = []
-        self.done: List[TrialDone] = []
+        self.hits: list[tuple[int, str, str]] = []  # (stamp ns, drum, stick)
+        self.scores: list[Score] = []
+        self.done: list[TrialDone] = []
         self.hits_covered_ns = 0  # the latest window_end of /drum/hits: every hit before it has arrived
         rospy.Subscriber("/drum/hits", DrumHits, self._on_hits, queue_size=None)
         rospy.Subscriber("/drum/score", Score, self._on_score, queue_size=None)
@@ -75,15 +76,15 @@ class Listener:
         raise AssertionError(f"/drum/hits windows did not reach {end_ns / 1e9:.3f} s within {timeout_s:.0f} s")
 
 
-def compare(tab: str, score: Score, hits: List[Tuple[int, str, str]]) -> TabFigures:
+def compare(tab: str, score: Score, hits: list[tuple[int, str, str]]) -> TabFigures:
     """Beats and hits per (drum, stick), each class in time order: the n-th hit must be the n-th beat's."""
-    by_class: Dict[Tuple[str, str], Tuple[List[int], List[int]]] = {}
+    by_class: dict[tuple[str, str], tuple[list[int], list[int]]] = {}
     for b in score.beats:
         by_class.setdefault((b.drum, b.stick), ([], []))[0].append(b.stamp.to_nsec())
     for t, drum, stick in hits:
         by_class.setdefault((drum, stick), ([], []))[1].append(t)
-    errors_ms: List[float] = []
-    problems: List[str] = []
+    errors_ms: list[float] = []
+    problems: list[str] = []
     for (drum, stick), (beat_t, hit_t) in sorted(by_class.items()):
         if len(beat_t) != len(hit_t):
             problems.append(f"{drum} by the {stick} stick: {len(beat_t)} beats, {len(hit_t)} hits")
@@ -93,8 +94,14 @@ def compare(tab: str, score: Score, hits: List[Tuple[int, str, str]]) -> TabFigu
             if abs(h - b) / 1e6 > MAX_ERROR_MS:
                 problems.append(f"{drum} beat at {b / 1e9:.3f} s struck {(h - b) / 1e6:+.3f} ms off")
     abs_errors = [abs(e) for e in errors_ms]
-    return TabFigures(tab, len(score.beats), len(hits), max(abs_errors, default=0.0),
-                      sum(abs_errors) / len(abs_errors) if abs_errors else 0.0, problems)
+    return TabFigures(
+        tab,
+        len(score.beats),
+        len(hits),
+        max(abs_errors, default=0.0),
+        sum(abs_errors) / len(abs_errors) if abs_errors else 0.0,
+        problems,
+    )
 
 
 class TabsInSimulatorTest(unittest.TestCase):
@@ -105,7 +112,7 @@ class TabsInSimulatorTest(unittest.TestCase):
         listener = Listener()
         rospy.wait_for_service("/drum_planner/play", timeout=60.0)
         play = rospy.ServiceProxy("/drum_planner/play", PlayTab)
-        figures: List[TabFigures] = []
+        figures: list[TabFigures] = []
         for n, tab in enumerate(tabs, start=1):
             reply = play(tab_text=tab.read_text(), source=str(tab))
             self.assertTrue(reply.ok, reply.message)

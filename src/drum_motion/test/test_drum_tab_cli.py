@@ -1,4 +1,5 @@
 """drum_tab check / beats / limits as a recording script uses them (no ROS master)."""
+
 import re
 import subprocess
 import sys
@@ -35,10 +36,12 @@ def test_check_summarises_a_playable_tab():
 
 def test_check_refuses_an_infeasible_tab_naming_the_beat(tmp_path):
     tab = tmp_path / "fast.tab"
-    tab.write_text("title: fast\ntempo: 120\ngrid: 8\n\nHH|xxxx|\n")   # 32nd notes: 16 a second on one stick
+    tab.write_text("title: fast\ntempo: 120\ngrid: 8\n\nHH|xxxx|\n")  # 32nd notes: 16 a second on one stick
     run = drum_tab("check", tab)
     assert run.returncode == 1
-    assert re.match(rf"{re.escape(str(tab))}:5:5: beat 2, HH at 1\.06[23] s, left stick: needs ", run.stderr), run.stderr
+    assert re.match(rf"{re.escape(str(tab))}:5:5: beat 2, HH at 1\.06[23] s, left stick: needs ", run.stderr), (
+        run.stderr
+    )
     assert run.stdout == ""
 
 

@@ -28,9 +28,9 @@ TEST(JointLimits, OneJointGetsItsEffortOverItsInertiaAndTheMargin)
 {
   // A rod of 2 kg whose centre of mass is 0.3 m from the axis: I = 0.02 + 2 * 0.09 = 0.2 kg m^2.
   KDL::Chain chain;
-  chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ), KDL::Frame::Identity(),
-                                KDL::RigidBodyInertia(2.0, KDL::Vector(0.3, 0.0, 0.0),
-                                                      KDL::RotationalInertia(0.0, 0.0, 0.02))));
+  chain.addSegment(
+      KDL::Segment(KDL::Joint(KDL::Joint::RotZ), KDL::Frame::Identity(),
+                   KDL::RigidBodyInertia(2.0, KDL::Vector(0.3, 0.0, 0.0), KDL::RotationalInertia(0.0, 0.0, 0.02))));
   AccelerationDerivation options;
   options.torque_margin = 2.0;
   options.rounding = 0.5;
@@ -39,8 +39,9 @@ TEST(JointLimits, OneJointGetsItsEffortOverItsInertiaAndTheMargin)
   EXPECT_NEAR(limits[0].inertia, 0.2, 1e-12);
   EXPECT_DOUBLE_EQ(limits[0].max_acceleration, 37.5);  // 15 / (2 * 0.2), already on the 0.5 grid
   options.rounding = 10.0;
-  EXPECT_DOUBLE_EQ(deriveAccelerationLimits(chain, { "j" }, { 15.0 }, { KDL::JntArray(1) }, options)[0].max_acceleration,
-                   30.0);  // rounded down
+  EXPECT_DOUBLE_EQ(
+      deriveAccelerationLimits(chain, { "j" }, { 15.0 }, { KDL::JntArray(1) }, options)[0].max_acceleration,
+      30.0);  // rounded down
 }
 
 TEST(JointLimits, BadInputIsNamed)
@@ -76,8 +77,7 @@ TEST(JointLimits, EachJointsOwnInertiaTakesAboutItsShareOfTheEffortAtThePlanners
     {
       ASSERT_GE(dynamics.JntToMass(q, mass), 0);
       for (unsigned int i = 0; i < arm->size(); ++i)
-        EXPECT_LE(mass(i, i) * arm->limits()[i].acceleration * options.torque_margin /
-                      arm->chain().limits()[i].effort,
+        EXPECT_LE(mass(i, i) * arm->limits()[i].acceleration * options.torque_margin / arm->chain().limits()[i].effort,
                   1.1)
             << arm->limits()[i].name;
     }

@@ -1,4 +1,5 @@
 """midi_to_tab on MIDI files written here with mido."""
+
 import subprocess
 import sys
 from pathlib import Path
@@ -38,10 +39,10 @@ def groove(tmp_path: Path) -> Path:
     for eighth in range(8):  # one bar of hi-hat eighths, a little early or late
         notes.append((eighth / 2 + (0.02 if eighth % 2 else -0.015 if eighth else 0.0), 42, 80))
     notes += [(1.0, 38, 110), (3.0, 38, 90), (2.25, 38, 25)]  # backbeat accent, normal, a ghost
-    notes += [(0.0, 36, 100), (2.0, 36, 100)]                  # kick: not in the kit
-    notes += [(3.5, 39, 70)]                                   # hand clap: unmapped
-    notes += [(3.5, 48, 120)]                                  # tom 1 with the hi-hat: left stick twice
-    notes += [(4.0, 49, 127)]                                  # crash on the next downbeat
+    notes += [(0.0, 36, 100), (2.0, 36, 100)]  # kick: not in the kit
+    notes += [(3.5, 39, 70)]  # hand clap: unmapped
+    notes += [(3.5, 48, 120)]  # tom 1 with the hi-hat: left stick twice
+    notes += [(4.0, 49, 127)]  # crash on the next downbeat
     return write_midi(tmp_path / "groove.mid", notes)
 
 
@@ -64,8 +65,8 @@ def test_converts_a_groove_quantised_to_the_grid(tmp_path, capsys):
     text = out.read_text()
     assert "tempo: 100" in text and "grid: 2" in text and "lead_in: 1" in text
     rows = rows_of(text)
-    assert rows["HH"] == "xxxxxxx-" + "--------"   # the last eighth lost to the louder tom
-    assert rows["SD"] == "--X-g-x-" + "--------"   # 2.25 beats rounds to the cell of beat 2 at grid 2
+    assert rows["HH"] == "xxxxxxx-" + "--------"  # the last eighth lost to the louder tom
+    assert rows["SD"] == "--X-g-x-" + "--------"  # 2.25 beats rounds to the cell of beat 2 at grid 2
     assert rows["T1"] == "-------X" + "--------"
     assert rows["CC"] == "--------" + "X-------"
     assert "BD" not in rows
@@ -90,8 +91,10 @@ def test_the_tab_parses(tmp_path):
 
 def test_map_option_adds_the_kick_and_velocity_thresholds_apply(tmp_path, capsys):
     out = tmp_path / "kick.tab"
-    assert run([groove(tmp_path), out, "--grid", "2", "--map", "36=T2", "--accent-from", "120",
-                "--ghost-below", "30"]) == 0
+    assert (
+        run([groove(tmp_path), out, "--grid", "2", "--map", "36=T2", "--accent-from", "120", "--ghost-below", "30"])
+        == 0
+    )
     rows = rows_of(out.read_text())
     assert rows["T2"].startswith("x---x---")
     assert rows["SD"].startswith("--x---x-")  # 110 is no accent any more; the ghost gave way to T2
@@ -143,15 +146,29 @@ def test_help():
 # General MIDI grooves at their usual tempi, as a user's groove file would have them: (name, bpm, grid,
 # notes over two bars). 42 closed hi-hat, 38 snare, 36 kick (not in the kit: dropped), 51 ride.
 def gm_grooves():
-    rock = [(b / 2, 42, 90) for b in range(16)] + [(b, 38, 100) for b in (1, 3, 5, 7)] + [(b, 36, 100) for b in (0, 2, 4, 6)]
+    rock = (
+        [(b / 2, 42, 90) for b in range(16)]
+        + [(b, 38, 100) for b in (1, 3, 5, 7)]
+        + [(b, 36, 100) for b in (0, 2, 4, 6)]
+    )
     sixteenths = [(b / 4, 42, 80) for b in range(32)] + [(b, 38, 100) for b in (1, 3, 5, 7)]
     shuffle = [(b + t, 42, 85) for b in range(8) for t in (0.0, 2 / 3)] + [(b, 38, 105) for b in (1, 3, 5, 7)]
-    funk = [(b / 2, 42, 90) for b in range(16)] + [(b, 38, 120) for b in (1, 3, 5, 7)] + \
-        [(b + 0.75, 38, 25) for b in (1, 3, 5)] + [(b + 1.25, 38, 25) for b in (1, 5)]
-    ride = [(b + t, 51, 90) for b in range(8) for t in ((0.0,) if b % 2 == 0 else (0.0, 2 / 3))] + \
-        [(b, 42, 80) for b in (1, 3, 5, 7)]
-    return [("rock", 120, 2, rock), ("sixteenths", 90, 4, sixteenths), ("shuffle", 84, 3, shuffle),
-            ("funk", 96, 4, funk), ("jazz_ride", 120, 3, ride)]
+    funk = (
+        [(b / 2, 42, 90) for b in range(16)]
+        + [(b, 38, 120) for b in (1, 3, 5, 7)]
+        + [(b + 0.75, 38, 25) for b in (1, 3, 5)]
+        + [(b + 1.25, 38, 25) for b in (1, 5)]
+    )
+    ride = [(b + t, 51, 90) for b in range(8) for t in ((0.0,) if b % 2 == 0 else (0.0, 2 / 3))] + [
+        (b, 42, 80) for b in (1, 3, 5, 7)
+    ]
+    return [
+        ("rock", 120, 2, rock),
+        ("sixteenths", 90, 4, sixteenths),
+        ("shuffle", 84, 3, shuffle),
+        ("funk", 96, 4, funk),
+        ("jazz_ride", 120, 3, ride),
+    ]
 
 
 @pytest.mark.skipif(not DRUM_TAB.exists(), reason="drum_tab is not built")

@@ -51,8 +51,7 @@ TEST(MotionPrimitives, ForwardKinematicsPutsTheTipOnTheSurfaceAndStraightAbove)
     EXPECT_NEAR(local.z(), arm.tipRadius(), 1e-6) << drum.code;
     EXPECT_LT(std::hypot(local.x(), local.y()), drum.radius - 0.04) << drum.code;
     // The stick points down at the surface, at least the generator's min_tilt (to the last correction onto the point).
-    EXPECT_LT((to_drum.M * contact.M.UnitX()).z(), -std::sin(MotionPrimitives::Options{}.min_tilt) + 1e-3)
-        << drum.code;
+    EXPECT_LT((to_drum.M * contact.M.UnitX()).z(), -std::sin(MotionPrimitives::Options{}.min_tilt) + 1e-3) << drum.code;
     EXPECT_GE(arm.chain().limitClearance(p.contact), 0.2) << drum.code;
     double previous = 0.0;
     for (Mark mark : kMarks)

@@ -1,4 +1,5 @@
 """random_tab: deterministic from its seed, within the stroke limits, playable."""
+
 import subprocess
 import sys
 from pathlib import Path

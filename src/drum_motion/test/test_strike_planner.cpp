@@ -115,8 +115,9 @@ TEST(StrikePlanner, SamplesContainEveryContactAndReproduceThePlanByQuinticHermit
   EXPECT_DOUBLE_EQ(samples.back().t, plan.duration);
   for (const PlannedBeat& beat : plan.beats)
   {
-    const bool found = std::any_of(samples.begin(), samples.end(),
-                                   [&](const TrajectorySample& s) { return std::abs(s.t - beat.contact_time) < 1e-12; });
+    const bool found = std::any_of(samples.begin(), samples.end(), [&](const TrajectorySample& s) {
+      return std::abs(s.t - beat.contact_time) < 1e-12;
+    });
     EXPECT_TRUE(found) << "no point at the contact of beat " << beat.index + 1;
   }
   const auto names = plan.jointNames();
@@ -168,7 +169,8 @@ TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
   // Near the edge drum_tab limits finds, the planner can accept a motion along which the tip touches a
   // drum besides its beats (its per-candidate check misses it; the node sends checkedPlan's plans). The
   // first such tab of a scan of each stick's drum changes in 1 ms steps toward their edge must be refused.
-  const char* pairs[][2] = { { "RC", "SD" }, { "RC", "T2" }, { "SD", "T2" }, { "HH", "T1" }, { "CC", "HH" }, { "CC", "T1" } };
+  const char* pairs[][2] = { { "RC", "SD" }, { "RC", "T2" }, { "SD", "T2" },
+                             { "HH", "T1" }, { "CC", "HH" }, { "CC", "T1" } };
   const auto edgeTab = [](const char* const* pair, double interval) {
     return tab("title: edge\ntempo: " + std::to_string(60.0 / interval) + "\ngrid: 1\nlead_in: 1.0\n" + pair[0] +
                    "|x-x-x-x-|\n" + pair[1] + "|-x-x-x-x|\n",

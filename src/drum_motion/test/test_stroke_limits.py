@@ -2,6 +2,7 @@
 
 random_tab and drum_learning's closed loop draw and soften beats right up to these figures, so a limit
 that rounds below the edge makes them write tabs the planner refuses."""
+
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -18,17 +19,25 @@ FASTER = 0.97
 pytestmark = pytest.mark.skipif(not DRUM_TAB.exists(), reason="drum_tab is not built")
 
 # (what, drums in the order drum_tab limits plays them, mark, published interval)
-CASES = [(f"{drum} {mark}", [drum], mark, interval)
-         for drum, marks in LIMITS.single_stroke.items() for mark, interval in marks.items()]
+CASES = [
+    (f"{drum} {mark}", [drum], mark, interval)
+    for drum, marks in LIMITS.single_stroke.items()
+    for mark, interval in marks.items()
+]
 CASES += [(f"{'-'.join(pair)} normal", list(pair), "normal", interval) for pair, interval in LIMITS.drum_change.items()]
 
 
 def check_all(factor: float):
     """drum_tab check on each case's 8 strokes at factor x its limit: (case, played, drum_tab's message)."""
+
     def one(case):
         what, drums, mark, interval = case
-        return (what, interval * factor, *random_tab.plays(random_tab.strokes_tab(drums, mark, interval * factor),
-                                                           [str(DRUM_TAB)]))
+        return (
+            what,
+            interval * factor,
+            *random_tab.plays(random_tab.strokes_tab(drums, mark, interval * factor), [str(DRUM_TAB)]),
+        )
+
     with ThreadPoolExecutor(max_workers=2) as pool:
         return list(pool.map(one, CASES))
 
@@ -40,12 +49,16 @@ def test_the_limits_file_has_every_drum_and_mark():
 
 def test_every_published_limit_plays():
     refused = [f"{what} at {interval:.4f} s: {message}" for what, interval, ok, message in check_all(1.0) if not ok]
-    assert not refused, (f"{random_tab.DEFAULT_LIMITS}: limits the planner refuses (regenerate it with "
-                         "`rosrun drum_motion drum_tab limits --yaml`):\n" + "\n".join(refused))
+    assert not refused, (
+        f"{random_tab.DEFAULT_LIMITS}: limits the planner refuses (regenerate it with "
+        "`rosrun drum_motion drum_tab limits --yaml`):\n" + "\n".join(refused)
+    )
 
 
 def test_three_percent_faster_is_refused():
     # The limits are the fastest playable: a 1 ms rounding up keeps each well within 3% of the edge.
     played = [f"{what} at {interval:.4f} s" for what, interval, ok, _ in check_all(FASTER) if ok]
-    assert not played, (f"{random_tab.DEFAULT_LIMITS}: slower than the planner's edge (regenerate it with "
-                        "`rosrun drum_motion drum_tab limits --yaml`): these still play:\n" + "\n".join(played))
+    assert not played, (
+        f"{random_tab.DEFAULT_LIMITS}: slower than the planner's edge (regenerate it with "
+        "`rosrun drum_motion drum_tab limits --yaml`): these still play:\n" + "\n".join(played)
+    )

@@ -89,7 +89,8 @@ TEST(Tab, ErrorsNameLineAndColumn)
   EXPECT_EQ(errorOf("tempo: fast\n"), "tabs/x.tab:1:8: 'tempo' must be a number, got 'fast'");
   EXPECT_EQ(errorOf("tempo: 100\ngrid: 2.5\n"),
             "tabs/x.tab:2:7: grid must be a whole number of cells per quarter note, 1..32, got 2.5");
-  EXPECT_EQ(errorOf("tempo: 100\ngrid: 4\nswing: 1\n"), "tabs/x.tab:3:1: unknown header 'swing' (title tempo grid lead_in)");
+  EXPECT_EQ(errorOf("tempo: 100\ngrid: 4\nswing: 1\n"),
+            "tabs/x.tab:3:1: unknown header 'swing' (title tempo grid lead_in)");
   EXPECT_EQ(errorOf("grid: 4\nSD|x|\n"), "tabs/x.tab:1:1: no 'tempo:' header");
   EXPECT_EQ(errorOf(h), "tabs/x.tab:3:1: no drum rows (a row looks like 'HH|x-x-x-x-|')");
   EXPECT_EQ(errorOf(h + "SD|x-|\ntempo: 90\n"), "tabs/x.tab:5:1: header lines must come before the first drum row");
@@ -101,8 +102,8 @@ TEST(Tab, ErrorsNameLineAndColumn)
 
 TEST(Tab, CommentsAndBarsDoNotCount)
 {
-  const auto tab = parseTab(std::string(kHeader) + "SD|x-|-x|  # two bars\n# a comment inside the block\nRC|--|x-|\n",
-                            "t", kit());
+  const auto tab =
+      parseTab(std::string(kHeader) + "SD|x-|-x|  # two bars\n# a comment inside the block\nRC|--|x-|\n", "t", kit());
   EXPECT_EQ(tab.cells, 4u);
   ASSERT_EQ(tab.beats.size(), 3u);
   EXPECT_EQ(tab.beats[1].drum, "RC");

@@ -45,18 +45,20 @@ TEST(TabsInRepository, EveryTabPlaysOnTimeInsideTheLimits)
       acceleration = std::max(acceleration, fk.max_acceleration_ratio);
       depth = std::max(depth, fk.max_depth);
       inside = std::max(inside, fk.max_time_inside);
-      std::printf("%-24s %3zu beats  max error %.2g us  position margin %.3f rad  velocity %3.0f%%  "
-                  "acceleration %3.0f%%\n",
-                  path.substr(path.rfind('/') + 1).c_str(), fk.matched, 1e6 * fk.max_timing_error,
-                  fk.min_position_clearance, 100.0 * fk.max_velocity_ratio, 100.0 * fk.max_acceleration_ratio);
+      std::printf(
+          "%-24s %3zu beats  max error %.2g us  position margin %.3f rad  velocity %3.0f%%  "
+          "acceleration %3.0f%%\n",
+          path.substr(path.rfind('/') + 1).c_str(), fk.matched, 1e6 * fk.max_timing_error, fk.min_position_clearance,
+          100.0 * fk.max_velocity_ratio, 100.0 * fk.max_acceleration_ratio);
     }
     catch (const std::exception& e)
     {
       ADD_FAILURE() << e.what();
     }
   }
-  std::printf("all %zu tabs, %zu beats: onset error max %.3g us, mean %.3g us; position margin %.3f rad; "
-              "velocity %.0f%%, acceleration %.0f%% of the limits; planned dip %.1f mm for %.0f ms at most\n",
-              paths.size(), beats, 1e6 * max_error, beats ? 1e6 * error_sum / beats : 0.0, clearance,
-              100.0 * velocity, 100.0 * acceleration, 1000.0 * depth, 1000.0 * inside);
+  std::printf(
+      "all %zu tabs, %zu beats: onset error max %.3g us, mean %.3g us; position margin %.3f rad; "
+      "velocity %.0f%%, acceleration %.0f%% of the limits; planned dip %.1f mm for %.0f ms at most\n",
+      paths.size(), beats, 1e6 * max_error, beats ? 1e6 * error_sum / beats : 0.0, clearance, 100.0 * velocity,
+      100.0 * acceleration, 1000.0 * depth, 1000.0 * inside);
 }

@@ -1,4 +1,5 @@
 """Where the drum_motion tools are, for the pytest files (not a test file itself)."""
+
 import importlib.machinery
 import importlib.util
 import sys

@@ -1,4 +1,5 @@
 """Every drum_msgs type written to a bag by rosbag (genpy) reads back equal through the venv's rosbags."""
+
 import dataclasses
 import io
 from pathlib import Path
@@ -8,9 +9,10 @@ import numpy as np
 import pytest
 import rosbag
 import rospy
-from drum_msgs.msg import AudioChunk, Beat, DrumHit, DrumHits, Score
 from geometry_msgs.msg import Point
 from rosbags.highlevel import AnyReader
+
+from drum_msgs.msg import AudioChunk, Beat, DrumHit, DrumHits, Score
 
 
 def beat() -> Beat:
@@ -18,8 +20,9 @@ def beat() -> Beat:
 
 
 def hit() -> DrumHit:
-    return DrumHit(stamp=rospy.Time(1, 250012345), drum="HH", stick="left", speed=1.8125,
-                   position=Point(0.01, -0.02, 0.0))
+    return DrumHit(
+        stamp=rospy.Time(1, 250012345), drum="HH", stick="left", speed=1.8125, position=Point(0.01, -0.02, 0.0)
+    )
 
 
 def messages():
@@ -79,8 +82,13 @@ def test_rosbags_reads_every_type(bag_path: Path) -> None:
     with AnyReader([bag_path]) as reader:
         types = {c.topic: c.msgtype for c in reader.connections}
         read = {c.topic: reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()}
-    assert types == {"/beat": "drum_msgs/msg/Beat", "/score": "drum_msgs/msg/Score", "/hit": "drum_msgs/msg/DrumHit",
-                     "/hits": "drum_msgs/msg/DrumHits", "/audio": "drum_msgs/msg/AudioChunk"}
+    assert types == {
+        "/beat": "drum_msgs/msg/Beat",
+        "/score": "drum_msgs/msg/Score",
+        "/hit": "drum_msgs/msg/DrumHit",
+        "/hits": "drum_msgs/msg/DrumHits",
+        "/audio": "drum_msgs/msg/AudioChunk",
+    }
     # Every field of every message, the headers and stamps included (the values are exact in float32).
     for topic, msg in messages().items():
         assert plain(read[topic]) == plain(msg), topic

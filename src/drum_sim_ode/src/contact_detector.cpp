@@ -7,7 +7,9 @@ namespace drum_sim_ode
 {
 
 ContactDetector::ContactDetector(std::vector<Surface> surfaces, std::vector<Tip> tips, double rearm_height)
-  : surfaces_(std::move(surfaces)), tips_(std::move(tips)), rearm_height_(rearm_height)
+  : surfaces_(std::move(surfaces))
+  , tips_(std::move(tips))
+  , rearm_height_(rearm_height)
 {
   if (!(rearm_height_ >= 0.0))
     throw std::invalid_argument("rearm_height must not be negative");

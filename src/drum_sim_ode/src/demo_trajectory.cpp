@@ -21,10 +21,10 @@ struct Arm
 {
   drum_description::StickChain chain;
   KDL::JntArray ready;
-  KDL::Rotation attitude;     // the tip frame's orientation in the ready pose
-  JointTrajectory timeline;   // this arm's own rest points
-  std::string at = "ready";   // where the stick waits: a drum code or "ready"
-  KDL::JntArray top;          // ... with these angles
+  KDL::Rotation attitude;                      // the tip frame's orientation in the ready pose
+  JointTrajectory timeline;                    // this arm's own rest points
+  std::string at = "ready";                    // where the stick waits: a drum code or "ready"
+  KDL::JntArray top;                           // ... with these angles
   std::map<std::string, StrokePoses> strokes;  // on each drum, once solved
 };
 

@@ -147,7 +147,8 @@ public:
     for (std::size_t j = 0; j < tf_msg_.transforms.size(); ++j)
     {
       tf_msg_.transforms[j].header.stamp = stamp;
-      tf_msg_.transforms[j].transform = toTransform(sim.world().jointTransform(static_cast<int>(j), sim.positions()[j]));
+      tf_msg_.transforms[j].transform =
+          toTransform(sim.world().jointTransform(static_cast<int>(j), sim.positions()[j]));
     }
     tf_pub_.publish(tf_msg_);
   }
@@ -203,8 +204,8 @@ public:
   // The publisher of a topic this node advertises, for wait_for_subscribers.
   const ros::Publisher* publisher(const std::string& topic) const
   {
-    for (const ros::Publisher* p : { &clock_pub_, &joint_pub_, &tf_pub_, &tf_static_pub_, &hits_pub_, &done_pub_,
-                                     &image_pub_, &info_pub_ })
+    for (const ros::Publisher* p :
+         { &clock_pub_, &joint_pub_, &tf_pub_, &tf_static_pub_, &hits_pub_, &done_pub_, &image_pub_, &info_pub_ })
       if (*p && p->getTopic() == topic)
         return p;
     return nullptr;
@@ -288,9 +289,7 @@ double cpuSeconds()
 class SimNode
 {
 public:
-  SimNode()
-    : private_("~")
-    , params_(drum_sim_ode::readSimNodeParams(drum_description::readAllParameters(private_)))
+  SimNode() : private_("~"), params_(drum_sim_ode::readSimNodeParams(drum_description::readAllParameters(private_)))
   {
     const drum_description::Description description = drum_description::loadDescription(
         drum_description::readParameters(node_, { "robot_description", "kit_description", "ready_pose" }), false);

@@ -1,7 +1,7 @@
 #include "drum_sim_ode/head_camera_renderer.h"
 
-#include <GL/osmesa.h>
 #include <GL/gl.h>
+#include <GL/osmesa.h>
 
 #include <algorithm>
 #include <cmath>
@@ -39,8 +39,8 @@ void multiply(const KDL::Frame& f)
 class Mesh
 {
 public:
-  std::vector<float> data;       // per vertex: x y z nx ny nz r g b
-  std::vector<GLuint> indices;   // three per triangle
+  std::vector<float> data;      // per vertex: x y z nx ny nz r g b
+  std::vector<GLuint> indices;  // three per triangle
 
   std::size_t vertices() const { return data.size() / 9; }
 
@@ -48,13 +48,14 @@ public:
   {
     const KDL::Vector v = f * p;
     const KDL::Vector m = f.M * n;
-    data.insert(data.end(), { static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()),
-                              static_cast<float>(m.x()), static_cast<float>(m.y()), static_cast<float>(m.z()), c[0], c[1],
-                              c[2] });
+    data.insert(data.end(),
+                { static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()),
+                  static_cast<float>(m.x()), static_cast<float>(m.y()), static_cast<float>(m.z()), c[0], c[1], c[2] });
     return static_cast<GLuint>(vertices() - 1);
   }
 
-  void triangle(const KDL::Frame& f, const KDL::Vector (&p)[3], const KDL::Vector (&n)[3], const std::array<float, 4>& c)
+  void triangle(const KDL::Frame& f, const KDL::Vector (&p)[3], const KDL::Vector (&n)[3],
+                const std::array<float, 4>& c)
   {
     for (int i = 0; i < 3; ++i)
       indices.push_back(vertex(f, p[i], n[i], c));
@@ -196,7 +197,8 @@ struct HeadCameraRenderer::Impl
 };
 
 HeadCameraRenderer::HeadCameraRenderer(const RobotWorld& world, const CameraParams& params)
-  : params_(params), impl_(std::make_unique<Impl>())
+  : params_(params)
+  , impl_(std::make_unique<Impl>())
 {
   if (params_.width <= 0 || params_.height <= 0 || params_.width > 4096 || params_.height > 4096)
     throw ModelError("camera width and height must lie in 1..4096");
@@ -249,8 +251,8 @@ HeadCameraRenderer::HeadCameraRenderer(const RobotWorld& world, const CameraPara
   glMatrixMode(GL_MODELVIEW);
 
   // About one cylinder side per 6 pixels of image width is as round as the image can show.
-  const int sides = params_.cylinder_sides > 0 ? std::max(6, params_.cylinder_sides) :
-                                                 std::clamp(params_.width / 6, 8, 32);
+  const int sides =
+      params_.cylinder_sides > 0 ? std::max(6, params_.cylinder_sides) : std::clamp(params_.width / 6, 8, 32);
   // Everything fixed to the base, the drums and the floor in one draw.
   Mesh fixed;
   {

@@ -169,19 +169,22 @@ void RobotWorld::build(const std::string& urdf_xml, const drum_description::Kit&
           shape.rgba = materialColour(*model, v);
           switch (v->geometry->type)
           {
-            case urdf::Geometry::BOX: {
+            case urdf::Geometry::BOX:
+            {
               const auto& b = static_cast<const urdf::Box&>(*v->geometry);
               shape.type = VisualShape::Type::Box;
               shape.size = { b.dim.x, b.dim.y, b.dim.z };
               break;
             }
-            case urdf::Geometry::CYLINDER: {
+            case urdf::Geometry::CYLINDER:
+            {
               const auto& c = static_cast<const urdf::Cylinder&>(*v->geometry);
               shape.type = VisualShape::Type::Cylinder;
               shape.size = { c.radius, c.length, 0.0 };
               break;
             }
-            case urdf::Geometry::SPHERE: {
+            case urdf::Geometry::SPHERE:
+            {
               const auto& s = static_cast<const urdf::Sphere&>(*v->geometry);
               shape.type = VisualShape::Type::Sphere;
               shape.size = { s.radius, 0.0, 0.0 };
@@ -523,7 +526,8 @@ void RobotWorld::setState(const std::vector<double>& q, const std::vector<double
     const KDL::Frame joint_frame = parent_pose * info.origin;
     axis_[j] = joint_frame.M * info.axis;
     anchor_[j] = joint_frame.p;
-    pose_[info.body] = joint_frame * KDL::Frame(KDL::Rotation::Rot2(info.axis, q[j])) * KDL::Frame(bodies_[info.body].com);
+    pose_[info.body] =
+        joint_frame * KDL::Frame(KDL::Rotation::Rot2(info.axis, q[j])) * KDL::Frame(bodies_[info.body].com);
     q_[j] = q[j];
     qd_[j] = qd[j];
   }
@@ -566,8 +570,8 @@ void RobotWorld::syncFromOde(int group)
     const dReal* r = dBodyGetRotation(ode_bodies_[b]);
     const dReal* v = dBodyGetLinearVel(ode_bodies_[b]);
     const dReal* w = dBodyGetAngularVel(ode_bodies_[b]);
-    pose_[b] = KDL::Frame(KDL::Rotation(r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10]),
-                          KDL::Vector(p[0], p[1], p[2]));
+    pose_[b] =
+        KDL::Frame(KDL::Rotation(r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10]), KDL::Vector(p[0], p[1], p[2]));
     linear_velocity_[b] = KDL::Vector(v[0], v[1], v[2]);
     angular_velocity_[b] = KDL::Vector(w[0], w[1], w[2]);
   }

@@ -26,9 +26,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 
 namespace
 {
@@ -101,13 +101,13 @@ int physics(int argc, char** argv)
   const double cpu = cpuSeconds() - cpu_start;
   const auto& c = sim.stepCounts();
   const double group_steps = static_cast<double>(c.fast + c.contact + c.limit + c.torque + c.disabled);
-  std::printf("{\"sim_s\": %.3f, \"wall_s\": %.4f, \"rtf\": %.2f, \"cpu_s\": %.4f, \"rtf_cpu\": %.2f, "
-              "\"step_us\": %.3f, \"frame_us\": %.1f, \"frames\": %d, \"hits\": %zu, \"strokes\": %zu, "
-              "\"fast_share\": %.3f}\n",
-              sim.timeNs() * 1e-9, wall, sim.timeNs() * 1e-9 / wall, cpu, sim.timeNs() * 1e-9 / cpu,
-              (wall - frame_wall) / static_cast<double>(sim.stepCount()) * 1e6,
-              frames ? frame_wall / frames * 1e6 : 0.0, frames, sim.hits().size(), benchGroove(seconds).size(),
-              group_steps > 0 ? c.fast / group_steps : 0.0);
+  std::printf(
+      "{\"sim_s\": %.3f, \"wall_s\": %.4f, \"rtf\": %.2f, \"cpu_s\": %.4f, \"rtf_cpu\": %.2f, "
+      "\"step_us\": %.3f, \"frame_us\": %.1f, \"frames\": %d, \"hits\": %zu, \"strokes\": %zu, "
+      "\"fast_share\": %.3f}\n",
+      sim.timeNs() * 1e-9, wall, sim.timeNs() * 1e-9 / wall, cpu, sim.timeNs() * 1e-9 / cpu,
+      (wall - frame_wall) / static_cast<double>(sim.stepCount()) * 1e6, frames ? frame_wall / frames * 1e6 : 0.0,
+      frames, sim.hits().size(), benchGroove(seconds).size(), group_steps > 0 ? c.fast / group_steps : 0.0);
   return 0;
 }
 
@@ -162,11 +162,16 @@ int node(int argc, char** argv)
   bool tiled = true;
   drum_msgs::TrialDone done;
   bool finished = false;
-  ros::Subscriber s1 = nh.subscribe<rosgraph_msgs::Clock>("/clock", 0, [&](const rosgraph_msgs::Clock::ConstPtr&) { ++clocks; });
-  ros::Subscriber s2 = nh.subscribe<sensor_msgs::JointState>("/joint_states", 0, [&](const sensor_msgs::JointState::ConstPtr&) { ++states; });
-  ros::Subscriber s3 = nh.subscribe<sensor_msgs::Image>("/head_camera/image_raw", 0, [&](const sensor_msgs::Image::ConstPtr&) { ++images; });
-  ros::Subscriber s4 = nh.subscribe<sensor_msgs::CameraInfo>("/head_camera/camera_info", 0, [&](const sensor_msgs::CameraInfo::ConstPtr&) { ++infos; });
-  ros::Subscriber s5 = nh.subscribe<tf2_msgs::TFMessage>("/tf", 0, [&](const tf2_msgs::TFMessage::ConstPtr&) { ++tfs; });
+  ros::Subscriber s1 =
+      nh.subscribe<rosgraph_msgs::Clock>("/clock", 0, [&](const rosgraph_msgs::Clock::ConstPtr&) { ++clocks; });
+  ros::Subscriber s2 = nh.subscribe<sensor_msgs::JointState>(
+      "/joint_states", 0, [&](const sensor_msgs::JointState::ConstPtr&) { ++states; });
+  ros::Subscriber s3 = nh.subscribe<sensor_msgs::Image>("/head_camera/image_raw", 0,
+                                                        [&](const sensor_msgs::Image::ConstPtr&) { ++images; });
+  ros::Subscriber s4 = nh.subscribe<sensor_msgs::CameraInfo>(
+      "/head_camera/camera_info", 0, [&](const sensor_msgs::CameraInfo::ConstPtr&) { ++infos; });
+  ros::Subscriber s5 =
+      nh.subscribe<tf2_msgs::TFMessage>("/tf", 0, [&](const tf2_msgs::TFMessage::ConstPtr&) { ++tfs; });
   ros::Subscriber s6 = nh.subscribe<drum_msgs::DrumHits>("/drum/hits", 0, [&](const drum_msgs::DrumHits::ConstPtr& m) {
     ++windows;
     hits += m->hits.size();
@@ -176,10 +181,11 @@ int node(int argc, char** argv)
       tiled = tiled && static_cast<int64_t>(m->window_start.toNSec()) == last_window_end;
     last_window_end = static_cast<int64_t>(m->window_end.toNSec());
   });
-  ros::Subscriber s7 = nh.subscribe<drum_msgs::TrialDone>("/drum_sim/trial_done", 10, [&](const drum_msgs::TrialDone::ConstPtr& m) {
-    done = *m;
-    finished = true;
-  });
+  ros::Subscriber s7 =
+      nh.subscribe<drum_msgs::TrialDone>("/drum_sim/trial_done", 10, [&](const drum_msgs::TrialDone::ConstPtr& m) {
+        done = *m;
+        finished = true;
+      });
   ros::Publisher pub = nh.advertise<trajectory_msgs::JointTrajectory>("/drum_sim/joint_trajectory", 1, true);
 
   trajectory_msgs::JointTrajectory msg;
@@ -209,15 +215,16 @@ int node(int argc, char** argv)
   if (!finished)
     throw std::runtime_error("no trial_done before the timeout");
   const double sim_s = (done.end - done.start).toSec();  // the trial started when it was sent (stamp 0)
-  std::printf("{\"sim_s\": %.3f, \"wall_s\": %.4f, \"rtf\": %.2f, \"trial_ok\": %s, \"hits\": %u, "
-              "\"received\": {\"clock\": %zu, \"joint_states\": %zu, \"image_raw\": %zu, \"camera_info\": %zu, "
-              "\"tf\": %zu, \"hits_windows\": %zu, \"hits\": %zu}, \"windows_tile\": %s}\n",
-              sim_s, wall, sim_s / wall, done.ok ? "true" : "false", done.hits, clocks, states, images, infos, tfs,
-              windows, hits,
-              tiled && first_window_start == static_cast<int64_t>(done.start.toNSec()) &&
-                      last_window_end == static_cast<int64_t>(done.end.toNSec()) ?
-                  "true" :
-                  "false");
+  std::printf(
+      "{\"sim_s\": %.3f, \"wall_s\": %.4f, \"rtf\": %.2f, \"trial_ok\": %s, \"hits\": %u, "
+      "\"received\": {\"clock\": %zu, \"joint_states\": %zu, \"image_raw\": %zu, \"camera_info\": %zu, "
+      "\"tf\": %zu, \"hits_windows\": %zu, \"hits\": %zu}, \"windows_tile\": %s}\n",
+      sim_s, wall, sim_s / wall, done.ok ? "true" : "false", done.hits, clocks, states, images, infos, tfs, windows,
+      hits,
+      tiled && first_window_start == static_cast<int64_t>(done.start.toNSec()) &&
+              last_window_end == static_cast<int64_t>(done.end.toNSec())
+          ? "true"
+          : "false");
   return done.ok ? 0 : 1;
 }
 
@@ -234,7 +241,8 @@ int main(int argc, char** argv)
       return trajectory(argc, argv);
     if (mode == "node")
       return node(argc, argv);
-    std::fprintf(stderr, "usage: sim_bench physics|trajectory URDF KIT READY_POSE ... | sim_bench node [--seconds S]\n");
+    std::fprintf(stderr,
+                 "usage: sim_bench physics|trajectory URDF KIT READY_POSE ... | sim_bench node [--seconds S]\n");
     return 2;
   }
   catch (const std::exception& e)

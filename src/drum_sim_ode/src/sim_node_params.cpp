@@ -7,8 +7,14 @@ namespace drum_sim_ode
 namespace
 {
 
-int64_t seconds(double s) { return std::llround(s * 1e9); }
-int64_t period(double rate_hz) { return rate_hz > 0.0 ? std::llround(1e9 / rate_hz) : 0; }
+int64_t seconds(double s)
+{
+  return std::llround(s * 1e9);
+}
+int64_t period(double rate_hz)
+{
+  return rate_hz > 0.0 ? std::llround(1e9 / rate_hz) : 0;
+}
 
 }  // namespace
 

@@ -19,9 +19,7 @@ ros::Time bagTime(const ros::Time& t)
 }
 }  // namespace
 
-TrialBag::TrialBag(std::set<std::string> latched_topics) : latched_topics_(std::move(latched_topics))
-{
-}
+TrialBag::TrialBag(std::set<std::string> latched_topics) : latched_topics_(std::move(latched_topics)) {}
 
 void TrialBag::open(const std::string& path, const ros::Time& now)
 {
@@ -38,8 +36,7 @@ void TrialBag::open(const std::string& path, const ros::Time& now)
   }
 }
 
-void TrialBag::write(const std::string& topic, const ros::Time& receipt,
-                     const topic_tools::ShapeShifter::ConstPtr& msg)
+void TrialBag::write(const std::string& topic, const ros::Time& receipt, const topic_tools::ShapeShifter::ConstPtr& msg)
 {
   if (latched_topics_.count(topic))
     latched_[topic] = msg;

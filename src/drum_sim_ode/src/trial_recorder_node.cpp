@@ -18,8 +18,7 @@ namespace
 class TrialRecorderNode
 {
 public:
-  explicit TrialRecorderNode(ros::NodeHandle& nh, ros::NodeHandle& pnh)
-    : bag_(readTopics(pnh, "latched_topics", false))
+  explicit TrialRecorderNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : bag_(readTopics(pnh, "latched_topics", false))
   {
     // queue_size 0: unbounded, so that a simulator far faster than real time never loses a message here.
     for (const std::string& topic : readTopics(pnh, "topics", true))

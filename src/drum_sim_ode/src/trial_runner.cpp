@@ -39,7 +39,9 @@ int64_t streamPhasePeriod(const RunnerParams& p)
 }
 
 TrialRunner::TrialRunner(Simulation& sim, const RunnerParams& params, RunnerOutputs& outputs)
-  : sim_(sim), params_(params), outputs_(outputs)
+  : sim_(sim)
+  , params_(params)
+  , outputs_(outputs)
 {
   validateRunnerParams(params_, sim_.params().step_ns);
   alignment_ns_ = streamPhasePeriod(params_);
@@ -133,8 +135,8 @@ void TrialRunner::publishDue(int64_t t)
     HitsWindow window;
     window.start_ns = t - params_.hits_window_ns;
     window.end_ns = t;
-    auto later = std::stable_partition(pending_.begin(), pending_.end(),
-                                       [&](const DrumHit& h) { return h.stamp_ns < t; });
+    auto later =
+        std::stable_partition(pending_.begin(), pending_.end(), [&](const DrumHit& h) { return h.stamp_ns < t; });
     window.hits.assign(pending_.begin(), later);
     pending_.erase(pending_.begin(), later);
     std::stable_sort(window.hits.begin(), window.hits.end(),

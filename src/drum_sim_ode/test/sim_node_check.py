@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest of drum_sim: paused start, every topic at its rate, /clock monotone, hits windows tiling sim time,
 a bad trajectory rejected with the node staying up, and two trials in a row without a restart."""
+
 import json
 import os
 import subprocess
@@ -11,11 +12,12 @@ import unittest
 import rospkg
 import rospy
 import rostest
-from drum_msgs.msg import DrumHits, TrialDone
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from tf2_msgs.msg import TFMessage
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from drum_msgs.msg import DrumHits, TrialDone
 
 ARM = ["s0", "s1", "e0", "e1", "w0", "w1", "w2"]
 JOINTS = [f"{side}_{j}" for side in ("left", "right") for j in ARM] + ["head_pan"]
@@ -26,9 +28,16 @@ class Recorder:
     def __init__(self):
         self.lock = threading.Lock()
         self.msgs = {}
-        topics = [("/clock", Clock), ("/joint_states", JointState), ("/head_camera/image_raw", Image),
-                  ("/head_camera/camera_info", CameraInfo), ("/tf", TFMessage), ("/tf_static", TFMessage),
-                  ("/drum/hits", DrumHits), ("/drum_sim/trial_done", TrialDone)]
+        topics = [
+            ("/clock", Clock),
+            ("/joint_states", JointState),
+            ("/head_camera/image_raw", Image),
+            ("/head_camera/camera_info", CameraInfo),
+            ("/tf", TFMessage),
+            ("/tf_static", TFMessage),
+            ("/drum/hits", DrumHits),
+            ("/drum_sim/trial_done", TrialDone),
+        ]
         self.subs = [rospy.Subscriber(t, c, self._cb, callback_args=t, queue_size=None) for t, c in topics]
 
     def _cb(self, msg, topic):
@@ -59,14 +68,27 @@ class Recorder:
 
 def demo_trajectory(strokes):
     share = rospkg.RosPack().get_path("drum_description")
-    out = subprocess.run(["rosrun", "drum_sim_ode", "sim_bench", "trajectory", os.path.join(share, "urdf/drummer.urdf"),
-                          os.path.join(share, "config/kit.yaml"), os.path.join(share, "config/ready_pose.yaml")]
-                         + strokes, check=True, capture_output=True, text=True).stdout
+    out = subprocess.run(
+        [
+            "rosrun",
+            "drum_sim_ode",
+            "sim_bench",
+            "trajectory",
+            os.path.join(share, "urdf/drummer.urdf"),
+            os.path.join(share, "config/kit.yaml"),
+            os.path.join(share, "config/ready_pose.yaml"),
+        ]
+        + strokes,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
     data = json.loads(out)
     msg = JointTrajectory(joint_names=data["joint_names"])
     for p in data["points"]:
-        point = JointTrajectoryPoint(positions=p["positions"], velocities=p["velocities"],
-                                     accelerations=p["accelerations"])
+        point = JointTrajectoryPoint(
+            positions=p["positions"], velocities=p["velocities"], accelerations=p["accelerations"]
+        )
         point.time_from_start = rospy.Duration(0, p["time_from_start_ns"])
         msg.points.append(point)
     return msg
@@ -146,8 +168,9 @@ class SimNode(unittest.TestCase):
         self.check_every(stamps(images), 20 * MS, end2, "/head_camera/image_raw")
         # One parameter sets the image size (sim.test sets camera/size to the original's 50).
         size = rospy.get_param("/drum_sim/camera/size")
-        self.assertEqual((images[0].width, images[0].height, images[0].encoding, images[0].step),
-                         (size, size, "rgb8", 3 * size))
+        self.assertEqual(
+            (images[0].width, images[0].height, images[0].encoding, images[0].step), (size, size, "rgb8", 3 * size)
+        )
         self.assertEqual(len(images[0].data), size * size * 3)
         infos = rec.get("/head_camera/camera_info")
         self.check_every(stamps(infos), 20 * MS, end2, "/head_camera/camera_info")

@@ -38,12 +38,10 @@ TEST(ContactDetector, DroppedTipGivesOneHitAtTheAnalyticCrossing)
 {
   // Dropped from 8 cm above the surface at 0.5 m/s, under gravity, 3 cm off the centre.
   const double g = 9.81, v0 = 0.5, h0 = 0.08;
-  auto path = [&](double t) {
-    return kDrum * KDL::Vector(0.03, -0.01, kTip + h0 - v0 * t - 0.5 * g * t * t);
-  };
+  auto path = [&](double t) { return kDrum * KDL::Vector(0.03, -0.01, kTip + h0 - v0 * t - 0.5 * g * t * t); };
   const double crossing = (-v0 + std::sqrt(v0 * v0 + 2 * g * h0)) / g;  // the sphere's bottom reaches z = 0
   const std::vector<DrumHit> hits = run(path, 0.2, 5000000000);
-  ASSERT_EQ(hits.size(), 1u);  // it keeps falling through the plane: still one
+  ASSERT_EQ(hits.size(), 1u);                                  // it keeps falling through the plane: still one
   EXPECT_NEAR(hits[0].stamp_ns * 1e-9, 5.0 + crossing, 1e-4);  // the bar: 0.1 ms
   EXPECT_NEAR(hits[0].stamp_ns * 1e-9, 5.0 + crossing, 2e-6);  // what linear interpolation gives
   EXPECT_NEAR(hits[0].speed, v0 + g * crossing, 0.01);
@@ -66,7 +64,7 @@ TEST(ContactDetector, ReboundsAndRestingGiveOneHitPerStroke)
     if (t < 0.2)
       return 1e-4 * std::sin(2 * M_PI * t / 0.004);  // resting, rattling
     if (t < 0.3)
-      return 0.2 * (t - 0.2);  // lift to 2 cm
+      return 0.2 * (t - 0.2);       // lift to 2 cm
     return 0.02 - 0.5 * (t - 0.3);  // second stroke at 340 ms
   };
   const std::vector<DrumHit> hits = run([&](double t) { return kDrum * KDL::Vector(0, 0, kTip + height(t)); }, 0.4);

@@ -49,7 +49,8 @@ TEST(HeadCameraRenderer, EachDrumCentreShowsThatDrumsColour)
       EXPECT_LT(distance(seen, drum.colour), 0.12) << drum.code << " at pixel (" << u << ", " << v << ") of " << size;
       for (const DrumSurface& other : sim.world().drums())
         if (other.code != drum.code)
-          EXPECT_LT(distance(seen, drum.colour), distance(seen, other.colour)) << drum.code << " looks like " << other.code;
+          EXPECT_LT(distance(seen, drum.colour), distance(seen, other.colour))
+              << drum.code << " looks like " << other.code;
     }
   }
 }

@@ -151,6 +151,6 @@ TEST(JointPositionController, MotorsStayWithinTheUrdfEffortLimits)
     peak = std::max(peak, std::abs(sim.efforts()[w1] + gravity[w1]));  // the motor's part
   }
   EXPECT_LE(peak, 15.0 * 1.01);  // what ODE's hinge feedback measures of a motor at FMax
-  EXPECT_GT(peak, 14.0);  // it did saturate
+  EXPECT_GT(peak, 14.0);         // it did saturate
   EXPECT_NEAR(sim.positions()[w1], sim.readyPose()[w1] - 0.5, 1e-3);
 }

@@ -122,8 +122,7 @@ TEST(ValidateTrajectory, RefusesWithAReason)
   EXPECT_NE(refusal(twoJoints({ point(-0.1, { 0.0, 0.0 }) })).find("negative"), std::string::npos);
   EXPECT_NE(refusal(twoJoints({ point(0.1, { 1.5, 0.0 }) })).find("outside the joint limits"), std::string::npos);
   EXPECT_NE(refusal(twoJoints({ point(0.1, { 0.0 }) })).find("1 positions for 2 joints"), std::string::npos);
-  EXPECT_NE(refusal(twoJoints({ point(0.1, { 0.0, 0.0 }, { 0.0, 0.0 }), point(0.2, { 0.0, 0.0 }) }))
-                .find("velocities"),
+  EXPECT_NE(refusal(twoJoints({ point(0.1, { 0.0, 0.0 }, { 0.0, 0.0 }), point(0.2, { 0.0, 0.0 }) })).find("velocities"),
             std::string::npos);
   EXPECT_NE(refusal(twoJoints({ point(0.1, { 0.0, 0.0 }, {}, { 0.0, 0.0 }) })).find("accelerations"),
             std::string::npos);

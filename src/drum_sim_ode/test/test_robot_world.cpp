@@ -43,9 +43,8 @@ TEST(RobotWorld, HasOneBodyPerMovingLinkGroupAndOneHingePerRevoluteJoint)
   // The fixed hand, gripper, stick and tip are merged into the wrist's body, with their masses.
   const int wrist = world.joints()[world.jointIndex("right_w2")].body;
   EXPECT_EQ(world.bodies()[wrist].link, "right_wrist");
-  EXPECT_EQ(world.bodies()[wrist].links,
-            (std::vector<std::string>{ "right_wrist", "right_hand", "right_gripper_base", "right_stick",
-                                       "right_stick_tip" }));
+  EXPECT_EQ(world.bodies()[wrist].links, (std::vector<std::string>{ "right_wrist", "right_hand", "right_gripper_base",
+                                                                    "right_stick", "right_stick_tip" }));
   EXPECT_NEAR(world.bodies()[wrist].mass, 0.35093 + 0.19125 + 0.3 + 0.05, 1e-9);
   EXPECT_NEAR(world.bodies()[world.joints()[world.jointIndex("left_s1")].body].mass, 3.22698, 1e-9);
   EXPECT_EQ(world.bodies()[world.joints()[world.jointIndex("head_pan")].body].links,
@@ -169,9 +168,9 @@ TEST(RobotWorld, ProblemsNameTheirSource)
     urdf.replace(urdf.find(from), from.size(), to);
     return urdf;
   };
-  EXPECT_NE(message(edited("name=\"left_e1\" type=\"revolute\"", "name=\"left_e1\" type=\"prismatic\""))
-                .find("left_e1"),
-            std::string::npos);
+  EXPECT_NE(
+      message(edited("name=\"left_e1\" type=\"revolute\"", "name=\"left_e1\" type=\"prismatic\"")).find("left_e1"),
+      std::string::npos);
   EXPECT_NE(message(edited("<sphere radius=\"0.009\"/></geometry></collision>",
                            "<box size=\"0.01 0.01 0.01\"/></geometry></collision>"))
                 .find("left_stick_tip"),

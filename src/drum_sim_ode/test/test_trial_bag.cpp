@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cstdio>
-#include <unistd.h>
 
 using drum_sim_ode::TrialBag;
 

@@ -28,10 +28,10 @@ namespace drum_audio
 
 struct Hit
 {
-  std::uint64_t sample = 0;   // onset: round(t * sample_rate)
-  std::size_t drum = 0;       // index into the kit's drums
-  double speed = 0.0;         // normal impact speed, m/s
-  double radius = 0.0;        // contact point's distance from the centre, as a fraction of the drum's radius
+  std::uint64_t sample = 0;  // onset: round(t * sample_rate)
+  std::size_t drum = 0;      // index into the kit's drums
+  double speed = 0.0;        // normal impact speed, m/s
+  double radius = 0.0;       // contact point's distance from the centre, as a fraction of the drum's radius
 };
 
 class DrumSynth

@@ -11,16 +11,17 @@ namespace drum_audio
 
 struct LimiterStats
 {
-  float peak_in = 0.0f;            // loudest sample before limiting
+  float peak_in = 0.0f;  // loudest sample before limiting
   float min_gain = 1.0f;
-  std::uint64_t limited = 0;       // samples whose gain was below 1
+  std::uint64_t limited = 0;  // samples whose gain was below 1
 };
 
 class Limiter
 {
 public:
   Limiter(float threshold, double release_s, double sample_rate)
-    : threshold_(threshold), release_(static_cast<float>(std::exp(-1.0 / (release_s * sample_rate))))
+    : threshold_(threshold)
+    , release_(static_cast<float>(std::exp(-1.0 / (release_s * sample_rate))))
   {
   }
 

@@ -18,8 +18,8 @@ public:
   {
     double frequency_hz;
     double t60_s;
-    double weight;   // relative peak of a full strike, before brightness
-    bool ping;       // one of the ride's clear, long ringing partials
+    double weight;  // relative peak of a full strike, before brightness
+    bool ping;      // one of the ride's clear, long ringing partials
   };
 
   // voice "hihat", "crash" or "ride".

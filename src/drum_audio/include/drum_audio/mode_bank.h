@@ -49,11 +49,11 @@ private:
   // whole aligned vectors.
   struct alignas(32) Group
   {
-    v8f a1, a2;      // coefficients
-    v8f y1, y2;      // y[n-1], y[n-2]
-    v8f in;          // input of the next sample (strikes)
-    v8f inv_sin2;    // 1 / sin^2(w): from the state's energy to the squared amplitude
-    v8f sin_w;       // input that gives a unit peak
+    v8f a1, a2;    // coefficients
+    v8f y1, y2;    // y[n-1], y[n-2]
+    v8f in;        // input of the next sample (strikes)
+    v8f inv_sin2;  // 1 / sin^2(w): from the state's energy to the squared amplitude
+    v8f sin_w;     // input that gives a unit peak
     v8f pad;
   };
   static_assert(sizeof(Group) == 8 * sizeof(v8f) && alignof(Group) == 32, "Group is an aligned block of vectors");
@@ -62,7 +62,7 @@ private:
 
   std::vector<Group> groups_;
   std::vector<double> frequency_;
-  std::vector<unsigned> active_;   // indices of the groups that ring, ascending
+  std::vector<unsigned> active_;  // indices of the groups that ring, ascending
   std::vector<char> is_active_;
   std::size_t next_slot_ = 0;
   bool pending_ = false;

@@ -35,16 +35,16 @@ public:
 private:
   struct Copy
   {
-    std::uint64_t start = 0;    // strike counter, to find the oldest
-    std::size_t position = 0;   // next sample of the recording
+    std::uint64_t start = 0;   // strike counter, to find the oldest
+    std::size_t position = 0;  // next sample of the recording
     float gain = 0.0f;
-    std::uint32_t fade = 0;     // samples left of its fade-out, when fading
+    std::uint32_t fade = 0;  // samples left of its fade-out, when fading
     bool fading = false;
     bool live = false;
   };
   std::vector<float> samples_;
   std::array<Copy, kSlots> copies_{};
-  std::size_t live_ = 0;        // slots in use (playing or fading)
+  std::size_t live_ = 0;  // slots in use (playing or fading)
   std::uint64_t strikes_ = 0;
 };
 

@@ -3,10 +3,10 @@
 // an H.264/AAC MP4 written by Debian's ffmpeg through a pipe (never a hand-written container).
 #pragma once
 
+#include <sys/types.h>
 #include <array>
 #include <cstdint>
 #include <string>
-#include <sys/types.h>
 #include <utility>
 #include <vector>
 
@@ -68,12 +68,12 @@ class Mp4Writer
 public:
   struct Options
   {
-    int width = 0, height = 0;        // even
+    int width = 0, height = 0;  // even
     std::int64_t frame_period_ns = 0;
-    std::string audio_wav;            // its channels become the AAC stream's
+    std::string audio_wav;  // its channels become the AAC stream's
     int crf = 18;
     std::string ffmpeg = "ffmpeg";
-    std::string log_path;             // ffmpeg's messages (default OUT.ffmpeg.log), removed when done
+    std::string log_path;  // ffmpeg's messages (default OUT.ffmpeg.log), removed when done
   };
   Mp4Writer(const std::string& out_path, const Options& options);
   ~Mp4Writer();

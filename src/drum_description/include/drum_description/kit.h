@@ -33,15 +33,15 @@ struct SynthParams
 
 struct Drum
 {
-  std::string code;                   // tab row code: SD HH CC RC T1 T2
-  std::string name;                   // snare, hihat, ...
-  std::string stick;                  // left | right
-  std::array<double, 3> position{};   // centre of the playing surface in the base frame (m)
-  std::array<double, 3> rpy{};        // orientation of the drum frame; its z axis is the surface normal
-  double radius = 0.0;                // playing-surface radius (m)
-  double shell_depth = 0.0;           // visual depth of the shell below the surface (m)
-  std::array<double, 3> colour{};     // rgb 0..1 of the playing surface
-  double restitution = 0.0;           // how much of the normal speed a stick keeps on rebound
+  std::string code;                  // tab row code: SD HH CC RC T1 T2
+  std::string name;                  // snare, hihat, ...
+  std::string stick;                 // left | right
+  std::array<double, 3> position{};  // centre of the playing surface in the base frame (m)
+  std::array<double, 3> rpy{};       // orientation of the drum frame; its z axis is the surface normal
+  double radius = 0.0;               // playing-surface radius (m)
+  double shell_depth = 0.0;          // visual depth of the shell below the surface (m)
+  std::array<double, 3> colour{};    // rgb 0..1 of the playing surface
+  double restitution = 0.0;          // how much of the normal speed a stick keeps on rebound
   SynthParams synth;
 };
 

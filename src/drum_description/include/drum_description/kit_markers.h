@@ -19,16 +19,16 @@ struct MarkerSpec
     Cylinder,
     Text
   };
-  std::string ns;                          // marker namespace: "drums", "labels" or "hits"
-  int id = 0;                              // index of the drum in the kit
-  std::string drum;                        // the drum's code
+  std::string ns;    // marker namespace: "drums", "labels" or "hits"
+  int id = 0;        // index of the drum in the kit
+  std::string drum;  // the drum's code
   Shape shape = Shape::Cylinder;
-  std::array<double, 3> position{};        // the marker's centre in the kit's frame (m)
-  std::array<double, 4> orientation{0, 0, 0, 1};  // quaternion x, y, z, w: the cylinder's axis along the drum's z
-  std::array<double, 3> scale{};           // cylinder: diameter, diameter, height; text: z = text height
-  std::array<double, 4> rgba{};            // 0..1
-  std::string text;                        // Text only
-  double lifetime_s = 0.0;                 // 0: until replaced
+  std::array<double, 3> position{};                 // the marker's centre in the kit's frame (m)
+  std::array<double, 4> orientation{ 0, 0, 0, 1 };  // quaternion x, y, z, w: the cylinder's axis along the drum's z
+  std::array<double, 3> scale{};                    // cylinder: diameter, diameter, height; text: z = text height
+  std::array<double, 4> rgba{};                     // 0..1
+  std::string text;                                 // Text only
+  double lifetime_s = 0.0;                          // 0: until replaced
 };
 
 // Height drawn for a drum whose shell_depth is smaller (cymbals): a thin disc, still visible edge-on.

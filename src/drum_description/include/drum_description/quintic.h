@@ -58,8 +58,8 @@ public:
   {
     checkDuration(T);
     const double T2 = T * T, T3 = T2 * T;
-    return QuinticSegment(T, { p0, v0, (3.0 * (p1 - p0) - (2.0 * v0 + v1) * T) / T2,
-                               (2.0 * (p0 - p1) + (v0 + v1) * T) / T3, 0.0, 0.0 });
+    return QuinticSegment(
+        T, { p0, v0, (3.0 * (p1 - p0) - (2.0 * v0 + v1) * T) / T2, (2.0 * (p0 - p1) + (v0 + v1) * T) / T3, 0.0, 0.0 });
   }
 
   // The straight line from p0 at t = 0 to p1 at t = T (T > 0).
@@ -71,10 +71,7 @@ public:
 
   double duration() const { return T_; }
 
-  double position(double t) const
-  {
-    return c_[0] + t * (c_[1] + t * (c_[2] + t * (c_[3] + t * (c_[4] + t * c_[5]))));
-  }
+  double position(double t) const { return c_[0] + t * (c_[1] + t * (c_[2] + t * (c_[3] + t * (c_[4] + t * c_[5])))); }
   double velocity(double t) const
   {
     return c_[1] + t * (2.0 * c_[2] + t * (3.0 * c_[3] + t * (4.0 * c_[4] + t * 5.0 * c_[5])));
@@ -239,7 +236,9 @@ inline QuinticSegment::Extremes QuinticSegment::extremes() const
     e.min_position = std::min(e.min_position, p);
     e.max_position = std::max(e.max_position, p);
   };
-  const auto atVelocity = [&](double t) { e.max_abs_velocity = std::max(e.max_abs_velocity, std::abs(evalPoly(v, t))); };
+  const auto atVelocity = [&](double t) {
+    e.max_abs_velocity = std::max(e.max_abs_velocity, std::abs(evalPoly(v, t)));
+  };
   const auto atAcceleration = [&](double t) {
     e.max_abs_acceleration = std::max(e.max_abs_acceleration, std::abs(evalPoly(a, t)));
   };

@@ -4,80 +4,84 @@ Every field of FeatureConfig, ModelConfig and TrainConfig has a unique name, so 
 (`lstm_hidden` -> `--lstm-hidden`). A YAML file may be flat or nested (`features:`, `model:`); values given on
 the command line override it, and it overrides the defaults.
 """
+
 from __future__ import annotations
 
 import argparse
 import dataclasses
 import json
 import typing
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Type, TypeVar
+from typing import Any, TypeVar
 
 from .io.bagreader import ARM_JOINTS
 
-DRUM_CODES: Tuple[str, ...] = ("SD", "HH", "CC", "RC", "T1", "T2")
-MODALITIES: Tuple[str, ...] = ("image", "audio", "joints", "tactile")
+DRUM_CODES: tuple[str, ...] = ("SD", "HH", "CC", "RC", "T1", "T2")
+MODALITIES: tuple[str, ...] = ("image", "audio", "joints", "tactile")
 
 
 @dataclass
 class FeatureConfig:
     """How a bag becomes per-frame arrays (changing any of these makes a new cache entry)."""
-    image_size: int = 64                # frames are resized to image_size x image_size
-    n_mels: int = 64                    # log-mel bands per audio column
-    columns_per_frame: int = 4          # log-mel columns per camera frame
-    n_fft: int = 1024                   # FFT window of a log-mel column, samples
-    f_min: float = 30.0                 # mel band, Hz
+
+    image_size: int = 64  # frames are resized to image_size x image_size
+    n_mels: int = 64  # log-mel bands per audio column
+    columns_per_frame: int = 4  # log-mel columns per camera frame
+    n_fft: int = 1024  # FFT window of a log-mel column, samples
+    f_min: float = 30.0  # mel band, Hz
     f_max: float = 16000.0
-    drums: Tuple[str, ...] = DRUM_CODES  # order of the per-drum tactile columns
-    joints: Tuple[str, ...] = ARM_JOINTS  # order of the joint-angle columns
-    frame_rate: float = 50.0            # frames per second when there is no camera (audio-only inference)
-    require_trial_done: bool = True     # a bag without /drum_sim/trial_done is an incomplete recording
+    drums: tuple[str, ...] = DRUM_CODES  # order of the per-drum tactile columns
+    joints: tuple[str, ...] = ARM_JOINTS  # order of the joint-angle columns
+    frame_rate: float = 50.0  # frames per second when there is no camera (audio-only inference)
+    require_trial_done: bool = True  # a bag without /drum_sim/trial_done is an incomplete recording
 
 
 @dataclass
 class ModelConfig:
     """The integration network (see nets.autoencoder.MultimodalAutoencoder)."""
-    image_channels: Tuple[int, ...] = (16, 32, 64, 64)  # one stride-2 conv per entry
+
+    image_channels: tuple[int, ...] = (16, 32, 64, 64)  # one stride-2 conv per entry
     image_features: int = 64
-    audio_channels: Tuple[int, ...] = (16, 32, 32)      # one stride-2 (mel axis) conv per entry
+    audio_channels: tuple[int, ...] = (16, 32, 32)  # one stride-2 (mel axis) conv per entry
     audio_features: int = 32
-    fusion_hidden: int = 128            # the contractive (sigmoid) layer around the LSTM
+    fusion_hidden: int = 128  # the contractive (sigmoid) layer around the LSTM
     lstm_hidden: int = 128
     lstm_layers: int = 1
-    bidirectional: bool = False         # the paper's future work: motion must start before the sound
-    tactile: bool = False               # per-frame contacts and impact speeds as a fourth modality
-    dropout_site: str = "input"         # where a dropped modality is zeroed: "input" (the paper) or "features"
+    bidirectional: bool = False  # the paper's future work: motion must start before the sound
+    tactile: bool = False  # per-frame contacts and impact speeds as a fourth modality
+    dropout_site: str = "input"  # where a dropped modality is zeroed: "input" (the paper) or "features"
 
 
 @dataclass
 class TrainConfig:
-    bags: List[str] = field(default_factory=list)   # bag files or folders searched for *.bag
+    bags: list[str] = field(default_factory=list)  # bag files or folders searched for *.bag
     cache_dir: str = "results/cache/trials"
     out_dir: str = "results/train/default"
-    val_fraction: float = 0.15          # of the tabs (titles), not of the trials
+    val_fraction: float = 0.15  # of the tabs (titles), not of the trials
     test_fraction: float = 0.15
     split_seed: int = 0
-    val_tabs: List[str] = field(default_factory=list)    # titles forced into the validation split
-    test_tabs: List[str] = field(default_factory=list)   # titles forced into the test split
-    window: int = 32                    # frames per training sequence
-    stride: int = 16                    # frames between the starts of consecutive windows
+    val_tabs: list[str] = field(default_factory=list)  # titles forced into the validation split
+    test_tabs: list[str] = field(default_factory=list)  # titles forced into the test split
+    window: int = 32  # frames per training sequence
+    stride: int = 16  # frames between the starts of consecutive windows
     batch_size: int = 16
     epochs: int = 20
     lr: float = 1e-3
     weight_decay: float = 0.0
-    grad_clip: float = 1.0              # max gradient norm (0: off); LSTMs like it
-    modality_dropout: float = 0.5       # share of sequences trained with a random proper subset of modalities
-    tactile_scale: str = "max"          # tactile normalisation: "max" (contacts 1, speeds by the largest) or "rms"
-                                        # (each column by its RMS, so that sparse contacts weigh in the loss)
+    grad_clip: float = 1.0  # max gradient norm (0: off); LSTMs like it
+    modality_dropout: float = 0.5  # share of sequences trained with a random proper subset of modalities
+    tactile_scale: str = "max"  # tactile normalisation: "max" (contacts 1, speeds by the largest) or "rms"
+    # (each column by its RMS, so that sparse contacts weigh in the loss)
     contractive_weight: float = 0.01
     seed: int = 0
-    device: str = "auto"                # auto | cpu | cuda | cuda:N
-    threads: int = 0                    # torch CPU threads per process; 0: all cores / processes per node
-    jobs: int = 1                       # processes reading bags into the cache
-    max_steps_per_epoch: int = 0        # 0: whole epochs; else a cap (smoke tests)
+    device: str = "auto"  # auto | cpu | cuda | cuda:N
+    threads: int = 0  # torch CPU threads per process; 0: all cores / processes per node
+    jobs: int = 1  # processes reading bags into the cache
+    max_steps_per_epoch: int = 0  # 0: whole epochs; else a cap (smoke tests)
     progress: bool = True
-    resume: str = ""                    # "", "auto" (out_dir/checkpoint_last.pt if any) or a checkpoint path
+    resume: str = ""  # "", "auto" (out_dir/checkpoint_last.pt if any) or a checkpoint path
     features: FeatureConfig = field(default_factory=FeatureConfig)
     model: ModelConfig = field(default_factory=ModelConfig)
 
@@ -90,9 +94,9 @@ class ConfigError(ValueError):
     pass
 
 
-def _leaf_fields(cls: Type[Any]) -> Dict[str, Tuple[Optional[str], Any]]:
+def _leaf_fields(cls: type[Any]) -> dict[str, tuple[str | None, Any]]:
     """name -> (section or None, type) for every non-section field of TrainConfig and its sections."""
-    out: Dict[str, Tuple[Optional[str], Any]] = {}
+    out: dict[str, tuple[str | None, Any]] = {}
     for section, c in [(None, TrainConfig)] + list(SECTIONS.items()):
         hints = typing.get_type_hints(c)
         for f in dataclasses.fields(c):
@@ -127,9 +131,9 @@ def _coerce(name: str, kind: Any, value: Any) -> Any:
         raise ConfigError(f"{name}: expected {kind.__name__}, got {value!r}") from None
 
 
-def flatten(values: Dict[str, Any], where: str = "config") -> Dict[str, Any]:
+def flatten(values: dict[str, Any], where: str = "config") -> dict[str, Any]:
     """A nested or flat mapping (as in YAML) to flat field names, checking that every key is known."""
-    flat: Dict[str, Any] = {}
+    flat: dict[str, Any] = {}
     for key, value in values.items():
         key = str(key).replace("-", "_")
         if key in SECTIONS:
@@ -147,7 +151,7 @@ def flatten(values: Dict[str, Any], where: str = "config") -> Dict[str, Any]:
     return flat
 
 
-def build_config(flat: Dict[str, Any], base: Optional[TrainConfig] = None) -> TrainConfig:
+def build_config(flat: dict[str, Any], base: TrainConfig | None = None) -> TrainConfig:
     """TrainConfig from base (default: the defaults) with the given flat fields replaced."""
     cfg = dataclasses.replace(base) if base is not None else TrainConfig()
     cfg.features = dataclasses.replace(cfg.features)
@@ -169,11 +173,15 @@ def validate(cfg: TrainConfig) -> None:
     if not (0 <= cfg.val_fraction < 1 and 0 <= cfg.test_fraction < 1 and cfg.val_fraction + cfg.test_fraction < 1):
         problems.append("val_fraction + test_fraction must leave tabs for training")
     if cfg.features.image_size % (2 ** len(cfg.model.image_channels)):
-        problems.append(f"image_size {cfg.features.image_size} is not divisible by 2^{len(cfg.model.image_channels)} "
-                        "(one halving per image_channels entry)")
+        problems.append(
+            f"image_size {cfg.features.image_size} is not divisible by 2^{len(cfg.model.image_channels)} "
+            "(one halving per image_channels entry)"
+        )
     if cfg.features.n_mels % (2 ** len(cfg.model.audio_channels)):
-        problems.append(f"n_mels {cfg.features.n_mels} is not divisible by 2^{len(cfg.model.audio_channels)} "
-                        "(one halving per audio_channels entry)")
+        problems.append(
+            f"n_mels {cfg.features.n_mels} is not divisible by 2^{len(cfg.model.audio_channels)} "
+            "(one halving per audio_channels entry)"
+        )
     if cfg.tactile_scale not in ("max", "rms"):
         problems.append(f"tactile_scale {cfg.tactile_scale!r} is not max or rms")
     if cfg.model.dropout_site not in ("input", "features"):
@@ -187,7 +195,7 @@ def to_dict(obj: Any) -> Any:
     return json.loads(json.dumps(dataclasses.asdict(obj)))
 
 
-def from_dict(cls: Type[C], values: Dict[str, Any]) -> C:
+def from_dict(cls: type[C], values: dict[str, Any]) -> C:
     """A FeatureConfig, ModelConfig or TrainConfig from to_dict's output."""
     if cls is TrainConfig:
         return build_config(flatten(values))  # type: ignore[return-value]
@@ -199,7 +207,7 @@ def from_dict(cls: Type[C], values: Dict[str, Any]) -> C:
     return cls(**{k: _coerce(k, hints[k], v) for k, v in values.items()})
 
 
-def load_yaml(path: Path) -> Dict[str, Any]:
+def load_yaml(path: Path) -> dict[str, Any]:
     import yaml
 
     try:
@@ -218,9 +226,12 @@ def add_config_arguments(parser: argparse.ArgumentParser, only: Sequence[str] = 
     """
     parser.add_argument("--config", type=Path, help="YAML file of config fields (flat or nested by section)")
     defaults = TrainConfig()
-    titles = {None: "training", "features": "features (how bags become frames; part of the cache key)",
-              "model": "model"}
-    groups: Dict[Optional[str], argparse._ArgumentGroup] = {}
+    titles = {
+        None: "training",
+        "features": "features (how bags become frames; part of the cache key)",
+        "model": "model",
+    }
+    groups: dict[str | None, argparse._ArgumentGroup] = {}
     for name, (section, kind) in LEAF_FIELDS.items():
         if only and name not in only and section not in only:
             continue
@@ -234,14 +245,20 @@ def add_config_arguments(parser: argparse.ArgumentParser, only: Sequence[str] = 
         if kind is bool:
             group.add_argument(flag, action=argparse.BooleanOptionalAction, default=argparse.SUPPRESS, help=help_text)
         elif origin in (list, tuple):
-            group.add_argument(flag, nargs="*", type=typing.get_args(kind)[0], default=argparse.SUPPRESS,
-                               metavar=name.upper(), help=help_text)
+            group.add_argument(
+                flag,
+                nargs="*",
+                type=typing.get_args(kind)[0],
+                default=argparse.SUPPRESS,
+                metavar=name.upper(),
+                help=help_text,
+            )
         else:
             group.add_argument(flag, type=kind, default=argparse.SUPPRESS, metavar=name.upper(), help=help_text)
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
     """Defaults, then the --config YAML, then the flags given."""
-    flat: Dict[str, Any] = load_yaml(args.config) if getattr(args, "config", None) else {}
+    flat: dict[str, Any] = load_yaml(args.config) if getattr(args, "config", None) else {}
     flat.update({k: v for k, v in vars(args).items() if k in LEAF_FIELDS})
     return build_config(flat)

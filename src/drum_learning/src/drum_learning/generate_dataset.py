@@ -1,6 +1,7 @@
 """Generate a dataset of recorded drumming trials with parallel workers.
 
-    scripts/generate_dataset.sh --out DIR --trials N -j J [--seed S] [--tabs GLOB] [--schemes paper,groove,human] [--shard K/N]
+    scripts/generate_dataset.sh --out DIR --trials N -j J [--seed S] [--tabs GLOB] [--schemes paper,groove,human] \\
+        [--shard K/N]
     scripts/generate_dataset.sh --merge DIR [DIR ...] --out DIR
 
 Trial i is fully determined by (seed, i, the tab list): it is either a tab of --tabs (in turn) or a tab
@@ -8,11 +9,12 @@ generated from the trial's seed, in the original paper's scheme (each stick stri
 its drums for 3 s), as a random groove (0.35-0.7 s) or at human tempi (`human`: 0.125-0.5 s), the generated
 kinds chosen with --schemes (default paper,groove). Each of the J workers runs its own ROS master and ONE long-lived
 set of nodes, trial after trial. A trial's bag is written as `trials/NAME.bag.partial`, checked against
-quality bars (check_bag, docs/contract.md), and renamed to `trials/NAME.bag` with its record `trials/NAME.json` only when it
-passes. A rerun skips trials that have both and redoes the others; a worker killed mid-trial is restarted
+quality bars (check_bag, docs/contract.md), and renamed to `trials/NAME.bag` with its record `trials/NAME.json`
+only when it passes. A rerun skips trials that have both and redoes the others; a worker killed mid-trial is restarted
 and its trial redone. `--shard K/N` keeps the trials i with i % N == K-1, so job arrays split one dataset
 into disjoint parts; `--merge` joins their manifests.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -25,26 +27,39 @@ import os
 import queue
 import sys
 import time
-from dataclasses import asdict, dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence, Tuple
 
 from tqdm import tqdm
 
 from drum_learning.ros.rosworker import parse_overrides
 
-MANIFEST_FIELDS = ["index", "name", "kind", "source", "seed", "duration_s", "beats", "hits", "f1_2ms",
-                   "mean_abs_error_ms", "ok", "bag", "problems"]
+MANIFEST_FIELDS = [
+    "index",
+    "name",
+    "kind",
+    "source",
+    "seed",
+    "duration_s",
+    "beats",
+    "hits",
+    "f1_2ms",
+    "mean_abs_error_ms",
+    "ok",
+    "bag",
+    "problems",
+]
 KINDS = ("tab", "paper", "groove", "human")
-DEFAULT_SCHEMES = ("paper", "groove")   # generated kinds without --schemes (data.random_tabs.SCHEMES has them all)
+DEFAULT_SCHEMES = ("paper", "groove")  # generated kinds without --schemes (data.random_tabs.SCHEMES has them all)
 
 
 @dataclass(frozen=True)
 class TrialSpec:
     index: int
     name: str
-    kind: str           # tab | paper | groove | human
-    source: str         # the tab file, or the generator and its seed
+    kind: str  # tab | paper | groove | human
+    source: str  # the tab file, or the generator and its seed
     seed: int
 
 
@@ -52,8 +67,9 @@ def trial_seed(seed: int, index: int) -> int:
     return int.from_bytes(hashlib.sha256(f"{seed}:{index}".encode()).digest()[:4], "little") & 0x7FFFFFFF
 
 
-def plan_trials(count: int, seed: int, tabs: Sequence[Path],
-                schemes: Sequence[str] = DEFAULT_SCHEMES) -> List[TrialSpec]:
+def plan_trials(
+    count: int, seed: int, tabs: Sequence[Path], schemes: Sequence[str] = DEFAULT_SCHEMES
+) -> list[TrialSpec]:
     """Given tabs and each generated scheme in turn (only generated ones without --tabs)."""
     kinds = (("tab",) if tabs else ()) + tuple(schemes)
     specs = []
@@ -67,7 +83,7 @@ def plan_trials(count: int, seed: int, tabs: Sequence[Path],
     return specs
 
 
-MAX_RESTARTS = 3   # a worker process started again this often after it died, then its trials are given up
+MAX_RESTARTS = 3  # a worker process started again this often after it died, then its trials are given up
 REDRAWS = 20  # a generated tab the planner refuses is drawn again, from the next seed of the same trial
 
 
@@ -75,11 +91,13 @@ def tab_text(spec: TrialSpec, attempt: int) -> str:
     if spec.kind == "tab":
         return Path(spec.source).read_text()
     from drum_learning.data.random_tabs import random_tab  # the generator of drum_motion, see random_tabs
+
     return random_tab(spec.kind, trial_seed(spec.seed, attempt) if attempt else spec.seed)
 
 
 def play(worker, spec: TrialSpec, partial: Path):
     from drum_learning.ros.rosworker import TabRejected
+
     for attempt in range(REDRAWS if spec.kind != "tab" else 1):
         try:
             return worker.play(tab_text(spec, attempt), spec.source, partial)
@@ -90,7 +108,8 @@ def play(worker, spec: TrialSpec, partial: Path):
 
 # ---------------------------------------------------------------------- one worker process
 
-def record_path(out: Path, spec: TrialSpec) -> Tuple[Path, Path]:
+
+def record_path(out: Path, spec: TrialSpec) -> tuple[Path, Path]:
     return out / "trials" / f"{spec.name}.bag", out / "trials" / f"{spec.name}.json"
 
 
@@ -99,20 +118,33 @@ def is_complete(out: Path, spec: TrialSpec) -> bool:
     return bag.is_file() and record.is_file()
 
 
-def run_trial(worker, out: Path, spec: TrialSpec) -> Dict:
+def run_trial(worker, out: Path, spec: TrialSpec) -> dict:
     from drum_learning import check_bag
     from drum_learning.io.bagreader import BagError, read_bag
+
     bag, record = record_path(out, spec)
     partial = bag.with_name(bag.name + ".partial")
     partial.unlink(missing_ok=True)
     outcome = play(worker, spec, partial)
-    row = dict(index=spec.index, name=spec.name, kind=spec.kind, source=spec.source, seed=spec.seed,
-               duration_s=(outcome.end_ns - outcome.start_ns) / 1e9, bag=str(bag.relative_to(out)))
+    row = dict(
+        index=spec.index,
+        name=spec.name,
+        kind=spec.kind,
+        source=spec.source,
+        seed=spec.seed,
+        duration_s=(outcome.end_ns - outcome.start_ns) / 1e9,
+        bag=str(bag.relative_to(out)),
+    )
     try:
         report = check_bag.check(read_bag(partial), sync_tolerance=check_bag.SYNC_TOLERANCE)
-        row.update(beats=report.overall.beats, hits=report.overall.hits, f1_2ms=report.overall.f1_2ms,
-                   mean_abs_error_ms=report.overall.mean_abs_error_ms, ok=report.ok,
-                   problems="; ".join(report.failures))
+        row.update(
+            beats=report.overall.beats,
+            hits=report.overall.hits,
+            f1_2ms=report.overall.f1_2ms,
+            mean_abs_error_ms=report.overall.mean_abs_error_ms,
+            ok=report.ok,
+            problems="; ".join(report.failures),
+        )
     except BagError as err:
         row.update(beats=0, hits=0, f1_2ms=0.0, mean_abs_error_ms=0.0, ok=False, problems=str(err))
     if row["ok"]:
@@ -127,13 +159,15 @@ def run_trial(worker, out: Path, spec: TrialSpec) -> Dict:
     return row
 
 
-def worker_main(worker_id: int, specs: List[TrialSpec], out: str, overrides: Dict, seed: int,
-                results: "mp.Queue") -> None:
+def worker_main(
+    worker_id: int, specs: list[TrialSpec], out: str, overrides: dict, seed: int, results: mp.Queue
+) -> None:
     """Plays its trials in order on one long-lived DrumWorker. The synth's noise seed is the dataset's: each
     trial's audio starts afresh, so a trial is the same on whichever worker it runs. When a node dies the
     process exits (rospy cannot move to a new master): the parent starts it again, and it goes on with the
     trials that are not complete."""
     from drum_learning.ros.rosworker import DrumWorker, TabRejected, WorkerError
+
     out_dir = Path(out)
     worker = DrumWorker(out_dir / "logs" / f"worker{worker_id}", overrides, seed=seed)
     try:
@@ -156,7 +190,8 @@ def worker_main(worker_id: int, specs: List[TrialSpec], out: str, overrides: Dic
 
 # ---------------------------------------------------------------------- the parent
 
-def write_manifest(out: Path, specs: Sequence[TrialSpec], name: str) -> Tuple[Path, int]:
+
+def write_manifest(out: Path, specs: Sequence[TrialSpec], name: str) -> tuple[Path, int]:
     rows = []
     for spec in specs:
         _, record = record_path(out, spec)
@@ -172,17 +207,20 @@ def write_manifest(out: Path, specs: Sequence[TrialSpec], name: str) -> Tuple[Pa
     return path, len(rows)
 
 
-def generate(out: Path, specs: List[TrialSpec], jobs: int, overrides: Dict, seed: int) -> Tuple[int, List[str]]:
+def generate(out: Path, specs: list[TrialSpec], jobs: int, overrides: dict, seed: int) -> tuple[int, list[str]]:
     """Runs the trials on `jobs` workers (round-robin, in index order); restarts a worker that dies."""
     ctx = mp.get_context("spawn")
-    results: "mp.Queue" = ctx.Queue()
+    results: mp.Queue = ctx.Queue()
     assigned = {w: specs[w::jobs] for w in range(jobs)}
-    procs = {w: ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, seed, results), daemon=True)
-             for w in range(jobs) if assigned[w]}
+    procs = {
+        w: ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, seed, results), daemon=True)
+        for w in range(jobs)
+        if assigned[w]
+    }
     for p in procs.values():
         p.start()
     done = sum(is_complete(out, s) for s in specs)
-    errors: List[str] = []
+    errors: list[str] = []
     running = set(procs)
     restarts = {w: 0 for w in procs}
     with tqdm(total=len(specs), initial=done, unit="trial", desc="trials", dynamic_ncols=True) as bar:
@@ -199,8 +237,9 @@ def generate(out: Path, specs: List[TrialSpec], jobs: int, overrides: Dict, seed
                         continue
                     restarts[w] += 1
                     bar.write(f"worker {w} died (exit code {procs[w].exitcode}); restarting it")
-                    procs[w] = ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, seed, results),
-                                           daemon=True)
+                    procs[w] = ctx.Process(
+                        target=worker_main, args=(w, assigned[w], str(out), overrides, seed, results), daemon=True
+                    )
                     procs[w].start()
                 continue
             if kind == "row":
@@ -220,7 +259,7 @@ def generate(out: Path, specs: List[TrialSpec], jobs: int, overrides: Dict, seed
 
 
 def merge(dirs: Sequence[Path], out: Path) -> Path:
-    rows: Dict[int, Dict] = {}
+    rows: dict[int, dict] = {}
     for d in dirs:
         for manifest in sorted(d.glob("manifest*.csv")):
             with open(manifest) as f:
@@ -236,8 +275,9 @@ def merge(dirs: Sequence[Path], out: Path) -> Path:
     return path
 
 
-def parse_schemes(text: str) -> Tuple[str, ...]:
+def parse_schemes(text: str) -> tuple[str, ...]:
     from drum_learning.data.random_tabs import SCHEMES
+
     schemes = tuple(t for t in text.split(",") if t)
     unknown = [t for t in schemes if t not in SCHEMES]
     if not schemes or unknown:
@@ -245,31 +285,43 @@ def parse_schemes(text: str) -> Tuple[str, ...]:
     return schemes
 
 
-def parse_shard(text: str) -> Tuple[int, int]:
+def parse_shard(text: str) -> tuple[int, int]:
     try:
         k, n = (int(v) for v in text.split("/"))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--shard must look like K/N, got '{text}'")
+        raise argparse.ArgumentTypeError(f"--shard must look like K/N, got '{text}'") from None
     if not 1 <= k <= n:
         raise argparse.ArgumentTypeError(f"--shard {text}: K must lie in 1..N")
     return k, n
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0] + ".",
-                                     epilog=__doc__.split("\n\n", 2)[2],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0] + ".",
+        epilog=__doc__.split("\n\n", 2)[2],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--out", type=Path, required=True, help="dataset folder (created; resumed if it exists)")
     parser.add_argument("--trials", type=int, help="number of trials in the whole dataset")
     parser.add_argument("-j", "--jobs", type=int, default=1, help="parallel workers (default 1)")
     parser.add_argument("--seed", type=int, default=0, help="dataset seed (default 0)")
     parser.add_argument("--tabs", help="glob of tab files to play besides generated ones, e.g. 'tabs/*.tab'")
-    parser.add_argument("--schemes", type=parse_schemes, default=DEFAULT_SCHEMES, metavar="A,B",
-                        help="generated kinds in turn: paper (each stick every 0.4-0.9 s, the paper's), groove "
-                             "(0.35-0.7 s), human (0.125-0.5 s, human tempi); default paper,groove")
+    parser.add_argument(
+        "--schemes",
+        type=parse_schemes,
+        default=DEFAULT_SCHEMES,
+        metavar="A,B",
+        help="generated kinds in turn: paper (each stick every 0.4-0.9 s, the paper's), groove "
+        "(0.35-0.7 s), human (0.125-0.5 s, human tempi); default paper,groove",
+    )
     parser.add_argument("--shard", type=parse_shard, default=(1, 1), metavar="K/N", help="the K-th of N parts")
-    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                        help="a parameter override, e.g. drum_sim/camera/width=120 (repeatable)")
+    parser.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a parameter override, e.g. drum_sim/camera/width=120 (repeatable)",
+    )
     parser.add_argument("--merge", type=Path, nargs="+", metavar="DIR", help="merge the manifests of these folders")
     args = parser.parse_args(argv)
     if args.merge:
@@ -286,8 +338,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     started = time.monotonic()
     complete, errors = generate(args.out, specs, args.jobs, parse_overrides(args.param), args.seed)
     manifest, rows = write_manifest(args.out, specs, "manifest.csv" if n == 1 else f"manifest-{k}-of-{n}.csv")
-    print(f"{complete} of {len(specs)} trials complete in {time.monotonic() - started:.1f} s; manifest {manifest} "
-          f"({rows} rows)")
+    print(
+        f"{complete} of {len(specs)} trials complete in {time.monotonic() - started:.1f} s; manifest {manifest} "
+        f"({rows} rows)"
+    )
     for e in errors:
         print(f"  {e}", file=sys.stderr)
     return 0 if complete == len(specs) else 1

@@ -11,6 +11,7 @@ Prints the joint acceleration limits the planner used, a table per drum and mark
 the fastest rate per stick and mark; exits 1 when a trial at a published limit is refused or misses the bar
 (bench/strokes runs it).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -18,9 +19,9 @@ import json
 import re
 import subprocess
 import tempfile
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence
 
 from drum_learning import check_bag
 from drum_learning.data.random_tabs import generator, stroke_limits
@@ -31,6 +32,7 @@ from drum_learning.ros.rosworker import DrumWorker, TabRejected, WorkerError
 @dataclass
 class TrialFigures:
     """One tab played in the simulator, against the timing bars of check_bag."""
+
     beats: int
     hits: int
     missing: int
@@ -41,8 +43,12 @@ class TrialFigures:
     @property
     def one_hit_per_beat_within_2ms(self) -> bool:
         """Every beat struck once, on its drum by its stick (check_bag matches drum/stick labels), within 2 ms."""
-        return (self.hits == self.beats and not self.missing and not self.extra
-                and self.max_abs_error_ms <= check_bag.TIMING_BAR_S * 1e3)
+        return (
+            self.hits == self.beats
+            and not self.missing
+            and not self.extra
+            and self.max_abs_error_ms <= check_bag.TIMING_BAR_S * 1e3
+        )
 
 
 def play_and_check(worker: DrumWorker, tab_text: str, source: str, bag: Path) -> check_bag.BagReport:
@@ -53,22 +59,28 @@ def play_and_check(worker: DrumWorker, tab_text: str, source: str, bag: Path) ->
 
 def figures_of(report: check_bag.BagReport) -> TrialFigures:
     o = report.overall
-    return TrialFigures(beats=o.beats, hits=o.hits, missing=o.missing, extra=o.extra,
-                        max_abs_error_ms=o.max_abs_error_ms, mean_abs_error_ms=o.mean_abs_error_ms)
+    return TrialFigures(
+        beats=o.beats,
+        hits=o.hits,
+        missing=o.missing,
+        extra=o.extra,
+        max_abs_error_ms=o.max_abs_error_ms,
+        mean_abs_error_ms=o.mean_abs_error_ms,
+    )
 
 
-FASTER = 0.97   # the binding joint: what the planner names refusing the tab this much faster
+FASTER = 0.97  # the binding joint: what the planner names refusing the tab this much faster
 
 
 @dataclass
 class StrokeTrial:
     stick: str
-    drum: str                         # one drum, or "A-B" for normal strokes alternating between two
+    drum: str  # one drum, or "A-B" for normal strokes alternating between two
     mark: str
     interval_s: float
-    figures: Optional[TrialFigures]   # None: not played
-    problem: str = ""                 # why it failed: the planner's refusal or the bars missed
-    binds: str = ""                   # the joint (and what of it) that refuses the tab 3% faster
+    figures: TrialFigures | None  # None: not played
+    problem: str = ""  # why it failed: the planner's refusal or the bars missed
+    binds: str = ""  # the joint (and what of it) that refuses the tab 3% faster
 
     @property
     def ok(self) -> bool:
@@ -92,8 +104,9 @@ def binding_joint(drums: Sequence[str], mark: str, interval_s: float, count: int
     return f"{found.group(2)} {what}"
 
 
-def play_strokes(worker: DrumWorker, stick: str, drums: Sequence[str], mark: str, interval_s: float, count: int,
-                 work: Path) -> StrokeTrial:
+def play_strokes(
+    worker: DrumWorker, stick: str, drums: Sequence[str], mark: str, interval_s: float, count: int, work: Path
+) -> StrokeTrial:
     drum = "-".join(drums)
     source = f"strokes_{drum}_{mark}"
     bag = work / f"{source}.bag.partial"
@@ -105,15 +118,20 @@ def play_strokes(worker: DrumWorker, stick: str, drums: Sequence[str], mark: str
     except BagError as e:
         return StrokeTrial(stick, drum, mark, interval_s, None, f"{bag}: unreadable recording: {e}", binds)
     finally:
-        bag.unlink(missing_ok=True)   # an 8-stroke trial with camera images is tens of MB
+        bag.unlink(missing_ok=True)  # an 8-stroke trial with camera images is tens of MB
     figures = figures_of(report)
-    problem = "" if figures.one_hit_per_beat_within_2ms else (
-        f"{figures.hits} hits for {figures.beats} beats ({figures.missing} missing, {figures.extra} extra), "
-        f"worst {figures.max_abs_error_ms:.3f} ms")
+    problem = (
+        ""
+        if figures.one_hit_per_beat_within_2ms
+        else (
+            f"{figures.hits} hits for {figures.beats} beats ({figures.missing} missing, {figures.extra} extra), "
+            f"worst {figures.max_abs_error_ms:.3f} ms"
+        )
+    )
     return StrokeTrial(stick, drum, mark, interval_s, figures, problem, binds)
 
 
-def measure(worker: DrumWorker, count: int, work: Path) -> List[StrokeTrial]:
+def measure(worker: DrumWorker, count: int, work: Path) -> list[StrokeTrial]:
     """Every drum of the kit (its own stick) and mark at the published single-stroke limit, then every drum
     change of the file at its limit (normal strokes)."""
     gen = generator()
@@ -124,8 +142,16 @@ def measure(worker: DrumWorker, count: int, work: Path) -> List[StrokeTrial]:
         for mark in gen.MARKS:
             interval = limits.single_stroke.get(drum, {}).get(mark)
             if interval is None:
-                trials.append(StrokeTrial(stick, drum, mark, float("nan"), None,
-                                          f"{gen.DEFAULT_LIMITS}: no single_stroke limit for {drum} {mark}"))
+                trials.append(
+                    StrokeTrial(
+                        stick,
+                        drum,
+                        mark,
+                        float("nan"),
+                        None,
+                        f"{gen.DEFAULT_LIMITS}: no single_stroke limit for {drum} {mark}",
+                    )
+                )
                 continue
             trials.append(play_strokes(worker, stick, [drum], mark, interval, count, work))
     for pair, interval in sorted(limits.drum_change.items()):
@@ -133,18 +159,22 @@ def measure(worker: DrumWorker, count: int, work: Path) -> List[StrokeTrial]:
     return trials
 
 
-def joint_limits() -> Dict[str, float]:
+def joint_limits() -> dict[str, float]:
     """drum_description's config/joint_limits.yaml: joint -> max_acceleration (rad/s^2), as the planner reads it."""
     import yaml
-    package = Path(subprocess.run(["rospack", "find", "drum_description"], check=True, capture_output=True,
-                                  text=True).stdout.strip())
+
+    package = Path(
+        subprocess.run(
+            ["rospack", "find", "drum_description"], check=True, capture_output=True, text=True
+        ).stdout.strip()
+    )
     data = yaml.safe_load((package / "config" / "joint_limits.yaml").read_text())
     return {joint: float(v["max_acceleration"]) for joint, v in data["joint_limits"].items()}
 
 
-def fastest_per_stick(trials: Sequence[StrokeTrial]) -> Dict[str, Dict[str, StrokeTrial]]:
+def fastest_per_stick(trials: Sequence[StrokeTrial]) -> dict[str, dict[str, StrokeTrial]]:
     """stick -> mark -> the fastest trial that met the bar (and "any": the fastest of every mark)."""
-    best: Dict[str, Dict[str, StrokeTrial]] = {}
+    best: dict[str, dict[str, StrokeTrial]] = {}
     for t in trials:
         if not t.ok or "-" in t.drum:
             continue
@@ -155,50 +185,77 @@ def fastest_per_stick(trials: Sequence[StrokeTrial]) -> Dict[str, Dict[str, Stro
     return best
 
 
-def format_tables(trials: Sequence[StrokeTrial], marks: Sequence[str], limits: Optional[Dict[str, float]] = None) -> str:
+def format_tables(trials: Sequence[StrokeTrial], marks: Sequence[str], limits: dict[str, float] | None = None) -> str:
     rows = []
     if limits:
-        rows += ["joint acceleration limits the planner used (rad/s^2, drum_description config/joint_limits.yaml)",
-                 "  ".join(f"{j} {a:g}" for j, a in limits.items()), ""]
-    rows += [f"{'stick':<6} {'drum':<5} {'mark':<6} {'interval s':>10} {'strokes/s':>9} {'max|e| ms':>9} "
-             f"{'mean|e| ms':>10} {'hits ok':>8}  binds (3% faster)"]
+        rows += [
+            "joint acceleration limits the planner used (rad/s^2, drum_description config/joint_limits.yaml)",
+            "  ".join(f"{j} {a:g}" for j, a in limits.items()),
+            "",
+        ]
+    rows += [
+        f"{'stick':<6} {'drum':<5} {'mark':<6} {'interval s':>10} {'strokes/s':>9} {'max|e| ms':>9} "
+        f"{'mean|e| ms':>10} {'hits ok':>8}  binds (3% faster)"
+    ]
     for t in trials:
         f = t.figures
-        rows.append(f"{t.stick:<6} {t.drum:<5} {t.mark:<6} {t.interval_s:>10.3f} {t.strokes_per_s:>9.2f} "
-                    f"{f.max_abs_error_ms if f else float('nan'):>9.3f} {f.mean_abs_error_ms if f else float('nan'):>10.3f} "
-                    f"{(f'{f.hits}/{f.beats}' if f else '-') + (' ok' if t.ok else ' NO'):>8}  {t.binds}"
-                    + (f"  {t.problem}" if t.problem else ""))
-    rows += ["", "fastest single strokes per stick that met the bar (strokes/s, drum)",
-             f"{'stick':<6} " + " ".join(f"{m:>14}" for m in [*marks, "any"])]
+        rows.append(
+            f"{t.stick:<6} {t.drum:<5} {t.mark:<6} {t.interval_s:>10.3f} {t.strokes_per_s:>9.2f} "
+            f"{f.max_abs_error_ms if f else float('nan'):>9.3f} {f.mean_abs_error_ms if f else float('nan'):>10.3f} "
+            f"{(f'{f.hits}/{f.beats}' if f else '-') + (' ok' if t.ok else ' NO'):>8}  {t.binds}"
+            + (f"  {t.problem}" if t.problem else "")
+        )
+    rows += [
+        "",
+        "fastest single strokes per stick that met the bar (strokes/s, drum)",
+        f"{'stick':<6} " + " ".join(f"{m:>14}" for m in [*marks, "any"]),
+    ]
     for stick, best in sorted(fastest_per_stick(trials).items()):
         cells = [f"{best[m].strokes_per_s:.2f} ({best[m].drum})" if m in best else "-" for m in [*marks, "any"]]
         rows.append(f"{stick:<6} " + " ".join(f"{c:>14}" for c in cells))
     return "\n".join(rows)
 
 
-def to_json(trials: Sequence[StrokeTrial], count: int, limits: Optional[Dict[str, float]] = None) -> Dict:
+def to_json(trials: Sequence[StrokeTrial], count: int, limits: dict[str, float] | None = None) -> dict:
     return {
         "joint_limits": limits or {},
-        "trials": [{**{k: v for k, v in asdict(t).items() if k != "figures"}, "strokes_per_s": t.strokes_per_s,
-                    "ok": t.ok, **(asdict(t.figures) if t.figures else {})} for t in trials],
-        "fastest_per_stick": {stick: {m: {"drum": t.drum, "interval_s": t.interval_s, "strokes_per_s": t.strokes_per_s,
-                                          "binds": t.binds}
-                                      for m, t in best.items()}
-                              for stick, best in fastest_per_stick(trials).items()},
+        "trials": [
+            {
+                **{k: v for k, v in asdict(t).items() if k != "figures"},
+                "strokes_per_s": t.strokes_per_s,
+                "ok": t.ok,
+                **(asdict(t.figures) if t.figures else {}),
+            }
+            for t in trials
+        ],
+        "fastest_per_stick": {
+            stick: {
+                m: {"drum": t.drum, "interval_s": t.interval_s, "strokes_per_s": t.strokes_per_s, "binds": t.binds}
+                for m, t in best.items()
+            }
+            for stick, best in fastest_per_stick(trials).items()
+        },
         "strokes_per_trial": count,
         "note": "each trial: that many strokes of one mark on one drum at the published single-stroke limit, or "
-                "normal strokes alternating between two drums (drum A-B) at the published drum-change limit "
-                "(drum_motion config/stroke_limits.yaml), real planner and simulator; ok: one hit per beat on "
-                "the right drum by the right stick, every one within 2 ms; binds: the joint the planner names "
-                "refusing the same tab 3% faster",
+        "normal strokes alternating between two drums (drum A-B) at the published drum-change limit "
+        "(drum_motion config/stroke_limits.yaml), real planner and simulator; ok: one hit per beat on "
+        "the right drum by the right stick, every one within 2 ms; binds: the joint the planner names "
+        "refusing the same tab 3% faster",
     }
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m drum_learning.stroke_rates", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", type=Path, default=Path("results/bench/strokes.json"),
-                        help="JSON written here (default results/bench/strokes.json)")
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m drum_learning.stroke_rates",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results/bench/strokes.json"),
+        help="JSON written here (default results/bench/strokes.json)",
+    )
     parser.add_argument("--count", type=int, default=8, help="strokes per trial (default 8, as drum_tab limits)")
     parser.add_argument("--work", type=Path, help="worker logs and bags here (default: a temporary folder)")
     args = parser.parse_args(argv)

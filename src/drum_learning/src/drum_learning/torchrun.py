@@ -6,11 +6,11 @@ Python 3.11 no longer lists an IntFlag's zero member (or aliases) when iterating
 `Std.from_str("0")` returns None and every launch with the default `--redirects 0 --tee 0` dies in `to_map`
 ('NoneType' object has no attribute 'get'). Plain torch.distributed.run works when given `--redirects 1 --tee 1`.
 """
+
 from __future__ import annotations
 
 import re
 import sys
-from typing import Dict, Union
 
 from torch.distributed.elastic.multiprocessing import api
 
@@ -18,7 +18,7 @@ _VALUE = re.compile(r"^[0123]$")
 _MAPPING = re.compile(r"^(\d:[0123],)*(\d:[0123])$")
 
 
-def std_from_str(vm: str) -> Union[api.Std, Dict[int, api.Std]]:
+def std_from_str(vm: str) -> api.Std | dict[int, api.Std]:
     """'0'..'3' -> Std; '0:3,1:0' -> {local rank: Std} (torch's semantics, by value instead of by iteration)."""
     if _VALUE.match(vm):
         return api.Std(int(vm))

@@ -11,6 +11,7 @@ Randomness comes from (seed, epoch, rank) only: the model's initialisation from 
 an epoch from seed + epoch (DistributedSampler), the modality dropout of an epoch from a generator seeded with
 (seed, epoch, rank). So `--resume` continues exactly where an uninterrupted run would be.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -24,9 +25,10 @@ import os
 import random
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any
 
 import numpy as np
 import torch
@@ -34,8 +36,7 @@ import torch.distributed as dist
 from torch import nn
 from torch.utils.data import DataLoader, DistributedSampler
 
-from .config import (ConfigError, TrainConfig, add_config_arguments, build_config, flatten, from_dict, load_yaml,
-                     to_dict)
+from .config import ConfigError, TrainConfig, add_config_arguments, build_config, flatten, from_dict, load_yaml, to_dict
 from .data.trials import Normalizer, Split, TrialDataset, load_trials, mean_image, split_by_tab
 from .io.bagreader import BagError
 from .io.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
@@ -53,9 +54,11 @@ class TrainError(Exception):
 
 # ---------------------------------------------------------------- processes and devices
 
+
 @dataclass
 class Processes:
     """This process's place in a (torchrun) data-parallel group; one process without torchrun."""
+
     rank: int
     world_size: int
     local_rank: int
@@ -85,8 +88,13 @@ def pick_device(name: str, local_rank: int = 0) -> torch.device:
 def start_processes(cfg: TrainConfig) -> Processes:
     world = int(os.environ.get("WORLD_SIZE", "1"))
     local_rank = int(os.environ.get("LOCAL_RANK", "0"))
-    procs = Processes(int(os.environ.get("RANK", "0")), world, local_rank,
-                      int(os.environ.get("LOCAL_WORLD_SIZE", "1")), pick_device(cfg.device, local_rank))
+    procs = Processes(
+        int(os.environ.get("RANK", "0")),
+        world,
+        local_rank,
+        int(os.environ.get("LOCAL_WORLD_SIZE", "1")),
+        pick_device(cfg.device, local_rank),
+    )
     if procs.device.type == "cuda":
         torch.cuda.set_device(procs.device)
     if world > 1 and not dist.is_initialized():
@@ -103,22 +111,24 @@ def cpu_threads(cfg: TrainConfig, procs: Processes) -> int:
 
 
 def epoch_seed(seed: int, epoch: int, rank: int) -> int:
-    return (seed * 1_000_003 + epoch * 10_007 + rank) % (2 ** 62)
+    return (seed * 1_000_003 + epoch * 10_007 + rank) % (2**62)
 
 
 # ---------------------------------------------------------------- data
 
+
 @dataclass
 class PreparedData:
     train: TrialDataset
-    val: Optional[TrialDataset]
+    val: TrialDataset | None
     split: Split
     normalizer: Normalizer
-    skipped: List[str]
+    skipped: list[str]
 
 
-def prepare_data(cfg: TrainConfig, procs: Processes, split: Optional[Split] = None,
-                 normalizer: Optional[Normalizer] = None) -> PreparedData:
+def prepare_data(
+    cfg: TrainConfig, procs: Processes, split: Split | None = None, normalizer: Normalizer | None = None
+) -> PreparedData:
     """Trials of the bags (the main process fills the cache first), split by tab, normalised by the training split."""
     if procs.main:
         loaded = load_trials(cfg.bags, cfg.cache_dir, cfg.features, cfg.jobs, cfg.progress)
@@ -129,8 +139,7 @@ def prepare_data(cfg: TrainConfig, procs: Processes, split: Optional[Split] = No
         raise TrainError(f"no usable trial in {cfg.bags} ({len(loaded.skipped)} bag(s) skipped)")
     titles = [t.title for t in loaded.trials]
     if split is None:
-        split = split_by_tab(titles, cfg.val_fraction, cfg.test_fraction, cfg.split_seed, cfg.val_tabs,
-                             cfg.test_tabs)
+        split = split_by_tab(titles, cfg.val_fraction, cfg.test_fraction, cfg.split_seed, cfg.val_tabs, cfg.test_tabs)
     else:
         new = sorted(set(titles) - set(split.train + split.val + split.test))
         if new and procs.main:
@@ -146,14 +155,28 @@ def prepare_data(cfg: TrainConfig, procs: Processes, split: Optional[Split] = No
     val_set = TrialDataset(val_trials, normalizer, cfg.window, cfg.window, cfg.model.tactile) if val_trials else None
     if procs.main:
         n = {k: len(split.select(loaded.trials, k)) for k in ("train", "val", "test")}
-        log.info("trials: %d train, %d val, %d test (tabs: %d/%d/%d); %d training windows of %d frames",
-                 n["train"], n["val"], n["test"], len(split.train), len(split.val), len(split.test),
-                 len(train_set), cfg.window)
-    return PreparedData(train_set, val_set if val_set is not None and len(val_set) else None, split, normalizer,
-                        [str(e) for e in loaded.skipped])
+        log.info(
+            "trials: %d train, %d val, %d test (tabs: %d/%d/%d); %d training windows of %d frames",
+            n["train"],
+            n["val"],
+            n["test"],
+            len(split.train),
+            len(split.val),
+            len(split.test),
+            len(train_set),
+            cfg.window,
+        )
+    return PreparedData(
+        train_set,
+        val_set if val_set is not None and len(val_set) else None,
+        split,
+        normalizer,
+        [str(e) for e in loaded.skipped],
+    )
 
 
 # ---------------------------------------------------------------- model and steps
+
 
 def build_model(cfg: TrainConfig) -> MultimodalAutoencoder:
     return MultimodalAutoencoder(cfg.model, ModalityShapes.from_features(cfg.features), cfg.modality_dropout)
@@ -163,15 +186,15 @@ class Meter:
     """Sums of per-batch values weighted by batch size; means over every process."""
 
     def __init__(self) -> None:
-        self.sums: Dict[str, float] = {}
+        self.sums: dict[str, float] = {}
         self.count = 0
 
-    def add(self, values: Dict[str, float], n: int) -> None:
+    def add(self, values: dict[str, float], n: int) -> None:
         for k, v in values.items():
             self.sums[k] = self.sums.get(k, 0.0) + v * n
         self.count += n
 
-    def means(self, procs: Optional[Processes] = None) -> Dict[str, float]:
+    def means(self, procs: Processes | None = None) -> dict[str, float]:
         keys = sorted(self.sums)
         if procs is not None and procs.world_size > 1:
             t = torch.tensor([self.sums[k] for k in keys] + [float(self.count)], dtype=torch.float64)
@@ -180,12 +203,17 @@ class Meter:
         return {k: self.sums[k] / max(self.count, 1) for k in keys}
 
 
-def to_device(batch: Dict[str, torch.Tensor], device: torch.device) -> Dict[str, torch.Tensor]:
+def to_device(batch: dict[str, torch.Tensor], device: torch.device) -> dict[str, torch.Tensor]:
     return {k: v.to(device, non_blocking=True) for k, v in batch.items()}
 
 
-def batch_losses(model: nn.Module, module: MultimodalAutoencoder, batch: Dict[str, torch.Tensor],
-                 cfg: TrainConfig, generator: Optional[torch.Generator]) -> Tuple[torch.Tensor, Dict[str, float]]:
+def batch_losses(
+    model: nn.Module,
+    module: MultimodalAutoencoder,
+    batch: dict[str, torch.Tensor],
+    cfg: TrainConfig,
+    generator: torch.Generator | None,
+) -> tuple[torch.Tensor, dict[str, float]]:
     """The training loss of a batch (modality dropout drawn from `generator`) and its parts as floats."""
     b = next(iter(batch.values())).shape[0]
     present = module.modality_dropout(b, next(iter(batch.values())).device, generator)
@@ -198,8 +226,9 @@ def batch_losses(model: nn.Module, module: MultimodalAutoencoder, batch: Dict[st
 
 
 @torch.no_grad()
-def evaluate(module: MultimodalAutoencoder, dataset: TrialDataset, cfg: TrainConfig,
-             device: torch.device) -> Dict[str, float]:
+def evaluate(
+    module: MultimodalAutoencoder, dataset: TrialDataset, cfg: TrainConfig, device: torch.device
+) -> dict[str, float]:
     """Losses with every input, and the RMSE (rad) of the joint angles generated from audio alone."""
     was_training = module.training
     module.eval()
@@ -210,8 +239,9 @@ def evaluate(module: MultimodalAutoencoder, dataset: TrialDataset, cfg: TrainCon
         out = module(batch)
         losses = reconstruction_losses(out, batch)
         parts = {m: float(v) for m, v in losses.items()}
-        parts.update(loss=float(total_loss(losses, out.contractive, cfg.contractive_weight)),
-                     contractive=float(out.contractive))
+        parts.update(
+            loss=float(total_loss(losses, out.contractive, cfg.contractive_weight)), contractive=float(out.contractive)
+        )
         from_audio = module({"audio": batch["audio"]}).reconstructions["joints"]
         parts["audio_to_joints_mse_rad2"] = float((((from_audio - batch["joints"]) * joints_std) ** 2).mean())
         meter.add(parts, next(iter(batch.values())).shape[0])
@@ -223,14 +253,15 @@ def evaluate(module: MultimodalAutoencoder, dataset: TrialDataset, cfg: TrainCon
 
 # ---------------------------------------------------------------- outputs
 
+
 def write_atomic(path: Path, content: bytes | str) -> None:
     partial = path.with_name(path.name + ".partial")
     partial.write_bytes(content.encode() if isinstance(content, str) else content)
     os.replace(partial, path)
 
 
-def write_loss_log(out_dir: Path, history: List[Dict[str, Any]]) -> None:
-    columns: List[str] = []
+def write_loss_log(out_dir: Path, history: list[dict[str, Any]]) -> None:
+    columns: list[str] = []
     for row in history:
         columns += [k for k in row if k not in columns]
     text = io.StringIO()
@@ -240,15 +271,16 @@ def write_loss_log(out_dir: Path, history: List[Dict[str, Any]]) -> None:
     write_atomic(out_dir / LOG_CSV, text.getvalue())
 
 
-def plot_loss_curve(out_dir: Path, history: List[Dict[str, Any]], modalities: Sequence[str]) -> None:
+def plot_loss_curve(out_dir: Path, history: list[dict[str, Any]], modalities: Sequence[str]) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.ticker import MaxNLocator
 
     epochs = [r["epoch"] for r in history]
 
-    def series(key: str) -> List[float]:
+    def series(key: str) -> list[float]:
         return [r.get(key, float("nan")) for r in history]
 
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
@@ -277,17 +309,35 @@ def plot_loss_curve(out_dir: Path, history: List[Dict[str, Any]], modalities: Se
     write_atomic(out_dir / CURVE_PNG, buffer.getvalue())
 
 
-def checkpoint_tree(cfg: TrainConfig, prepared: PreparedData, epoch: int, step: int, optimizer: torch.optim.Optimizer,
-                    history: List[Dict[str, Any]], best: float, n_params: int) -> Dict[str, Any]:
-    return {"config": to_dict(cfg), "shapes": dataclasses.asdict(ModalityShapes.from_features(cfg.features)),
-            "normalizer": prepared.normalizer.to_dict(), "split": dataclasses.asdict(prepared.split),
-            "epoch": epoch, "step": step, "optimizer": optimizer.state_dict(), "history": history, "best": best,
-            "parameters": n_params, "torch": torch.__version__}
+def checkpoint_tree(
+    cfg: TrainConfig,
+    prepared: PreparedData,
+    epoch: int,
+    step: int,
+    optimizer: torch.optim.Optimizer,
+    history: list[dict[str, Any]],
+    best: float,
+    n_params: int,
+) -> dict[str, Any]:
+    return {
+        "config": to_dict(cfg),
+        "shapes": dataclasses.asdict(ModalityShapes.from_features(cfg.features)),
+        "normalizer": prepared.normalizer.to_dict(),
+        "split": dataclasses.asdict(prepared.split),
+        "epoch": epoch,
+        "step": step,
+        "optimizer": optimizer.state_dict(),
+        "history": history,
+        "best": best,
+        "parameters": n_params,
+        "torch": torch.__version__,
+    }
 
 
 # ---------------------------------------------------------------- resuming
 
-def resume_path(cfg: TrainConfig) -> Optional[Path]:
+
+def resume_path(cfg: TrainConfig) -> Path | None:
     if not cfg.resume:
         return None
     if cfg.resume == "auto":
@@ -296,7 +346,7 @@ def resume_path(cfg: TrainConfig) -> Optional[Path]:
     return Path(cfg.resume)
 
 
-def resolve_config(flat: Dict[str, Any]) -> TrainConfig:
+def resolve_config(flat: dict[str, Any]) -> TrainConfig:
     """The run's config: defaults < YAML < flags; when resuming, the checkpoint's config < YAML < flags.
 
     A resumed run may change how long and where it runs, not what it learns from or with.
@@ -316,7 +366,8 @@ def resolve_config(flat: Dict[str, Any]) -> TrainConfig:
 
 # ---------------------------------------------------------------- the loop
 
-def train(cfg: TrainConfig) -> Dict[str, Any]:
+
+def train(cfg: TrainConfig) -> dict[str, Any]:
     """Trains (or resumes) as cfg says; returns a summary. Call from one process or from each torchrun process."""
     procs = start_processes(cfg)
     try:
@@ -326,7 +377,7 @@ def train(cfg: TrainConfig) -> Dict[str, Any]:
             dist.destroy_process_group()
 
 
-def _train(cfg: TrainConfig, procs: Processes) -> Dict[str, Any]:
+def _train(cfg: TrainConfig, procs: Processes) -> dict[str, Any]:
     torch.set_num_threads(cpu_threads(cfg, procs))
     random.seed(cfg.seed)
     np.random.seed(cfg.seed)
@@ -336,16 +387,20 @@ def _train(cfg: TrainConfig, procs: Processes) -> Dict[str, Any]:
     path = resume_path(cfg)
     state, tree = load_checkpoint(path) if path is not None else (None, None)
     prepared = prepare_data(
-        cfg, procs, split=Split(**tree["split"]) if tree else None,
-        normalizer=Normalizer.from_dict(tree["normalizer"]) if tree else None)
+        cfg,
+        procs,
+        split=Split(**tree["split"]) if tree else None,
+        normalizer=Normalizer.from_dict(tree["normalizer"]) if tree else None,
+    )
 
     model = build_model(cfg).to(procs.device)
     optimizer = torch.optim.Adam(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-    history: List[Dict[str, Any]] = []
+    history: list[dict[str, Any]] = []
     first_epoch, step, best = 1, 0, math.inf
     if tree is None:
-        model.image_decoder.mean_image.data.copy_(torch.from_numpy(
-            mean_image(prepared.train.trials, prepared.normalizer)))
+        model.image_decoder.mean_image.data.copy_(
+            torch.from_numpy(mean_image(prepared.train.trials, prepared.normalizer))
+        )
     else:
         model.load_state_dict(state)
         optimizer.load_state_dict(tree["optimizer"])
@@ -356,22 +411,38 @@ def _train(cfg: TrainConfig, procs: Processes) -> Dict[str, Any]:
     wrapped: nn.Module = model
     if procs.world_size > 1:
         wrapped = nn.parallel.DistributedDataParallel(
-            model, device_ids=[procs.device.index] if procs.device.type == "cuda" else None)
+            model, device_ids=[procs.device.index] if procs.device.type == "cuda" else None
+        )
 
     if procs.main:
         out_dir.mkdir(parents=True, exist_ok=True)
         import yaml
-        write_atomic(out_dir / "config.yaml", yaml.safe_dump(to_dict(cfg), sort_keys=False))
-        write_atomic(out_dir / "split.json", json.dumps({**dataclasses.asdict(prepared.split),
-                                                         "skipped_bags": prepared.skipped}, indent=2))
-        log.info("model: %d parameters, modalities %s, %s on %s x%d, %d CPU thread(s) per process",
-                 n_params, "+".join(model.modalities), "BiLSTM" if cfg.model.bidirectional else "LSTM",
-                 procs.device, procs.world_size, torch.get_num_threads())
 
-    sampler = DistributedSampler(prepared.train, num_replicas=procs.world_size, rank=procs.rank, shuffle=True,
-                                 seed=cfg.seed)
-    loader = DataLoader(prepared.train, batch_size=cfg.batch_size, sampler=sampler, num_workers=0,
-                        pin_memory=procs.device.type == "cuda")
+        write_atomic(out_dir / "config.yaml", yaml.safe_dump(to_dict(cfg), sort_keys=False))
+        write_atomic(
+            out_dir / "split.json",
+            json.dumps({**dataclasses.asdict(prepared.split), "skipped_bags": prepared.skipped}, indent=2),
+        )
+        log.info(
+            "model: %d parameters, modalities %s, %s on %s x%d, %d CPU thread(s) per process",
+            n_params,
+            "+".join(model.modalities),
+            "BiLSTM" if cfg.model.bidirectional else "LSTM",
+            procs.device,
+            procs.world_size,
+            torch.get_num_threads(),
+        )
+
+    sampler = DistributedSampler(
+        prepared.train, num_replicas=procs.world_size, rank=procs.rank, shuffle=True, seed=cfg.seed
+    )
+    loader = DataLoader(
+        prepared.train,
+        batch_size=cfg.batch_size,
+        sampler=sampler,
+        num_workers=0,
+        pin_memory=procs.device.type == "cuda",
+    )
     from tqdm import tqdm
 
     for epoch in range(first_epoch, cfg.epochs + 1):
@@ -379,8 +450,13 @@ def _train(cfg: TrainConfig, procs: Processes) -> Dict[str, Any]:
         generator = torch.Generator().manual_seed(epoch_seed(cfg.seed, epoch, procs.rank))
         meter, started = Meter(), time.perf_counter()
         batches = len(loader) if not cfg.max_steps_per_epoch else min(len(loader), cfg.max_steps_per_epoch)
-        bar = tqdm(total=batches, desc=f"epoch {epoch}/{cfg.epochs}", disable=not (cfg.progress and procs.main),
-                   leave=False, dynamic_ncols=True)
+        bar = tqdm(
+            total=batches,
+            desc=f"epoch {epoch}/{cfg.epochs}",
+            disable=not (cfg.progress and procs.main),
+            leave=False,
+            dynamic_ncols=True,
+        )
         model.train()
         for i, batch in enumerate(loader):
             if i >= batches:
@@ -398,8 +474,12 @@ def _train(cfg: TrainConfig, procs: Processes) -> Dict[str, Any]:
         bar.close()
         seconds = time.perf_counter() - started
         train_means = meter.means(procs)
-        row: Dict[str, Any] = {"epoch": epoch, "step": step, "seconds": round(seconds, 3),
-                               "step_seconds": round(seconds / max(batches, 1), 4)}
+        row: dict[str, Any] = {
+            "epoch": epoch,
+            "step": step,
+            "seconds": round(seconds, 3),
+            "step_seconds": round(seconds / max(batches, 1), 4),
+        }
         row.update({f"train_{k}": v for k, v in train_means.items()})
         if procs.main:
             if prepared.val is not None:
@@ -414,30 +494,43 @@ def _train(cfg: TrainConfig, procs: Processes) -> Dict[str, Any]:
                 save_checkpoint(out_dir / BEST, model.state_dict(), tree)
             write_loss_log(out_dir, history)
             plot_loss_curve(out_dir, history, model.modalities)
-            log.info("epoch %d: %s", epoch, ", ".join(f"{k} {v:.4g}" for k, v in row.items()
-                                                       if k.endswith(("_loss", "_rmse_rad")) or k == "step_seconds"))
+            log.info(
+                "epoch %d: %s",
+                epoch,
+                ", ".join(
+                    f"{k} {v:.4g}" for k, v in row.items() if k.endswith(("_loss", "_rmse_rad")) or k == "step_seconds"
+                ),
+            )
         else:
             history.append(row)
         procs.barrier()
-    return {"epochs": cfg.epochs, "step": step, "parameters": n_params, "best": best, "out_dir": str(out_dir),
-            "history": history}
+    return {
+        "epochs": cfg.epochs,
+        "step": step,
+        "parameters": n_params,
+        "best": best,
+        "out_dir": str(out_dir),
+        "history": history,
+    }
 
 
 # ---------------------------------------------------------------- command line
 
-def parse_args(argv: Optional[Sequence[str]]) -> Tuple[argparse.ArgumentParser, Dict[str, Any]]:
+
+def parse_args(argv: Sequence[str] | None) -> tuple[argparse.ArgumentParser, dict[str, Any]]:
     parser = argparse.ArgumentParser(
         prog="python -m drum_learning.train",
         description="Trains the multimodal integration network (image, audio, joint angles[, tactile]) on trial "
-                    "bags. Config: defaults < --config YAML < flags. Run under torchrun for data parallelism.",
+        "bags. Config: defaults < --config YAML < flags. Run under torchrun for data parallelism.",
         epilog="Examples: scripts/train.sh --bags results/dataset --epochs 30 --out-dir results/train/run1; "
-               "python -m drum_learning.torchrun --nproc_per_node 2 -m drum_learning.train --bags results/dataset "
-               "(torch.distributed.run itself needs --redirects 1 --tee 1 with torch 1.13 on Python 3.11)")
+        "python -m drum_learning.torchrun --nproc_per_node 2 -m drum_learning.train --bags results/dataset "
+        "(torch.distributed.run itself needs --redirects 1 --tee 1 with torch 1.13 on Python 3.11)",
+    )
     parser.add_argument("bag_paths", nargs="*", metavar="BAG", help="bag files or folders (added to --bags)")
     add_config_arguments(parser)
     parser.add_argument("--print-config", action="store_true", help="print the resolved config as YAML and exit")
     args = parser.parse_args(argv)
-    flat: Dict[str, Any] = load_yaml(args.config) if args.config else {}
+    flat: dict[str, Any] = load_yaml(args.config) if args.config else {}
     flat.update({k: v for k, v in vars(args).items() if k not in ("config", "bag_paths", "print_config")})
     if args.bag_paths:
         flat["bags"] = list(flat.get("bags", [])) + args.bag_paths
@@ -455,7 +548,7 @@ def setup_logging(prefix: str) -> None:
     package.propagate = False
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     setup_logging("train")
     parser, flat = parse_args(argv)
     print_only = flat.pop("_print")
@@ -463,6 +556,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         cfg = resolve_config(flatten(flat, "command line"))
         if print_only:
             import yaml
+
             print(yaml.safe_dump(to_dict(cfg), sort_keys=False), end="")
             return 0
         if not cfg.bags:
@@ -475,8 +569,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         last = summary["history"][-1] if summary["history"] else {}
         log.info("done: %d steps; best %.4g; outputs in %s", summary["step"], summary["best"], summary["out_dir"])
         if last:
-            log.info("last epoch: train loss %.4g%s", last["train_loss"],
-                     f", val loss {last['val_loss']:.4g}" if "val_loss" in last else "")
+            log.info(
+                "last epoch: train loss %.4g%s",
+                last["train_loss"],
+                f", val loss {last['val_loss']:.4g}" if "val_loss" in last else "",
+            )
     return 0
 
 

@@ -1,13 +1,14 @@
 """Trains an event network (nets.event_net): the head camera's video, or the audio, to per-frame drum events.
 
-    python -m drum_learning.train_events --bags results/demo/dataset --modality image --split-of results/demo/model.pt \\
-        --out results/demo/event_net_image.pt [--epochs 4] [--image-size 64]
+    python -m drum_learning.train_events --bags results/demo/dataset --modality image \\
+        --split-of results/demo/model.pt --out results/demo/event_net_image.pt [--epochs 4] [--image-size 64]
 
 With --split-of, the trials are split as that autoencoder's checkpoint split them (so that its held-out tabs stay
 held out here too) and read with its features (its image size replaced by --image-size for video); without, they
 are split by tab as the autoencoder's trainer would (--val-fraction, --test-fraction, --split-seed). The checkpoint
 of the epoch with the lowest validation loss is written to --out (OUT.partial, then renamed).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -15,8 +16,9 @@ import dataclasses
 import logging
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any
 
 import numpy as np
 import torch
@@ -26,9 +28,19 @@ from .config import ConfigError, FeatureConfig, from_dict
 from .data.trials import Split, Trial, load_trials, split_by_tab, window_starts
 from .io.bagreader import BagError
 from .io.checkpoint import CheckpointError, load_checkpoint
-from .nets.event_net import (DEFAULT_CHANNELS, EVENT_MODALITIES, EventModel, EventNet, EventNetConfig, EventNetError,
-                             InputScale,
-                             event_targets, frame_inputs, frame_shape_of, signal_of)
+from .nets.event_net import (
+    DEFAULT_CHANNELS,
+    EVENT_MODALITIES,
+    EventModel,
+    EventNet,
+    EventNetConfig,
+    EventNetError,
+    InputScale,
+    event_targets,
+    frame_inputs,
+    frame_shape_of,
+    signal_of,
+)
 from .train import TrainError, pick_device, setup_logging
 
 log = logging.getLogger("drum_learning.train_events")
@@ -36,12 +48,12 @@ log = logging.getLogger("drum_learning.train_events")
 
 @dataclasses.dataclass
 class EventTrainOptions:
-    bags: List[Path]
+    bags: list[Path]
     out: Path
     net: EventNetConfig = dataclasses.field(default_factory=EventNetConfig)
     cache_dir: Path = Path("results/cache/trials")
-    split_of: Optional[Path] = None         # an autoencoder checkpoint whose split and features are used
-    features: Optional[FeatureConfig] = None   # without split_of: the frames to read (default FeatureConfig())
+    split_of: Path | None = None  # an autoencoder checkpoint whose split and features are used
+    features: FeatureConfig | None = None  # without split_of: the frames to read (default FeatureConfig())
     image_size: int = 64
     val_fraction: float = 0.1
     test_fraction: float = 0.15
@@ -52,7 +64,7 @@ class EventTrainOptions:
     progress: bool = True
 
 
-def features_and_split(o: EventTrainOptions) -> Tuple[FeatureConfig, Optional[Split]]:
+def features_and_split(o: EventTrainOptions) -> tuple[FeatureConfig, Split | None]:
     features, split = o.features or FeatureConfig(), None
     if o.split_of is not None:
         _, tree = load_checkpoint(o.split_of)
@@ -72,21 +84,24 @@ class Windows:
     def __init__(self, trials: Sequence[Trial], modality: str, scale: InputScale, window: int, stride: int):
         self.modality, self.scale, self.window = modality, scale, window
         self.items = [(signal_of(t, modality), *event_targets(t)) for t in trials]
-        self.index = [(i, s) for i, (signal, _, _) in enumerate(self.items)
-                      for s in window_starts(signal.shape[0], window, stride)]
+        self.index = [
+            (i, s)
+            for i, (signal, _, _) in enumerate(self.items)
+            for s in window_starts(signal.shape[0], window, stride)
+        ]
 
     def __len__(self) -> int:
         return len(self.index)
 
-    def batch(self, picks: Sequence[int], device: torch.device) -> Tuple[torch.Tensor, ...]:
+    def batch(self, picks: Sequence[int], device: torch.device) -> tuple[torch.Tensor, ...]:
         xs, contacts, speeds = [], [], []
         for k in picks:
             i, s = self.index[k]
             signal, contact, speed = self.items[i]
-            before = 1 if s > 0 else 0      # the frame before, for the first frame's difference
-            xs.append(frame_inputs(signal[s - before:s + self.window], self.modality, self.scale)[before:])
-            contacts.append(contact[s:s + self.window])
-            speeds.append(speed[s:s + self.window])
+            before = 1 if s > 0 else 0  # the frame before, for the first frame's difference
+            xs.append(frame_inputs(signal[s - before : s + self.window], self.modality, self.scale)[before:])
+            contacts.append(contact[s : s + self.window])
+            speeds.append(speed[s : s + self.window])
         return tuple(torch.from_numpy(np.stack(p)).to(device) for p in (xs, contacts, speeds))
 
 
@@ -94,7 +109,8 @@ def event_loss(out: torch.Tensor, contact: torch.Tensor, speed: torch.Tensor, co
     """BCE of the contact logits (contact frames weighted), plus the speed error at contact frames."""
     d = contact.shape[-1]
     bce = nn.functional.binary_cross_entropy_with_logits(
-        out[..., :d], contact, pos_weight=torch.tensor(contact_weight, device=out.device))
+        out[..., :d], contact, pos_weight=torch.tensor(contact_weight, device=out.device)
+    )
     speed_err = ((out[..., d:] - speed) ** 2 * contact).sum() / contact.sum().clamp(min=1.0)
     return bce + speed_err
 
@@ -112,7 +128,7 @@ def mean_loss(net: EventNet, windows: Windows, cfg: EventNetConfig, device: torc
     return total / max(n, 1)
 
 
-def train_events(o: EventTrainOptions) -> Dict[str, Any]:
+def train_events(o: EventTrainOptions) -> dict[str, Any]:
     """Trains as o says; writes the best checkpoint to o.out; returns a summary."""
     from tqdm import tqdm
 
@@ -140,17 +156,31 @@ def train_events(o: EventTrainOptions) -> Dict[str, Any]:
         raise TrainError(f"every training trial is shorter than a window of {cfg.window} frames")
     net = EventNet(cfg, frame_shape_of(features, cfg.modality), len(features.drums)).to(device)
     optimizer = torch.optim.Adam(net.parameters(), lr=cfg.lr)
-    log.info("%s event network: %d parameters on %s x%d thread(s); %d training windows of %d frames from %d trial(s), "
-             "%d validation trial(s)", cfg.modality, sum(p.numel() for p in net.parameters()), device,
-             torch.get_num_threads(), len(train_set), cfg.window, len(train_trials), len(val_trials))
+    log.info(
+        "%s event network: %d parameters on %s x%d thread(s); %d training windows of %d frames from %d trial(s), "
+        "%d validation trial(s)",
+        cfg.modality,
+        sum(p.numel() for p in net.parameters()),
+        device,
+        torch.get_num_threads(),
+        len(train_set),
+        cfg.window,
+        len(train_trials),
+        len(val_trials),
+    )
     history, best = [], float("inf")
     for epoch in range(1, cfg.epochs + 1):
         started = time.perf_counter()
         order = rng.permutation(len(train_set))
-        batches = [order[b:b + cfg.batch_size] for b in range(0, len(order), cfg.batch_size)]
+        batches = [order[b : b + cfg.batch_size] for b in range(0, len(order), cfg.batch_size)]
         total = 0.0
-        for picks in tqdm(batches, desc=f"{cfg.modality} events, epoch {epoch}/{cfg.epochs}", leave=False,
-                          disable=not o.progress, dynamic_ncols=True):
+        for picks in tqdm(
+            batches,
+            desc=f"{cfg.modality} events, epoch {epoch}/{cfg.epochs}",
+            leave=False,
+            disable=not o.progress,
+            dynamic_ncols=True,
+        ):
             x, contact, speed = train_set.batch(picks, device)
             loss = event_loss(net(x), contact, speed, cfg.contact_weight)
             optimizer.zero_grad(set_to_none=True)
@@ -165,15 +195,22 @@ def train_events(o: EventTrainOptions) -> Dict[str, Any]:
         if score < best:
             best = score
             EventModel(net, cfg, features, scale, split, epoch, device).save(o.out, {"history": history})
-        log.info("%s events, epoch %d: %s", cfg.modality, epoch,
-                 ", ".join(f"{k} {v:.4g}" for k, v in row.items() if k != "epoch"))
+        log.info(
+            "%s events, epoch %d: %s",
+            cfg.modality,
+            epoch,
+            ", ".join(f"{k} {v:.4g}" for k, v in row.items() if k != "epoch"),
+        )
     return {"out": str(o.out), "best": best, "history": history, "split": dataclasses.asdict(split)}
 
 
-def parse_args(argv: Optional[Sequence[str]]) -> EventTrainOptions:
-    p = argparse.ArgumentParser(prog="python -m drum_learning.train_events", description=__doc__.split("\n\n")[0],
-                                epilog="\n\n".join(__doc__.split("\n\n")[1:]),
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+def parse_args(argv: Sequence[str] | None) -> EventTrainOptions:
+    p = argparse.ArgumentParser(
+        prog="python -m drum_learning.train_events",
+        description=__doc__.split("\n\n")[0],
+        epilog="\n\n".join(__doc__.split("\n\n")[1:]),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     d, n = EventTrainOptions([], Path()), EventNetConfig()
     p.add_argument("--bags", type=Path, nargs="+", required=True, help="bag files or folders searched for *.bag")
     p.add_argument("--out", type=Path, required=True, help="the checkpoint to write")
@@ -183,13 +220,21 @@ def parse_args(argv: Optional[Sequence[str]]) -> EventTrainOptions:
     p.add_argument("--image-size", type=int, default=d.image_size, help="video frames, pixels (default %(default)s)")
     p.add_argument("--epochs", type=int, default=n.epochs, help="default %(default)s")
     p.add_argument("--lr", type=float, default=n.lr, help="default %(default)s")
-    p.add_argument("--channels", type=lambda t: tuple(int(c) for c in t.split(",") if c), metavar="C,C,...",
-                   help=f"one stride-2 convolution per entry, '' for none (default per modality: {DEFAULT_CHANNELS})")
+    p.add_argument(
+        "--channels",
+        type=lambda t: tuple(int(c) for c in t.split(",") if c),
+        metavar="C,C,...",
+        help=f"one stride-2 convolution per entry, '' for none (default per modality: {DEFAULT_CHANNELS})",
+    )
     p.add_argument("--window", type=int, default=n.window, help="frames per training window (default %(default)s)")
     p.add_argument("--stride", type=int, default=n.stride, help="frames between windows (default %(default)s)")
     p.add_argument("--seed", type=int, default=n.seed, help="default %(default)s")
-    p.add_argument("--val-fraction", type=float, default=d.val_fraction, help="without --split-of (default %(default)s)")
-    p.add_argument("--test-fraction", type=float, default=d.test_fraction, help="without --split-of (default %(default)s)")
+    p.add_argument(
+        "--val-fraction", type=float, default=d.val_fraction, help="without --split-of (default %(default)s)"
+    )
+    p.add_argument(
+        "--test-fraction", type=float, default=d.test_fraction, help="without --split-of (default %(default)s)"
+    )
     p.add_argument("--split-seed", type=int, default=d.split_seed, help="without --split-of (default %(default)s)")
     p.add_argument("-j", "--jobs", type=int, default=d.jobs, help="processes reading bags into the cache")
     p.add_argument("--threads", type=int, default=d.threads, help="torch CPU threads (0: torch's default)")
@@ -198,15 +243,34 @@ def parse_args(argv: Optional[Sequence[str]]) -> EventTrainOptions:
     a = p.parse_args(argv)
     if a.epochs < 1:
         p.error("--epochs must be at least 1")
-    net = dataclasses.replace(n, modality=a.modality, epochs=a.epochs, lr=a.lr, window=a.window, stride=a.stride,
-                              seed=a.seed,
-                              channels=DEFAULT_CHANNELS[a.modality] if a.channels is None else a.channels)
-    return EventTrainOptions(a.bags, a.out, net, a.cache_dir, split_of=a.split_of, image_size=a.image_size,
-                             val_fraction=a.val_fraction, test_fraction=a.test_fraction, split_seed=a.split_seed,
-                             jobs=a.jobs, threads=a.threads, device=a.device, progress=not a.no_progress)
+    net = dataclasses.replace(
+        n,
+        modality=a.modality,
+        epochs=a.epochs,
+        lr=a.lr,
+        window=a.window,
+        stride=a.stride,
+        seed=a.seed,
+        channels=DEFAULT_CHANNELS[a.modality] if a.channels is None else a.channels,
+    )
+    return EventTrainOptions(
+        a.bags,
+        a.out,
+        net,
+        a.cache_dir,
+        split_of=a.split_of,
+        image_size=a.image_size,
+        val_fraction=a.val_fraction,
+        test_fraction=a.test_fraction,
+        split_seed=a.split_seed,
+        jobs=a.jobs,
+        threads=a.threads,
+        device=a.device,
+        progress=not a.no_progress,
+    )
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     setup_logging("train_events")
     opts = parse_args(argv)
     try:

@@ -22,7 +22,10 @@ namespace drum_motion
 
 // The length of a vector. (KDL::Vector::Norm returns 0 for vectors shorter than a micrometre, too
 // coarse for the sub-micrometre tip positions the planner works with.)
-inline double length(const KDL::Vector& v) { return std::sqrt(KDL::dot(v, v)); }
+inline double length(const KDL::Vector& v)
+{
+  return std::sqrt(KDL::dot(v, v));
+}
 
 class ModelError : public std::runtime_error
 {

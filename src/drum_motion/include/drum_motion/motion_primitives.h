@@ -26,18 +26,21 @@ public:
 };
 
 constexpr std::array<Mark, 3> kMarks{ Mark::Ghost, Mark::Normal, Mark::Accent };
-inline std::size_t indexOf(Mark mark) { return static_cast<std::size_t>(mark); }
+inline std::size_t indexOf(Mark mark)
+{
+  return static_cast<std::size_t>(mark);
+}
 
 struct MotionPrimitive
 {
-  std::string drum;                        // kit code
-  std::string stick;                       // left | right
-  KDL::Vector contact_point;               // tip centre at contact, base frame (surface + tip radius)
-  KDL::Vector normal;                      // the playing surface's normal, base frame
+  std::string drum;                          // kit code
+  std::string stick;                         // left | right
+  KDL::Vector contact_point;                 // tip centre at contact, base frame (surface + tip radius)
+  KDL::Vector normal;                        // the playing surface's normal, base frame
   drum_description::StickAttitude attitude;  // of the stick at contact (tilt below horizontal, heading)
-  KDL::JntArray contact;                   // contact pose
-  std::array<double, 3> strike_height{};   // tip rise of the start pose, per Mark (m)
-  std::array<KDL::JntArray, 3> start;      // start (= end) pose, per Mark
+  KDL::JntArray contact;                     // contact pose
+  std::array<double, 3> strike_height{};     // tip rise of the start pose, per Mark (m)
+  std::array<KDL::JntArray, 3> start;        // start (= end) pose, per Mark
 
   const KDL::JntArray& startPose(Mark mark) const { return start[indexOf(mark)]; }
 };
@@ -87,8 +90,7 @@ public:
   // The pose reached by moving the tip of `q` along `direction` (base frame) by `distance` metres while
   // keeping it on that straight line, with the joints weighted by their acceleration limits (the wrist
   // does most of the work). Used for start poses and for a contact lowered by the lag compensation.
-  static KDL::JntArray alongLine(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& direction,
-                                 double distance);
+  static KDL::JntArray alongLine(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& direction, double distance);
 
 private:
   std::string source_ = "(generated)";

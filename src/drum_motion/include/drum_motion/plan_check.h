@@ -46,30 +46,30 @@ private:
 // One contact of a tip with a drum found along a plan.
 struct DetectedHit
 {
-  double time = 0.0;          // when the tip sphere first touches
+  double time = 0.0;  // when the tip sphere first touches
   std::string drum, stick;
   bool through_surface = false;  // entered through the playing surface (not the side)
-  double speed = 0.0;         // downward tip speed along the surface normal at that moment (m/s)
-  double depth = 0.0;         // how far the planned tip centre then dips below the touching height (m)
-  double time_inside = 0.0;   // how long the planned tip stays in the drum (s)
+  double speed = 0.0;            // downward tip speed along the surface normal at that moment (m/s)
+  double depth = 0.0;            // how far the planned tip centre then dips below the touching height (m)
+  double time_inside = 0.0;      // how long the planned tip stays in the drum (s)
 };
 
 struct PlanCheckResult
 {
   std::vector<DetectedHit> hits;
   std::size_t beats = 0;
-  std::size_t matched = 0;                 // beats with exactly one hit, on their drum, by their stick, in time
-  double max_timing_error = 0.0;           // |hit - planned contact| over matched beats (s)
+  std::size_t matched = 0;        // beats with exactly one hit, on their drum, by their stick, in time
+  double max_timing_error = 0.0;  // |hit - planned contact| over matched beats (s)
   double mean_timing_error = 0.0;
-  double max_speed_error = 0.0;            // |speed - planned speed| (m/s)
+  double max_speed_error = 0.0;  // |speed - planned speed| (m/s)
   double max_depth = 0.0, max_time_inside = 0.0;
-  double min_position_clearance = 1e9;     // rad to the nearest position limit over the whole plan
+  double min_position_clearance = 1e9;  // rad to the nearest position limit over the whole plan
   std::string min_position_joint;
-  double max_velocity_ratio = 0.0;         // max |q̇| / velocity limit
+  double max_velocity_ratio = 0.0;  // max |q̇| / velocity limit
   std::string max_velocity_joint;
-  double max_acceleration_ratio = 0.0;     // max |q̈| / acceleration limit
+  double max_acceleration_ratio = 0.0;  // max |q̈| / acceleration limit
   std::string max_acceleration_joint;
-  std::vector<std::string> problems;       // one line per missing, extra, wrong or late hit or broken limit
+  std::vector<std::string> problems;  // one line per missing, extra, wrong or late hit or broken limit
 
   bool ok() const { return problems.empty(); }
 };

@@ -38,14 +38,14 @@ public:
 // private parameters of the same names.
 struct PlannerParams
 {
-  double sample_period = 0.005;         // s between trajectory points (every waypoint is a point too)
-  double time_advance = 0.0;            // s: lag compensation, every contact is planned this early
-  double extra_depth = 0.0;             // m: lag compensation, the planned contact lies this far below the surface
-  double contact_deceleration = 9.0;    // m/s^2: upward tip acceleration through each contact (limits the dip)
-  double velocity_scale = 1.0;          // fraction of every joint's velocity limit the plan may use
-  double acceleration_scale = 1.0;      // fraction of every joint's acceleration limit the plan may use
-  double position_margin = 0.02;        // rad every joint keeps from its position limits
-  double transition_time = 0.6;         // s of a rest-to-rest move between poses when there is time for it
+  double sample_period = 0.005;       // s between trajectory points (every waypoint is a point too)
+  double time_advance = 0.0;          // s: lag compensation, every contact is planned this early
+  double extra_depth = 0.0;           // m: lag compensation, the planned contact lies this far below the surface
+  double contact_deceleration = 9.0;  // m/s^2: upward tip acceleration through each contact (limits the dip)
+  double velocity_scale = 1.0;        // fraction of every joint's velocity limit the plan may use
+  double acceleration_scale = 1.0;    // fraction of every joint's acceleration limit the plan may use
+  double position_margin = 0.02;      // rad every joint keeps from its position limits
+  double transition_time = 0.6;       // s of a rest-to-rest move between poses when there is time for it
 
   static const std::vector<std::string>& names();
   // Keys of config/planner.yaml that drum_planner reads itself (fromYaml skips them).
@@ -96,13 +96,13 @@ private:
 // A beat as planned: which tab beat, when the planned tip crosses the surface, how fast.
 struct PlannedBeat
 {
-  std::size_t index = 0;     // into Tab::beats
-  double beat_time = 0.0;    // the tab's time
-  double contact_time = 0.0; // the contact waypoint: beat_time - time_advance
-  double surface_time = 0.0; // when the planned tip sphere reaches the surface: contact_time, earlier
-                             // when extra_depth puts the contact below the surface
+  std::size_t index = 0;      // into Tab::beats
+  double beat_time = 0.0;     // the tab's time
+  double contact_time = 0.0;  // the contact waypoint: beat_time - time_advance
+  double surface_time = 0.0;  // when the planned tip sphere reaches the surface: contact_time, earlier
+                              // when extra_depth puts the contact below the surface
   std::string drum, stick;
-  double speed = 0.0;        // downward tip speed at contact, m/s
+  double speed = 0.0;  // downward tip speed at contact, m/s
 };
 
 struct TrajectorySample

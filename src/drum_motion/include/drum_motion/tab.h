@@ -36,17 +36,20 @@ const char* nameOf(Mark mark);
 // stops the real one there): 1-2 mm for a ghost, 6-9 mm for a normal hit, 12-18 mm for an accent. Faster
 // strikes would press deeper and longer and make every stroke slower (drum_tab limits prints both).
 constexpr double kFullStrikeSpeed = 0.4;  // m/s, an accent
-inline double impactSpeedOf(float velocity) { return kFullStrikeSpeed * velocity; }
+inline double impactSpeedOf(float velocity)
+{
+  return kFullStrikeSpeed * velocity;
+}
 
 struct TabBeat
 {
-  double time = 0.0;      // seconds after the trial starts
-  std::size_t cell = 0;   // index of the cell, counted over all blocks
-  std::string drum;       // kit code
-  std::string stick;      // left | right, from the kit
+  double time = 0.0;     // seconds after the trial starts
+  std::size_t cell = 0;  // index of the cell, counted over all blocks
+  std::string drum;      // kit code
+  std::string stick;     // left | right, from the kit
   Mark mark = Mark::Normal;
   float velocity = 0.0f;
-  int line = 0;           // where the cell is in the file, for error messages
+  int line = 0;  // where the cell is in the file, for error messages
   int column = 0;
 };
 
@@ -54,10 +57,10 @@ struct Tab
 {
   std::string source;
   std::string title;
-  double tempo = 0.0;      // quarter notes per minute
-  int grid = 0;            // cells per quarter note
-  double lead_in = 1.0;    // seconds before the first cell
-  std::size_t cells = 0;   // cells over all blocks
+  double tempo = 0.0;          // quarter notes per minute
+  int grid = 0;                // cells per quarter note
+  double lead_in = 1.0;        // seconds before the first cell
+  std::size_t cells = 0;       // cells over all blocks
   std::vector<TabBeat> beats;  // in time order; at one time, in the order of the rows
 
   double cellDuration() const { return 60.0 / (tempo * grid); }

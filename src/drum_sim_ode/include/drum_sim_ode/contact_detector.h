@@ -20,11 +20,11 @@ namespace drum_sim_ode
 
 struct DrumHit
 {
-  int64_t stamp_ns = 0;   // onset, sim time
-  std::string drum;       // kit code
-  std::string stick;      // left | right
-  double speed = 0.0;     // approach speed along the surface normal (m/s, positive)
-  KDL::Vector position;   // contact point in the drum frame (z = 0)
+  int64_t stamp_ns = 0;  // onset, sim time
+  std::string drum;      // kit code
+  std::string stick;     // left | right
+  double speed = 0.0;    // approach speed along the surface normal (m/s, positive)
+  KDL::Vector position;  // contact point in the drum frame (z = 0)
 };
 
 class ContactDetector

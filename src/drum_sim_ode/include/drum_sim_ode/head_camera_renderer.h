@@ -19,14 +19,14 @@ struct CameraParams
 {
   int width = 64;
   int height = 64;
-  double horizontal_fov = 1.3;   // rad
-  double near_clip = 0.05;       // m
-  double far_clip = 10.0;        // m
+  double horizontal_fov = 1.3;  // rad
+  double near_clip = 0.05;      // m
+  double far_clip = 10.0;       // m
   std::string optical_frame = "head_camera_optical";
-  double floor_height = -0.93;   // m in the base frame (Baxter's pedestal stands on it)
+  double floor_height = -0.93;  // m in the base frame (Baxter's pedestal stands on it)
   std::array<double, 3> floor_colour{ 0.45, 0.42, 0.38 };
   std::array<double, 3> sky_colour{ 0.75, 0.80, 0.86 };
-  int cylinder_sides = 0;        // tessellation of cylinders (spheres: half); 0: from the image width
+  int cylinder_sides = 0;  // tessellation of cylinders (spheres: half); 0: from the image width
 };
 
 // Pinhole intrinsics of the rendered image, as sensor_msgs/CameraInfo K holds them (pixel centres at integers).

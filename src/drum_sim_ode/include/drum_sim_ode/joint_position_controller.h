@@ -19,7 +19,7 @@ namespace drum_sim_ode
 
 struct ControllerParams
 {
-  double position_gain = 200.0;     // 1/s; at most 1/dt (1/dt corrects the whole error in one step)
+  double position_gain = 200.0;  // 1/s; at most 1/dt (1/dt corrects the whole error in one step)
   bool gravity_compensation = true;
 };
 

@@ -97,8 +97,8 @@ inline void validateTrajectory(const JointTrajectory& trajectory, const std::vec
     if (p.time_from_start_ns < 0)
       fail(at + " has a negative time_from_start");
     if (p.time_from_start_ns <= previous_time)
-      fail(at + ": time_from_start does not increase (" + std::to_string(p.time_from_start_ns * 1e-9) +
-           " s after " + std::to_string(previous_time * 1e-9) + " s)");
+      fail(at + ": time_from_start does not increase (" + std::to_string(p.time_from_start_ns * 1e-9) + " s after " +
+           std::to_string(previous_time * 1e-9) + " s)");
     previous_time = p.time_from_start_ns;
     for (std::size_t j = 0; j < n; ++j)
     {
@@ -140,9 +140,9 @@ public:
     if (start_positions.size() != n)
       throw TrajectoryError("JointTrajectorySpline: start_positions has the wrong size");
     const TrajectoryPoint& first = trajectory.points.front();
-    interpolation_ = !first.accelerations.empty() ? Interpolation::Quintic :
-                     !first.velocities.empty()    ? Interpolation::Cubic :
-                                                    Interpolation::Linear;
+    interpolation_ = !first.accelerations.empty() ? Interpolation::Quintic
+                     : !first.velocities.empty()  ? Interpolation::Cubic
+                                                  : Interpolation::Linear;
     TrajectoryPoint start;
     start.time_from_start_ns = 0;
     start.positions = start_positions;
@@ -233,7 +233,7 @@ public:
 private:
   std::vector<std::string> joint_names_;
   Interpolation interpolation_ = Interpolation::Linear;
-  std::vector<TrajectoryPoint> knots_;     // the points, preceded by the start when the first comes later
+  std::vector<TrajectoryPoint> knots_;  // the points, preceded by the start when the first comes later
   std::vector<drum_description::QuinticSegment> segments_;  // segment-major: segments_[segment * size() + joint]
   mutable std::size_t cursor_ = 0;
 };

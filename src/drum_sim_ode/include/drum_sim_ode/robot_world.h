@@ -10,8 +10,8 @@
 #pragma once
 
 #include <drum_description/kit.h>
-#include <kdl/frames.hpp>
 #include <ode/ode.h>
+#include <kdl/frames.hpp>
 
 #include <array>
 #include <stdexcept>
@@ -50,18 +50,18 @@ struct VisualShape
   };
   Type type = Type::Box;
   std::array<double, 3> size{};
-  KDL::Frame origin;              // in the link frame
+  KDL::Frame origin;  // in the link frame
   std::array<float, 4> rgba{ 0.6f, 0.6f, 0.6f, 1.0f };
 };
 
 struct LinkInfo
 {
   std::string name;
-  int body = -1;      // index into bodies(); -1 for a link fixed to the base
-  KDL::Frame pose;    // in its body's frame, or in the base frame when static
-  std::string parent; // parent link ("" for the root)
-  int joint = -1;     // index into joints() of the revolute joint that moves it; -1 when fixed to its parent
-  KDL::Frame origin;  // parent link frame to this link's frame (at angle 0)
+  int body = -1;       // index into bodies(); -1 for a link fixed to the base
+  KDL::Frame pose;     // in its body's frame, or in the base frame when static
+  std::string parent;  // parent link ("" for the root)
+  int joint = -1;      // index into joints() of the revolute joint that moves it; -1 when fixed to its parent
+  KDL::Frame origin;   // parent link frame to this link's frame (at angle 0)
   std::vector<VisualShape> visuals;
 };
 
@@ -70,7 +70,7 @@ struct BodyInfo
   std::string link;                // the link its joint moves
   std::vector<std::string> links;  // that link and every link fixed to it
   double mass = 0.0;
-  KDL::Vector com;                 // centre of mass in `link`'s frame (the body's origin)
+  KDL::Vector com;  // centre of mass in `link`'s frame (the body's origin)
 };
 
 struct JointInfo
@@ -78,15 +78,15 @@ struct JointInfo
   std::string name;
   std::string parent_link;
   std::string child_link;
-  KDL::Frame origin;     // parent link frame to joint frame at angle 0
-  KDL::Vector axis;      // unit axis in the joint frame
+  KDL::Frame origin;  // parent link frame to joint frame at angle 0
+  KDL::Vector axis;   // unit axis in the joint frame
   bool continuous = false;
-  double lower = 0.0;    // rad (continuous: -inf)
-  double upper = 0.0;    // rad (continuous: +inf)
+  double lower = 0.0;  // rad (continuous: -inf)
+  double upper = 0.0;  // rad (continuous: +inf)
   double velocity_limit = 0.0;
   double effort_limit = 0.0;  // N m
-  int body = -1;          // the body it moves
-  int parent_body = -1;   // the body it hangs from; -1 for the static base
+  int body = -1;              // the body it moves
+  int parent_body = -1;       // the body it hangs from; -1 for the static base
 };
 
 struct StickTip
@@ -124,7 +124,7 @@ public:
   int jointIndex(const std::string& name) const;  // -1 when unknown
   const std::vector<BodyInfo>& bodies() const { return bodies_; }
   const std::vector<LinkInfo>& links() const { return links_; }
-  int linkIndex(const std::string& name) const;   // -1 when unknown
+  int linkIndex(const std::string& name) const;  // -1 when unknown
   const std::vector<StickTip>& tips() const { return tips_; }
   const std::vector<DrumSurface>& drums() const { return drums_; }
   const WorldParams& params() const { return params_; }
@@ -184,12 +184,12 @@ private:
   std::vector<Group> groups_;
   std::vector<int> joint_group_;
   std::vector<int> body_group_;
-  std::vector<std::vector<int>> downstream_;  // per joint: the bodies it carries
-  std::vector<std::vector<int>> upstream_;    // per body: the joints that move it, base first
-  std::vector<std::vector<int>> child_joints_;  // per body: the joints that hang from it
-  std::vector<int> parent_link_index_;        // per joint: index of its parent link
+  std::vector<std::vector<int>> downstream_;         // per joint: the bodies it carries
+  std::vector<std::vector<int>> upstream_;           // per body: the joints that move it, base first
+  std::vector<std::vector<int>> child_joints_;       // per body: the joints that hang from it
+  std::vector<int> parent_link_index_;               // per joint: index of its parent link
   std::vector<std::array<double, 9>> body_inertia_;  // per body: inertia about the COM in the body frame
-  struct Dynamics  // inverse dynamics work space, kept to spare allocations
+  struct Dynamics                                    // inverse dynamics work space, kept to spare allocations
   {
     std::vector<KDL::Vector> w, alpha, acc, f, n;
   };
@@ -204,8 +204,8 @@ private:
   std::vector<KDL::Vector> linear_velocity_, angular_velocity_;
   std::vector<KDL::Vector> axis_, anchor_;  // per joint, in the base frame
   std::vector<double> q_, qd_;
-  std::vector<char> ode_stale_;             // per group: ODE's bodies lag behind the state
-  std::vector<double> pending_torque_;      // per joint, for the next step ODE solves
+  std::vector<char> ode_stale_;                             // per group: ODE's bodies lag behind the state
+  std::vector<double> pending_torque_;                      // per joint, for the next step ODE solves
   std::vector<KDL::Vector> anchor_in_body_, axis_in_body_;  // per joint, in the frame of the body it moves
 
   dWorldID world_ = nullptr;

@@ -19,9 +19,9 @@ struct SimNodeParams
   SimulationParams simulation;
   RunnerParams runner;
   CameraParams camera;
-  bool camera_enabled = true;                     // camera/rate > 0
-  double real_time_factor = 0.0;                  // 0: as fast as it goes
-  double paused_clock_rate = 100.0;               // Hz of /clock while no trial runs
+  bool camera_enabled = true;        // camera/rate > 0
+  double real_time_factor = 0.0;     // 0: as fast as it goes
+  double paused_clock_rate = 100.0;  // Hz of /clock while no trial runs
   bool exit_when_done = false;
   double exit_delay = 0.5;                        // s between the end of the trial and the exit
   std::vector<std::string> wait_for_subscribers;  // topics, as given

@@ -22,10 +22,10 @@ namespace drum_sim_ode
 
 struct SimulationParams
 {
-  int64_t step_ns = 1000000;   // physics step (1 ms)
+  int64_t step_ns = 1000000;  // physics step (1 ms)
   WorldParams world;
   ControllerParams controller;
-  double rearm_height = 0.005; // m a tip must rise above a surface before it can strike it again
+  double rearm_height = 0.005;  // m a tip must rise above a surface before it can strike it again
   // Steps in which ODE's solver has nothing to decide are computed directly (see step()).
   bool fast_path = true;
   // The fast path is taken only while every motor needs less than this share of its torque budget.
@@ -97,7 +97,7 @@ public:
   void reference(int64_t t_ns, double* q) const;
 
   KDL::Frame linkPose(const std::string& link) const;  // in the base frame; throws ModelError when unknown
-  std::vector<KDL::Vector> tipPositions() const;        // centres of the tip spheres (left, right)
+  std::vector<KDL::Vector> tipPositions() const;       // centres of the tip spheres (left, right)
 
 private:
   void readState();

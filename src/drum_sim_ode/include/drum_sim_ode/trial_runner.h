@@ -4,10 +4,11 @@
 // Time starts at 0, paused. A trajectory is accepted only while paused; its start is an absolute sim time
 // (0: now) that must not be in the past. start() lets time run: the robot holds until the start, follows the
 // trajectory, holds the last point for the tail, and at the end (rounded up to streamPhasePeriod(), so that
-// every window of the trial is out and the next trial starts in phase with every stream) the trial is reported done, the world is reset to the ready pose and time pauses
-// again, never going back. Everything is published at multiples of its period from sim time 0, and a sim
-// time's messages are published once, when time first reaches it, so consecutive trials continue every stream
-// without a gap or a repeat. Hits windows [k W, (k + 1) W) go out when time reaches (k + 1) W.
+// every window of the trial is out and the next trial starts in phase with every stream) the trial is reported done,
+// the world is reset to the ready pose and time pauses again, never going back. Everything is published at multiples of
+// its period from sim time 0, and a sim time's messages are published once, when time first reaches it, so consecutive
+// trials continue every stream without a gap or a repeat. Hits windows [k W, (k + 1) W) go out when time reaches (k +
+// 1) W.
 #pragma once
 
 #include "drum_sim_ode/simulation.h"
@@ -47,11 +48,11 @@ struct HitsWindow
 
 struct TrialReport
 {
-  uint32_t trial = 0;       // counts trials from 0
-  int64_t start_ns = 0;     // sim time of the trajectory's time_from_start 0
-  int64_t end_ns = 0;       // sim time the trial ended and time paused
-  uint32_t hits = 0;        // strikes found while the trial ran
-  bool ok = true;           // false: the trajectory was rejected (message says why)
+  uint32_t trial = 0;    // counts trials from 0
+  int64_t start_ns = 0;  // sim time of the trajectory's time_from_start 0
+  int64_t end_ns = 0;    // sim time the trial ended and time paused
+  uint32_t hits = 0;     // strikes found while the trial ran
+  bool ok = true;        // false: the trajectory was rejected (message says why)
   std::string message;
 };
 
@@ -103,7 +104,7 @@ private:
   State state_ = State::Paused;
   uint32_t trials_ = 0;
   int64_t end_ns_ = 0;
-  int64_t alignment_ns_ = 0;  // streamPhasePeriod(params_)
+  int64_t alignment_ns_ = 0;         // streamPhasePeriod(params_)
   int64_t published_until_ns_ = -1;  // latest sim time whose messages are out
   std::size_t hits_taken_ = 0;       // of sim_.hits()
   std::vector<DrumHit> pending_;     // found, not yet in a published window

@@ -5,13 +5,14 @@ spectrogram stays aligned with the frames whatever the frame rate and sample rat
 at 44.1 kHz, which no power-of-two hop divides). Each column is a Hann-windowed FFT of n_fft samples around its
 centre; samples outside the given audio count as silence.
 """
+
 from __future__ import annotations
 
 from functools import lru_cache
 
 import numpy as np
 
-LOG_FLOOR_DB = -100.0   # log-mel of silence: 10 log10 of 1e-10
+LOG_FLOOR_DB = -100.0  # log-mel of silence: 10 log10 of 1e-10
 
 
 def hz_to_mel(f: np.ndarray | float) -> np.ndarray:
@@ -34,7 +35,7 @@ def mel_filterbank(sample_rate: int, n_fft: int, n_mels: int, f_min: float, f_ma
     rising = (freqs[None] - lower) / (centre - lower)
     falling = (upper - freqs[None]) / (upper - centre)
     bank = np.maximum(0.0, np.minimum(rising, falling))
-    bank *= (2.0 / (upper - lower))  # equal area: a broadband sound gives a flat mel spectrum
+    bank *= 2.0 / (upper - lower)  # equal area: a broadband sound gives a flat mel spectrum
     bank.setflags(write=False)
     return bank
 
@@ -46,9 +47,18 @@ def column_centres(sample_bounds: np.ndarray, columns_per_frame: int) -> np.ndar
     return lo + (hi - lo) * frac[None]
 
 
-def log_mel_frames(samples: np.ndarray, first_sample: int, sample_rate: int, sample_bounds: np.ndarray,
-                   n_mels: int, columns_per_frame: int, n_fft: int, f_min: float, f_max: float,
-                   block: int = 256) -> np.ndarray:
+def log_mel_frames(
+    samples: np.ndarray,
+    first_sample: int,
+    sample_rate: int,
+    sample_bounds: np.ndarray,
+    n_mels: int,
+    columns_per_frame: int,
+    n_fft: int,
+    f_min: float,
+    f_max: float,
+    block: int = 256,
+) -> np.ndarray:
     """(frames, n_mels, columns_per_frame) float32 log-mel power in dB.
 
     samples: audio whose first element is sample index `first_sample` of the stream.
@@ -57,18 +67,18 @@ def log_mel_frames(samples: np.ndarray, first_sample: int, sample_rate: int, sam
     """
     bounds = np.asarray(sample_bounds)
     bank = mel_filterbank(sample_rate, n_fft, n_mels, float(f_min), float(f_max))
-    window = np.hanning(n_fft + 1)[:-1].astype(np.float32)   # periodic Hann
+    window = np.hanning(n_fft + 1)[:-1].astype(np.float32)  # periodic Hann
     padded = np.concatenate([np.zeros(n_fft, np.float32), np.asarray(samples, np.float32), np.zeros(n_fft, np.float32)])
     out = np.empty((len(bounds) - 1, n_mels, columns_per_frame), np.float32)
     for lo in range(0, len(bounds) - 1, block):
         hi = min(lo + block, len(bounds) - 1)
-        centres = column_centres(bounds[lo:hi + 1], columns_per_frame)
-        starts = np.floor(centres).astype(np.int64) - n_fft // 2 - first_sample          # (F, C) into `samples`
-        index = starts[..., None] + np.arange(n_fft) + n_fft                               # (F, C, n_fft) into padded
+        centres = column_centres(bounds[lo : hi + 1], columns_per_frame)
+        starts = np.floor(centres).astype(np.int64) - n_fft // 2 - first_sample  # (F, C) into `samples`
+        index = starts[..., None] + np.arange(n_fft) + n_fft  # (F, C, n_fft) into padded
         # Indices past either end land on the zero padding (clipped to its outer sample, also zero).
         segments = padded[np.clip(index, 0, padded.size - 1)]
-        power = np.abs(np.fft.rfft(segments * window, axis=-1)) ** 2 / np.sum(window ** 2)
-        mel = power @ bank.T                                                               # (F, C, n_mels)
+        power = np.abs(np.fft.rfft(segments * window, axis=-1)) ** 2 / np.sum(window**2)
+        mel = power @ bank.T  # (F, C, n_mels)
         db = 10.0 * np.log10(np.maximum(mel, 10.0 ** (LOG_FLOOR_DB / 10.0)))
         out[lo:hi] = db.transpose(0, 2, 1)
     return out

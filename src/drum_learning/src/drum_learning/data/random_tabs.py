@@ -1,5 +1,6 @@
 """Random playable tabs for datasets, from drum_motion's generator (`rosrun drum_motion random_tab`), run
 in this process (a dataset draws hundreds; a process and a planner start per draw would dominate)."""
+
 from __future__ import annotations
 
 import contextlib
@@ -15,7 +16,7 @@ from pathlib import Path
 from types import ModuleType
 
 SCHEMES = {  # dataset kind -> random_tab options
-    "paper": [],   # the paper's trials: each stick every 0.4-0.9 s
+    "paper": [],  # the paper's trials: each stick every 0.4-0.9 s
     "groove": ["--marks", "mixed", "--min-interval", "0.35", "--max-interval", "0.7"],
     # human tempi: a stick's strokes 0.125-0.5 s apart (eighths at 120 to sixteenths at 120 on one stick),
     # drawn within the planner's published stroke limits as every scheme is
@@ -26,7 +27,7 @@ SCHEMES = {  # dataset kind -> random_tab options
 }
 
 
-_LOADING = threading.Lock()     # the closed loop plans on several threads; the module is loaded once
+_LOADING = threading.Lock()  # the closed loop plans on several threads; the module is loaded once
 
 
 def generator() -> ModuleType:
@@ -36,8 +37,9 @@ def generator() -> ModuleType:
 
 @functools.lru_cache(maxsize=1)
 def _load_generator() -> ModuleType:
-    package = Path(subprocess.run(["rospack", "find", "drum_motion"], check=True, capture_output=True,
-                                  text=True).stdout.strip())
+    package = Path(
+        subprocess.run(["rospack", "find", "drum_motion"], check=True, capture_output=True, text=True).stdout.strip()
+    )
     loader = importlib.machinery.SourceFileLoader("drum_motion_random_tab", str(package / "scripts" / "random_tab"))
     module = importlib.util.module_from_spec(importlib.util.spec_from_loader(loader.name, loader))
     sys.modules[loader.name] = module  # its dataclasses look themselves up there
@@ -50,7 +52,7 @@ def random_tab(kind: str, seed: int) -> str:
     limits but is not planned here: the worker's planner has the last word."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "random.tab"
-        with contextlib.redirect_stdout(io.StringIO()):   # its "wrote FILE" line would break the progress bar
+        with contextlib.redirect_stdout(io.StringIO()):  # its "wrote FILE" line would break the progress bar
             status = generator().main([str(out), "--seed", str(seed), "--no-check", *SCHEMES[kind]])
         if status != 0:
             raise RuntimeError(f"random_tab --seed {seed} ({kind}) failed")

@@ -13,10 +13,12 @@ H hits, B beats, L samples; times in ns of sim time, sample indices counted from
     joint_position (N,J) float64 rad | contact_count (N,D) int32 | impact_speed (N,D) float32 max m/s
     command_position (K,J) float64 rad: the joint trajectory the simulator was sent (/drum_sim/joint_trajectory,
         linearly interpolated between its points) every COMMAND_PERIOD_S from the trial start; (0,J) if none
-    hit_stamp_ns, hit_frame, hit_drum (index into drums), hit_stick (0 left, 1 right), hit_speed (H,), hit_position (H,3)
+    hit_stamp_ns, hit_frame, hit_drum (index into drums), hit_stick (0 left, 1 right), hit_speed (H,),
+        hit_position (H,3)
     beat_stamp_ns, beat_drum, beat_stick, beat_velocity (B,) | drums (D,) str | joints (J,) str
     meta_json: title, bag, key, sample_rate, trial start/end, feature config, cache format
 """
+
 from __future__ import annotations
 
 import argparse
@@ -26,10 +28,10 @@ import json
 import logging
 import os
 import sys
+from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -41,12 +43,13 @@ from . import features as feat
 log = logging.getLogger(__name__)
 
 CACHE_FORMAT = 2
-COMMAND_PERIOD_S = 0.005   # the planner's own sample period: its points are at most this far apart
+COMMAND_PERIOD_S = 0.005  # the planner's own sample period: its points are at most this far apart
 STICKS = ("left", "right")
-FULL_STRIKE_SPEED = 0.4   # m/s, drum_motion::kFullStrikeSpeed (an accent): a hit's loudness is its speed over this
+FULL_STRIKE_SPEED = 0.4  # m/s, drum_motion::kFullStrikeSpeed (an accent): a hit's loudness is its speed over this
 
 
 # ---------------------------------------------------------------- the trial
+
 
 @dataclass
 class Trial:
@@ -56,8 +59,8 @@ class Trial:
     sample_rate: int
     trial_start_ns: int
     trial_end_ns: int
-    drums: Tuple[str, ...]
-    joints: Tuple[str, ...]
+    drums: tuple[str, ...]
+    joints: tuple[str, ...]
     features: FeatureConfig
     image: np.ndarray
     frame_stamp_ns: np.ndarray
@@ -80,17 +83,35 @@ class Trial:
     beat_stick: np.ndarray
     beat_velocity: np.ndarray
 
-    ARRAYS = ("image", "frame_stamp_ns", "frame_bound_ns", "audio_logmel", "audio_samples", "audio_sample_bound",
-              "joint_position", "command_position", "contact_count", "impact_speed", "hit_stamp_ns", "hit_frame",
-              "hit_drum", "hit_stick",
-              "hit_speed", "hit_position", "beat_stamp_ns", "beat_drum", "beat_stick", "beat_velocity")
+    ARRAYS = (
+        "image",
+        "frame_stamp_ns",
+        "frame_bound_ns",
+        "audio_logmel",
+        "audio_samples",
+        "audio_sample_bound",
+        "joint_position",
+        "command_position",
+        "contact_count",
+        "impact_speed",
+        "hit_stamp_ns",
+        "hit_frame",
+        "hit_drum",
+        "hit_stick",
+        "hit_speed",
+        "hit_position",
+        "beat_stamp_ns",
+        "beat_drum",
+        "beat_stick",
+        "beat_velocity",
+    )
 
     @property
     def n_frames(self) -> int:
         return int(self.frame_stamp_ns.size)
 
     def audio_of_frame(self, k: int) -> np.ndarray:
-        lo, hi = self.audio_sample_bound[k:k + 2] - self.audio_sample_bound[0]
+        lo, hi = self.audio_sample_bound[k : k + 2] - self.audio_sample_bound[0]
         return self.audio_samples[lo:hi]
 
     def tactile(self) -> np.ndarray:
@@ -99,19 +120,31 @@ class Trial:
 
     def save(self, path: Path) -> None:
         """Writes path.partial, then renames it: a cache entry is whole or absent."""
-        meta = {"format": CACHE_FORMAT, "key": self.key, "bag": self.bag, "title": self.title,
-                "sample_rate": self.sample_rate, "trial_start_ns": self.trial_start_ns,
-                "trial_end_ns": self.trial_end_ns, "features": to_dict(self.features)}
+        meta = {
+            "format": CACHE_FORMAT,
+            "key": self.key,
+            "bag": self.bag,
+            "title": self.title,
+            "sample_rate": self.sample_rate,
+            "trial_start_ns": self.trial_start_ns,
+            "trial_end_ns": self.trial_end_ns,
+            "features": to_dict(self.features),
+        }
         arrays = {name: getattr(self, name) for name in self.ARRAYS}
         partial = path.with_name(path.name + ".partial")
         path.parent.mkdir(parents=True, exist_ok=True)
         with open(partial, "wb") as f:
-            np.savez(f, meta_json=np.array(json.dumps(meta)), drums=np.array(self.drums, dtype=str),
-                     joints=np.array(self.joints, dtype=str), **arrays)
+            np.savez(
+                f,
+                meta_json=np.array(json.dumps(meta)),
+                drums=np.array(self.drums, dtype=str),
+                joints=np.array(self.joints, dtype=str),
+                **arrays,
+            )
         os.replace(partial, path)
 
     @classmethod
-    def load(cls, path: Path) -> "Trial":
+    def load(cls, path: Path) -> Trial:
         from ..config import from_dict
 
         with np.load(path, allow_pickle=False) as z:
@@ -120,12 +153,22 @@ class Trial:
                 raise ValueError(f"cache format {meta.get('format')} is not {CACHE_FORMAT}")
             arrays = {name: z[name] for name in cls.ARRAYS}
             drums, joints = tuple(z["drums"].tolist()), tuple(z["joints"].tolist())
-        return cls(key=meta["key"], bag=meta["bag"], title=meta["title"], sample_rate=int(meta["sample_rate"]),
-                   trial_start_ns=int(meta["trial_start_ns"]), trial_end_ns=int(meta["trial_end_ns"]),
-                   drums=drums, joints=joints, features=from_dict(FeatureConfig, meta["features"]), **arrays)
+        return cls(
+            key=meta["key"],
+            bag=meta["bag"],
+            title=meta["title"],
+            sample_rate=int(meta["sample_rate"]),
+            trial_start_ns=int(meta["trial_start_ns"]),
+            trial_end_ns=int(meta["trial_end_ns"]),
+            drums=drums,
+            joints=joints,
+            features=from_dict(FeatureConfig, meta["features"]),
+            **arrays,
+        )
 
 
 # ---------------------------------------------------------------- from streams to a trial
+
 
 def frame_bounds(stamps: np.ndarray, lo: int, hi: int) -> np.ndarray:
     """(N+1,) bounds half-way between frame stamps, the outer ones half a period out, all clipped to [lo, hi]."""
@@ -151,8 +194,11 @@ def resize_frames(frames: np.ndarray, size: int) -> np.ndarray:
 
     x = torch.from_numpy(np.ascontiguousarray(frames)).permute(0, 3, 1, 2).float()
     shrink = frames.shape[1] >= size and frames.shape[2] >= size
-    y = F.interpolate(x, size=(size, size), mode="area") if shrink else \
-        F.interpolate(x, size=(size, size), mode="bilinear", align_corners=False)
+    y = (
+        F.interpolate(x, size=(size, size), mode="area")
+        if shrink
+        else F.interpolate(x, size=(size, size), mode="bilinear", align_corners=False)
+    )
     return y.round().clamp(0, 255).to(torch.uint8).permute(0, 2, 3, 1).contiguous().numpy()
 
 
@@ -168,7 +214,7 @@ def make_trial(s: TrialStreams, fc: FeatureConfig, key: str = "") -> Trial:
     """Per-frame arrays of a checked trial (io.bagreader.read_trial_bag)."""
     start, end = s.trial_interval_ns()
     a, js, h = s.audio, s.joint_states, s.hits
-    audio_start = -((-a.start_sample * NS) // a.sample_rate)    # first instant with a sample at or before it
+    audio_start = -((-a.start_sample * NS) // a.sample_rate)  # first instant with a sample at or before it
     audio_end = (a.end_sample * NS) // a.sample_rate
     lo = max(start, int(h.start_ns[0]), audio_start)
     hi = min(end, int(h.end_ns[-1]), audio_end)
@@ -180,9 +226,18 @@ def make_trial(s: TrialStreams, fc: FeatureConfig, key: str = "") -> Trial:
     if (np.diff(bounds) <= 0).any():
         raise BagError(s.path, "frames outside the span that audio and hits cover")
     sample_bound = ns_to_sample(bounds, a.sample_rate)
-    audio = a.samples[sample_bound[0] - a.start_sample: sample_bound[-1] - a.start_sample]
-    logmel = feat.log_mel_frames(a.samples, a.start_sample, a.sample_rate, sample_bound, fc.n_mels,
-                                 fc.columns_per_frame, fc.n_fft, fc.f_min, fc.f_max)
+    audio = a.samples[sample_bound[0] - a.start_sample : sample_bound[-1] - a.start_sample]
+    logmel = feat.log_mel_frames(
+        a.samples,
+        a.start_sample,
+        a.sample_rate,
+        sample_bound,
+        fc.n_mels,
+        fc.columns_per_frame,
+        fc.n_fft,
+        fc.f_min,
+        fc.f_max,
+    )
     # Interpolate in ns relative to the trial start: float64 keeps sub-ns precision over hours.
     cols = js.columns(fc.joints)
     t_js = (js.stamp_ns - start).astype(np.float64)
@@ -200,18 +255,36 @@ def make_trial(s: TrialStreams, fc: FeatureConfig, key: str = "") -> Trial:
 
     sc = s.score
     return Trial(
-        key=key, bag=str(s.path), title=sc.title or s.path.stem, sample_rate=a.sample_rate,
-        trial_start_ns=start, trial_end_ns=end, drums=tuple(fc.drums), joints=tuple(fc.joints), features=fc,
-        image=resize_frames(s.images.frames[in_trial], fc.image_size), frame_stamp_ns=stamps, frame_bound_ns=bounds,
-        audio_logmel=logmel, audio_samples=audio.astype(np.float32), audio_sample_bound=sample_bound,
-        joint_position=joints, command_position=command_positions(s, fc.joints, start, end),
-        contact_count=contact, impact_speed=speed, hit_stamp_ns=hit_stamp, hit_frame=hit_frame.astype(np.int64),
+        key=key,
+        bag=str(s.path),
+        title=sc.title or s.path.stem,
+        sample_rate=a.sample_rate,
+        trial_start_ns=start,
+        trial_end_ns=end,
+        drums=tuple(fc.drums),
+        joints=tuple(fc.joints),
+        features=fc,
+        image=resize_frames(s.images.frames[in_trial], fc.image_size),
+        frame_stamp_ns=stamps,
+        frame_bound_ns=bounds,
+        audio_logmel=logmel,
+        audio_samples=audio.astype(np.float32),
+        audio_sample_bound=sample_bound,
+        joint_position=joints,
+        command_position=command_positions(s, fc.joints, start, end),
+        contact_count=contact,
+        impact_speed=speed,
+        hit_stamp_ns=hit_stamp,
+        hit_frame=hit_frame.astype(np.int64),
         hit_drum=hit_drum,
         hit_stick=_codes(s.path, h.hit_stick[keep], STICKS, "hits by stick(s)").astype(np.int8),
-        hit_speed=h.hit_speed[keep], hit_position=h.hit_position[keep],
-        beat_stamp_ns=sc.beat_stamp_ns, beat_drum=_codes(s.path, sc.beat_drum, fc.drums, "beats on drum(s)"),
+        hit_speed=h.hit_speed[keep],
+        hit_position=h.hit_position[keep],
+        beat_stamp_ns=sc.beat_stamp_ns,
+        beat_drum=_codes(s.path, sc.beat_drum, fc.drums, "beats on drum(s)"),
         beat_stick=_codes(s.path, sc.beat_stick, STICKS, "beats by stick(s)").astype(np.int8),
-        beat_velocity=sc.beat_velocity)
+        beat_velocity=sc.beat_velocity,
+    )
 
 
 def command_positions(s: TrialStreams, joints: Sequence[str], start_ns: int, end_ns: int) -> np.ndarray:
@@ -234,6 +307,7 @@ def command_positions(s: TrialStreams, joints: Sequence[str], start_ns: int, end
 
 # ---------------------------------------------------------------- the cache
 
+
 def bag_digest(path: Path) -> str:
     """Content key of a bag: BLAKE2b of its bytes (fast enough: ~1 GB/s), so renamed copies share an entry."""
     h = hashlib.blake2b(digest_size=16)
@@ -252,8 +326,10 @@ def cache_path(cache_dir: Path, digest: str, fc: FeatureConfig) -> Path:
     return Path(cache_dir) / f"{digest}-{feature_digest(fc)}.npz"
 
 
-def load_trial(bag: Path | str, cache_dir: Optional[Path | str] = None, fc: FeatureConfig = FeatureConfig()) -> Trial:
-    """The bag's trial from the cache, or read from the bag (and cached); BagError when the bag is unusable."""
+def load_trial(bag: Path | str, cache_dir: Path | str | None = None, fc: FeatureConfig | None = None) -> Trial:
+    """The bag's trial from the cache, or read from the bag (and cached); BagError when the bag is unusable.
+    fc: the features (default FeatureConfig())."""
+    fc = fc or FeatureConfig()
     bag = Path(bag)
     try:
         digest = bag_digest(bag)
@@ -274,9 +350,9 @@ def load_trial(bag: Path | str, cache_dir: Optional[Path | str] = None, fc: Feat
     return trial
 
 
-def find_bags(paths: Iterable[Path | str]) -> List[Path]:
+def find_bags(paths: Iterable[Path | str]) -> list[Path]:
     """Bag files given directly, and every *.bag under given folders, sorted and without repeats."""
-    found: List[Path] = []
+    found: list[Path] = []
     for p in map(Path, paths):
         found += sorted(p.rglob("*.bag")) if p.is_dir() else [p]
     return sorted(dict.fromkeys(found))
@@ -284,20 +360,27 @@ def find_bags(paths: Iterable[Path | str]) -> List[Path]:
 
 @dataclass
 class LoadedTrials:
-    trials: List[Trial]
-    skipped: List[BagError] = field(default_factory=list)
+    trials: list[Trial]
+    skipped: list[BagError] = field(default_factory=list)
 
 
-def _load_one(args: Tuple[Path, Optional[Path], FeatureConfig]) -> Trial | BagError:
+def _load_one(args: tuple[Path, Path | None, FeatureConfig]) -> Trial | BagError:
     try:
         return load_trial(*args)
     except BagError as err:
         return err
 
 
-def load_trials(bags: Iterable[Path | str], cache_dir: Optional[Path | str], fc: FeatureConfig = FeatureConfig(),
-                jobs: int = 1, progress: bool = True) -> LoadedTrials:
-    """Every usable trial, in bag order; each unusable bag is logged by name with its problem, and skipped."""
+def load_trials(
+    bags: Iterable[Path | str],
+    cache_dir: Path | str | None,
+    fc: FeatureConfig | None = None,
+    jobs: int = 1,
+    progress: bool = True,
+) -> LoadedTrials:
+    """Every usable trial, in bag order; each unusable bag is logged by name with its problem, and skipped.
+    fc: the features (default FeatureConfig())."""
+    fc = fc or FeatureConfig()
     from tqdm import tqdm
 
     paths = find_bags(bags)
@@ -315,11 +398,12 @@ def load_trials(bags: Iterable[Path | str], cache_dir: Optional[Path | str], fc:
 
 # ---------------------------------------------------------------- splits
 
+
 @dataclass
 class Split:
-    train: List[str]
-    val: List[str]
-    test: List[str]
+    train: list[str]
+    val: list[str]
+    test: list[str]
 
     def of(self, title: str) -> str:
         for name in ("train", "val", "test"):
@@ -327,13 +411,19 @@ class Split:
                 return name
         raise KeyError(title)
 
-    def select(self, trials: Sequence[Trial], name: str) -> List[Trial]:
+    def select(self, trials: Sequence[Trial], name: str) -> list[Trial]:
         titles = set(getattr(self, name))
         return [t for t in trials if t.title in titles]
 
 
-def split_by_tab(titles: Iterable[str], val_fraction: float = 0.15, test_fraction: float = 0.15, seed: int = 0,
-                 val_tabs: Sequence[str] = (), test_tabs: Sequence[str] = ()) -> Split:
+def split_by_tab(
+    titles: Iterable[str],
+    val_fraction: float = 0.15,
+    test_fraction: float = 0.15,
+    seed: int = 0,
+    val_tabs: Sequence[str] = (),
+    test_tabs: Sequence[str] = (),
+) -> Split:
     """Tabs (titles) to train/val/test, so that held-out trials are sequences the network never saw.
 
     Deterministic for a given set of titles and seed. A fraction > 0 gets at least one tab once there are three.
@@ -361,22 +451,24 @@ def split_by_tab(titles: Iterable[str], val_fraction: float = 0.15, test_fractio
 
 # ---------------------------------------------------------------- normalisation
 
+
 @dataclass
 class Normalizer:
     """Maps each modality to roughly zero mean and unit scale, so that equally weighted MSEs are comparable."""
-    image_mean: List[float]     # per RGB channel, of pixel / 255
-    image_std: List[float]
-    audio_mean: List[float]     # per mel band, dB
-    audio_std: List[float]
-    joints_mean: List[float]    # per joint, rad
-    joints_std: List[float]
-    tactile_scale: List[float]  # per tactile column (contacts: 1; speeds: the largest seen)
 
-    MIN_STD = {"image": 1e-2, "audio": 1.0, "joints": 0.05}   # a still joint must not blow up its noise
-    MIN_TACTILE_RMS = 0.05                                     # a drum never struck in training
+    image_mean: list[float]  # per RGB channel, of pixel / 255
+    image_std: list[float]
+    audio_mean: list[float]  # per mel band, dB
+    audio_std: list[float]
+    joints_mean: list[float]  # per joint, rad
+    joints_std: list[float]
+    tactile_scale: list[float]  # per tactile column (contacts: 1; speeds: the largest seen)
+
+    MIN_STD = {"image": 1e-2, "audio": 1.0, "joints": 0.05}  # a still joint must not blow up its noise
+    MIN_TACTILE_RMS = 0.05  # a drum never struck in training
 
     @classmethod
-    def fit(cls, trials: Sequence[Trial], tactile_scale: str = "max") -> "Normalizer":
+    def fit(cls, trials: Sequence[Trial], tactile_scale: str = "max") -> Normalizer:
         """Statistics of the given (training) trials, accumulated trial by trial: no copy of the data set.
 
         tactile_scale "max": contacts by 1, speeds by the largest speed seen; "rms": each tactile column by its
@@ -396,24 +488,30 @@ class Normalizer:
             if tactile_scale == "rms":
                 tactile.add(t.tactile())
         d = len(trials[0].drums)
-        scale = [1.0] * d + [speed_max] * d   # one speed scale
+        scale = [1.0] * d + [speed_max] * d  # one speed scale
         if tactile_scale == "rms":
             scale = np.maximum(np.sqrt(tactile.squares / tactile.n), cls.MIN_TACTILE_RMS).tolist()
-        return cls(image.mean().tolist(), image.std(cls.MIN_STD["image"]).tolist(), audio.mean().tolist(),
-                   audio.std(cls.MIN_STD["audio"]).tolist(), joints.mean().tolist(),
-                   joints.std(cls.MIN_STD["joints"]).tolist(), scale)
+        return cls(
+            image.mean().tolist(),
+            image.std(cls.MIN_STD["image"]).tolist(),
+            audio.mean().tolist(),
+            audio.std(cls.MIN_STD["audio"]).tolist(),
+            joints.mean().tolist(),
+            joints.std(cls.MIN_STD["joints"]).tolist(),
+            scale,
+        )
 
-    def to_dict(self) -> Dict[str, List[float]]:
+    def to_dict(self) -> dict[str, list[float]]:
         return dataclasses.asdict(self)
 
     @classmethod
-    def from_dict(cls, d: Dict[str, List[float]]) -> "Normalizer":
+    def from_dict(cls, d: dict[str, list[float]]) -> Normalizer:
         return cls(**{k: [float(x) for x in v] for k, v in d.items()})
 
-    def _stats(self, modality: str) -> Tuple[np.ndarray, np.ndarray]:
-        if modality == "image":   # (..., 3, S, S)
+    def _stats(self, modality: str) -> tuple[np.ndarray, np.ndarray]:
+        if modality == "image":  # (..., 3, S, S)
             return np.array(self.image_mean)[:, None, None], np.array(self.image_std)[:, None, None]
-        if modality == "audio":   # (..., 1, M, C)
+        if modality == "audio":  # (..., 1, M, C)
             return np.array(self.audio_mean)[:, None], np.array(self.audio_std)[:, None]
         if modality == "joints":
             return np.array(self.joints_mean), np.array(self.joints_std)
@@ -447,7 +545,7 @@ class _Moments:
         rows = rows.astype(np.float64)
         self.n += rows.shape[0]
         self.total = self.total + rows.sum(axis=0)
-        self.squares = self.squares + (rows ** 2).sum(axis=0)
+        self.squares = self.squares + (rows**2).sum(axis=0)
 
     def mean(self) -> np.ndarray:
         return self.total / self.n
@@ -457,8 +555,9 @@ class _Moments:
         return np.maximum(np.sqrt(var), floor)
 
 
-def model_inputs(trial: Trial, normalizer: Normalizer, frames: slice = slice(None),
-                 tactile: bool = False) -> Dict[str, np.ndarray]:
+def model_inputs(
+    trial: Trial, normalizer: Normalizer, frames: slice = slice(None), tactile: bool = False
+) -> dict[str, np.ndarray]:
     """The network's normalised inputs of a trial's frames: image (T,3,S,S), audio (T,1,M,C), joints (T,J),
     tactile (T,2D) when asked for."""
     out = {
@@ -471,7 +570,7 @@ def model_inputs(trial: Trial, normalizer: Normalizer, frames: slice = slice(Non
     return out
 
 
-def window_starts(n_frames: int, window: int, stride: int) -> List[int]:
+def window_starts(n_frames: int, window: int, stride: int) -> list[int]:
     """Training windows of `window` frames over a trial: one every `stride` frames, and one more that ends at its
     last frame so that no frame is left out; none when the trial is shorter than a window."""
     if n_frames < window:
@@ -489,10 +588,11 @@ class TrialDataset:
     left out; a trial shorter than a window gives none.
     """
 
-    def __init__(self, trials: Sequence[Trial], normalizer: Normalizer, window: int, stride: int,
-                 tactile: bool = False):
+    def __init__(
+        self, trials: Sequence[Trial], normalizer: Normalizer, window: int, stride: int, tactile: bool = False
+    ):
         self.trials, self.normalizer, self.window, self.tactile = list(trials), normalizer, window, tactile
-        self.windows: List[Tuple[int, int]] = []
+        self.windows: list[tuple[int, int]] = []
         for i, t in enumerate(self.trials):
             self.windows += [(i, s) for s in window_starts(t.n_frames, window, stride)]
         self.too_short = sum(t.n_frames < window for t in self.trials)
@@ -510,13 +610,15 @@ class TrialDataset:
 
 # ---------------------------------------------------------------- command line
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+
+def main(argv: Sequence[str] | None = None) -> int:
     from ..config import ConfigError, add_config_arguments, config_from_args
 
     parser = argparse.ArgumentParser(
         prog="python -m drum_learning.data",
         description="Reads trial bags into the per-frame cache and prints one line per bag; unusable bags are "
-                    "named with their problem (exit 1 when any is).")
+        "named with their problem (exit 1 when any is).",
+    )
     parser.add_argument("bag_paths", nargs="*", metavar="BAG", help="bag files or folders (added to --bags)")
     add_config_arguments(parser, only=("bags", "cache_dir", "jobs", "progress", "features"))
     args = parser.parse_args(argv)
@@ -534,8 +636,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"ok    {t.bag}: {t.title!r}, {t.n_frames} frames, {t.hit_stamp_ns.size} hits, key {t.key}")
     for err in loaded.skipped:
         print(f"error {err}")
-    print(f"{len(loaded.trials)} trial(s) of {len({t.title for t in loaded.trials})} tab(s), "
-          f"{sum(t.n_frames for t in loaded.trials)} frames; {len(loaded.skipped)} bag(s) skipped")
+    print(
+        f"{len(loaded.trials)} trial(s) of {len({t.title for t in loaded.trials})} tab(s), "
+        f"{sum(t.n_frames for t in loaded.trials)} frames; {len(loaded.skipped)} bag(s) skipped"
+    )
     return 1 if loaded.skipped else 0
 
 

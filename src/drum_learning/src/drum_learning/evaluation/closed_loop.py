@@ -25,10 +25,12 @@ give the network's decoded beats to drum_motion's planner.
 The parts it is made of sit beside it in evaluation: beats, tabs and the workspace tools (tabs), the decoders and
 their calibration (decoders), retrieval (retrieval) and the simulator's worker pool (sim_pool).
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, List, Sequence, Tuple
+from typing import Any
 
 import numpy as np
 
@@ -55,14 +57,16 @@ CONVERSION = TrajectoryOptions(smoothing_s=0.0, rate_hz=200.0, blend_s=0.0, limi
 
 # ---------------------------------------------------------------- motions from the network
 
+
 @dataclass
 class Query:
     """What the network is given for one trial: one modality, in physical units, at frame times from its start."""
-    name: str                   # the tab
-    modality: str               # audio | image
-    signal: np.ndarray          # (N, M, C) log-mel dB, or (N, S, S, 3) uint8
-    time_s: np.ndarray          # (N,)
-    duration_s: float           # the trial to play: at least the tab's length
+
+    name: str  # the tab
+    modality: str  # audio | image
+    signal: np.ndarray  # (N, M, C) log-mel dB, or (N, S, S, 3) uint8
+    time_s: np.ndarray  # (N,)
+    duration_s: float  # the trial to play: at least the tab's length
 
 
 def noise_floor_rms(trials: Sequence[Trial], quantile: float = 0.1) -> float:
@@ -70,8 +74,7 @@ def noise_floor_rms(trials: Sequence[Trial], quantile: float = 0.1) -> float:
     (drum_synth mixes white noise under the drums; synth_score --noise 0 renders none)."""
     levels = []
     for t in trials:
-        rms = [float(np.sqrt(np.mean(t.audio_of_frame(k) ** 2))) for k in range(t.n_frames)
-               if t.audio_of_frame(k).size]
+        rms = [float(np.sqrt(np.mean(t.audio_of_frame(k) ** 2))) for k in range(t.n_frames) if t.audio_of_frame(k).size]
         if rms:
             levels.append(float(np.quantile(rms, quantile)))
     return float(np.median(levels)) if levels else 0.0
@@ -86,8 +89,15 @@ def with_noise_floor(samples: np.ndarray, rms: float, seed: int = 0) -> np.ndarr
     return np.clip(samples + noise, -1.0, 1.0).astype(np.float32)
 
 
-def query_from_audio(name: str, samples: np.ndarray, rate: int, features: FeatureConfig,
-                     duration_s: float, noise_rms: float = 0.0, seed: int = 0) -> Query:
+def query_from_audio(
+    name: str,
+    samples: np.ndarray,
+    rate: int,
+    features: FeatureConfig,
+    duration_s: float,
+    noise_rms: float = 0.0,
+    seed: int = 0,
+) -> Query:
     """Frames of desired audio from sample 0 (the trial start), as `features` cut them (a network's), with the
     training noise floor added."""
     frames = inference.audio_frames(with_noise_floor(samples, noise_rms, seed), rate, features)
@@ -96,11 +106,13 @@ def query_from_audio(name: str, samples: np.ndarray, rate: int, features: Featur
     return Query(name, "audio", frames.logmel[keep], t[keep], duration_s)
 
 
-def tactile_for_audio(model: Any, samples: np.ndarray, rate: int, duration_s: float, noise_rms: float = 0.0,
-                      seed: int = 0) -> Tuple[np.ndarray, np.ndarray]:
+def tactile_for_audio(
+    model: Any, samples: np.ndarray, rate: int, duration_s: float, noise_rms: float = 0.0, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
     """(tactile (N, 2D), frame times) for desired audio, from an audio event network (nets.event_net.EventModel)
     or from an autoencoder trained with the tactile modality (nets.inference.LoadedModel)."""
     from ..nets.event_net import EventModel
+
     if isinstance(model, EventModel):
         if model.modality != "audio":
             raise ValueError(f"an event network of {model.modality}, not of audio")
@@ -133,33 +145,51 @@ def network_lag(loaded: inference.LoadedModel, trials: Sequence[Trial], modality
     return float(np.median(lags)) if lags else 0.0
 
 
-def limits_ok(traj: Trajectory, desc: Description) -> List[str]:
+def limits_ok(traj: Trajectory, desc: Description) -> list[str]:
     from ..motion.trajectory import check_trajectory
+
     return check_trajectory(traj, desc.limits)
 
 
-def events_of(beats: Beats) -> List[Any]:
+def events_of(beats: Beats) -> list[Any]:
     """Decoded beats as the stroke library's events (the decoder's confidence decides between two too close)."""
     from ..motion.stroke_library import Event
-    return [Event(float(t), str(d), float(v), float(c))
-            for t, d, v, c in zip(beats.time_s, beats.drum, beats.velocity, beats.priority())]
+
+    return [
+        Event(float(t), str(d), float(v), float(c))
+        for t, d, v, c in zip(beats.time_s, beats.drum, beats.velocity, beats.priority())
+    ]
 
 
-def learned_trajectory(time_s: np.ndarray, joints: np.ndarray, joint_names: Sequence[str], limits: JointLimits,
-                       duration_s: float) -> Trajectory:
+def learned_trajectory(
+    time_s: np.ndarray, joints: np.ndarray, joint_names: Sequence[str], limits: JointLimits, duration_s: float
+) -> Trajectory:
     """A learned motion through CONVERSION, resampled at its rate when it comes at another."""
     return _lasting(joints, time_s, joint_names, limits, CONVERSION, duration_s)
 
 
-def library_motion(tactile: np.ndarray, time_s: np.ndarray, drums: Sequence[str], library: Any,
-                   params: DecoderParams, limits: JointLimits, duration_s: float) -> Tuple[Beats, Trajectory]:
+def library_motion(
+    tactile: np.ndarray,
+    time_s: np.ndarray,
+    drums: Sequence[str],
+    library: Any,
+    params: DecoderParams,
+    limits: JointLimits,
+    duration_s: float,
+) -> tuple[Beats, Trajectory]:
     """Learned motion from a tactile output (N, 2D) at frame times: library_command put through CONVERSION."""
     decoded, t, q = library_command(tactile, time_s, drums, library, params, duration_s)
     return decoded, learned_trajectory(t, q, library.joint_names, limits, duration_s)
 
 
-def library_command(tactile: np.ndarray, time_s: np.ndarray, drums: Sequence[str], library: Any,
-                    params: DecoderParams, duration_s: float) -> Tuple[Beats, np.ndarray, np.ndarray]:
+def library_command(
+    tactile: np.ndarray,
+    time_s: np.ndarray,
+    drums: Sequence[str],
+    library: Any,
+    params: DecoderParams,
+    duration_s: float,
+) -> tuple[Beats, np.ndarray, np.ndarray]:
     """(decoded beats, times, joint angles): a tactile output's beats played by the stroke library
     (motion.stroke_library); nothing of the planner runs."""
     decoded = beats_from_tactile(tactile, time_s, drums, library.stick_of, params)
@@ -167,15 +197,27 @@ def library_command(tactile: np.ndarray, time_s: np.ndarray, drums: Sequence[str
     return decoded, t, q
 
 
-def motion_to_trajectory(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
-                         options: TrajectoryOptions, duration_s: float) -> Trajectory:
+def motion_to_trajectory(
+    joints: np.ndarray,
+    t: np.ndarray,
+    joint_names: Sequence[str],
+    desc: Description,
+    options: TrajectoryOptions,
+    duration_s: float,
+) -> Trajectory:
     """Generated joint angles into a trajectory that lasts the trial (the last pose is held to duration_s)."""
     return _lasting(joints, t, joint_names, desc.limits, options, duration_s)
 
 
-def _lasting(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], limits: JointLimits,
-             options: TrajectoryOptions, duration_s: float) -> Trajectory:
-    if t[-1] < duration_s - 1e-9:     # the last pose is held to the end of the trial
+def _lasting(
+    joints: np.ndarray,
+    t: np.ndarray,
+    joint_names: Sequence[str],
+    limits: JointLimits,
+    options: TrajectoryOptions,
+    duration_s: float,
+) -> Trajectory:
+    if t[-1] < duration_s - 1e-9:  # the last pose is held to the end of the trial
         extra = np.arange(t[-1] + (t[1] - t[0]), duration_s + 1e-9, t[1] - t[0])
         t = np.concatenate([t, extra])
         joints = np.concatenate([joints, np.repeat(joints[-1:], extra.size, axis=0)])

@@ -1,9 +1,11 @@
 """Decoders: beats read off what the network generates (its tactile output, or the stick-tip heights that its joint
 angles imply), and their calibration on training trials."""
+
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Any, Dict, List, Mapping, Sequence, Tuple
+from typing import Any
 
 import numpy as np
 
@@ -15,15 +17,18 @@ from .tabs import Beats
 
 @dataclass
 class DecoderParams:
-    threshold: float        # tactile: contact level of a hit; kinematics: tip height (m) a strike gets below
-    offset_s: float = 0.0   # added to every decoded time (the decoder's lag, negated)
+    threshold: float  # tactile: contact level of a hit; kinematics: tip height (m) a strike gets below
+    offset_s: float = 0.0  # added to every decoded time (the decoder's lag, negated)
 
 
-def _peaks(x: np.ndarray, threshold: float, min_gap: int) -> List[int]:
+def _peaks(x: np.ndarray, threshold: float, min_gap: int) -> list[int]:
     """Indices of local maxima of x at or above threshold, at least min_gap apart (the higher wins)."""
-    cand = [k for k in range(x.size) if x[k] >= threshold and (k == 0 or x[k] >= x[k - 1])
-            and (k == x.size - 1 or x[k] > x[k + 1])]
-    kept: List[int] = []
+    cand = [
+        k
+        for k in range(x.size)
+        if x[k] >= threshold and (k == 0 or x[k] >= x[k - 1]) and (k == x.size - 1 or x[k] > x[k + 1])
+    ]
+    kept: list[int] = []
     for k in sorted(cand, key=lambda k: -x[k]):
         if all(abs(k - j) >= min_gap for j in kept):
             kept.append(k)
@@ -36,8 +41,14 @@ def _centroid_time(x: np.ndarray, t: np.ndarray, k: int) -> float:
     return float((w * t[lo:hi]).sum() / w.sum()) if w.sum() > 0 else float(t[k])
 
 
-def beats_from_tactile(tactile: np.ndarray, t: np.ndarray, drums: Sequence[str], stick_of: Mapping[str, str],
-                       params: DecoderParams, min_gap_s: float = 0.08) -> Beats:
+def beats_from_tactile(
+    tactile: np.ndarray,
+    t: np.ndarray,
+    drums: Sequence[str],
+    stick_of: Mapping[str, str],
+    params: DecoderParams,
+    min_gap_s: float = 0.08,
+) -> Beats:
     """Beats from the network's tactile output (N, 2D): a hit per local maximum of a drum's contact level above
     the threshold, at the contact-weighted time of its frame and neighbours, as loud as its impact speed. A stick
     strikes one drum at a time: of peaks of one stick closer than min_gap_s, only the highest is kept. A drum
@@ -45,15 +56,22 @@ def beats_from_tactile(tactile: np.ndarray, t: np.ndarray, drums: Sequence[str],
     d = len(drums)
     dt = float(np.median(np.diff(t)))
     gap = max(1, int(round(min_gap_s / dt)))
-    candidates = []     # (level, time, drum, stick, velocity)
+    candidates = []  # (level, time, drum, stick, velocity)
     for i, drum in enumerate(drums):
         if drum not in stick_of:
             continue
         contact, speed = tactile[:, i], tactile[:, d + i]
         for k in _peaks(contact, params.threshold, gap):
-            candidates.append((float(contact[k]), _centroid_time(contact, t, k) + params.offset_s, drum,
-                               stick_of[drum], float(np.clip(speed[k] / FULL_STRIKE_SPEED, 0.0, 1.0))))
-    kept: List[Tuple[float, str, str, float, float]] = []
+            candidates.append(
+                (
+                    float(contact[k]),
+                    _centroid_time(contact, t, k) + params.offset_s,
+                    drum,
+                    stick_of[drum],
+                    float(np.clip(speed[k] / FULL_STRIKE_SPEED, 0.0, 1.0)),
+                )
+            )
+    kept: list[tuple[float, str, str, float, float]] = []
     for level, time_s, drum, stick, velocity in sorted(candidates, key=lambda c: -c[0]):
         if all(s != stick or abs(time_s - k) >= min_gap_s for k, _, s, _, _ in kept):
             kept.append((time_s, drum, stick, velocity, level))
@@ -63,19 +81,30 @@ def beats_from_tactile(tactile: np.ndarray, t: np.ndarray, drums: Sequence[str],
 @dataclass
 class StrikeProfile:
     """Per stick, over a fine time grid: the tip's height over the nearest of its drums that it is over."""
-    time_s: np.ndarray                  # (F,)
-    height: Dict[str, np.ndarray]       # stick -> (F,) m, inf where over none of its drums
-    drum: Dict[str, List[str]]          # stick -> (F,) code of that drum
+
+    time_s: np.ndarray  # (F,)
+    height: dict[str, np.ndarray]  # stick -> (F,) m, inf where over none of its drums
+    drum: dict[str, list[str]]  # stick -> (F,) code of that drum
 
 
-def strike_profile(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
-                   upsample: int = 5, radius_margin_m: float = 0.03) -> StrikeProfile:
+def strike_profile(
+    joints: np.ndarray,
+    t: np.ndarray,
+    joint_names: Sequence[str],
+    desc: Description,
+    upsample: int = 5,
+    radius_margin_m: float = 0.03,
+) -> StrikeProfile:
     """Forward kinematics of joint angles (N, J) at times t, upsampled by a cubic spline (so that a tip's lowest
     point falls between frames where it does): the expensive half of beats_from_kinematics, done once per motion."""
     from scipy.interpolate import CubicSpline
+
     fine = np.linspace(t[0], t[-1], (len(t) - 1) * upsample + 1)
-    q = CubicSpline(t, joints, axis=0)(fine) if len(t) > 3 else \
-        np.stack([np.interp(fine, t, joints[:, j]) for j in range(joints.shape[1])], axis=1)
+    q = (
+        CubicSpline(t, joints, axis=0)(fine)
+        if len(t) > 3
+        else np.stack([np.interp(fine, t, joints[:, j]) for j in range(joints.shape[1])], axis=1)
+    )
     tips = desc.robot.stick_tips(q, joint_names)
     height, radial = desc.kit.tip_heights(tips), desc.kit.tip_radial(tips)
     heights, drums = {}, {}
@@ -98,35 +127,53 @@ def strikes(profile: StrikeProfile, params: DecoderParams, rearm_m: float = 0.02
     rows = []
     for side, hmin in profile.height.items():
         finite = np.isfinite(hmin)
-        below = np.flatnonzero(finite[1:-1] & (hmin[1:-1] <= params.threshold) & (hmin[1:-1] <= hmin[:-2])
-                               & (hmin[1:-1] < hmin[2:])) + 1
+        below = (
+            np.flatnonzero(
+                finite[1:-1] & (hmin[1:-1] <= params.threshold) & (hmin[1:-1] <= hmin[:-2]) & (hmin[1:-1] < hmin[2:])
+            )
+            + 1
+        )
         last = None
         for k in below:
-            if last is not None:   # armed again once the tip rose rearm_m above the last strike, or left the drums
-                seg = hmin[last:k + 1]
+            if last is not None:  # armed again once the tip rose rearm_m above the last strike, or left the drums
+                seg = hmin[last : k + 1]
                 if np.isfinite(seg).all() and float(seg.max()) - hmin[last] < rearm_m:
                     continue
             back = max(0, k - back_n)
             speed = (hmin[back] - hmin[k]) / ((k - back) * dt) if np.isfinite(hmin[back]) else 0.0
-            rows.append((float(fine[k]) + params.offset_s, profile.drum[side][k], side,
-                         float(np.clip(speed / FULL_STRIKE_SPEED, 0.3, 1.0))))
+            rows.append(
+                (
+                    float(fine[k]) + params.offset_s,
+                    profile.drum[side][k],
+                    side,
+                    float(np.clip(speed / FULL_STRIKE_SPEED, 0.3, 1.0)),
+                )
+            )
             last = k
     return Beats.from_rows(rows)
 
 
-def beats_from_kinematics(joints: np.ndarray, t: np.ndarray, joint_names: Sequence[str], desc: Description,
-                          params: DecoderParams, upsample: int = 5, rearm_m: float = 0.02,
-                          radius_margin_m: float = 0.03) -> Beats:
+def beats_from_kinematics(
+    joints: np.ndarray,
+    t: np.ndarray,
+    joint_names: Sequence[str],
+    desc: Description,
+    params: DecoderParams,
+    upsample: int = 5,
+    rearm_m: float = 0.02,
+    radius_margin_m: float = 0.03,
+) -> Beats:
     """Beats implied by joint angles (N, J) at times t: strikes() of their strike_profile()."""
     return strikes(strike_profile(joints, t, joint_names, desc, upsample, radius_margin_m), params, rearm_m)
 
 
 def score_beats(reference: Beats, played: Beats) -> metrics.OnsetScore:
-    return metrics.score_onsets(reference.time_s, reference.drum, reference.stick, played.time_s, played.drum,
-                                played.stick)
+    return metrics.score_onsets(
+        reference.time_s, reference.drum, reference.stick, played.time_s, played.drum, played.stick
+    )
 
 
-def calibrate(decode, cases: Sequence[Tuple[Any, Beats]], thresholds: Sequence[float]) -> Tuple[DecoderParams, float]:
+def calibrate(decode, cases: Sequence[tuple[Any, Beats]], thresholds: Sequence[float]) -> tuple[DecoderParams, float]:
     """The threshold (then the time offset: the median timing error, negated) that gives the best pooled F1 at
     50 ms over (decoder input, reference beats) cases; returns the params and that F1."""
     best, best_f1 = DecoderParams(thresholds[0]), -1.0

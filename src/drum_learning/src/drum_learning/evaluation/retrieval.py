@@ -1,9 +1,10 @@
 """Retrieval: the recorded joint angles of the training windows nearest in the learned space (mean LSTM output of
 one input modality), overlap-added."""
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import List, Sequence
 
 import numpy as np
 
@@ -26,15 +27,17 @@ def unit_rows(x: np.ndarray) -> np.ndarray:
 class RetrievalBank:
     """Every training window (at every frame offset): the mean of the LSTM output over it, the whole trial run from
     one modality, and where its recorded joint angles are."""
-    keys: np.ndarray            # (W, L) unit vectors
-    trial: np.ndarray           # (W,) index into joints
-    start: np.ndarray           # (W,) first frame
-    joints: List[np.ndarray]    # per training trial (N, J) rad
+
+    keys: np.ndarray  # (W, L) unit vectors
+    trial: np.ndarray  # (W,) index into joints
+    start: np.ndarray  # (W,) first frame
+    joints: list[np.ndarray]  # per training trial (N, J) rad
     window: int
 
     @classmethod
-    def build(cls, loaded: inference.LoadedModel, trials: Sequence[Trial], modality: str, window: int,
-              stride: int = 1) -> "RetrievalBank":
+    def build(
+        cls, loaded: inference.LoadedModel, trials: Sequence[Trial], modality: str, window: int, stride: int = 1
+    ) -> RetrievalBank:
         keys, ti, st = [], [], []
         for i, t in enumerate(trials):
             if t.n_frames < window:
@@ -46,12 +49,13 @@ class RetrievalBank:
             st += list(range(0, t.n_frames - window + 1, stride))
         if not keys:
             raise ClosedLoopError(f"no training trial of {window} frames or more for retrieval")
-        return cls(unit_rows(np.concatenate(keys)), np.array(ti), np.array(st), [t.joint_position for t in trials],
-                   window)
+        return cls(
+            unit_rows(np.concatenate(keys)), np.array(ti), np.array(st), [t.joint_position for t in trials], window
+        )
 
     def window_joints(self, b: int) -> np.ndarray:
         i, k = int(self.trial[b]), int(self.start[b])
-        return self.joints[i][k:k + self.window]
+        return self.joints[i][k : k + self.window]
 
 
 def retrieval_joints(bank: RetrievalBank, latent: np.ndarray) -> np.ndarray:
@@ -71,6 +75,6 @@ def retrieval_joints(bank: RetrievalBank, latent: np.ndarray) -> np.ndarray:
     total = np.zeros((n, bank.joints[0].shape[1]))
     norm_w = np.zeros(n)
     for s, b in zip(starts, best):
-        total[s:s + w] += weight[:, None] * bank.window_joints(int(b))
-        norm_w[s:s + w] += weight
+        total[s : s + w] += weight[:, None] * bank.window_joints(int(b))
+        norm_w[s : s + w] += weight
     return total / norm_w[:, None]

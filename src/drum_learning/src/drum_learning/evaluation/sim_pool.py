@@ -1,14 +1,16 @@
 """The simulator in worker processes: jobs (a trajectory or a tab) played by a pool of DrumWorkers, one process
 each, and the hits and joint angles of the trials they record."""
+
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
 import queue
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -17,16 +19,16 @@ from ..io.bagreader import ARM_JOINTS, NS, TOPIC_HITS, TOPIC_JOINT_STATES, TOPIC
 from ..motion.trajectory import Trajectory
 from .tabs import Beats, ClosedLoopError
 
-TRAJECTORY_TRIAL_TOPICS = (TOPIC_JOINT_STATES, TOPIC_HITS, TOPIC_TRIAL_DONE)   # no /drum/score without a planner
+TRAJECTORY_TRIAL_TOPICS = (TOPIC_JOINT_STATES, TOPIC_HITS, TOPIC_TRIAL_DONE)  # no /drum/score without a planner
 
 
 @dataclass
 class SimJob:
-    name: str                       # unique; also the bag's file name
-    kind: str                       # trajectory | tab
-    trajectory: Optional[Trajectory] = None
+    name: str  # unique; also the bag's file name
+    kind: str  # trajectory | tab
+    trajectory: Trajectory | None = None
     tab_text: str = ""
-    keep_bag: bool = False          # else the bag is deleted once read
+    keep_bag: bool = False  # else the bag is deleted once read
 
 
 @dataclass
@@ -49,8 +51,12 @@ def read_result(name: str, bag: Path, wall_s: float, joint_rate_hz: float = 50.0
     start, end = s.trial_done.start_ns, s.trial_done.end_ns
     h = s.hits
     keep = (h.hit_stamp_ns >= start) & (h.hit_stamp_ns <= end)
-    hits = Beats((h.hit_stamp_ns[keep] - start) / NS, h.hit_drum[keep], h.hit_stick[keep],
-                 np.minimum(h.hit_speed[keep] / FULL_STRIKE_SPEED, 1.0))
+    hits = Beats(
+        (h.hit_stamp_ns[keep] - start) / NS,
+        h.hit_drum[keep],
+        h.hit_stick[keep],
+        np.minimum(h.hit_speed[keep] / FULL_STRIKE_SPEED, 1.0),
+    )
     js = s.joint_states
     cols = js.columns(ARM_JOINTS)
     t = (js.stamp_ns - start) / NS
@@ -61,6 +67,7 @@ def read_result(name: str, bag: Path, wall_s: float, joint_rate_hz: float = 50.0
 
 def _run_job(worker: Any, job: SimJob, bag_dir: Path) -> SimResult:
     from ..motion.trajectory import to_joint_trajectory_msg
+
     partial = bag_dir / f"{job.name}.bag.partial"
     partial.unlink(missing_ok=True)
     started = time.monotonic()
@@ -86,13 +93,23 @@ WORKER_FACTORY = "drum_learning.ros.rosworker:DrumWorker"
 
 def _load_factory(spec: str) -> Any:
     import importlib
+
     module, _, name = spec.partition(":")
     return getattr(importlib.import_module(module), name)
 
 
-def _sim_worker(wid: int, jobs: "mp.Queue", results: "mp.Queue", bag_dir: str, log_dir: str, seed: int,
-                overrides: Dict[str, Any], factory: str = WORKER_FACTORY) -> None:
+def _sim_worker(
+    wid: int,
+    jobs: mp.Queue,
+    results: mp.Queue,
+    bag_dir: str,
+    log_dir: str,
+    seed: int,
+    overrides: dict[str, Any],
+    factory: str = WORKER_FACTORY,
+) -> None:
     from ..ros.rosworker import WorkerError
+
     worker = _load_factory(factory)(Path(log_dir) / f"worker{wid}", overrides, seed=seed)
     try:
         worker.start()
@@ -112,7 +129,7 @@ def _sim_worker(wid: int, jobs: "mp.Queue", results: "mp.Queue", bag_dir: str, l
                     alive = False
                 results.put(("done", wid, SimResult(job.name, False, f"{'refused' if alive else 'worker'}: {err}")))
                 if not alive:
-                    break     # a node died: this process (and its rospy) ends, the pool starts a fresh one
+                    break  # a node died: this process (and its rospy) ends, the pool starts a fresh one
     except Exception as err:  # the worker never came up: say why, once
         results.put(("failed", wid, f"{type(err).__name__}: {err}"))
     finally:
@@ -120,9 +137,16 @@ def _sim_worker(wid: int, jobs: "mp.Queue", results: "mp.Queue", bag_dir: str, l
         results.put(("exit", wid, None))
 
 
-def run_jobs(jobs: Sequence[SimJob], out_dir: Path, workers: int = 1, seed: int = 0,
-             overrides: Optional[Dict[str, Any]] = None, progress: bool = True, retries: int = 1,
-             factory: str = WORKER_FACTORY) -> Dict[str, SimResult]:
+def run_jobs(
+    jobs: Sequence[SimJob],
+    out_dir: Path,
+    workers: int = 1,
+    seed: int = 0,
+    overrides: dict[str, Any] | None = None,
+    progress: bool = True,
+    retries: int = 1,
+    factory: str = WORKER_FACTORY,
+) -> dict[str, SimResult]:
     """Plays every job on `workers` DrumWorkers, each in its own process (rospy: one master per process).
     A job whose worker died is retried once on a fresh worker; a worker that cannot start fails the run.
     `factory` ("module:Class") makes the workers (a stand-in in the tests)."""
@@ -138,22 +162,26 @@ def run_jobs(jobs: Sequence[SimJob], out_dir: Path, workers: int = 1, seed: int 
     for j in jobs:
         job_q.put(j)
     workers = max(1, min(workers, len(jobs)))
-    procs: Dict[int, Any] = {}
-    running: Dict[int, Optional[str]] = {}
+    procs: dict[int, Any] = {}
+    running: dict[int, str | None] = {}
     attempts = {j.name: 0 for j in jobs}
-    results: Dict[str, SimResult] = {}
+    results: dict[str, SimResult] = {}
 
     def spawn(w: int) -> None:
-        procs[w] = ctx.Process(target=_sim_worker, args=(w, job_q, res_q, str(bag_dir), str(log_dir), seed,
-                                                          dict(overrides or {}), factory), daemon=True)
+        procs[w] = ctx.Process(
+            target=_sim_worker,
+            args=(w, job_q, res_q, str(bag_dir), str(log_dir), seed, dict(overrides or {}), factory),
+            daemon=True,
+        )
         procs[w].start()
         running[w] = None
 
     for w in range(workers):
         spawn(w)
-    failures: List[str] = []
-    with tqdm(total=len(jobs), desc="closed-loop trials", unit="trial", disable=not progress,
-              dynamic_ncols=True) as bar:
+    failures: list[str] = []
+    with tqdm(
+        total=len(jobs), desc="closed-loop trials", unit="trial", disable=not progress, dynamic_ncols=True
+    ) as bar:
         while len(results) < len(jobs):
             try:
                 kind, w, payload = res_q.get(timeout=1.0)
@@ -196,13 +224,20 @@ def run_jobs(jobs: Sequence[SimJob], out_dir: Path, workers: int = 1, seed: int 
         if p.is_alive():
             p.terminate()
     if failures and len(results) < len(jobs):
-        raise ClosedLoopError("the simulator workers could not start: " + "; ".join(failures) +
-                              f" (logs in {log_dir})")
+        raise ClosedLoopError("the simulator workers could not start: " + "; ".join(failures) + f" (logs in {log_dir})")
     return results
 
 
-def _requeue(name: str, by_name: Mapping[str, SimJob], attempts: Dict[str, int], retries: int, job_q: Any,
-             results: Dict[str, SimResult], bar: Any, why: str) -> None:
+def _requeue(
+    name: str,
+    by_name: Mapping[str, SimJob],
+    attempts: dict[str, int],
+    retries: int,
+    job_q: Any,
+    results: dict[str, SimResult],
+    bar: Any,
+    why: str,
+) -> None:
     if attempts[name] < retries:
         attempts[name] += 1
         job_q.put(by_name[name])

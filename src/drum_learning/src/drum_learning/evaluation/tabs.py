@@ -1,13 +1,15 @@
 """Beats and tabs: a trial's beats (`Beats`), tabs written from beats and kept within drum_motion's stroke limits
 until its planner accepts them, and the workspace tools the closed loop runs (drum_tab, synth_score)."""
+
 from __future__ import annotations
 
 import math
 import re
 import subprocess
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -16,15 +18,21 @@ from ..data.trials import FULL_STRIKE_SPEED, STICKS, Trial
 from ..io.bagreader import NS
 from ..ros.rosworker import find_executable
 
-TAB_TEMPO, TAB_GRID = 400, 30                      # 5 ms cells: the finest the tab format allows in round numbers
-NODES = (("drum_sim_ode", "drum_sim"), ("drum_sim_ode", "trial_recorder"), ("drum_motion", "drum_planner"),
-         ("drum_motion", "drum_tab"), ("drum_audio", "drum_synth"), ("drum_audio", "synth_score"))
+TAB_TEMPO, TAB_GRID = 400, 30  # 5 ms cells: the finest the tab format allows in round numbers
+NODES = (
+    ("drum_sim_ode", "drum_sim"),
+    ("drum_sim_ode", "trial_recorder"),
+    ("drum_motion", "drum_planner"),
+    ("drum_motion", "drum_tab"),
+    ("drum_audio", "drum_synth"),
+    ("drum_audio", "synth_score"),
+)
 
 
 class Mark(NamedTuple):
-    velocity: float   # drum_motion's velocityOf(mark)
-    letter: str       # in a tab
-    name: str         # in stroke_limits.yaml
+    velocity: float  # drum_motion's velocityOf(mark)
+    letter: str  # in a tab
+    name: str  # in stroke_limits.yaml
 
 
 MARKS = (Mark(0.3, "g", "ghost"), Mark(0.7, "x", "normal"), Mark(1.0, "X", "accent"))
@@ -40,7 +48,8 @@ class ClosedLoopError(RuntimeError):
 
 # ---------------------------------------------------------------- the nodes and tools
 
-def missing_nodes(nodes: Sequence[Tuple[str, str]] = NODES) -> List[str]:
+
+def missing_nodes(nodes: Sequence[tuple[str, str]] = NODES) -> list[str]:
     """'package/executable' of every node or tool the closed loop needs that cannot be run (empty: all there)."""
     return [f"{package}/{exe}" for package, exe in nodes if find_executable(package, exe) is None]
 
@@ -63,14 +72,16 @@ def run_tool(package: str, executable: str, args: Sequence[str], timeout_s: floa
 
 # ---------------------------------------------------------------- beats and tabs
 
+
 @dataclass
 class Beats:
     """Beats of a trial, times in s from its start."""
+
     time_s: np.ndarray
-    drum: np.ndarray          # str
-    stick: np.ndarray         # str
-    velocity: np.ndarray      # 0..1
-    confidence: Optional[np.ndarray] = None   # how sure a decoder is of each beat (None: as sure of all)
+    drum: np.ndarray  # str
+    stick: np.ndarray  # str
+    velocity: np.ndarray  # 0..1
+    confidence: np.ndarray | None = None  # how sure a decoder is of each beat (None: as sure of all)
 
     def __len__(self) -> int:
         return int(self.time_s.size)
@@ -79,27 +90,37 @@ class Beats:
         """What decides between two beats that cannot both be played: the decoder's confidence, else loudness."""
         return self.confidence if self.confidence is not None else self.velocity
 
-    def subset(self, keep: np.ndarray) -> "Beats":
-        return Beats(self.time_s[keep], self.drum[keep], self.stick[keep], self.velocity[keep],
-                     None if self.confidence is None else self.confidence[keep])
+    def subset(self, keep: np.ndarray) -> Beats:
+        return Beats(
+            self.time_s[keep],
+            self.drum[keep],
+            self.stick[keep],
+            self.velocity[keep],
+            None if self.confidence is None else self.confidence[keep],
+        )
 
     @classmethod
-    def empty(cls) -> "Beats":
+    def empty(cls) -> Beats:
         return cls(np.zeros(0), np.zeros(0, dtype=str), np.zeros(0, dtype=str), np.zeros(0))
 
     @classmethod
-    def from_rows(cls, rows: Iterable[Tuple[float, ...]]) -> "Beats":
+    def from_rows(cls, rows: Iterable[tuple[float, ...]]) -> Beats:
         """Rows (time, drum, stick, velocity) or (time, drum, stick, velocity, confidence)."""
         rows = sorted(rows, key=lambda r: r[0])
         if not rows:
             return cls.empty()
         columns = list(zip(*rows))
         confidence = np.array(columns[4], np.float64) if len(columns) > 4 else None
-        return cls(np.array(columns[0], np.float64), np.array(columns[1], dtype=str), np.array(columns[2], dtype=str),
-                   np.array(columns[3], np.float64), confidence)
+        return cls(
+            np.array(columns[0], np.float64),
+            np.array(columns[1], dtype=str),
+            np.array(columns[2], dtype=str),
+            np.array(columns[3], np.float64),
+            confidence,
+        )
 
     @classmethod
-    def from_csv(cls, text: str, source: str = "beats") -> "Beats":
+    def from_csv(cls, text: str, source: str = "beats") -> Beats:
         """`time,drum,stick,velocity` lines (a header line is skipped)."""
         rows = []
         for n, line in enumerate(text.splitlines(), 1):
@@ -115,20 +136,24 @@ class Beats:
         return cls.from_rows(rows)
 
     @classmethod
-    def from_trial(cls, trial: Trial) -> "Beats":
+    def from_trial(cls, trial: Trial) -> Beats:
         """The beats a recorded trial's planner was asked to play (its Score)."""
-        return cls((trial.beat_stamp_ns - trial.trial_start_ns) / NS,
-                   np.array([trial.drums[i] for i in trial.beat_drum], dtype=str),
-                   np.array([STICKS[i] for i in trial.beat_stick], dtype=str),
-                   trial.beat_velocity.astype(np.float64))
+        return cls(
+            (trial.beat_stamp_ns - trial.trial_start_ns) / NS,
+            np.array([trial.drums[i] for i in trial.beat_drum], dtype=str),
+            np.array([STICKS[i] for i in trial.beat_stick], dtype=str),
+            trial.beat_velocity.astype(np.float64),
+        )
 
     @classmethod
-    def hits_of_trial(cls, trial: Trial) -> "Beats":
+    def hits_of_trial(cls, trial: Trial) -> Beats:
         """What a recorded trial struck (speeds as loudness)."""
-        return cls((trial.hit_stamp_ns - trial.trial_start_ns) / NS,
-                   np.array([trial.drums[i] for i in trial.hit_drum], dtype=str),
-                   np.array([STICKS[i] for i in trial.hit_stick], dtype=str),
-                   np.minimum(trial.hit_speed / FULL_STRIKE_SPEED, 1.0))
+        return cls(
+            (trial.hit_stamp_ns - trial.trial_start_ns) / NS,
+            np.array([trial.drums[i] for i in trial.hit_drum], dtype=str),
+            np.array([STICKS[i] for i in trial.hit_stick], dtype=str),
+            np.minimum(trial.hit_speed / FULL_STRIKE_SPEED, 1.0),
+        )
 
 
 def tab_beats(tab: Path) -> Beats:
@@ -147,18 +172,24 @@ def tab_from_beats(beats: Beats, title: str, duration_s: float = 0.0) -> str:
     cells = np.round((beats.time_s - lead_in) / cell_s).astype(int)
     n = max(int(cells.max()) + 1, int(math.ceil((duration_s - lead_in) / cell_s)) if duration_s > 0 else 0)
     n = int(math.ceil(n / grid) * grid)
-    rows: Dict[str, List[str]] = {}
-    loud: Dict[Tuple[str, int], float] = {}
+    rows: dict[str, list[str]] = {}
+    loud: dict[tuple[str, int], float] = {}
     for c, d, v in zip(cells, beats.drum, beats.velocity):
         row = rows.setdefault(str(d), ["-"] * n)
         if v >= loud.get((str(d), c), -1.0):
             row[c] = nearest_mark(float(v)).letter
             loud[(str(d), c)] = float(v)
-    lines = [f"# written by drum_learning.evaluation.tabs from {len(beats)} beats, {cell_s * 1e3:g} ms cells",
-             f"title: {title}", f"tempo: {tempo:g}", f"grid: {grid}", f"lead_in: {lead_in:.4f}", ""]
+    lines = [
+        f"# written by drum_learning.evaluation.tabs from {len(beats)} beats, {cell_s * 1e3:g} ms cells",
+        f"title: {title}",
+        f"tempo: {tempo:g}",
+        f"grid: {grid}",
+        f"lead_in: {lead_in:.4f}",
+        "",
+    ]
     for d in sorted(rows):
         cells_text = "".join(rows[d])
-        bars = [cells_text[i:i + 4 * grid] for i in range(0, n, 4 * grid)]
+        bars = [cells_text[i : i + 4 * grid] for i in range(0, n, 4 * grid)]
         lines.append(f"{d}|" + "|".join(bars) + "|")
     return "\n".join(lines) + "\n"
 
@@ -169,7 +200,7 @@ def prune_beats(beats: Beats, min_interval_s: float) -> Beats:
     keep = np.zeros(len(beats), dtype=bool)
     for stick in set(beats.stick.tolist()):
         idx = [int(i) for i in np.flatnonzero(beats.stick == stick)]
-        chosen: List[int] = []
+        chosen: list[int] = []
         for i in sorted(idx, key=lambda i: -beats.priority()[i]):
             if all(abs(beats.time_s[i] - beats.time_s[j]) >= min_interval_s for j in chosen):
                 chosen.append(i)
@@ -200,16 +231,17 @@ def within_stroke_limits(beats: Beats, limits: Any) -> Beats:
     order of priority; one too close to a kept neighbour only for its loudness is played softer."""
     marks = [nearest_mark(float(v)) for v in beats.velocity]
     keep = np.zeros(len(beats), dtype=bool)
-    kept: Dict[str, List[int]] = {}
+    kept: dict[str, list[int]] = {}
     for i in sorted(range(len(beats)), key=lambda i: -beats.priority()[i]):
         own = kept.setdefault(str(beats.stick[i]), [])
         before = [j for j in own if beats.time_s[j] <= beats.time_s[i]]
         after = [j for j in own if beats.time_s[j] > beats.time_s[i]]
-        neighbours = ([max(before, key=lambda j: beats.time_s[j])] if before else []) + \
-                     ([min(after, key=lambda j: beats.time_s[j])] if after else [])
+        neighbours = ([max(before, key=lambda j: beats.time_s[j])] if before else []) + (
+            [min(after, key=lambda j: beats.time_s[j])] if after else []
+        )
         if not before and not limits.first_ok(str(beats.drum[i]), float(beats.time_s[i])):
             continue
-        for mark in [m for m in MARKS if m.velocity <= marks[i].velocity][::-1]:   # its own loudness, then softer
+        for mark in [m for m in MARKS if m.velocity <= marks[i].velocity][::-1]:  # its own loudness, then softer
             if all(_pair_ok(beats, i, mark.name, j, marks[j].name, limits) for j in neighbours):
                 marks[i], keep[i] = mark, True
                 own.append(i)
@@ -226,11 +258,12 @@ def _pair_ok(beats: Beats, i: int, mark_i: str, j: int, mark_j: str, limits: Any
     return limits.mark_ok(a, mark_i, interval) and limits.mark_ok(a, mark_j, interval)
 
 
-REFUSED_BEAT = re.compile(r"beat \d+, (\w+) at (-?[0-9.]+) s, (\w+) stick")   # drum_tab check's message
+REFUSED_BEAT = re.compile(r"beat \d+, (\w+) at (-?[0-9.]+) s, (\w+) stick")  # drum_tab check's message
 
 
-def playable_tab(beats: Beats, title: str, duration_s: float, path: Path,
-                 max_refusals: int = 8) -> Tuple[Optional[str], str]:
+def playable_tab(
+    beats: Beats, title: str, duration_s: float, path: Path, max_refusals: int = 8
+) -> tuple[str | None, str]:
     """A tab of the beats that drum_motion's planner accepts (`drum_tab check`): the beats as decoded (at least
     100 ms apart per stick); else the same beats, repeats softer where the stroke limits need it; else those
     within the stroke limits; else, each time the planner names the beat it cannot reach, without it or its
@@ -281,8 +314,9 @@ def without_refused_beat(beats: Beats, message: str) -> Beats:
     return beats.subset(keep)
 
 
-def read_wav(path: Path) -> Tuple[np.ndarray, int]:
+def read_wav(path: Path) -> tuple[np.ndarray, int]:
     import soundfile as sf
+
     try:
         samples, rate = sf.read(str(path), dtype="float32", always_2d=True)
     except RuntimeError as err:
@@ -290,7 +324,7 @@ def read_wav(path: Path) -> Tuple[np.ndarray, int]:
     return samples.mean(axis=1), int(rate)
 
 
-def synth_score(tab: Path, wav: Path) -> Tuple[np.ndarray, int]:
+def synth_score(tab: Path, wav: Path) -> tuple[np.ndarray, int]:
     """The tab's ideal audio without noise, rendered by drum_audio from its score (sample 0 = the trial start)."""
     wav.parent.mkdir(parents=True, exist_ok=True)
     run_tool("drum_audio", "synth_score", [str(tab), str(wav), "--noise", "0"])

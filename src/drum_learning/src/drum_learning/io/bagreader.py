@@ -2,7 +2,8 @@
 
 This module only reads and checks; it knows nothing about frames or features (that is `data.trials`), so the bag
 checker can reuse it. Times are integer nanoseconds of sim time taken from message header stamps (or the
-fields the contract defines (docs/contract.md): DrumHits windows, AudioChunk first_sample), never the bag's receive times.
+fields the contract defines (docs/contract.md): DrumHits windows, AudioChunk first_sample), never the bag's receive
+times.
 
 - `read_bag(path)` reads every stream it knows into numpy arrays (`TrialStreams`); a bag that cannot be read
   at all (not a bag, truncated, unindexed, a message that does not deserialise, a required topic missing)
@@ -12,19 +13,22 @@ fields the contract defines (docs/contract.md): DrumHits windows, AudioChunk fir
   them all.
 - `read_trial_bag(path)` does both and raises `BagError` listing every problem: what the dataset uses.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
+from typing import Any
 
 import numpy as np
 
 NS = 1_000_000_000
 
-ARM_JOINTS: Tuple[str, ...] = tuple(
-    f"{side}_{joint}" for side in ("left", "right") for joint in ("s0", "s1", "e0", "e1", "w0", "w1", "w2"))
+ARM_JOINTS: tuple[str, ...] = tuple(
+    f"{side}_{joint}" for side in ("left", "right") for joint in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
+)
 
 TOPIC_JOINT_STATES = "/joint_states"
 TOPIC_IMAGE = "/head_camera/image_raw"
@@ -36,7 +40,7 @@ TOPIC_AUDIO = "/drum/audio"
 TOPIC_TRIAL_DONE = "/drum_sim/trial_done"
 
 # Without these a bag holds no trial the learning can use.
-REQUIRED_TOPICS: Tuple[str, ...] = (TOPIC_JOINT_STATES, TOPIC_IMAGE, TOPIC_SCORE, TOPIC_HITS, TOPIC_AUDIO)
+REQUIRED_TOPICS: tuple[str, ...] = (TOPIC_JOINT_STATES, TOPIC_IMAGE, TOPIC_SCORE, TOPIC_HITS, TOPIC_AUDIO)
 
 # A stream "has a gap" when two consecutive stamps are further apart than this many median periods.
 GAP_FACTOR = 1.5
@@ -54,7 +58,7 @@ class BagError(Exception):
 
 @dataclass(frozen=True)
 class StreamProblem:
-    stream: str     # topic (or "trial") the problem is in
+    stream: str  # topic (or "trial") the problem is in
     message: str
 
     def __str__(self) -> str:
@@ -63,49 +67,49 @@ class StreamProblem:
 
 @dataclass
 class JointStates:
-    names: Tuple[str, ...]
-    stamp_ns: np.ndarray        # (N,) int64
-    position: np.ndarray        # (N, J) float64, columns in `names` order
-    velocity: np.ndarray        # (N, J) float64 (NaN where a message had none)
-    effort: np.ndarray          # (N, J) float64 (NaN where a message had none)
+    names: tuple[str, ...]
+    stamp_ns: np.ndarray  # (N,) int64
+    position: np.ndarray  # (N, J) float64, columns in `names` order
+    velocity: np.ndarray  # (N, J) float64 (NaN where a message had none)
+    effort: np.ndarray  # (N, J) float64 (NaN where a message had none)
 
-    def columns(self, joints: Sequence[str]) -> List[int]:
+    def columns(self, joints: Sequence[str]) -> list[int]:
         return [self.names.index(j) for j in joints]
 
 
 @dataclass
 class ImageStream:
-    stamp_ns: np.ndarray        # (N,) int64
-    frames: np.ndarray          # (N, H, W, 3) uint8 RGB
-    encoding: str               # encoding as recorded (frames are always converted to RGB)
+    stamp_ns: np.ndarray  # (N,) int64
+    frames: np.ndarray  # (N, H, W, 3) uint8 RGB
+    encoding: str  # encoding as recorded (frames are always converted to RGB)
 
 
 @dataclass
 class HitWindows:
-    start_ns: np.ndarray        # (W,) int64 window_start
-    end_ns: np.ndarray          # (W,) int64 window_end
+    start_ns: np.ndarray  # (W,) int64 window_start
+    end_ns: np.ndarray  # (W,) int64 window_end
     # one row per DrumHit, in the order recorded
-    hit_stamp_ns: np.ndarray    # (M,) int64
-    hit_drum: np.ndarray        # (M,) str
-    hit_stick: np.ndarray       # (M,) str
-    hit_speed: np.ndarray       # (M,) float64, m/s
-    hit_position: np.ndarray    # (M, 3) float64, drum frame
-    hit_window: np.ndarray      # (M,) int64 index of the window message that carried the hit
+    hit_stamp_ns: np.ndarray  # (M,) int64
+    hit_drum: np.ndarray  # (M,) str
+    hit_stick: np.ndarray  # (M,) str
+    hit_speed: np.ndarray  # (M,) float64, m/s
+    hit_position: np.ndarray  # (M, 3) float64, drum frame
+    hit_window: np.ndarray  # (M,) int64 index of the window message that carried the hit
 
 
 @dataclass
 class AudioStream:
     sample_rate: int
-    stamp_ns: np.ndarray        # (C,) int64 header stamps
-    first_sample: np.ndarray    # (C,) int64
-    length: np.ndarray          # (C,) int64 samples per chunk
-    samples: np.ndarray         # (sum(length),) float32, the chunks concatenated in stamp order
-    sample_rates: np.ndarray    # (C,) int64, as recorded (checked to be constant)
+    stamp_ns: np.ndarray  # (C,) int64 header stamps
+    first_sample: np.ndarray  # (C,) int64
+    length: np.ndarray  # (C,) int64 samples per chunk
+    samples: np.ndarray  # (sum(length),) float32, the chunks concatenated in stamp order
+    sample_rates: np.ndarray  # (C,) int64, as recorded (checked to be constant)
 
     def chunk(self, i: int) -> np.ndarray:
         """The samples of chunk i (in first_sample order), as recorded."""
         offset = int(self.length[:i].sum())
-        return self.samples[offset:offset + int(self.length[i])]
+        return self.samples[offset : offset + int(self.length[i])]
 
     @property
     def start_sample(self) -> int:
@@ -119,14 +123,14 @@ class AudioStream:
 
 @dataclass
 class Score:
-    stamp_ns: int               # the trial's start: beats are at this time + tab time
+    stamp_ns: int  # the trial's start: beats are at this time + tab time
     title: str
-    beat_stamp_ns: np.ndarray   # (B,) int64 absolute sim time
-    beat_drum: np.ndarray       # (B,) str
-    beat_stick: np.ndarray      # (B,) str
-    beat_velocity: np.ndarray   # (B,) float32
-    copies: int = 1             # Score messages in the bag (a latched topic may be recorded more than once)
-    distinct: int = 1           # of which different
+    beat_stamp_ns: np.ndarray  # (B,) int64 absolute sim time
+    beat_drum: np.ndarray  # (B,) str
+    beat_stick: np.ndarray  # (B,) str
+    beat_velocity: np.ndarray  # (B,) float32
+    copies: int = 1  # Score messages in the bag (a latched topic may be recorded more than once)
+    distinct: int = 1  # of which different
 
 
 @dataclass
@@ -144,43 +148,44 @@ class TrialDone:
 class CameraInfo:
     width: int
     height: int
-    k: Tuple[float, ...]
+    k: tuple[float, ...]
 
 
 @dataclass
 class TrajectoryCommand:
     stamp_ns: int
-    joint_names: Tuple[str, ...]
+    joint_names: tuple[str, ...]
     time_from_start_ns: np.ndarray  # (P,) int64
-    positions: np.ndarray           # (P, J) float64
-    velocities: np.ndarray          # (P, J) float64 (NaN where absent)
-    accelerations: np.ndarray       # (P, J) float64 (NaN where absent)
+    positions: np.ndarray  # (P, J) float64
+    velocities: np.ndarray  # (P, J) float64 (NaN where absent)
+    accelerations: np.ndarray  # (P, J) float64 (NaN where absent)
 
 
 @dataclass
 class TrialStreams:
     path: Path
-    topics: Dict[str, Tuple[str, int]]          # topic -> (message type, count)
+    topics: dict[str, tuple[str, int]]  # topic -> (message type, count)
     joint_states: JointStates
     images: ImageStream
     hits: HitWindows
     audio: AudioStream
     score: Score
-    trial_done: Optional[TrialDone] = None
-    camera_info: Optional[CameraInfo] = None
-    trajectories: List[TrajectoryCommand] = field(default_factory=list)
+    trial_done: TrialDone | None = None
+    camera_info: CameraInfo | None = None
+    trajectories: list[TrajectoryCommand] = field(default_factory=list)
 
     @property
     def title(self) -> str:
         return self.score.title
 
-    def trial_interval_ns(self) -> Tuple[int, int]:
+    def trial_interval_ns(self) -> tuple[int, int]:
         """[start, end] of the trial: the Score's stamp to TrialDone.end (or the last frame without one)."""
         end = self.trial_done.end_ns if self.trial_done is not None else int(self.images.stamp_ns[-1])
         return self.score.stamp_ns, end
 
 
 # ---------------------------------------------------------------- reading
+
 
 def stamp_to_ns(t: Any) -> int:
     return int(t.sec) * NS + int(t.nanosec)
@@ -208,11 +213,19 @@ def read_bag(path: Path | str, required: Iterable[str] = REQUIRED_TOPICS) -> Tri
         raise BagError(path, f"malformed message ({type(err).__name__}: {err})") from err
 
 
-_KNOWN_TOPICS = (TOPIC_JOINT_STATES, TOPIC_IMAGE, TOPIC_CAMERA_INFO, TOPIC_TRAJECTORY, TOPIC_SCORE, TOPIC_HITS,
-                 TOPIC_AUDIO, TOPIC_TRIAL_DONE)
+_KNOWN_TOPICS = (
+    TOPIC_JOINT_STATES,
+    TOPIC_IMAGE,
+    TOPIC_CAMERA_INFO,
+    TOPIC_TRAJECTORY,
+    TOPIC_SCORE,
+    TOPIC_HITS,
+    TOPIC_AUDIO,
+    TOPIC_TRIAL_DONE,
+)
 
 
-_TYPESTORES: Dict[frozenset, Any] = {}
+_TYPESTORES: dict[frozenset, Any] = {}
 
 
 def _typestore(connections: Sequence[Any]) -> Any:
@@ -223,7 +236,7 @@ def _typestore(connections: Sequence[Any]) -> Any:
 
     key = frozenset((c.msgtype, c.digest) for c in connections)
     if key not in _TYPESTORES:
-        types: Dict[str, Any] = {}
+        types: dict[str, Any] = {}
         for conn in connections:
             types.update(get_types_from_msg(conn.msgdef.data, conn.msgtype))
         store = get_typestore(Stores.EMPTY)
@@ -235,12 +248,12 @@ def _typestore(connections: Sequence[Any]) -> Any:
     return _TYPESTORES[key]
 
 
-def _read_messages(path: Path) -> Dict[str, Any]:
+def _read_messages(path: Path) -> dict[str, Any]:
     from rosbags.rosbag1 import Reader  # imported here: the rest of drum_learning runs without it
 
-    messages: Dict[str, List[Any]] = {t: [] for t in _KNOWN_TOPICS}
+    messages: dict[str, list[Any]] = {t: [] for t in _KNOWN_TOPICS}
     with Reader(path) as reader:
-        counts: Dict[str, Tuple[str, int]] = {}
+        counts: dict[str, tuple[str, int]] = {}
         for conn in reader.connections:
             counts[conn.topic] = (conn.msgtype, counts.get(conn.topic, ("", 0))[1] + int(conn.msgcount))
         wanted = [c for c in reader.connections if c.topic in messages]
@@ -251,13 +264,14 @@ def _read_messages(path: Path) -> Dict[str, Any]:
     return {"topics": counts, "messages": messages}
 
 
-def _assemble(path: Path, raw: Dict[str, Any]) -> TrialStreams:
+def _assemble(path: Path, raw: dict[str, Any]) -> TrialStreams:
     m = raw["messages"]
     trial_done = [_trial_done(x) for x in m[TOPIC_TRIAL_DONE]]
     if len(trial_done) > 1:
         raise BagError(path, f"{len(trial_done)} messages on {TOPIC_TRIAL_DONE}: a bag holds one trial")
     return TrialStreams(
-        path=path, topics=raw["topics"],
+        path=path,
+        topics=raw["topics"],
         joint_states=_joint_states(m[TOPIC_JOINT_STATES]),
         images=_images(path, m[TOPIC_IMAGE]),
         hits=_hit_windows(m[TOPIC_HITS]),
@@ -269,8 +283,8 @@ def _assemble(path: Path, raw: Dict[str, Any]) -> TrialStreams:
     )
 
 
-def _joint_states(msgs: List[Any]) -> JointStates:
-    names: List[str] = []
+def _joint_states(msgs: list[Any]) -> JointStates:
+    names: list[str] = []
     for msg in msgs:  # the union of names, first-seen order (publishers may not always send every joint)
         names += [n for n in msg.name if n not in names]
     index = {n: i for i, n in enumerate(names)}
@@ -296,8 +310,9 @@ def _image_rgb(path: Path, msg: Any) -> np.ndarray:
     ch, h, w, step = _CHANNELS[enc], int(msg.height), int(msg.width), int(msg.step)
     data = np.asarray(msg.data, dtype=np.uint8)
     if step < w * ch or data.size != h * step:
-        raise BagError(path, f"{TOPIC_IMAGE}: image data of {data.size} bytes does not match "
-                             f"{w}x{h} {enc} with step {step}")
+        raise BagError(
+            path, f"{TOPIC_IMAGE}: image data of {data.size} bytes does not match {w}x{h} {enc} with step {step}"
+        )
     img = data.reshape(h, step)[:, : w * ch].reshape(h, w, ch)
     if enc.startswith("bgr"):
         img = img[..., [2, 1, 0]]
@@ -306,7 +321,7 @@ def _image_rgb(path: Path, msg: Any) -> np.ndarray:
     return img[..., :3]
 
 
-def _images(path: Path, msgs: List[Any]) -> ImageStream:
+def _images(path: Path, msgs: list[Any]) -> ImageStream:
     frames = [_image_rgb(path, m) for m in msgs]
     shapes = {f.shape for f in frames}
     if len(shapes) > 1:
@@ -316,62 +331,94 @@ def _images(path: Path, msgs: List[Any]) -> ImageStream:
     return ImageStream(stamps[order], np.stack(frames)[order], msgs[0].encoding)
 
 
-def _hit_windows(msgs: List[Any]) -> HitWindows:
+def _hit_windows(msgs: list[Any]) -> HitWindows:
     starts = np.array([stamp_to_ns(m.window_start) for m in msgs], dtype=np.int64)
     order = np.argsort(starts, kind="stable")
     msgs = [msgs[i] for i in order]
-    rows = [(stamp_to_ns(h.stamp), h.drum, h.stick, float(h.speed), (h.position.x, h.position.y, h.position.z), w)
-            for w, m in enumerate(msgs) for h in m.hits]
+    rows = [
+        (stamp_to_ns(h.stamp), h.drum, h.stick, float(h.speed), (h.position.x, h.position.y, h.position.z), w)
+        for w, m in enumerate(msgs)
+        for h in m.hits
+    ]
     return HitWindows(
-        start_ns=starts[order], end_ns=np.array([stamp_to_ns(m.window_end) for m in msgs], dtype=np.int64),
+        start_ns=starts[order],
+        end_ns=np.array([stamp_to_ns(m.window_end) for m in msgs], dtype=np.int64),
         hit_stamp_ns=np.array([r[0] for r in rows], dtype=np.int64),
-        hit_drum=np.array([r[1] for r in rows], dtype=str), hit_stick=np.array([r[2] for r in rows], dtype=str),
+        hit_drum=np.array([r[1] for r in rows], dtype=str),
+        hit_stick=np.array([r[2] for r in rows], dtype=str),
         hit_speed=np.array([r[3] for r in rows], dtype=np.float64),
         hit_position=np.array([r[4] for r in rows], dtype=np.float64).reshape(-1, 3),
-        hit_window=np.array([r[5] for r in rows], dtype=np.int64))
+        hit_window=np.array([r[5] for r in rows], dtype=np.int64),
+    )
 
 
-def _audio(msgs: List[Any]) -> AudioStream:
+def _audio(msgs: list[Any]) -> AudioStream:
     first = np.array([int(m.first_sample) for m in msgs], dtype=np.int64)
     order = np.argsort(first, kind="stable")
     msgs = [msgs[i] for i in order]
     chunks = [np.asarray(m.samples, dtype=np.float32) for m in msgs]
     rates = np.array([int(m.sample_rate) for m in msgs], dtype=np.int64)
     return AudioStream(
-        sample_rate=int(rates[0]), stamp_ns=np.array([stamp_to_ns(m.header.stamp) for m in msgs], dtype=np.int64),
-        first_sample=first[order], length=np.array([c.size for c in chunks], dtype=np.int64),
-        samples=np.concatenate(chunks) if chunks else np.zeros(0, np.float32), sample_rates=rates)
+        sample_rate=int(rates[0]),
+        stamp_ns=np.array([stamp_to_ns(m.header.stamp) for m in msgs], dtype=np.int64),
+        first_sample=first[order],
+        length=np.array([c.size for c in chunks], dtype=np.int64),
+        samples=np.concatenate(chunks) if chunks else np.zeros(0, np.float32),
+        sample_rates=rates,
+    )
 
 
-def _score_key(msg: Any) -> Tuple:
-    return (stamp_to_ns(msg.header.stamp), msg.title,
-            tuple((stamp_to_ns(b.stamp), b.drum, b.stick, float(b.velocity)) for b in msg.beats))
+def _score_key(msg: Any) -> tuple:
+    return (
+        stamp_to_ns(msg.header.stamp),
+        msg.title,
+        tuple((stamp_to_ns(b.stamp), b.drum, b.stick, float(b.velocity)) for b in msg.beats),
+    )
 
 
-def _score(path: Path, msgs: List[Any]) -> Score:
+def _score(path: Path, msgs: list[Any]) -> Score:
     keys = {_score_key(m) for m in msgs}
     if len(keys) > 1:
         raise BagError(path, f"{len(keys)} different messages on {TOPIC_SCORE}: a bag holds one trial")
     stamp, title, beats = _score_key(msgs[0])
-    return Score(stamp_ns=stamp, title=title,
-                 beat_stamp_ns=np.array([b[0] for b in beats], dtype=np.int64),
-                 beat_drum=np.array([b[1] for b in beats], dtype=str),
-                 beat_stick=np.array([b[2] for b in beats], dtype=str),
-                 beat_velocity=np.array([b[3] for b in beats], dtype=np.float32),
-                 copies=len(msgs), distinct=len(keys))
+    return Score(
+        stamp_ns=stamp,
+        title=title,
+        beat_stamp_ns=np.array([b[0] for b in beats], dtype=np.int64),
+        beat_drum=np.array([b[1] for b in beats], dtype=str),
+        beat_stick=np.array([b[2] for b in beats], dtype=str),
+        beat_velocity=np.array([b[3] for b in beats], dtype=np.float32),
+        copies=len(msgs),
+        distinct=len(keys),
+    )
 
 
-def _no_score(done: Optional[TrialDone]) -> Score:
+def _no_score(done: TrialDone | None) -> Score:
     """The empty score of a trial driven by a raw trajectory (no planner, so no /drum/score): it starts at
     TrialDone.start (0 without one) and asks for no beat."""
     empty = np.zeros(0, dtype=str)
-    return Score(stamp_ns=done.start_ns if done is not None else 0, title="", beat_stamp_ns=np.zeros(0, np.int64),
-                 beat_drum=empty, beat_stick=empty, beat_velocity=np.zeros(0, np.float32), copies=0, distinct=0)
+    return Score(
+        stamp_ns=done.start_ns if done is not None else 0,
+        title="",
+        beat_stamp_ns=np.zeros(0, np.int64),
+        beat_drum=empty,
+        beat_stick=empty,
+        beat_velocity=np.zeros(0, np.float32),
+        copies=0,
+        distinct=0,
+    )
 
 
 def _trial_done(msg: Any) -> TrialDone:
-    return TrialDone(stamp_ns=stamp_to_ns(msg.header.stamp), trial=int(msg.trial), start_ns=stamp_to_ns(msg.start),
-                     end_ns=stamp_to_ns(msg.end), hits=int(msg.hits), ok=bool(msg.ok), message=str(msg.message))
+    return TrialDone(
+        stamp_ns=stamp_to_ns(msg.header.stamp),
+        trial=int(msg.trial),
+        start_ns=stamp_to_ns(msg.start),
+        end_ns=stamp_to_ns(msg.end),
+        hits=int(msg.hits),
+        ok=bool(msg.ok),
+        message=str(msg.message),
+    )
 
 
 def _camera_info(msg: Any) -> CameraInfo:
@@ -391,13 +438,19 @@ def _trajectory(msg: Any) -> TrajectoryCommand:
         return out
 
     return TrajectoryCommand(
-        stamp_ns=stamp_to_ns(msg.header.stamp), joint_names=tuple(msg.joint_names),
-        time_from_start_ns=np.array([p.time_from_start.sec * NS + p.time_from_start.nanosec for p in msg.points],
-                                    dtype=np.int64),
-        positions=matrix("positions"), velocities=matrix("velocities"), accelerations=matrix("accelerations"))
+        stamp_ns=stamp_to_ns(msg.header.stamp),
+        joint_names=tuple(msg.joint_names),
+        time_from_start_ns=np.array(
+            [p.time_from_start.sec * NS + p.time_from_start.nanosec for p in msg.points], dtype=np.int64
+        ),
+        positions=matrix("positions"),
+        velocities=matrix("velocities"),
+        accelerations=matrix("accelerations"),
+    )
 
 
 # ---------------------------------------------------------------- checking
+
 
 def _ms(ns: float) -> str:
     return f"{ns / 1e6:.3f} ms"
@@ -407,29 +460,36 @@ def _s(ns: float) -> str:
     return f"{ns / 1e9:.6f} s"
 
 
-def check_stamps(stream: str, stamps: np.ndarray, gap_factor: float = GAP_FACTOR) -> List[StreamProblem]:
+def check_stamps(stream: str, stamps: np.ndarray, gap_factor: float = GAP_FACTOR) -> list[StreamProblem]:
     """Stamps strictly increasing, and no step longer than gap_factor median steps (a gap: messages lost)."""
-    problems: List[StreamProblem] = []
+    problems: list[StreamProblem] = []
     if stamps.size < 2:
         return [StreamProblem(stream, f"{stamps.size} message(s); a trial needs at least 2")]
     steps = np.diff(stamps)
     if (steps <= 0).any():
         i = int(np.argmax(steps <= 0))
-        problems.append(StreamProblem(stream, f"{int((steps <= 0).sum())} stamp(s) not increasing, first at "
-                                              f"{_s(stamps[i + 1])}"))
+        problems.append(
+            StreamProblem(stream, f"{int((steps <= 0).sum())} stamp(s) not increasing, first at {_s(stamps[i + 1])}")
+        )
     period = float(np.median(steps))
     gaps = np.flatnonzero(steps > gap_factor * period)
     if gaps.size:
         i = int(gaps[0])
-        problems.append(StreamProblem(stream, f"{gaps.size} gap(s) in a stream of period {_ms(period)}; the first "
-                                              f"of {_ms(steps[i])} after {_s(stamps[i])}"))
+        problems.append(
+            StreamProblem(
+                stream,
+                f"{gaps.size} gap(s) in a stream of period {_ms(period)}; the first "
+                f"of {_ms(steps[i])} after {_s(stamps[i])}",
+            )
+        )
     return problems
 
 
-def check_streams(s: TrialStreams, arm_joints: Sequence[str] = ARM_JOINTS,
-                  require_trial_done: bool = True) -> List[StreamProblem]:
+def check_streams(
+    s: TrialStreams, arm_joints: Sequence[str] = ARM_JOINTS, require_trial_done: bool = True
+) -> list[StreamProblem]:
     """Everything in the bag that breaks the completeness bar of docs/contract.md; empty when the trial is whole."""
-    problems: List[StreamProblem] = []
+    problems: list[StreamProblem] = []
     problems += _check_joint_states(s.joint_states, arm_joints)
     problems += check_stamps(TOPIC_IMAGE, s.images.stamp_ns)
     problems += _check_hits(s.hits)
@@ -438,7 +498,7 @@ def check_streams(s: TrialStreams, arm_joints: Sequence[str] = ARM_JOINTS,
     return problems
 
 
-def _check_joint_states(js: JointStates, arm_joints: Sequence[str]) -> List[StreamProblem]:
+def _check_joint_states(js: JointStates, arm_joints: Sequence[str]) -> list[StreamProblem]:
     problems = check_stamps(TOPIC_JOINT_STATES, js.stamp_ns)
     missing = [j for j in arm_joints if j not in js.names]
     if missing:
@@ -446,12 +506,16 @@ def _check_joint_states(js: JointStates, arm_joints: Sequence[str]) -> List[Stre
     else:
         bad = ~np.isfinite(js.position[:, js.columns(arm_joints)])
         if bad.any():
-            problems.append(StreamProblem(TOPIC_JOINT_STATES, f"{int(bad.any(axis=1).sum())} message(s) without a "
-                                                              "finite position for every arm joint"))
+            problems.append(
+                StreamProblem(
+                    TOPIC_JOINT_STATES,
+                    f"{int(bad.any(axis=1).sum())} message(s) without a finite position for every arm joint",
+                )
+            )
     return problems
 
 
-def _check_hits(h: HitWindows) -> List[StreamProblem]:
+def _check_hits(h: HitWindows) -> list[StreamProblem]:
     t = TOPIC_HITS
     if h.start_ns.size == 0:
         return [StreamProblem(t, "no windows")]
@@ -461,12 +525,18 @@ def _check_hits(h: HitWindows) -> List[StreamProblem]:
     joins = h.start_ns[1:] - h.end_ns[:-1]
     if (joins > 0).any():
         i = int(np.argmax(joins > 0))
-        problems.append(StreamProblem(t, f"{int((joins > 0).sum())} gap(s) between windows; the first from "
-                                         f"{_s(h.end_ns[i])} to {_s(h.start_ns[i + 1])}"))
+        problems.append(
+            StreamProblem(
+                t,
+                f"{int((joins > 0).sum())} gap(s) between windows; the first from "
+                f"{_s(h.end_ns[i])} to {_s(h.start_ns[i + 1])}",
+            )
+        )
     if (joins < 0).any():
         i = int(np.argmax(joins < 0))
-        problems.append(StreamProblem(t, f"{int((joins < 0).sum())} overlapping window(s); the first at "
-                                         f"{_s(h.start_ns[i + 1])}"))
+        problems.append(
+            StreamProblem(t, f"{int((joins < 0).sum())} overlapping window(s); the first at {_s(h.start_ns[i + 1])}")
+        )
     if h.hit_stamp_ns.size:
         outside = (h.hit_stamp_ns < h.start_ns[h.hit_window]) | (h.hit_stamp_ns >= h.end_ns[h.hit_window])
         if outside.any():
@@ -476,7 +546,7 @@ def _check_hits(h: HitWindows) -> List[StreamProblem]:
     return problems
 
 
-def _check_audio(a: AudioStream) -> List[StreamProblem]:
+def _check_audio(a: AudioStream) -> list[StreamProblem]:
     t = TOPIC_AUDIO
     problems = []
     if (a.sample_rates != a.sample_rate).any() or a.sample_rate <= 0:
@@ -485,12 +555,20 @@ def _check_audio(a: AudioStream) -> List[StreamProblem]:
     joins = a.first_sample[1:] - (a.first_sample[:-1] + a.length[:-1])
     if (joins > 0).any():
         i = int(np.argmax(joins > 0))
-        problems.append(StreamProblem(t, f"{int((joins > 0).sum())} gap(s); the first of {int(joins[i])} samples "
-                                         f"after sample {int(a.first_sample[i] + a.length[i])}"))
+        problems.append(
+            StreamProblem(
+                t,
+                f"{int((joins > 0).sum())} gap(s); the first of {int(joins[i])} samples "
+                f"after sample {int(a.first_sample[i] + a.length[i])}",
+            )
+        )
     if (joins < 0).any():
         i = int(np.argmax(joins < 0))
-        problems.append(StreamProblem(t, f"{int((joins < 0).sum())} overlapping chunk(s); the first at sample "
-                                         f"{int(a.first_sample[i + 1])}"))
+        problems.append(
+            StreamProblem(
+                t, f"{int((joins < 0).sum())} overlapping chunk(s); the first at sample {int(a.first_sample[i + 1])}"
+            )
+        )
     if not np.isfinite(a.samples).all():
         problems.append(StreamProblem(t, f"{int((~np.isfinite(a.samples)).sum())} non-finite sample(s)"))
     # The header stamp is the time of the first sample; a recorder that confuses them shifts every onset.
@@ -498,12 +576,17 @@ def _check_audio(a: AudioStream) -> List[StreamProblem]:
     off = np.abs(a.stamp_ns - expected)
     if (off > NS / a.sample_rate + 1000).any():
         i = int(np.argmax(off))
-        problems.append(StreamProblem(t, f"header stamp {_s(a.stamp_ns[i])} is not the time of first_sample "
-                                         f"{int(a.first_sample[i])} ({_s(expected[i])})"))
+        problems.append(
+            StreamProblem(
+                t,
+                f"header stamp {_s(a.stamp_ns[i])} is not the time of first_sample "
+                f"{int(a.first_sample[i])} ({_s(expected[i])})",
+            )
+        )
     return problems
 
 
-def _check_trial(s: TrialStreams, require_trial_done: bool) -> List[StreamProblem]:
+def _check_trial(s: TrialStreams, require_trial_done: bool) -> list[StreamProblem]:
     problems = []
     td = s.trial_done
     if td is None:
@@ -521,21 +604,25 @@ def _check_trial(s: TrialStreams, require_trial_done: bool) -> List[StreamProble
     return problems
 
 
-def _check_coverage(s: TrialStreams, start: int, end: int) -> List[StreamProblem]:
+def _check_coverage(s: TrialStreams, start: int, end: int) -> list[StreamProblem]:
     """Every stream spans the trial [start, end] (to within one of its own periods at either end)."""
     problems = []
     a = s.audio
     covered = {
-        TOPIC_JOINT_STATES: (s.joint_states.stamp_ns[0], s.joint_states.stamp_ns[-1],
-                             _median_step(s.joint_states.stamp_ns)),
+        TOPIC_JOINT_STATES: (
+            s.joint_states.stamp_ns[0],
+            s.joint_states.stamp_ns[-1],
+            _median_step(s.joint_states.stamp_ns),
+        ),
         TOPIC_IMAGE: (s.images.stamp_ns[0], s.images.stamp_ns[-1], _median_step(s.images.stamp_ns)),
         TOPIC_HITS: (s.hits.start_ns[0], s.hits.end_ns[-1], 0),
         TOPIC_AUDIO: (math.floor(a.start_sample * NS / a.sample_rate), math.ceil(a.end_sample * NS / a.sample_rate), 0),
     }
     for topic, (first, last, slack) in covered.items():
         if first > start + slack or last < end - slack:
-            problems.append(StreamProblem(topic, f"covers {_s(first)} to {_s(last)}, not the whole trial "
-                                                 f"{_s(start)} to {_s(end)}"))
+            problems.append(
+                StreamProblem(topic, f"covers {_s(first)} to {_s(last)}, not the whole trial {_s(start)} to {_s(end)}")
+            )
     return problems
 
 
@@ -543,8 +630,9 @@ def _median_step(stamps: np.ndarray) -> int:
     return int(np.median(np.diff(stamps))) if stamps.size > 1 else 0
 
 
-def read_trial_bag(path: Path | str, arm_joints: Sequence[str] = ARM_JOINTS,
-                   require_trial_done: bool = True) -> TrialStreams:
+def read_trial_bag(
+    path: Path | str, arm_joints: Sequence[str] = ARM_JOINTS, require_trial_done: bool = True
+) -> TrialStreams:
     """A bag's streams, or BagError listing every problem that makes it unusable as one whole trial."""
     streams = read_bag(path)
     problems = check_streams(streams, arm_joints, require_trial_done)

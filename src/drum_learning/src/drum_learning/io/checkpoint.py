@@ -6,12 +6,13 @@ as one JSON string whose tensors are replaced by references into a list of tenso
 
     {"format": 1, "model": <state dict>, "tensors": [Tensor, ...], "tree_json": "<JSON>"}
 """
+
 from __future__ import annotations
 
 import json
 import os
 from pathlib import Path
-from typing import Any, Dict, List, Tuple
+from typing import Any
 
 import torch
 
@@ -23,9 +24,9 @@ class CheckpointError(Exception):
     pass
 
 
-def pack(tree: Any) -> Tuple[str, List[torch.Tensor]]:
+def pack(tree: Any) -> tuple[str, list[torch.Tensor]]:
     """(JSON text, tensors): tensors are taken out of a tree of dicts, lists, tuples and plain values."""
-    tensors: List[torch.Tensor] = []
+    tensors: list[torch.Tensor] = []
 
     def walk(x: Any) -> Any:
         if isinstance(x, torch.Tensor):
@@ -45,7 +46,7 @@ def pack(tree: Any) -> Tuple[str, List[torch.Tensor]]:
     return json.dumps(walk(tree)), tensors
 
 
-def unpack(text: str, tensors: List[torch.Tensor]) -> Any:
+def unpack(text: str, tensors: list[torch.Tensor]) -> Any:
     def walk(x: Any) -> Any:
         if isinstance(x, dict):
             if _REF in x:
@@ -58,7 +59,7 @@ def unpack(text: str, tensors: List[torch.Tensor]) -> Any:
     return walk(json.loads(text))
 
 
-def save_checkpoint(path: Path, model_state: Dict[str, torch.Tensor], tree: Dict[str, Any]) -> None:
+def save_checkpoint(path: Path, model_state: dict[str, torch.Tensor], tree: dict[str, Any]) -> None:
     """Writes path.partial, then renames it over path."""
     text, tensors = pack(tree)
     path = Path(path)
@@ -69,7 +70,7 @@ def save_checkpoint(path: Path, model_state: Dict[str, torch.Tensor], tree: Dict
     os.replace(partial, path)
 
 
-def load_checkpoint(path: Path) -> Tuple[Dict[str, torch.Tensor], Dict[str, Any]]:
+def load_checkpoint(path: Path) -> tuple[dict[str, torch.Tensor], dict[str, Any]]:
     """(model state dict, tree) of a checkpoint written by save_checkpoint; CheckpointError naming the file."""
     try:
         raw = torch.load(Path(path), map_location="cpu", weights_only=True)

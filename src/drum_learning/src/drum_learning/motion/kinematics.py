@@ -8,13 +8,14 @@
 Used by the closed loop to turn generated joint angles into the strikes they imply, and by the trajectory
 conversion for the joint limits. Forward kinematics is vectorised over frames: (N, 4, 4) products per joint.
 """
+
 from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 import yaml
@@ -29,11 +30,11 @@ class DescriptionError(ValueError):
 @dataclass(frozen=True)
 class Joint:
     name: str
-    kind: str                   # revolute | continuous | prismatic | fixed
+    kind: str  # revolute | continuous | prismatic | fixed
     parent: str
     child: str
-    origin: np.ndarray          # (4, 4) parent link -> joint frame
-    axis: np.ndarray            # (3,) unit axis in the joint frame
+    origin: np.ndarray  # (4, 4) parent link -> joint frame
+    axis: np.ndarray  # (3,) unit axis in the joint frame
     lower: float = -math.inf
     upper: float = math.inf
     velocity: float = math.inf  # rad/s
@@ -41,10 +42,21 @@ class Joint:
 
 def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """URDF's fixed-axis roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(roll),
+        math.sin(roll),
+        math.cos(pitch),
+        math.sin(pitch),
+        math.cos(yaw),
+        math.sin(yaw),
+    )
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
 
 def transform(xyz: Sequence[float], rpy: Sequence[float]) -> np.ndarray:
@@ -64,7 +76,7 @@ def axis_rotations(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
     return out
 
 
-def _floats(text: Optional[str], n: int, where: str) -> List[float]:
+def _floats(text: str | None, n: int, where: str) -> list[float]:
     if text is None:
         return [0.0] * n
     values = [float(v) for v in text.split()]
@@ -76,11 +88,11 @@ def _floats(text: Optional[str], n: int, where: str) -> List[float]:
 @dataclass
 class Robot:
     source: str
-    joints: Dict[str, Joint]        # by name
-    by_child: Dict[str, Joint]      # the joint whose child is each link
+    joints: dict[str, Joint]  # by name
+    by_child: dict[str, Joint]  # the joint whose child is each link
 
     @classmethod
-    def from_urdf(cls, path: Path | str) -> "Robot":
+    def from_urdf(cls, path: Path | str) -> Robot:
         path = Path(path)
         try:
             text = path.read_text()
@@ -89,14 +101,14 @@ class Robot:
         return cls.from_urdf_text(text, str(path))
 
     @classmethod
-    def from_urdf_text(cls, text: str, source: str = "robot_description") -> "Robot":
+    def from_urdf_text(cls, text: str, source: str = "robot_description") -> Robot:
         """From URDF XML text (e.g. the robot_description parameter); `source` names it in errors."""
         path = source
         try:
             root = ET.fromstring(text)
         except ET.ParseError as err:
             raise DescriptionError(f"{path}: cannot read the URDF ({err})") from None
-        joints: Dict[str, Joint] = {}
+        joints: dict[str, Joint] = {}
         for j in root.iter("joint"):
             name, where = j.get("name", ""), f"{path}: joint {j.get('name')!r}"
             origin = j.find("origin")
@@ -109,17 +121,24 @@ class Robot:
             parent, child = j.find("parent"), j.find("child")
             if parent is None or child is None:
                 raise DescriptionError(f"{where}: no parent or child link")
-            joints[name] = Joint(name, j.get("type", "fixed"), parent.get("link", ""), child.get("link", ""),
-                                 transform(xyz, rpy), axis / (np.linalg.norm(axis) or 1.0),
-                                 lim.get("lower", -math.inf), lim.get("upper", math.inf),
-                                 lim.get("velocity", math.inf))
+            joints[name] = Joint(
+                name,
+                j.get("type", "fixed"),
+                parent.get("link", ""),
+                child.get("link", ""),
+                transform(xyz, rpy),
+                axis / (np.linalg.norm(axis) or 1.0),
+                lim.get("lower", -math.inf),
+                lim.get("upper", math.inf),
+                lim.get("velocity", math.inf),
+            )
         if not joints:
             raise DescriptionError(f"{path}: no joints")
         return cls(str(path), joints, {j.child: j for j in joints.values()})
 
-    def chain(self, tip_link: str) -> List[Joint]:
+    def chain(self, tip_link: str) -> list[Joint]:
         """The joints from the root link to tip_link, root first."""
-        out: List[Joint] = []
+        out: list[Joint] = []
         link = tip_link
         while link in self.by_child:
             joint = self.by_child[link]
@@ -146,10 +165,11 @@ class Robot:
 
     def stick_tips(self, joints: np.ndarray, joint_names: Sequence[str]) -> np.ndarray:
         """(N, 2, 3): the left and right stick tips in the root link (`base`), metres."""
-        return np.stack([self.link_poses(STICK_TIPS[s], joints, joint_names)[:, :3, 3] for s in ("left", "right")],
-                        axis=1)
+        return np.stack(
+            [self.link_poses(STICK_TIPS[s], joints, joint_names)[:, :3, 3] for s in ("left", "right")], axis=1
+        )
 
-    def limits(self, joint_names: Sequence[str]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def limits(self, joint_names: Sequence[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(lower, upper, max velocity) per named joint."""
         missing = [n for n in joint_names if n not in self.joints]
         if missing:
@@ -160,22 +180,23 @@ class Robot:
 
 # ---------------------------------------------------------------- the kit
 
+
 @dataclass(frozen=True)
 class Drum:
     code: str
-    stick: str                  # left | right
-    centre: np.ndarray          # (3,) playing-surface centre in `base`
-    rotation: np.ndarray        # (3, 3) drum frame -> base; the surface normal is its z axis
+    stick: str  # left | right
+    centre: np.ndarray  # (3,) playing-surface centre in `base`
+    rotation: np.ndarray  # (3, 3) drum frame -> base; the surface normal is its z axis
     radius: float
 
 
 @dataclass
 class Kit:
     source: str
-    drums: List[Drum]
+    drums: list[Drum]
 
     @property
-    def codes(self) -> Tuple[str, ...]:
+    def codes(self) -> tuple[str, ...]:
         return tuple(d.code for d in self.drums)
 
     def drum(self, code: str) -> Drum:
@@ -189,7 +210,7 @@ class Kit:
         out = np.empty((tips.shape[0], len(self.drums), 3))
         for i, d in enumerate(self.drums):
             p = tips[:, 0 if d.stick == "left" else 1]
-            out[:, i] = (p - d.centre) @ d.rotation       # R^T (p - c), row vectors
+            out[:, i] = (p - d.centre) @ d.rotation  # R^T (p - c), row vectors
         return out
 
     def tip_heights(self, tips: np.ndarray) -> np.ndarray:
@@ -210,8 +231,15 @@ def load_kit(path: Path | str) -> Kit:
     drums = []
     for i, d in enumerate(tree.get("drums") or []):
         try:
-            drums.append(Drum(str(d["code"]), str(d["stick"]), np.array(d["position"], dtype=np.float64),
-                              rpy_matrix(*[float(v) for v in d.get("rpy", (0.0, 0.0, 0.0))]), float(d["radius"])))
+            drums.append(
+                Drum(
+                    str(d["code"]),
+                    str(d["stick"]),
+                    np.array(d["position"], dtype=np.float64),
+                    rpy_matrix(*[float(v) for v in d.get("rpy", (0.0, 0.0, 0.0))]),
+                    float(d["radius"]),
+                )
+            )
         except (KeyError, TypeError, ValueError) as err:
             raise DescriptionError(f"{path}: drum {i + 1}: {err!r}") from None
     if not drums:
@@ -224,23 +252,26 @@ def load_kit(path: Path | str) -> Kit:
 
 # ---------------------------------------------------------------- limits and the ready pose
 
+
 @dataclass
 class JointLimits:
-    names: Tuple[str, ...]
-    lower: np.ndarray           # rad
+    names: tuple[str, ...]
+    lower: np.ndarray  # rad
     upper: np.ndarray
-    velocity: np.ndarray        # rad/s
-    acceleration: np.ndarray    # rad/s^2
-    ready: np.ndarray           # the ready pose, rad
+    velocity: np.ndarray  # rad/s
+    acceleration: np.ndarray  # rad/s^2
+    ready: np.ndarray  # the ready pose, rad
 
-    def subset(self, names: Sequence[str]) -> "JointLimits":
+    def subset(self, names: Sequence[str]) -> JointLimits:
         idx = [self.names.index(n) for n in names]
-        return JointLimits(tuple(names), self.lower[idx], self.upper[idx], self.velocity[idx], self.acceleration[idx],
-                           self.ready[idx])
+        return JointLimits(
+            tuple(names), self.lower[idx], self.upper[idx], self.velocity[idx], self.acceleration[idx], self.ready[idx]
+        )
 
 
-def load_joint_limits(urdf: Path | str, joint_limits_yaml: Path | str, ready_pose_yaml: Path | str,
-                      names: Sequence[str]) -> JointLimits:
+def load_joint_limits(
+    urdf: Path | str, joint_limits_yaml: Path | str, ready_pose_yaml: Path | str, names: Sequence[str]
+) -> JointLimits:
     """Position and velocity limits from the URDF, accelerations from joint_limits.yaml (MoveIt layout), and the
     ready pose from ready_pose.yaml, for the named joints."""
     try:
@@ -251,42 +282,53 @@ def load_joint_limits(urdf: Path | str, joint_limits_yaml: Path | str, ready_pos
     return joint_limits_from(Robot.from_urdf(urdf), acc_tree, ready_tree, names, str(ready_pose_yaml))
 
 
-def joint_limits_from(robot: Robot, acc_tree: Mapping, ready_tree: Mapping, names: Sequence[str],
-                      ready_source: str = "ready_pose") -> JointLimits:
+def joint_limits_from(
+    robot: Robot, acc_tree: Mapping, ready_tree: Mapping, names: Sequence[str], ready_source: str = "ready_pose"
+) -> JointLimits:
     """The limits of the named joints from a robot, a `joint_limits` mapping (MoveIt layout) and a ready pose
     mapping (joint -> rad): as loaded from the files, or from a running master's parameters."""
     lower, upper, velocity = robot.limits(names)
     missing = [n for n in names if n not in ready_tree]
     if missing:
         raise DescriptionError(f"{ready_source}: no ready angle for {missing}")
-    acc = np.array([float(acc_tree.get(n, {}).get("max_acceleration", math.inf))
-                    if acc_tree.get(n, {}).get("has_acceleration_limits", False) else math.inf for n in names])
+    acc = np.array(
+        [
+            float(acc_tree.get(n, {}).get("max_acceleration", math.inf))
+            if acc_tree.get(n, {}).get("has_acceleration_limits", False)
+            else math.inf
+            for n in names
+        ]
+    )
     return JointLimits(tuple(names), lower, upper, velocity, acc, np.array([float(ready_tree[n]) for n in names]))
 
 
 @dataclass
 class Description:
     """The drummer and kit as the C++ nodes see them (drum_description's files)."""
+
     robot: Robot
     kit: Kit
     limits: JointLimits
 
     @classmethod
-    def from_package(cls, root: Path | str, names: Sequence[str]) -> "Description":
+    def from_package(cls, root: Path | str, names: Sequence[str]) -> Description:
         root = Path(root)
         urdf = root / "urdf" / "drummer.urdf"
-        return cls(Robot.from_urdf(urdf), load_kit(root / "config" / "kit.yaml"),
-                   load_joint_limits(urdf, root / "config" / "joint_limits.yaml", root / "config" / "ready_pose.yaml",
-                                     names))
+        return cls(
+            Robot.from_urdf(urdf),
+            load_kit(root / "config" / "kit.yaml"),
+            load_joint_limits(urdf, root / "config" / "joint_limits.yaml", root / "config" / "ready_pose.yaml", names),
+        )
 
     @classmethod
-    def find(cls, names: Sequence[str]) -> "Description":
+    def find(cls, names: Sequence[str]) -> Description:
         """drum_description from `rospack find`, or the source tree beside this package."""
         return cls.from_package(description_path(), names)
 
 
 def description_path() -> Path:
     import subprocess
+
     try:
         found = subprocess.run(["rospack", "find", "drum_description"], capture_output=True, text=True, timeout=30)
         if found.returncode == 0 and found.stdout.strip():

@@ -19,22 +19,23 @@ recorded stroke nearest in (log interval, loudness before, loudness after) among
 smoothly onto the poses its neighbours meet there (so that consecutive strokes join where the hit is). Nothing of
 the planner is called: the motion is made of what the recordings show, at their rate.
 """
+
 from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..data.trials import FULL_STRIKE_SPEED, STICKS
 from .trajectory import smoothstep
 
-LOG_INTERVAL_SCALE = 0.05        # nearest stroke: a 5% longer interval weighs as much as ...
-LOUDNESS_SCALE = 0.3             # ... 0.3 of loudness (a mark apart) of either hit
-THINNING_MARGIN = 0.9            # events closer than this share of the shortest recorded interval are thinned
+LOG_INTERVAL_SCALE = 0.05  # nearest stroke: a 5% longer interval weighs as much as ...
+LOUDNESS_SCALE = 0.3  # ... 0.3 of loudness (a mark apart) of either hit
+THINNING_MARGIN = 0.9  # events closer than this share of the shortest recorded interval are thinned
 LIBRARY_FORMAT = 1
 
 
@@ -45,24 +46,27 @@ class StrokeLibraryError(ValueError):
 @dataclass
 class Event:
     """One desired hit of a stick."""
+
     time_s: float
     drum: str
-    loudness: float = 0.7        # 0..1
-    confidence: float = 1.0      # what decides between two events too close to play both
+    loudness: float = 0.7  # 0..1
+    confidence: float = 1.0  # what decides between two events too close to play both
 
 
 @dataclass
 class Strokes:
     """Recorded pieces of one kind (strokes, lead-ins or tails) of one stick, each resampled at the library rate."""
-    key_from: List[str] = field(default_factory=list)      # drum of the hit it starts at ("" for a lead-in)
-    key_to: List[str] = field(default_factory=list)        # drum of the hit it ends at ("" for a tail)
-    interval_s: List[float] = field(default_factory=list)
-    loudness_from: List[float] = field(default_factory=list)
-    loudness_to: List[float] = field(default_factory=list)
-    samples: List[np.ndarray] = field(default_factory=list)  # (round(interval / period) + 1, J_stick)
 
-    def add(self, drum_from: str, drum_to: str, interval: float, loud_from: float, loud_to: float,
-            q: np.ndarray) -> None:
+    key_from: list[str] = field(default_factory=list)  # drum of the hit it starts at ("" for a lead-in)
+    key_to: list[str] = field(default_factory=list)  # drum of the hit it ends at ("" for a tail)
+    interval_s: list[float] = field(default_factory=list)
+    loudness_from: list[float] = field(default_factory=list)
+    loudness_to: list[float] = field(default_factory=list)
+    samples: list[np.ndarray] = field(default_factory=list)  # (round(interval / period) + 1, J_stick)
+
+    def add(
+        self, drum_from: str, drum_to: str, interval: float, loud_from: float, loud_to: float, q: np.ndarray
+    ) -> None:
         self.key_from.append(drum_from)
         self.key_to.append(drum_to)
         self.interval_s.append(float(interval))
@@ -80,41 +84,56 @@ class Strokes:
         if not n:
             raise StrokeLibraryError("no recorded stroke to choose from")
         frm, to = np.array(self.key_from), np.array(self.key_to)
-        for mask in ((frm == drum_from) & (to == drum_to), to == drum_to if drum_to else frm == drum_from,
-                     np.ones(n, bool)):
+        for mask in (
+            (frm == drum_from) & (to == drum_to),
+            to == drum_to if drum_to else frm == drum_from,
+            np.ones(n, bool),
+        ):
             if mask.any():
                 break
         idx = np.flatnonzero(mask)
-        cost = (np.abs(np.log(np.array(self.interval_s)[idx] / max(interval, 1e-3))) / LOG_INTERVAL_SCALE
-                + np.abs(np.array(self.loudness_from)[idx] - loud_from) / LOUDNESS_SCALE
-                + np.abs(np.array(self.loudness_to)[idx] - loud_to) / LOUDNESS_SCALE)
+        cost = (
+            np.abs(np.log(np.array(self.interval_s)[idx] / max(interval, 1e-3))) / LOG_INTERVAL_SCALE
+            + np.abs(np.array(self.loudness_from)[idx] - loud_from) / LOUDNESS_SCALE
+            + np.abs(np.array(self.loudness_to)[idx] - loud_to) / LOUDNESS_SCALE
+        )
         return int(idx[np.argmin(cost)])
 
-    def to_arrays(self, prefix: str) -> Dict[str, np.ndarray]:
+    def to_arrays(self, prefix: str) -> dict[str, np.ndarray]:
         lengths = np.array([len(s) for s in self.samples], np.int64)
         width = self.samples[0].shape[1] if self.samples else 0
-        return {f"{prefix}_from": np.array(self.key_from, dtype=str), f"{prefix}_to": np.array(self.key_to, dtype=str),
-                f"{prefix}_interval": np.array(self.interval_s), f"{prefix}_loud_from": np.array(self.loudness_from),
-                f"{prefix}_loud_to": np.array(self.loudness_to), f"{prefix}_lengths": lengths,
-                f"{prefix}_samples": np.concatenate(self.samples) if self.samples else np.zeros((0, width))}
+        return {
+            f"{prefix}_from": np.array(self.key_from, dtype=str),
+            f"{prefix}_to": np.array(self.key_to, dtype=str),
+            f"{prefix}_interval": np.array(self.interval_s),
+            f"{prefix}_loud_from": np.array(self.loudness_from),
+            f"{prefix}_loud_to": np.array(self.loudness_to),
+            f"{prefix}_lengths": lengths,
+            f"{prefix}_samples": np.concatenate(self.samples) if self.samples else np.zeros((0, width)),
+        }
 
     @classmethod
-    def from_arrays(cls, z: Dict[str, np.ndarray], prefix: str) -> "Strokes":
+    def from_arrays(cls, z: dict[str, np.ndarray], prefix: str) -> Strokes:
         bounds = np.concatenate([[0], np.cumsum(z[f"{prefix}_lengths"])])
         samples = z[f"{prefix}_samples"]
-        return cls(z[f"{prefix}_from"].tolist(), z[f"{prefix}_to"].tolist(), z[f"{prefix}_interval"].tolist(),
-                   z[f"{prefix}_loud_from"].tolist(), z[f"{prefix}_loud_to"].tolist(),
-                   [samples[a:b] for a, b in zip(bounds[:-1], bounds[1:])])
+        return cls(
+            z[f"{prefix}_from"].tolist(),
+            z[f"{prefix}_to"].tolist(),
+            z[f"{prefix}_interval"].tolist(),
+            z[f"{prefix}_loud_from"].tolist(),
+            z[f"{prefix}_loud_to"].tolist(),
+            [samples[a:b] for a, b in zip(bounds[:-1], bounds[1:])],
+        )
 
 
 @dataclass
 class StickModel:
-    joints: List[int]                   # columns of this stick's joints in the library's joint order
-    rest: np.ndarray                    # (J_stick,)
+    joints: list[int]  # columns of this stick's joints in the library's joint order
+    rest: np.ndarray  # (J_stick,)
     strokes: Strokes = field(default_factory=Strokes)
     lead_ins: Strokes = field(default_factory=Strokes)
     tails: Strokes = field(default_factory=Strokes)
-    shortest_s: Dict[str, float] = field(default_factory=dict)   # "A>B" -> the shortest interval recorded
+    shortest_s: dict[str, float] = field(default_factory=dict)  # "A>B" -> the shortest interval recorded
 
 
 def warp(q: np.ndarray, length: int) -> np.ndarray:
@@ -126,16 +145,19 @@ def warp(q: np.ndarray, length: int) -> np.ndarray:
     return np.stack([np.interp(u_to, u_from, q[:, j]) for j in range(q.shape[1])], axis=1)
 
 
-def thin(events: Sequence[Event], shortest_s: Dict[str, float]) -> List[Event]:
+def thin(events: Sequence[Event], shortest_s: dict[str, float]) -> list[Event]:
     """Events of one stick in time order, the less confident of any two closer than THINNING_MARGIN of the
     shortest interval recorded between their drums (or between any two drums, if that pair was never recorded)
     left out."""
     floor = min(shortest_s.values()) if shortest_s else 0.0
     kept = sorted(events, key=lambda e: e.time_s)
     while True:
-        too_close = [k for k in range(len(kept) - 1)
-                     if kept[k + 1].time_s - kept[k].time_s
-                     < THINNING_MARGIN * shortest_s.get(f"{kept[k].drum}>{kept[k + 1].drum}", floor)]
+        too_close = [
+            k
+            for k in range(len(kept) - 1)
+            if kept[k + 1].time_s - kept[k].time_s
+            < THINNING_MARGIN * shortest_s.get(f"{kept[k].drum}>{kept[k + 1].drum}", floor)
+        ]
         if not too_close:
             return kept
         k = too_close[0]
@@ -144,15 +166,15 @@ def thin(events: Sequence[Event], shortest_s: Dict[str, float]) -> List[Event]:
 
 @dataclass
 class StrokeLibrary:
-    joint_names: Tuple[str, ...]
+    joint_names: tuple[str, ...]
     period_s: float
-    stick_of: Dict[str, str]             # drum -> the stick that struck it in the recordings
-    sticks: Dict[str, StickModel]
+    stick_of: dict[str, str]  # drum -> the stick that struck it in the recordings
+    sticks: dict[str, StickModel]
 
     # ------------------------------------------------------------ learning
 
     @classmethod
-    def fit(cls, trials: Sequence, period_s: float = 0.005, progress: bool = False) -> "StrokeLibrary":
+    def fit(cls, trials: Sequence, period_s: float = 0.005, progress: bool = False) -> StrokeLibrary:
         """From trials (data.trials.Trial) with commands: every stroke, lead-in and tail of each stick."""
         from tqdm import tqdm
 
@@ -160,10 +182,9 @@ class StrokeLibrary:
         if not usable:
             raise StrokeLibraryError(f"none of {len(trials)} trial(s) has a recorded trajectory command")
         names = tuple(usable[0].joints)
-        sticks = {s: StickModel([i for i, n in enumerate(names) if n.startswith(s + "_")],
-                                np.zeros(0)) for s in STICKS}
-        rests: Dict[str, List[np.ndarray]] = {s: [] for s in STICKS}
-        votes: Dict[str, Dict[str, int]] = {}
+        sticks = {s: StickModel([i for i, n in enumerate(names) if n.startswith(s + "_")], np.zeros(0)) for s in STICKS}
+        rests: dict[str, list[np.ndarray]] = {s: [] for s in STICKS}
+        votes: dict[str, dict[str, int]] = {}
         for trial in tqdm(usable, desc="stroke library", unit="trial", disable=not progress, dynamic_ncols=True):
             if tuple(trial.joints) != names:
                 raise StrokeLibraryError(f"{trial.bag}: joints {trial.joints}, the library has {names}")
@@ -184,13 +205,13 @@ class StrokeLibrary:
                 k = np.clip(np.round(hit_t[own] / period_s).astype(int), 0, n - 1)
                 if not own.size:
                     continue
-                model.lead_ins.add("", drums[0], hit_t[own[0]], 0.0, loud[0], qs[:k[0] + 1])
-                model.tails.add(drums[-1], "", (n - 1 - k[-1]) * period_s, loud[-1], 0.0, qs[k[-1]:])
+                model.lead_ins.add("", drums[0], hit_t[own[0]], 0.0, loud[0], qs[: k[0] + 1])
+                model.tails.add(drums[-1], "", (n - 1 - k[-1]) * period_s, loud[-1], 0.0, qs[k[-1] :])
                 for a in range(len(own) - 1):
                     interval = (k[a + 1] - k[a]) * period_s
                     if interval <= 0:
                         continue
-                    model.strokes.add(drums[a], drums[a + 1], interval, loud[a], loud[a + 1], qs[k[a]:k[a + 1] + 1])
+                    model.strokes.add(drums[a], drums[a + 1], interval, loud[a], loud[a + 1], qs[k[a] : k[a + 1] + 1])
                     pair = f"{drums[a]}>{drums[a + 1]}"
                     model.shortest_s[pair] = min(model.shortest_s.get(pair, np.inf), interval)
         for side in STICKS:
@@ -200,7 +221,7 @@ class StrokeLibrary:
 
     # ------------------------------------------------------------ generating
 
-    def generate(self, events: Sequence[Event], duration_s: float) -> Tuple[np.ndarray, np.ndarray]:
+    def generate(self, events: Sequence[Event], duration_s: float) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles (N, J) every period_s from 0 to duration_s that strike the events (each on the stick the
         library learned for its drum; events on a drum it never saw are left out)."""
         n = int(round(duration_s / self.period_s)) + 1
@@ -214,17 +235,17 @@ class StrokeLibrary:
         if not events:
             return np.repeat(model.rest[None], n, axis=0)
         k = [min(n - 1, max(1, int(round(e.time_s / self.period_s)))) for e in events]
-        pieces: List[Tuple[int, np.ndarray]] = []     # (first sample, joint angles) in time order
+        pieces: list[tuple[int, np.ndarray]] = []  # (first sample, joint angles) in time order
         first = model.lead_ins.nearest("", events[0].drum, events[0].time_s, 0.0, events[0].loudness)
         lead = model.lead_ins.samples[first]
-        if len(lead) <= k[0] + 1:   # a later first hit: at rest until the recorded lead-in begins
+        if len(lead) <= k[0] + 1:  # a later first hit: at rest until the recorded lead-in begins
             lead = np.concatenate([np.repeat(lead[:1], k[0] + 1 - len(lead), axis=0), lead])
         pieces.append((0, warp(lead, k[0] + 1)))
         for a in range(len(events) - 1):
             pieces.append((k[a], self._stroke(model, events[a], events[a + 1], k[a + 1] - k[a] + 1)))
         last = model.tails.nearest(events[-1].drum, "", (n - 1 - k[-1]) * self.period_s, events[-1].loudness, 0.0)
         tail = model.tails.samples[last]
-        if len(tail) < n - k[-1]:   # a longer rest after the last hit: held at the recorded tail's end
+        if len(tail) < n - k[-1]:  # a longer rest after the last hit: held at the recorded tail's end
             tail = np.concatenate([tail, np.repeat(tail[-1:], n - k[-1] - len(tail), axis=0)])
         pieces.append((k[-1], warp(tail, n - k[-1])))
         return join(pieces, n)
@@ -235,8 +256,11 @@ class StrokeLibrary:
         nearly as long, the stick's recorded way back to rest after e and its recorded lead-in to f, at their own
         pace with a rest between, when there is time for both."""
         interval = (length - 1) * self.period_s
-        same = [i for i in range(len(model.strokes)) if model.strokes.key_from[i] == e.drum
-                and model.strokes.key_to[i] == f.drum]
+        same = [
+            i
+            for i in range(len(model.strokes))
+            if model.strokes.key_from[i] == e.drum and model.strokes.key_to[i] == f.drum
+        ]
         if not same or interval > 1.1 * max(model.strokes.interval_s[i] for i in same):
             via = self._via_rest(model, e, f, length)
             if via is not None:
@@ -244,15 +268,16 @@ class StrokeLibrary:
         i = model.strokes.nearest(e.drum, f.drum, interval, e.loudness, f.loudness)
         return warp(model.strokes.samples[i], length)
 
-    def _via_rest(self, model: StickModel, e: Event, f: Event, length: int) -> Optional[np.ndarray]:
+    def _via_rest(self, model: StickModel, e: Event, f: Event, length: int) -> np.ndarray | None:
         tails = [i for i in range(len(model.tails)) if model.tails.key_from[i] == e.drum]
         leads = [i for i in range(len(model.lead_ins)) if model.lead_ins.key_to[i] == f.drum]
         if not tails or not leads:
             return None
         interval = (length - 1) * self.period_s
         back = moving_part(model.tails.samples[model.tails.nearest(e.drum, "", interval, e.loudness, 0.0)], True)
-        there = moving_part(model.lead_ins.samples[model.lead_ins.nearest("", f.drum, interval, 0.0, f.loudness)],
-                            False)
+        there = moving_part(
+            model.lead_ins.samples[model.lead_ins.nearest("", f.drum, interval, 0.0, f.loudness)], False
+        )
         rest = length - len(back) - len(there)
         if rest < 0:
             return None
@@ -263,9 +288,14 @@ class StrokeLibrary:
 
     def save(self, path: Path) -> None:
         """One .npz, written as path.partial and renamed."""
-        arrays: Dict[str, np.ndarray] = {}
-        meta = {"format": LIBRARY_FORMAT, "joint_names": list(self.joint_names), "period_s": self.period_s,
-                "stick_of": self.stick_of, "sticks": {}}
+        arrays: dict[str, np.ndarray] = {}
+        meta = {
+            "format": LIBRARY_FORMAT,
+            "joint_names": list(self.joint_names),
+            "period_s": self.period_s,
+            "stick_of": self.stick_of,
+            "sticks": {},
+        }
         for side, m in self.sticks.items():
             meta["sticks"][side] = {"joints": m.joints, "rest": m.rest.tolist(), "shortest_s": m.shortest_s}
             for kind in ("strokes", "lead_ins", "tails"):
@@ -278,7 +308,7 @@ class StrokeLibrary:
         os.replace(partial, path)
 
     @classmethod
-    def load(cls, path: Path) -> "StrokeLibrary":
+    def load(cls, path: Path) -> StrokeLibrary:
         try:
             with np.load(path, allow_pickle=False) as z:
                 meta = json.loads(str(z["meta_json"]))
@@ -289,10 +319,12 @@ class StrokeLibrary:
             raise StrokeLibraryError(f"{path}: not a stroke library ({err})") from None
         sticks = {}
         for side, m in meta["sticks"].items():
-            sticks[side] = StickModel(list(m["joints"]), np.array(m["rest"]),
-                                      *(Strokes.from_arrays(arrays, f"{side}_{kind}")
-                                        for kind in ("strokes", "lead_ins", "tails")),
-                                      shortest_s={k: float(v) for k, v in m["shortest_s"].items()})
+            sticks[side] = StickModel(
+                list(m["joints"]),
+                np.array(m["rest"]),
+                *(Strokes.from_arrays(arrays, f"{side}_{kind}") for kind in ("strokes", "lead_ins", "tails")),
+                shortest_s={k: float(v) for k, v in m["shortest_s"].items()},
+            )
         return cls(tuple(meta["joint_names"]), float(meta["period_s"]), dict(meta["stick_of"]), sticks)
 
 
@@ -300,12 +332,12 @@ def moving_part(q: np.ndarray, ends_at_rest: bool, tolerance_rad: float = 1e-4) 
     """A tail up to where it comes to rest (ends_at_rest), or a lead-in from where it leaves rest."""
     if ends_at_rest:
         moving = np.flatnonzero(np.abs(q - q[-1]).max(axis=1) > tolerance_rad)
-        return q[:moving[-1] + 2] if moving.size else q[:1]
+        return q[: moving[-1] + 2] if moving.size else q[:1]
     moving = np.flatnonzero(np.abs(q - q[0]).max(axis=1) > tolerance_rad)
-    return q[max(0, moving[0] - 1):] if moving.size else q[-1:]
+    return q[max(0, moving[0] - 1) :] if moving.size else q[-1:]
 
 
-def join(pieces: Sequence[Tuple[int, np.ndarray]], n: int) -> np.ndarray:
+def join(pieces: Sequence[tuple[int, np.ndarray]], n: int) -> np.ndarray:
     """Consecutive pieces that share their end samples (piece i ends where piece i+1 starts) as one (n, J) motion:
     at each joint the pose is the mean of the two pieces' ends there, and each piece is moved onto the poses at
     its two ends by a smoothstep-weighted correction (nothing is moved where the pieces already agree)."""
@@ -314,5 +346,5 @@ def join(pieces: Sequence[Tuple[int, np.ndarray]], n: int) -> np.ndarray:
     for i, (start, q) in enumerate(pieces):
         w = smoothstep(np.linspace(0.0, 1.0, len(q)))[:, None]
         moved = q + (1 - w) * (meet[i] - q[0]) + w * (meet[i + 1] - q[-1])
-        out[start:start + len(q)] = moved
+        out[start : start + len(q)] = moved
     return out

@@ -14,10 +14,12 @@ and closes a gap to its target no faster than it can stop there, so an infeasibl
 Velocities and accelerations per point are the central differences of the positions, as the
 simulator's quintic Hermite interpolation wants them.
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence, Tuple
+from typing import Any
 
 import numpy as np
 
@@ -26,21 +28,21 @@ from .kinematics import JointLimits
 
 @dataclass
 class TrajectoryOptions:
-    shift_s: float = 0.0            # the motion is played this much earlier than it was generated (may be < 0)
-    smoothing_s: float = 0.02       # standard deviation of the Gaussian smoothing in time; 0: none
-    rate_hz: float = 100.0          # points per second
-    blend_s: float = 0.3            # from the ready pose into the motion, and back at the end
-    margin_rad: float = 0.01        # kept inside each position limit
-    limit_factor: float = 0.95      # share of the velocity and acceleration limits used
+    shift_s: float = 0.0  # the motion is played this much earlier than it was generated (may be < 0)
+    smoothing_s: float = 0.02  # standard deviation of the Gaussian smoothing in time; 0: none
+    rate_hz: float = 100.0  # points per second
+    blend_s: float = 0.3  # from the ready pose into the motion, and back at the end
+    margin_rad: float = 0.01  # kept inside each position limit
+    limit_factor: float = 0.95  # share of the velocity and acceleration limits used
 
 
 @dataclass
 class Trajectory:
-    joint_names: Tuple[str, ...]
-    time_from_start_s: np.ndarray   # (P,) strictly increasing, from 0
-    positions: np.ndarray           # (P, J) rad
-    velocities: np.ndarray          # (P, J) rad/s
-    accelerations: np.ndarray       # (P, J) rad/s^2
+    joint_names: tuple[str, ...]
+    time_from_start_s: np.ndarray  # (P,) strictly increasing, from 0
+    positions: np.ndarray  # (P, J) rad
+    velocities: np.ndarray  # (P, J) rad/s
+    accelerations: np.ndarray  # (P, J) rad/s^2
 
     @property
     def duration_s(self) -> float:
@@ -61,7 +63,7 @@ def gaussian_smooth(x: np.ndarray, sigma_samples: float) -> np.ndarray:
 def smoothstep(u: np.ndarray) -> np.ndarray:
     """0 to 1 with zero first and second derivatives at both ends (quintic)."""
     u = np.clip(u, 0.0, 1.0)
-    return u ** 3 * (10 - 15 * u + 6 * u ** 2)
+    return u**3 * (10 - 15 * u + 6 * u**2)
 
 
 def braking_step(room: np.ndarray, dv: np.ndarray) -> np.ndarray:
@@ -71,9 +73,16 @@ def braking_step(room: np.ndarray, dv: np.ndarray) -> np.ndarray:
     return dv * (-0.5 + np.sqrt(0.25 + 2.0 * room / dv))
 
 
-def limit_forward(x: np.ndarray, dt: float, v_max: np.ndarray, a_max: np.ndarray,
-                  y0: Optional[np.ndarray] = None, v0: Optional[np.ndarray] = None,
-                  lower: Optional[np.ndarray] = None, upper: Optional[np.ndarray] = None) -> np.ndarray:
+def limit_forward(
+    x: np.ndarray,
+    dt: float,
+    v_max: np.ndarray,
+    a_max: np.ndarray,
+    y0: np.ndarray | None = None,
+    v0: np.ndarray | None = None,
+    lower: np.ndarray | None = None,
+    upper: np.ndarray | None = None,
+) -> np.ndarray:
     """Follows x (P, J) as closely as each step allows: |step| <= v_max dt, |change of step| <= a_max dt^2, and
     (with lower/upper) never so fast towards a bound that it could not stop before it. Starts at y0 (default
     x[0]) moving at v0 (default 0). Where it has fallen behind, it closes the gap no faster than it can brake
@@ -92,15 +101,22 @@ def limit_forward(x: np.ndarray, dt: float, v_max: np.ndarray, a_max: np.ndarray
             lo = np.minimum(np.maximum(lo, -braking_step(y[k - 1] - lower, dv)), hi)
         gap = x[k] - y[k - 1]
         pace = x[k] - x[k - 1]
-        closing = gap - pace     # what is left to close once the step has kept the target's pace
+        closing = gap - pace  # what is left to close once the step has kept the target's pace
         wanted = pace + np.sign(closing) * np.minimum(np.abs(closing), braking_step(np.abs(closing), dv))
         step = np.clip(wanted, lo, hi)
         y[k] = y[k - 1] + step
     return y
 
 
-def limit_rates(x: np.ndarray, dt: float, v_max: np.ndarray, a_max: np.ndarray, start: np.ndarray,
-                lower: Optional[np.ndarray] = None, upper: Optional[np.ndarray] = None) -> np.ndarray:
+def limit_rates(
+    x: np.ndarray,
+    dt: float,
+    v_max: np.ndarray,
+    a_max: np.ndarray,
+    start: np.ndarray,
+    lower: np.ndarray | None = None,
+    upper: np.ndarray | None = None,
+) -> np.ndarray:
     """x within the velocity and acceleration bounds (and the position bounds), starting at rest at `start`: the
     mean of a forward and a backward limiter (each feasible, so is their mean: the bounds are convex), then a
     forward pass from rest."""
@@ -109,7 +125,7 @@ def limit_rates(x: np.ndarray, dt: float, v_max: np.ndarray, a_max: np.ndarray, 
     return limit_forward(0.5 * (forward + backward), dt, v_max, a_max, y0=start, lower=lower, upper=upper)
 
 
-def derivatives(t: np.ndarray, q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+def derivatives(t: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if len(t) < 2:
         return np.zeros_like(q), np.zeros_like(q)
     v = np.gradient(q, t, axis=0)
@@ -125,14 +141,21 @@ def resample(grid: np.ndarray, t: np.ndarray, q: np.ndarray) -> np.ndarray:
     if t.size < 4:
         return np.stack([np.interp(grid, t, q[:, j]) for j in range(q.shape[1])], axis=1)
     from scipy.interpolate import CubicSpline
+
     return CubicSpline(t, q, axis=0, bc_type="clamped")(np.clip(grid, t[0], t[-1]))
 
 
-def make_trajectory(time_s: np.ndarray, positions: np.ndarray, limits: JointLimits,
-                    options: TrajectoryOptions = TrajectoryOptions(), joint_names: Optional[Sequence[str]] = None
-                    ) -> Trajectory:
+def make_trajectory(
+    time_s: np.ndarray,
+    positions: np.ndarray,
+    limits: JointLimits,
+    options: TrajectoryOptions | None = None,
+    joint_names: Sequence[str] | None = None,
+) -> Trajectory:
     """A trajectory for the simulator from joint angles `positions` (N, J) at times `time_s` (N,) from the start
-    of the desired audio. joint_names (default limits.names) name the columns; the result has limits' joints."""
+    of the desired audio. joint_names (default limits.names) name the columns; the result has limits' joints.
+    options: the conversion's (default TrajectoryOptions())."""
+    options = options or TrajectoryOptions()
     names = tuple(joint_names) if joint_names is not None else limits.names
     lim = limits.subset(names)
     t = np.asarray(time_s, dtype=np.float64) - options.shift_s
@@ -156,10 +179,17 @@ def make_trajectory(time_s: np.ndarray, positions: np.ndarray, limits: JointLimi
         q = lim.ready + w * (q - lim.ready)
     lo, hi = lim.lower + options.margin_rad, lim.upper - options.margin_rad
     q = np.clip(q, lo, hi)
-    q = limit_rates(q, dt, options.limit_factor * lim.velocity, options.limit_factor * lim.acceleration, lim.ready,
-                    lower=lo, upper=hi)   # within the margin: the braking is exact only to a step
+    q = limit_rates(
+        q,
+        dt,
+        options.limit_factor * lim.velocity,
+        options.limit_factor * lim.acceleration,
+        lim.ready,
+        lower=lo,
+        upper=hi,
+    )  # within the margin: the braking is exact only to a step
     v, a = derivatives(grid, q)
-    v[0], a[0] = 0.0, 0.0      # it starts at rest (the limiter's first step is within a_max dt^2 of that)
+    v[0], a[0] = 0.0, 0.0  # it starts at rest (the limiter's first step is within a_max dt^2 of that)
     return Trajectory(names, grid, q, v, a)
 
 
@@ -201,15 +231,24 @@ def to_joint_trajectory_msg(traj: Trajectory, stamp_s: float = 0.0) -> Any:
     msg.header.stamp = rospy.Time.from_sec(stamp_s)
     for k in range(len(traj.time_from_start_s)):
         ns = int(round(traj.time_from_start_s[k] * 1e9))
-        msg.points.append(JointTrajectoryPoint(positions=traj.positions[k].tolist(),
-                                               velocities=traj.velocities[k].tolist(),
-                                               accelerations=traj.accelerations[k].tolist(),
-                                               time_from_start=rospy.Duration(ns // 10**9, ns % 10**9)))
+        msg.points.append(
+            JointTrajectoryPoint(
+                positions=traj.positions[k].tolist(),
+                velocities=traj.velocities[k].tolist(),
+                accelerations=traj.accelerations[k].tolist(),
+                time_from_start=rospy.Duration(ns // 10**9, ns % 10**9),
+            )
+        )
     return msg
 
 
 def trajectory_from_msg(msg: Any) -> Trajectory:
     """The inverse of to_joint_trajectory_msg (for tests and for logging what was sent)."""
     t = np.array([p.time_from_start.to_sec() for p in msg.points])
-    return Trajectory(tuple(msg.joint_names), t, np.array([p.positions for p in msg.points]),
-                      np.array([p.velocities for p in msg.points]), np.array([p.accelerations for p in msg.points]))
+    return Trajectory(
+        tuple(msg.joint_names),
+        t,
+        np.array([p.positions for p in msg.points]),
+        np.array([p.velocities for p in msg.points]),
+        np.array([p.accelerations for p in msg.points]),
+    )

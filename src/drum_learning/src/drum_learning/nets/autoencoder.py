@@ -10,10 +10,11 @@ The contractive penalty is the squared Frobenius norm of the Jacobian dh/dx of t
 h = sigmoid(W x + b) that feeds the LSTM (Rifai et al. 2011): sum_j (h_j (1 - h_j))^2 sum_i W_ji^2, averaged over
 frames. It is exact for that layer; the LSTM's own Jacobian through time has no closed form and is not penalised.
 """
+
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import torch
 from torch import Tensor, nn
@@ -24,6 +25,7 @@ from ..config import FeatureConfig, ModelConfig
 @dataclass(frozen=True)
 class ModalityShapes:
     """Per-frame sizes of the signals the network reads and writes."""
+
     image_size: int
     n_mels: int
     audio_columns: int
@@ -31,22 +33,27 @@ class ModalityShapes:
     tactile_dim: int
 
     @classmethod
-    def from_features(cls, fc: FeatureConfig) -> "ModalityShapes":
+    def from_features(cls, fc: FeatureConfig) -> ModalityShapes:
         return cls(fc.image_size, fc.n_mels, fc.columns_per_frame, len(fc.joints), 2 * len(fc.drums))
 
-    def frame_shape(self, modality: str) -> Tuple[int, ...]:
-        return {"image": (3, self.image_size, self.image_size), "audio": (1, self.n_mels, self.audio_columns),
-                "joints": (self.n_joints,), "tactile": (self.tactile_dim,)}[modality]
+    def frame_shape(self, modality: str) -> tuple[int, ...]:
+        return {
+            "image": (3, self.image_size, self.image_size),
+            "audio": (1, self.n_mels, self.audio_columns),
+            "joints": (self.n_joints,),
+            "tactile": (self.tactile_dim,),
+        }[modality]
 
 
 # ---------------------------------------------------------------- unimodal encoders and decoders
+
 
 class ImageEncoder(nn.Module):
     """(B,3,S,S) -> (B,F): stride-2 4x4 convolutions, each halving the image, then a linear layer."""
 
     def __init__(self, size: int, channels: Sequence[int], features: int):
         super().__init__()
-        layers: List[nn.Module] = []
+        layers: list[nn.Module] = []
         c_in = 3
         for c in channels:
             layers += [nn.Conv2d(c_in, c, 4, stride=2, padding=1), nn.ReLU()]
@@ -74,7 +81,7 @@ class ImageDecoder(nn.Module):
         c = list(channels)[::-1]
         self.in_shape = (c[0], size >> len(c), size >> len(c))
         self.fc = nn.Sequential(nn.Linear(features, c[0] * self.in_shape[1] * self.in_shape[2]), nn.ReLU())
-        layers: List[nn.Module] = []
+        layers: list[nn.Module] = []
         for c_in, c_out in zip(c, c[1:] + [3]):
             layers += [nn.Upsample(scale_factor=2, mode="nearest"), nn.Conv2d(c_in, c_out, 3, padding=1), nn.ReLU()]
         self.deconv = nn.Sequential(*layers[:-1])  # no ReLU after the last layer
@@ -89,7 +96,7 @@ class AudioEncoder(nn.Module):
 
     def __init__(self, n_mels: int, columns: int, channels: Sequence[int], features: int):
         super().__init__()
-        layers: List[nn.Module] = []
+        layers: list[nn.Module] = []
         c_in = 1
         for c in channels:
             layers += [nn.Conv2d(c_in, c, (4, 3), stride=(2, 1), padding=(1, 1)), nn.ReLU()]
@@ -110,9 +117,13 @@ class AudioDecoder(nn.Module):
         c = list(channels)[::-1]
         self.in_shape = (c[0], n_mels >> len(c), columns)
         self.fc = nn.Sequential(nn.Linear(features, c[0] * self.in_shape[1] * columns), nn.ReLU())
-        layers: List[nn.Module] = []
+        layers: list[nn.Module] = []
         for c_in, c_out in zip(c, c[1:] + [1]):
-            layers += [nn.Upsample(scale_factor=(2, 1), mode="nearest"), nn.Conv2d(c_in, c_out, 3, padding=1), nn.ReLU()]
+            layers += [
+                nn.Upsample(scale_factor=(2, 1), mode="nearest"),
+                nn.Conv2d(c_in, c_out, 3, padding=1),
+                nn.ReLU(),
+            ]
         self.deconv = nn.Sequential(*layers[:-1])
 
     def forward(self, z: Tensor) -> Tensor:
@@ -121,9 +132,10 @@ class AudioDecoder(nn.Module):
 
 # ---------------------------------------------------------------- fusion
 
+
 def contractive_penalty(code: Tensor, weight: Tensor) -> Tensor:
     """||dh/dx||_F^2 of h = sigmoid(W x + b), from the layer's output `code` (...,H) and W (H,D); mean over frames."""
-    slope = (code * (1 - code)) ** 2                      # (..., H): sigmoid'(a)^2 = (h (1 - h))^2
+    slope = (code * (1 - code)) ** 2  # (..., H): sigmoid'(a)^2 = (h (1 - h))^2
     return (slope @ weight.pow(2).sum(dim=1)).mean()
 
 
@@ -137,7 +149,7 @@ class ContractiveLSTMAutoencoder(nn.Module):
         self.latent_dim = lstm_hidden * (2 if bidirectional else 1)
         self.decoder = nn.Sequential(nn.Linear(self.latent_dim, hidden), nn.Sigmoid(), nn.Linear(hidden, dim))
 
-    def forward(self, x: Tensor) -> Tuple[Tensor, Tensor, Tensor, Tensor]:
+    def forward(self, x: Tensor) -> tuple[Tensor, Tensor, Tensor, Tensor]:
         """Reconstruction (B,T,D), contractive code (B,T,H), LSTM output (B,T,L), contractive penalty ()."""
         code = torch.sigmoid(self.encoder(x))
         latent, _ = self.lstm(code)
@@ -152,12 +164,13 @@ class ModalityDropout(nn.Module):
         super().__init__()
         self.n, self.p = n_modalities, p
 
-    def forward(self, batch: int, device: torch.device | str = "cpu",
-                generator: Optional[torch.Generator] = None) -> Tensor:
+    def forward(
+        self, batch: int, device: torch.device | str = "cpu", generator: torch.Generator | None = None
+    ) -> Tensor:
         present = torch.ones(batch, self.n, dtype=torch.bool)
         if self.training and self.p > 0 and self.n > 1:
             dropped = torch.rand(batch, generator=generator) < self.p
-            subsets = torch.randint(1, 2 ** self.n - 1, (batch,), generator=generator)   # bit masks, not 0 or all
+            subsets = torch.randint(1, 2**self.n - 1, (batch,), generator=generator)  # bit masks, not 0 or all
             bits = (subsets[:, None] >> torch.arange(self.n)[None]) & 1
             present = torch.where(dropped[:, None], bits.bool(), present)
         return present.to(device)
@@ -165,44 +178,49 @@ class ModalityDropout(nn.Module):
 
 @dataclass
 class MultimodalOutput:
-    reconstructions: Dict[str, Tensor]  # normalised signals, (B,T,...) per modality
-    features: Tensor                    # (B,T,D) multimodal feature vector (after dropout/zeroing)
-    reconstructed_features: Tensor      # (B,T,D)
-    code: Tensor                        # (B,T,H) contractive layer
-    latent: Tensor                      # (B,T,L) LSTM output: the fused representation (retrieval)
-    contractive: Tensor                 # () penalty
-    present: Tensor                     # (B,M) bool, which inputs the network saw
+    reconstructions: dict[str, Tensor]  # normalised signals, (B,T,...) per modality
+    features: Tensor  # (B,T,D) multimodal feature vector (after dropout/zeroing)
+    reconstructed_features: Tensor  # (B,T,D)
+    code: Tensor  # (B,T,H) contractive layer
+    latent: Tensor  # (B,T,L) LSTM output: the fused representation (retrieval)
+    contractive: Tensor  # () penalty
+    present: Tensor  # (B,M) bool, which inputs the network saw
 
 
 class MultimodalAutoencoder(nn.Module):
     def __init__(self, cfg: ModelConfig, shapes: ModalityShapes, modality_dropout: float = 0.5):
         super().__init__()
         self.cfg, self.shapes = cfg, shapes
-        self.modalities: Tuple[str, ...] = ("image", "audio", "joints") + (("tactile",) if cfg.tactile else ())
+        self.modalities: tuple[str, ...] = ("image", "audio", "joints") + (("tactile",) if cfg.tactile else ())
         self.image_encoder = ImageEncoder(shapes.image_size, cfg.image_channels, cfg.image_features)
         self.image_decoder = ImageDecoder(shapes.image_size, cfg.image_channels, cfg.image_features)
         self.audio_encoder = AudioEncoder(shapes.n_mels, shapes.audio_columns, cfg.audio_channels, cfg.audio_features)
         self.audio_decoder = AudioDecoder(shapes.n_mels, shapes.audio_columns, cfg.audio_channels, cfg.audio_features)
-        sizes = {"image": cfg.image_features, "audio": cfg.audio_features, "joints": shapes.n_joints,
-                 "tactile": shapes.tactile_dim}
-        self.slices: Dict[str, slice] = {}
+        sizes = {
+            "image": cfg.image_features,
+            "audio": cfg.audio_features,
+            "joints": shapes.n_joints,
+            "tactile": shapes.tactile_dim,
+        }
+        self.slices: dict[str, slice] = {}
         offset = 0
         for m in self.modalities:
             self.slices[m] = slice(offset, offset + sizes[m])
             offset += sizes[m]
         self.feature_dim = offset
-        self.fusion = ContractiveLSTMAutoencoder(offset, cfg.fusion_hidden, cfg.lstm_hidden, cfg.lstm_layers,
-                                                 cfg.bidirectional)
+        self.fusion = ContractiveLSTMAutoencoder(
+            offset, cfg.fusion_hidden, cfg.lstm_hidden, cfg.lstm_layers, cfg.bidirectional
+        )
         self.modality_dropout = ModalityDropout(len(self.modalities), modality_dropout)
 
-    def _batch_shape(self, inputs: Mapping[str, Tensor]) -> Tuple[int, int, torch.device]:
+    def _batch_shape(self, inputs: Mapping[str, Tensor]) -> tuple[int, int, torch.device]:
         given = [(m, x) for m, x in inputs.items() if x is not None and m in self.modalities]
         if not given:
             raise ValueError(f"no input among {self.modalities}")
         m, x = given[0]
         return x.shape[0], x.shape[1], x.device
 
-    def encode(self, inputs: Mapping[str, Optional[Tensor]], present: Tensor) -> Tensor:
+    def encode(self, inputs: Mapping[str, Tensor | None], present: Tensor) -> Tensor:
         """(B,T,D) multimodal feature vectors; modality i is zeroed where present[:, i] is False."""
         b, t, device = self._batch_shape(inputs)
         parts = []
@@ -226,7 +244,7 @@ class MultimodalAutoencoder(nn.Module):
             parts.append(f)
         return torch.cat(parts, dim=-1)
 
-    def decode(self, features: Tensor) -> Dict[str, Tensor]:
+    def decode(self, features: Tensor) -> dict[str, Tensor]:
         """Every modality's normalised signal (B,T,...) from multimodal feature vectors (B,T,D)."""
         b, t = features.shape[:2]
         out = {}
@@ -241,7 +259,7 @@ class MultimodalAutoencoder(nn.Module):
             out[m] = y.view(b, t, *self.shapes.frame_shape(m))
         return out
 
-    def forward(self, inputs: Mapping[str, Optional[Tensor]], present: Optional[Tensor] = None) -> MultimodalOutput:
+    def forward(self, inputs: Mapping[str, Tensor | None], present: Tensor | None = None) -> MultimodalOutput:
         """inputs: normalised (B,T,...) tensors by modality; a missing or None modality counts as absent.
         present: (B,M) bool, which modalities each sequence sees; by default ModalityDropout chooses
         (all of those given, in eval mode)."""
@@ -255,7 +273,7 @@ class MultimodalAutoencoder(nn.Module):
         return MultimodalOutput(self.decode(x_hat), x, x_hat, code, latent, penalty, present)
 
 
-def reconstruction_losses(output: MultimodalOutput, targets: Mapping[str, Tensor]) -> Dict[str, Tensor]:
+def reconstruction_losses(output: MultimodalOutput, targets: Mapping[str, Tensor]) -> dict[str, Tensor]:
     """MSE per modality between reconstruction and the full (never dropped) target."""
     return {m: torch.mean((y - targets[m]) ** 2) for m, y in output.reconstructions.items()}
 

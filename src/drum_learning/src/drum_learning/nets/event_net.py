@@ -9,11 +9,13 @@ Trained on the recorded trials alone: the targets are the frames that own a reco
 output has the layout of the autoencoder's tactile modality (contact level 0..1 per drum, then impact speed m/s per
 drum), so that the same decoder (evaluation.decoders.beats_from_tactile) turns either into events.
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any
 
 import numpy as np
 import torch
@@ -24,12 +26,12 @@ from ..data.trials import FULL_STRIKE_SPEED, Split, Trial
 from ..io.checkpoint import load_checkpoint, save_checkpoint
 
 EVENT_MODALITIES = ("image", "audio")
-DEFAULT_CHANNELS = {   # per modality: the video's sticks need convolutions (8-16-32-32 decoded held-out recordings
-    "image": (8, 16, 32, 32),    # as well as 16-32-32-32, at 60% of the cost); the audio's toms differ in pitch, which
-    "audio": (),                 # convolutions striding over the mel axis blurred (T1 heard as T2 and back: held-out
-}                                # F1@50ms 0.73-0.89 against 0.98 for a linear layer over the whole frame)
-KIND = "event_net"          # the checkpoint's "kind", so that it is never taken for an autoencoder's
-DIFF_GAIN = 4.0             # frame differences are small next to the frame: scaled up to a similar range
+DEFAULT_CHANNELS = {  # per modality: the video's sticks need convolutions (8-16-32-32 decoded held-out recordings
+    "image": (8, 16, 32, 32),  # as well as 16-32-32-32, at 60% of the cost); the audio's toms differ in pitch, which
+    "audio": (),  # convolutions striding over the mel axis blurred (T1 heard as T2 and back: held-out
+}  # F1@50ms 0.73-0.89 against 0.98 for a linear layer over the whole frame)
+KIND = "event_net"  # the checkpoint's "kind", so that it is never taken for an autoencoder's
+DIFF_GAIN = 4.0  # frame differences are small next to the frame: scaled up to a similar range
 
 
 class EventNetError(Exception):
@@ -39,17 +41,18 @@ class EventNetError(Exception):
 @dataclass
 class EventNetConfig:
     """The network and its training (every field documented once, here)."""
-    modality: str = "image"                           # image | audio
-    channels: Tuple[int, ...] = (16, 32, 32, 32)      # one stride-2 4x4 convolution per entry (image: both axes,
-                                                      # audio: the mel axis); none: a linear layer over the frame
-    features: int = 64                                # per-frame feature vector
-    hidden: int = 64                                  # GRU units per direction
-    window: int = 64                                  # frames per training sequence
-    stride: int = 32                                  # frames between the starts of training windows
+
+    modality: str = "image"  # image | audio
+    channels: tuple[int, ...] = (16, 32, 32, 32)  # one stride-2 4x4 convolution per entry (image: both axes,
+    # audio: the mel axis); none: a linear layer over the frame
+    features: int = 64  # per-frame feature vector
+    hidden: int = 64  # GRU units per direction
+    window: int = 64  # frames per training sequence
+    stride: int = 32  # frames between the starts of training windows
     batch_size: int = 8
     epochs: int = 4
     lr: float = 2e-3
-    contact_weight: float = 30.0                      # BCE weight of a contact frame (about 1 frame in 30 is one)
+    contact_weight: float = 30.0  # BCE weight of a contact frame (about 1 frame in 30 is one)
     seed: int = 0
 
 
@@ -58,10 +61,11 @@ class FrameEncoder(nn.Module):
     kernels); an audio frame along the mel axis only (4x3 kernels: its width is a few columns). With no channels,
     the linear layer alone."""
 
-    def __init__(self, in_channels: int, height: int, width: int, channels: Sequence[int], features: int,
-                 both: bool = True):
+    def __init__(
+        self, in_channels: int, height: int, width: int, channels: Sequence[int], features: int, both: bool = True
+    ):
         super().__init__()
-        layers: List[nn.Module] = []
+        layers: list[nn.Module] = []
         c_in, h, w = in_channels, height, width
         for c in channels:
             stride = (2, 2) if both else (2, 1)
@@ -77,7 +81,7 @@ class FrameEncoder(nn.Module):
 class EventNet(nn.Module):
     """(B, T, C, H, W) frames -> (B, T, 2D): contact logits, then impact speeds over FULL_STRIKE_SPEED."""
 
-    def __init__(self, cfg: EventNetConfig, frame_shape: Tuple[int, int, int], drums: int):
+    def __init__(self, cfg: EventNetConfig, frame_shape: tuple[int, int, int], drums: int):
         super().__init__()
         self.cfg, self.frame_shape, self.drums = cfg, tuple(frame_shape), drums
         self.encoder = FrameEncoder(*frame_shape, cfg.channels, cfg.features, both=cfg.modality == "image")
@@ -93,14 +97,16 @@ class EventNet(nn.Module):
 
 # ---------------------------------------------------------------- inputs and targets
 
+
 @dataclass
 class InputScale:
     """How a modality's raw frames become network input (fitted on training trials)."""
-    mean: np.ndarray        # image: (S, S, 3) in 0..1; audio: (M, C) dB
-    std: float              # audio: the dB spread; image: 1
+
+    mean: np.ndarray  # image: (S, S, 3) in 0..1; audio: (M, C) dB
+    std: float  # audio: the dB spread; image: 1
 
     @classmethod
-    def fit(cls, trials: Sequence[Trial], modality: str) -> "InputScale":
+    def fit(cls, trials: Sequence[Trial], modality: str) -> InputScale:
         if modality == "image":
             return cls(np.mean([t.image.mean(0) for t in trials], axis=0).astype(np.float32) / 255.0, 1.0)
         mels = np.concatenate([t.audio_logmel for t in trials])
@@ -123,7 +129,7 @@ def signal_of(trial: Trial, modality: str) -> np.ndarray:
     return trial.image if modality == "image" else trial.audio_logmel
 
 
-def event_targets(trial: Trial) -> Tuple[np.ndarray, np.ndarray]:
+def event_targets(trial: Trial) -> tuple[np.ndarray, np.ndarray]:
     """(contact (N, D), speed (N, D)): 1 in a frame that owns a recorded hit of that drum, and its impact speed
     over FULL_STRIKE_SPEED (the loudest of the frame's hits)."""
     contact = np.zeros((trial.n_frames, len(trial.drums)), np.float32)
@@ -134,21 +140,26 @@ def event_targets(trial: Trial) -> Tuple[np.ndarray, np.ndarray]:
     return contact, speed
 
 
-def frame_shape_of(features: FeatureConfig, modality: str) -> Tuple[int, int, int]:
-    return (6, features.image_size, features.image_size) if modality == "image" else \
-        (1, features.n_mels, features.columns_per_frame)
+def frame_shape_of(features: FeatureConfig, modality: str) -> tuple[int, int, int]:
+    return (
+        (6, features.image_size, features.image_size)
+        if modality == "image"
+        else (1, features.n_mels, features.columns_per_frame)
+    )
 
 
 # ---------------------------------------------------------------- a trained network
 
+
 @dataclass
 class EventModel:
     """A trained event network, ready for inference (eval mode, CPU unless told)."""
+
     net: EventNet
     config: EventNetConfig
-    features: FeatureConfig          # the frames it reads (its image size, mel bands)
+    features: FeatureConfig  # the frames it reads (its image size, mel bands)
     scale: InputScale
-    split: Split                     # the tabs it was trained / validated / tested on
+    split: Split  # the tabs it was trained / validated / tested on
     epoch: int
     device: torch.device = torch.device("cpu")
 
@@ -157,7 +168,7 @@ class EventModel:
         return self.config.modality
 
     @property
-    def drums(self) -> Tuple[str, ...]:
+    def drums(self) -> tuple[str, ...]:
         return tuple(self.features.drums)
 
     def tactile(self, signal: np.ndarray) -> np.ndarray:
@@ -165,8 +176,10 @@ class EventModel:
         f = self.features
         expected = (f.image_size, f.image_size, 3) if self.modality == "image" else (f.n_mels, f.columns_per_frame)
         if tuple(signal.shape[1:]) != expected:
-            raise EventNetError(f"frames of shape {tuple(signal.shape[1:])} for an event network that reads "
-                                f"{self.modality} frames of {expected}")
+            raise EventNetError(
+                f"frames of shape {tuple(signal.shape[1:])} for an event network that reads "
+                f"{self.modality} frames of {expected}"
+            )
         x = frame_inputs(signal, self.modality, self.scale)
         with torch.no_grad():
             out = self.net(torch.from_numpy(x).to(self.device)[None])[0].cpu().numpy().astype(np.float64)
@@ -177,11 +190,17 @@ class EventModel:
     def tactile_of_trial(self, trial: Trial) -> np.ndarray:
         return self.tactile(signal_of(trial, self.modality))
 
-    def save(self, path: Path, extra: Optional[Dict[str, Any]] = None) -> None:
-        tree = {"kind": KIND, "config": to_dict(self.config), "features": to_dict(self.features),
-                "scale_mean": torch.from_numpy(np.ascontiguousarray(self.scale.mean)), "scale_std": self.scale.std,
-                "split": {k: list(getattr(self.split, k)) for k in ("train", "val", "test")}, "epoch": self.epoch,
-                **(extra or {})}
+    def save(self, path: Path, extra: dict[str, Any] | None = None) -> None:
+        tree = {
+            "kind": KIND,
+            "config": to_dict(self.config),
+            "features": to_dict(self.features),
+            "scale_mean": torch.from_numpy(np.ascontiguousarray(self.scale.mean)),
+            "scale_std": self.scale.std,
+            "split": {k: list(getattr(self.split, k)) for k in ("train", "val", "test")},
+            "epoch": self.epoch,
+            **(extra or {}),
+        }
         save_checkpoint(path, self.net.state_dict(), tree)
 
 
@@ -199,5 +218,12 @@ def load_event_model(path: Path | str, device: str = "cpu") -> EventModel:
     net = EventNet(cfg, frame_shape_of(features, cfg.modality), len(features.drums))
     net.load_state_dict(state)
     dev = torch.device(device)
-    return EventModel(net.to(dev).eval(), cfg, features, InputScale(tree["scale_mean"].numpy(), tree["scale_std"]),
-                      Split(**tree["split"]), int(tree["epoch"]), dev)
+    return EventModel(
+        net.to(dev).eval(),
+        cfg,
+        features,
+        InputScale(tree["scale_mean"].numpy(), tree["scale_std"]),
+        Split(**tree["split"]),
+        int(tree["epoch"]),
+        dev,
+    )

@@ -6,6 +6,7 @@ service takes each tab) and trial_recorder (one bag per trial). `play()` records
 `BAG.partial`; the caller checks it and renames it. Used by the dataset generator and the closed loop, so
 that no process starts per trial. One worker per process: rospy talks to one master per process.
 """
+
 from __future__ import annotations
 
 import functools
@@ -15,9 +16,10 @@ import socket
 import subprocess
 import threading
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional
+from typing import Any
 
 import yaml
 
@@ -28,9 +30,19 @@ NODE_CONFIGS = {  # node name -> (package, executable, config file in that packa
     "trial_recorder": ("drum_sim_ode", "trial_recorder", None),
 }
 
-RECORDED_TOPICS = ["/clock", "/joint_states", "/head_camera/image_raw", "/head_camera/camera_info", "/tf",
-                   "/tf_static", "/drum_sim/joint_trajectory", "/drum/score", "/drum/hits", "/drum/audio",
-                   "/drum_sim/trial_done"]
+RECORDED_TOPICS = [
+    "/clock",
+    "/joint_states",
+    "/head_camera/image_raw",
+    "/head_camera/camera_info",
+    "/tf",
+    "/tf_static",
+    "/drum_sim/joint_trajectory",
+    "/drum/score",
+    "/drum/hits",
+    "/drum/audio",
+    "/drum_sim/trial_done",
+]
 
 
 class WorkerError(RuntimeError):
@@ -54,14 +66,13 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def package_path(package: str) -> Path:
-    return Path(subprocess.run(["rospack", "find", package], check=True, capture_output=True,
-                               text=True).stdout.strip())
+    return Path(subprocess.run(["rospack", "find", package], check=True, capture_output=True, text=True).stdout.strip())
 
 
-@functools.lru_cache(maxsize=None)
-def find_executable(package: str, executable: str) -> Optional[Path]:
+@functools.cache
+def find_executable(package: str, executable: str) -> Path | None:
     """Where rosrun would find it (the devel space's libexec, then the package folder), or None; looked up once per
     process. The workers run nodes by path: rosrun's catkin_find costs more CPU than a trial's bag check."""
     for argv in (["catkin_find", "--without-underlays", "--libexec", package], ["rospack", "find", package]):
@@ -81,7 +92,7 @@ def load_yaml(path: Path) -> Any:
         return yaml.safe_load(f) or {}
 
 
-def set_nested(params: Dict[str, Any], dotted: str, value: Any) -> None:
+def set_nested(params: dict[str, Any], dotted: str, value: Any) -> None:
     """'drum_sim/camera/width' = 120 into a nested dict."""
     *parents, leaf = dotted.strip("/").split("/")
     for p in parents:
@@ -92,12 +103,18 @@ def set_nested(params: Dict[str, Any], dotted: str, value: Any) -> None:
 class ManagedProcess:
     """A child in its own process group, stopped by PID: SIGINT, then SIGKILL."""
 
-    def __init__(self, name: str, argv: List[str], env: Mapping[str, str], log_dir: Path):
+    def __init__(self, name: str, argv: list[str], env: Mapping[str, str], log_dir: Path):
         self.name = name
         self.log_path = log_dir / f"{name}.log"
         self._log = open(self.log_path, "wb")
-        self.proc = subprocess.Popen(argv, env=dict(env), stdout=self._log, stderr=subprocess.STDOUT,
-                                     stdin=subprocess.DEVNULL, start_new_session=True)
+        self.proc = subprocess.Popen(
+            argv,
+            env=dict(env),
+            stdout=self._log,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            start_new_session=True,
+        )
 
     def alive(self) -> bool:
         return self.proc.poll() is None
@@ -125,20 +142,25 @@ class ManagedProcess:
 class DrumWorker:
     """rosmaster + drum_sim + drum_synth + drum_planner + trial_recorder on 127.0.0.1:PORT."""
 
-    def __init__(self, log_dir: Path, overrides: Optional[Mapping[str, Any]] = None, seed: int = 0):
+    def __init__(self, log_dir: Path, overrides: Mapping[str, Any] | None = None, seed: int = 0):
         self.log_dir = Path(log_dir)
         self.log_dir.mkdir(parents=True, exist_ok=True)
         self.overrides = dict(overrides or {})
         self.seed = seed
         self.port = free_port()
-        self.env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{self.port}", ROS_IP="127.0.0.1",
-                        ROS_HOSTNAME="127.0.0.1", ROS_LOG_DIR=str(self.log_dir / "ros"))
-        self.processes: List[ManagedProcess] = []
+        self.env = dict(
+            os.environ,
+            ROS_MASTER_URI=f"http://127.0.0.1:{self.port}",
+            ROS_IP="127.0.0.1",
+            ROS_HOSTNAME="127.0.0.1",
+            ROS_LOG_DIR=str(self.log_dir / "ros"),
+        )
+        self.processes: list[ManagedProcess] = []
         self._done = threading.Event()
         self._last_done: Any = None
 
     # ------------------------------------------------------------------ life cycle
-    def __enter__(self) -> "DrumWorker":
+    def __enter__(self) -> DrumWorker:
         self.start()
         return self
 
@@ -148,11 +170,14 @@ class DrumWorker:
     def start(self, timeout_s: float = 30.0) -> None:
         os.environ.update({k: self.env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
         # A bare master: roscore would add roslaunch and rosout, which nothing here reads.
-        self.processes.append(ManagedProcess("rosmaster", ["rosmaster", "--core", "-p", str(self.port)], self.env,
-                                             self.log_dir))
+        self.processes.append(
+            ManagedProcess("rosmaster", ["rosmaster", "--core", "-p", str(self.port)], self.env, self.log_dir)
+        )
         self._wait_for_master(timeout_s)
         import rospy  # after ROS_MASTER_URI points at our master
+
         from drum_msgs.msg import TrialDone
+
         # Before /use_sim_time is set, so that this node keeps wall time: with sim time rospy would take
         # every /clock message (hundreds per trial) in Python, and the worker only waits in wall time.
         rospy.init_node("drum_worker", anonymous=True, disable_signals=True)
@@ -182,7 +207,9 @@ class DrumWorker:
     def play(self, tab_text: str, source: str, bag_partial: Path, timeout_s: float = 120.0) -> TrialOutcome:
         """Records one trial of the tab into bag_partial (left in place even when the trial fails)."""
         import rospy
+
         from drum_msgs.srv import PlayTab, StartRecording, StopRecording
+
         self.check_alive()
         started = rospy.ServiceProxy("/trial_recorder/start", StartRecording)(path=str(bag_partial))
         if not started.ok:
@@ -203,14 +230,17 @@ class DrumWorker:
             raise WorkerError(stopped.message)
         return TrialOutcome(start_ns=done.start.to_nsec(), end_ns=done.end.to_nsec(), messages=stopped.messages)
 
-    def play_trajectory(self, trajectory_msg: Any, bag_partial: Path, timeout_s: float = 120.0,
-                        subscriber_timeout_s: float = 30.0) -> TrialOutcome:
+    def play_trajectory(
+        self, trajectory_msg: Any, bag_partial: Path, timeout_s: float = 120.0, subscriber_timeout_s: float = 30.0
+    ) -> TrialOutcome:
         """Records one trial driven by a raw trajectory_msgs/JointTrajectory (no planner, so no /drum/score) into
         bag_partial: published on /drum_sim/joint_trajectory once the simulator and the recorder are subscribed,
         then the same wait for trial_done as play()."""
         import rospy
-        from drum_msgs.srv import StartRecording, StopRecording
         from trajectory_msgs.msg import JointTrajectory
+
+        from drum_msgs.srv import StartRecording, StopRecording
+
         self.check_alive()
         if getattr(self, "_trajectory_pub", None) is None:
             self._trajectory_pub = rospy.Publisher("/drum_sim/joint_trajectory", JointTrajectory, queue_size=1)
@@ -218,6 +248,7 @@ class DrumWorker:
         if not started.ok:
             raise WorkerError(started.message)
         import rosgraph
+
         master = rosgraph.Master("/drum_worker", master_uri=self.env["ROS_MASTER_URI"])
         topic = "/drum_sim/joint_trajectory"
         deadline = time.monotonic() + subscriber_timeout_s
@@ -240,8 +271,10 @@ class DrumWorker:
             self.check_alive()
             if time.monotonic() > deadline:
                 rospy.ServiceProxy("/trial_recorder/stop", StopRecording)(until=rospy.Time(0), timeout=0.0)
-                raise WorkerError(f"{bag_partial.name}: no trial_done within {timeout_s:.0f} s of wall time; was the "
-                                  f"trajectory rejected? ({self.log_dir / 'drum_sim.log'} says why)")
+                raise WorkerError(
+                    f"{bag_partial.name}: no trial_done within {timeout_s:.0f} s of wall time; was the "
+                    f"trajectory rejected? ({self.log_dir / 'drum_sim.log'} says why)"
+                )
         done = self._last_done
         stopped = rospy.ServiceProxy("/trial_recorder/stop", StopRecording)(until=done.end, timeout=30.0)
         if not stopped.ok:
@@ -255,6 +288,7 @@ class DrumWorker:
     # ------------------------------------------------------------------ set-up
     def _wait_for_master(self, timeout_s: float) -> None:
         import rosgraph
+
         master = rosgraph.Master("/drum_worker", master_uri=self.env["ROS_MASTER_URI"])
         deadline = time.monotonic() + timeout_s
         while True:
@@ -263,11 +297,12 @@ class DrumWorker:
                 return
             except Exception:
                 if time.monotonic() > deadline or not self.processes[0].alive():
-                    raise WorkerError(f"no ROS master on port {self.port}:\n{self.processes[0].tail()}")
+                    raise WorkerError(f"no ROS master on port {self.port}:\n{self.processes[0].tail()}") from None
                 time.sleep(0.1)
 
     def _wait_for_service(self, service: str, timeout_s: float) -> None:
         import rospy
+
         deadline = time.monotonic() + timeout_s
         while True:
             self.check_alive()
@@ -276,21 +311,22 @@ class DrumWorker:
                 return
             except rospy.ROSException:
                 if time.monotonic() > deadline:
-                    raise WorkerError(f"{service} did not come up within {timeout_s:.0f} s")
+                    raise WorkerError(f"{service} did not come up within {timeout_s:.0f} s") from None
 
-    def _wait_for_connections(self, node: str, topics: List[str], timeout_s: float) -> None:
+    def _wait_for_connections(self, node: str, topics: list[str], timeout_s: float) -> None:
         wait_for_connections(self.env["ROS_MASTER_URI"], node, topics, timeout_s, alive=self.check_alive)
 
     def _upload_params(self) -> None:
         upload_parameters(self.env["ROS_MASTER_URI"], drum_parameters(self.seed, self.overrides, one_trial=False))
 
 
-def wait_for_connections(master_uri: str, node: str, topics: List[str], timeout_s: float,
-                         alive=lambda: None) -> None:
+def wait_for_connections(master_uri: str, node: str, topics: list[str], timeout_s: float, alive=lambda: None) -> None:
     """Until `node` has a live connection on every one of `topics` (its bus info, as rosnode info shows)."""
+    from xmlrpc.client import ServerProxy
+
     import rosgraph
     import rosnode
-    from xmlrpc.client import ServerProxy
+
     master = rosgraph.Master("/drumsim_wait", master_uri=master_uri)
     deadline = time.monotonic() + timeout_s
     while True:
@@ -307,10 +343,10 @@ def wait_for_connections(master_uri: str, node: str, topics: List[str], timeout_
         time.sleep(0.05)
 
 
-def drum_parameters(seed: int, overrides: Mapping[str, Any], one_trial: bool) -> Dict[str, Any]:
+def drum_parameters(seed: int, overrides: Mapping[str, Any], one_trial: bool) -> dict[str, Any]:
     """Every parameter of a recording: the description, each node's config file, then the overrides."""
     description = package_path("drum_description")
-    params: Dict[str, Any] = {
+    params: dict[str, Any] = {
         "use_sim_time": True,
         "robot_description": (description / "urdf" / "drummer.urdf").read_text(),
         "kit_description": (description / "config" / "kit.yaml").read_text(),
@@ -319,8 +355,12 @@ def drum_parameters(seed: int, overrides: Mapping[str, Any], one_trial: bool) ->
     params.update(load_yaml(description / "config" / "joint_limits.yaml"))
     for name, (package, _, config) in NODE_CONFIGS.items():
         params[name] = load_yaml(package_path(package) / config) if config else {}
-    params["drum_sim"]["wait_for_subscribers"] = ["/drum/hits", "/joint_states", "/head_camera/image_raw",
-                                                  "/drum_sim/trial_done"]
+    params["drum_sim"]["wait_for_subscribers"] = [
+        "/drum/hits",
+        "/joint_states",
+        "/head_camera/image_raw",
+        "/drum_sim/trial_done",
+    ]
     params["drum_sim"]["exit_when_done"] = one_trial
     params["drum_synth"]["seed"] = seed
     params["trial_recorder"] = {"topics": RECORDED_TOPICS, "latched_topics": ["/tf_static"]}
@@ -331,12 +371,13 @@ def drum_parameters(seed: int, overrides: Mapping[str, Any], one_trial: bool) ->
 
 def upload_parameters(master_uri: str, params: Mapping[str, Any]) -> None:
     import rosgraph
+
     master = rosgraph.Master("/drumsim_params", master_uri=master_uri)
     for key, value in params.items():
         master.setParam("/" + key, value)
 
 
-def parse_overrides(items: List[str]) -> Dict[str, Any]:
+def parse_overrides(items: list[str]) -> dict[str, Any]:
     """['drum_sim/camera/width=120', ...] -> {'drum_sim/camera/width': 120}, values read as YAML."""
     overrides = {}
     for item in items:
@@ -347,16 +388,21 @@ def parse_overrides(items: List[str]) -> Dict[str, Any]:
     return overrides
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     """`python -m drum_learning.ros.rosworker --master URI [--seed N] [--param k=v ...]`: load one trial's parameters
     into a running master (what scripts/record.sh does before it starts the nodes)."""
     import argparse
+
     parser = argparse.ArgumentParser(description=main.__doc__)
     parser.add_argument("--master", required=True, help="ROS master URI, e.g. http://127.0.0.1:11411")
     parser.add_argument("--seed", type=int, default=0, help="noise seed of the synth (default 0)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="override (repeatable)")
-    parser.add_argument("--wait-for-connection", nargs=2, metavar=("NODE", "TOPIC"),
-                        help="instead: wait until NODE has a live connection on TOPIC (e.g. /drum_synth /drum/audio)")
+    parser.add_argument(
+        "--wait-for-connection",
+        nargs=2,
+        metavar=("NODE", "TOPIC"),
+        help="instead: wait until NODE has a live connection on TOPIC (e.g. /drum_synth /drum/audio)",
+    )
     args = parser.parse_args(argv)
     if args.wait_for_connection:
         wait_for_connections(args.master, args.wait_for_connection[0], [args.wait_for_connection[1]], 30.0)
