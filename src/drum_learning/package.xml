@@ -32,6 +32,7 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>drum_sim_ode</exec_depend>
+  <exec_depend>drum_recording</exec_depend>
   <exec_depend>drum_motion</exec_depend>
   <exec_depend>drum_audio</exec_depend>
   <test_depend>python3-pytest</test_depend>

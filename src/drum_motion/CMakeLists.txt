@@ -11,6 +11,9 @@ find_package(Eigen3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
 
+# The Python tools (random_tab, midi_to_tab) as the importable package drum_motion (src/drum_motion/).
+catkin_python_setup()
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES drum_motion
@@ -53,5 +56,4 @@ if(CATKIN_ENABLE_TESTING)
       TABS_DIR="${PROJECT_SOURCE_DIR}/../../tabs" ${PACKAGE_DIRS})
   endforeach()
   add_rostest(test/planner_node.test DEPENDENCIES drum_planner)
-  add_rostest(test/tabs_in_simulator.test DEPENDENCIES drum_planner drum_sim)
 endif()

@@ -10,7 +10,7 @@ find_package(catkin REQUIRED COMPONENTS drum_description)
 set(DESCRIPTION_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
 set(DESCRIPTION_LIBRARIES ${catkin_LIBRARIES})
 find_package(catkin REQUIRED COMPONENTS roscpp rosgraph_msgs std_msgs geometry_msgs sensor_msgs trajectory_msgs
-  tf2_msgs rosbag topic_tools drum_msgs drum_description)
+  tf2_msgs drum_msgs drum_description)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -57,15 +57,7 @@ add_executable(save_head_camera src/save_head_camera.cpp)
 target_include_directories(save_head_camera PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(save_head_camera drum_sim_ode ${OpenCV_LIBS})
 
-# The long-lived per-trial recorder of the dataset generator.
-add_library(drum_trial_bag src/trial_bag.cpp)
-target_include_directories(drum_trial_bag PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(drum_trial_bag PUBLIC ${catkin_LIBRARIES})
-add_dependencies(drum_trial_bag ${catkin_EXPORTED_TARGETS})
-add_executable(trial_recorder src/trial_recorder_node.cpp)
-target_link_libraries(trial_recorder drum_trial_bag ${catkin_LIBRARIES})
-
-install(TARGETS drum_sim_ode drum_trial_bag trial_recorder drum_sim sim_bench save_head_camera
+install(TARGETS drum_sim_ode drum_sim sim_bench save_head_camera
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
@@ -80,7 +72,5 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(test_${unit} PRIVATE
       DRUM_DESCRIPTION_DIR="${PROJECT_SOURCE_DIR}/../drum_description" DRUM_SIM_ODE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
-  catkin_add_gtest(test_trial_bag test/test_trial_bag.cpp)
-  target_link_libraries(test_trial_bag drum_trial_bag GTest::gtest_main)
   add_rostest(test/sim.test DEPENDENCIES drum_sim sim_bench)
 endif()

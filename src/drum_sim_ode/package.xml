@@ -22,9 +22,7 @@
   <build_depend>trajectory_msgs</build_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <depend>tf2_msgs</depend>
-  <depend>rosbag</depend>
-  <build_depend>topic_tools</build_depend>
-  <exec_depend>topic_tools</exec_depend>
+  <exec_depend>rosbag</exec_depend>  <!-- record.launch runs rosbag record -->
   <depend>drum_msgs</depend>
   <depend>drum_description</depend>
   <depend>orocos_kdl</depend>

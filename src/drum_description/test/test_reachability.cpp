@@ -1,12 +1,10 @@
 // Every drum's playing-surface centre can be struck by its stick: the tip on the centre, the stick
 // pointing down onto the surface, every joint inside its limits with margin.
+#include "drum_description/description.h"
 #include "drum_description/kit.h"
 #include "drum_description/stick_chain.h"
 
 #include <gtest/gtest.h>
-
-#include <fstream>
-#include <sstream>
 
 using drum_description::Kit;
 using drum_description::StickChain;
@@ -19,10 +17,7 @@ constexpr double kMinTilt = 0.17;  // the stick points at least 10 degrees below
 
 std::string readFile(const std::string& path)
 {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return drum_description::readTextFile(path, "file");
 }
 
 }  // namespace

@@ -26,10 +26,8 @@
 #include <trajectory_msgs/JointTrajectory.h>
 
 #include <cmath>
-#include <fstream>
 #include <memory>
 #include <mutex>
-#include <sstream>
 
 namespace
 {
@@ -88,16 +86,6 @@ public:
              source.c_str(), tab.beats.size(), plan.duration, start.toSec(), planned_ms,
              (ros::WallTime::now() - began).toSec() * 1e3 - planned_ms);
     return { start, plan.duration };
-  }
-
-  static std::string readFile(const std::string& path)
-  {
-    std::ifstream in(path);
-    if (!in)
-      throw TabError(path + ": cannot open the tab");
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
   }
 
 private:
@@ -209,7 +197,7 @@ int main(int argc, char** argv)
   {
     try
     {
-      node->playText(PlannerNode::readFile(tab), tab);  // parses and plans before it waits or publishes
+      node->playText(drum_description::readTextFile(tab, "tab"), tab);  // parses and plans before it waits or publishes
     }
     catch (const std::exception& e)
     {

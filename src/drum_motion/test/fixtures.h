@@ -1,11 +1,10 @@
 // The robot, kit, primitives and parameters the planner tests share (the committed files).
 #pragma once
 
+#include "drum_description/description.h"
 #include "drum_motion/strike_planner.h"
 
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 
 namespace test_fixtures
@@ -22,10 +21,7 @@ inline std::string motionFile(const std::string& name)
 
 inline std::string readFile(const std::string& path)
 {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return drum_description::readTextFile(path, "file");
 }
 
 inline std::shared_ptr<const drum_motion::DrummerModel> model()

@@ -165,9 +165,16 @@ class PlannerNodeTest(unittest.TestCase):
 
     def test_6_a_simulator_subscribing_late_still_gets_the_trajectory(self):
         # Latched: a simulator whose subscription connects after the planner published (its /clock can reach
-        # the planner first) still gets the last trajectory, here test 4's.
+        # the planner first) still gets the last trajectory. This test plays its own tab, so that it holds
+        # whatever ran before it.
+        with self.lock:
+            before = len(self.trajectories)
+        answer = self.service()(tab_text="title: late\ntempo: 60\ngrid: 1\nHH|x-x-|\n", source="late.tab")
+        self.assertTrue(answer.ok, answer.message)
+        self.wait_for_trajectories(before + 1)
         msg = rospy.wait_for_message("/drum_sim/joint_trajectory", JointTrajectory, timeout=10.0)
-        self.check_trajectory(msg, 20.0)
+        self.check_trajectory(msg, answer.start.to_sec())
+        self.assertAlmostEqual(msg.points[-1].time_from_start.to_sec(), answer.duration, places=6)
 
     def service(self):
         rospy.wait_for_service("/drum_planner/play", timeout=30.0)

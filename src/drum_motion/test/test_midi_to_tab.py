@@ -8,9 +8,10 @@ import mido
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from tool_paths import DRUM_TAB, load_script
+from tool_paths import DRUM_TAB
 
-midi_to_tab = load_script("midi_to_tab")
+from drum_motion import midi_to_tab
+
 TPB = 480  # ticks per quarter note
 
 

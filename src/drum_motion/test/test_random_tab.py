@@ -7,9 +7,9 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from tool_paths import DRUM_TAB, KIT, load_script
+from tool_paths import DRUM_TAB, KIT
 
-random_tab = load_script("random_tab")
+from drum_motion import random_tab
 
 
 def generate(tmp_path, *args, name="r.tab"):

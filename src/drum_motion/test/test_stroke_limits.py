@@ -10,9 +10,10 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from tool_paths import DRUM_TAB, load_script
+from tool_paths import DRUM_TAB
 
-random_tab = load_script("random_tab")
+from drum_motion import random_tab
+
 LIMITS = random_tab.read_limits(random_tab.DEFAULT_LIMITS)
 FASTER = 0.97
 

@@ -1,5 +1,6 @@
 // Saves what the head camera sees in the ready pose as a PNG, so that a reader can see what the robot sees.
 //   save_head_camera URDF KIT READY_POSE_YAML OUT.png [WIDTH HEIGHT [HORIZONTAL_FOV]]
+#include "drum_description/description.h"
 #include "drum_sim_ode/demo_trajectory.h"
 #include "drum_sim_ode/head_camera_renderer.h"
 #include "drum_sim_ode/simulation.h"
@@ -8,21 +9,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cstdio>
-#include <fstream>
-#include <sstream>
-
-namespace
-{
-std::string readFile(const std::string& path)
-{
-  std::ifstream in(path);
-  if (!in)
-    throw std::runtime_error(path + ": cannot open");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-}  // namespace
 
 int main(int argc, char** argv)
 {
@@ -34,8 +20,8 @@ int main(int argc, char** argv)
   try
   {
     const auto kit = drum_description::Kit::fromFile(argv[2]);
-    const auto ready = drum_sim_ode::readyPoseFromYaml(readFile(argv[3]), argv[3]);
-    drum_sim_ode::Simulation sim(readFile(argv[1]), kit, ready, {}, argv[1]);
+    const auto ready = drum_sim_ode::readyPoseFromYaml(drum_description::readTextFile(argv[3], "ready pose"), argv[3]);
+    drum_sim_ode::Simulation sim(drum_description::readTextFile(argv[1], "URDF"), kit, ready, {}, argv[1]);
     drum_sim_ode::CameraParams camera;
     if (argc >= 7)
     {

@@ -3,11 +3,10 @@
 
 #include "drum_sim_ode/demo_trajectory.h"
 
+#include <drum_description/description.h>
 #include <drum_description/kit.h>
 
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -16,12 +15,7 @@ namespace drum_sim_ode_test
 
 inline std::string readFile(const std::string& path)
 {
-  std::ifstream in(path);
-  if (!in)
-    throw std::runtime_error(path + ": cannot open");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return drum_description::readTextFile(path, "file");
 }
 
 struct Description

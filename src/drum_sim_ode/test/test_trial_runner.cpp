@@ -76,53 +76,103 @@ TEST(TrialRunner, PausedUntilATrajectoryIsAcceptedAndStarted)
   EXPECT_EQ(out.joint_states, std::vector<int64_t>{ 0 });
 }
 
-TEST(TrialRunner, TrialsTileTimeAndEveryStreamRunsOnWithoutGapOrRepeat)
+// Two trials run once for the suite: a stroke at once, then another 0.3 s after the pause by an absolute stamp.
+class TwoTrials : public ::testing::Test
 {
-  Simulation sim(description().urdf, description().kit, description().ready, {});
-  Recorder out;
-  const RunnerParams p = params();
-  TrialRunner runner(sim, p, out);
+protected:
+  struct Run
+  {
+    RunnerParams params = ::params();
+    Recorder out;
+    int64_t first_planned_end = 0, second_start = 0;
+    TrialRunner::State state_after_first = TrialRunner::State::Running;
+    int64_t now_after_first = 0;
+    std::vector<double> positions_after_first, ready;
+  };
 
-  ASSERT_EQ(runner.submit(stroke(1.5), 0), "");
-  const int64_t first_end = runner.trialEndNs();
-  runTrial(runner);
-  ASSERT_EQ(out.done.size(), 1u);
-  const TrialReport& one = out.done[0];
-  EXPECT_TRUE(one.ok);
-  EXPECT_EQ(one.trial, 0u);
-  EXPECT_EQ(one.start_ns, 0);
-  EXPECT_EQ(one.end_ns, first_end);
+  static void SetUpTestSuite()
+  {
+    run_ = new Run;
+    Simulation sim(description().urdf, description().kit, description().ready, {});
+    TrialRunner runner(sim, run_->params, run_->out);
+    ASSERT_EQ(runner.submit(stroke(1.5), 0), "");
+    run_->first_planned_end = runner.trialEndNs();
+    runTrial(runner);
+    run_->state_after_first = runner.state();
+    run_->now_after_first = runner.now();
+    run_->positions_after_first = sim.positions();
+    run_->ready = sim.readyPose();
+    run_->second_start = runner.now() + 300000000;
+    ASSERT_EQ(runner.submit(stroke(1.5), run_->second_start), "");
+    runTrial(runner);
+  }
+  static void TearDownTestSuite()
+  {
+    delete run_;
+    run_ = nullptr;
+  }
+  void SetUp() override { ASSERT_EQ(run_->out.done.size(), 2u) << "the two trials did not both report"; }
+
+  static const Run& run() { return *run_; }
+  static const TrialReport& first() { return run_->out.done[0]; }
+  static const TrialReport& second() { return run_->out.done[1]; }
+
+private:
+  static Run* run_;
+};
+TwoTrials::Run* TwoTrials::run_ = nullptr;
+
+TEST_F(TwoTrials, TheFirstReportsItsSpanAndItsHit)
+{
+  EXPECT_TRUE(first().ok);
+  EXPECT_EQ(first().trial, 0u);
+  EXPECT_EQ(first().start_ns, 0);
+  EXPECT_EQ(first().end_ns, run().first_planned_end);
+  EXPECT_EQ(first().hits, 1u);
+}
+
+TEST_F(TwoTrials, ATrialEndsOnTheStreamsCommonGridAfterItsTail)
+{
+  const RunnerParams& p = run().params;
   EXPECT_EQ(streamPhasePeriod(p), 20000000);  // lcm of 5 ms states/clock, 10 ms windows, 20 ms frames/tf
-  EXPECT_EQ(one.end_ns % streamPhasePeriod(p), 0);
-  EXPECT_GE(one.end_ns, stroke(1.5).points.back().time_from_start_ns + p.tail_ns);
-  EXPECT_LT(one.end_ns, stroke(1.5).points.back().time_from_start_ns + p.tail_ns + streamPhasePeriod(p));
-  EXPECT_EQ(one.hits, 1u);
-  EXPECT_EQ(runner.state(), TrialRunner::State::Paused);
-  EXPECT_EQ(runner.now(), one.end_ns);  // paused where it ended; the world is back in the ready pose
-  for (std::size_t j = 0; j < sim.jointNames().size(); ++j)
-    EXPECT_NEAR(sim.positions()[j], sim.readyPose()[j], 1e-12);
+  EXPECT_EQ(first().end_ns % streamPhasePeriod(p), 0);
+  EXPECT_GE(first().end_ns, stroke(1.5).points.back().time_from_start_ns + p.tail_ns);
+  EXPECT_LT(first().end_ns, stroke(1.5).points.back().time_from_start_ns + p.tail_ns + streamPhasePeriod(p));
+}
 
-  // The second trial starts later than "now" (an absolute stamp) and continues every stream.
-  const int64_t start = runner.now() + 300000000;
-  ASSERT_EQ(runner.submit(stroke(1.5), start), "");
-  runTrial(runner);
-  ASSERT_EQ(out.done.size(), 2u);
-  EXPECT_EQ(out.done[1].trial, 1u);
-  EXPECT_EQ(out.done[1].start_ns, start);
-  EXPECT_EQ(out.done[1].hits, 1u);
+TEST_F(TwoTrials, AfterATrialItPausesWhereItEndedInTheReadyPose)
+{
+  EXPECT_EQ(run().state_after_first, TrialRunner::State::Paused);
+  EXPECT_EQ(run().now_after_first, first().end_ns);
+  for (std::size_t j = 0; j < run().ready.size(); ++j)
+    EXPECT_NEAR(run().positions_after_first[j], run().ready[j], 1e-12);
+}
 
-  expectEvenlySpaced(out.joint_states, p.joint_state_period_ns, "joint states");
-  expectEvenlySpaced(out.tf, p.tf_period_ns, "tf");
-  expectEvenlySpaced(out.camera, p.camera_period_ns, "camera");
-  expectEvenlySpaced(out.clock, p.clock_period_ns, "clock");
-  EXPECT_EQ(out.joint_states.back(), out.done[1].end_ns);
-  // Hits windows: from 0, back to back, every hit inside its window.
+TEST_F(TwoTrials, TheSecondStartsAtItsAbsoluteStamp)
+{
+  EXPECT_EQ(second().trial, 1u);
+  EXPECT_EQ(second().start_ns, run().second_start);
+  EXPECT_EQ(second().hits, 1u);
+}
+
+TEST_F(TwoTrials, EveryStreamRunsOnWithoutGapOrRepeat)
+{
+  const RunnerParams& p = run().params;
+  expectEvenlySpaced(run().out.joint_states, p.joint_state_period_ns, "joint states");
+  expectEvenlySpaced(run().out.tf, p.tf_period_ns, "tf");
+  expectEvenlySpaced(run().out.camera, p.camera_period_ns, "camera");
+  expectEvenlySpaced(run().out.clock, p.clock_period_ns, "clock");
+  EXPECT_EQ(run().out.joint_states.back(), second().end_ns);
+}
+
+TEST_F(TwoTrials, HitsWindowsTileTimeWithEveryHitInside)
+{
   int64_t expected_start = 0;
   int hits = 0;
-  for (const HitsWindow& w : out.windows)
+  for (const HitsWindow& w : run().out.windows)
   {
     ASSERT_EQ(w.start_ns, expected_start);
-    ASSERT_EQ(w.end_ns - w.start_ns, p.hits_window_ns);
+    ASSERT_EQ(w.end_ns - w.start_ns, run().params.hits_window_ns);
     for (const DrumHit& h : w.hits)
     {
       EXPECT_GE(h.stamp_ns, w.start_ns);
@@ -131,11 +181,15 @@ TEST(TrialRunner, TrialsTileTimeAndEveryStreamRunsOnWithoutGapOrRepeat)
     }
     expected_start = w.end_ns;
   }
-  EXPECT_EQ(expected_start, out.done[1].end_ns);
+  EXPECT_EQ(expected_start, second().end_ns);
   EXPECT_EQ(hits, 2);
-  // Right after the pause the arm is back at the ready pose; nothing is published twice for one time.
-  const std::size_t after = (one.end_ns / p.joint_state_period_ns) + 1;
-  EXPECT_NEAR(out.positions[after][0], sim.readyPose()[0], 1e-9);
+}
+
+TEST_F(TwoTrials, TheFirstStateAfterThePauseIsTheReadyPose)
+{
+  const std::size_t after = (first().end_ns / run().params.joint_state_period_ns) + 1;
+  ASSERT_LT(after, run().out.positions.size());
+  EXPECT_NEAR(run().out.positions[after][0], run().ready[0], 1e-9);
 }
 
 TEST(TrialRunner, ATrialStartedWhereTheLastEndedRepeatsItRelativeToItsStart)

@@ -4,14 +4,8 @@ in this process (a dataset draws hundreds; a process and a planner start per dra
 from __future__ import annotations
 
 import contextlib
-import functools
-import importlib.machinery
-import importlib.util
 import io
-import subprocess
-import sys
 import tempfile
-import threading
 from pathlib import Path
 from types import ModuleType
 
@@ -27,23 +21,10 @@ SCHEMES = {  # dataset kind -> random_tab options
 }
 
 
-_LOADING = threading.Lock()  # the closed loop plans on several threads; the module is loaded once
-
-
 def generator() -> ModuleType:
-    with _LOADING:
-        return _load_generator()
+    """drum_motion's tab generator (the module behind `rosrun drum_motion random_tab`)."""
+    from drum_motion import random_tab as module
 
-
-@functools.lru_cache(maxsize=1)
-def _load_generator() -> ModuleType:
-    package = Path(
-        subprocess.run(["rospack", "find", "drum_motion"], check=True, capture_output=True, text=True).stdout.strip()
-    )
-    loader = importlib.machinery.SourceFileLoader("drum_motion_random_tab", str(package / "scripts" / "random_tab"))
-    module = importlib.util.module_from_spec(importlib.util.spec_from_loader(loader.name, loader))
-    sys.modules[loader.name] = module  # its dataclasses look themselves up there
-    loader.exec_module(module)
     return module
 
 

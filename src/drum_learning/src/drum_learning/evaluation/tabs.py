@@ -21,7 +21,7 @@ from ..ros.rosworker import find_executable
 TAB_TEMPO, TAB_GRID = 400, 30  # 5 ms cells: the finest the tab format allows in round numbers
 NODES = (
     ("drum_sim_ode", "drum_sim"),
-    ("drum_sim_ode", "trial_recorder"),
+    ("drum_recording", "trial_recorder"),
     ("drum_motion", "drum_planner"),
     ("drum_motion", "drum_tab"),
     ("drum_audio", "drum_synth"),

@@ -27,7 +27,7 @@ NODE_CONFIGS = {  # node name -> (package, executable, config file in that packa
     "drum_sim": ("drum_sim_ode", "drum_sim", "config/sim.yaml"),
     "drum_synth": ("drum_audio", "drum_synth", "config/synth.yaml"),
     "drum_planner": ("drum_motion", "drum_planner", "config/planner.yaml"),
-    "trial_recorder": ("drum_sim_ode", "trial_recorder", None),
+    "trial_recorder": ("drum_recording", "trial_recorder", None),
 }
 
 RECORDED_TOPICS = [

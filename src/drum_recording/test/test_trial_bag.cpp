@@ -1,4 +1,4 @@
-#include "drum_sim_ode/trial_bag.h"
+#include "drum_recording/trial_bag.h"
 
 #include <drum_msgs/AudioChunk.h>
 #include <drum_msgs/DrumHits.h>
@@ -12,7 +12,7 @@
 #include <algorithm>
 #include <cstdio>
 
-using drum_sim_ode::TrialBag;
+using drum_recording::TrialBag;
 
 namespace
 {

@@ -14,7 +14,7 @@
 #include <set>
 #include <string>
 
-namespace drum_sim_ode
+namespace drum_recording
 {
 
 class TrialBag
@@ -57,4 +57,4 @@ private:
   std::map<std::string, ros::Time> stamped_;  // topic -> latest header stamp
 };
 
-}  // namespace drum_sim_ode
+}  // namespace drum_recording

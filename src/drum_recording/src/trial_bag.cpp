@@ -1,4 +1,4 @@
-#include "drum_sim_ode/trial_bag.h"
+#include "drum_recording/trial_bag.h"
 
 #include <drum_msgs/AudioChunk.h>
 #include <drum_msgs/DrumHits.h>
@@ -8,7 +8,7 @@
 
 #include <algorithm>
 
-namespace drum_sim_ode
+namespace drum_recording
 {
 namespace
 {
@@ -99,4 +99,4 @@ void TrialBag::track(const std::string& topic, const topic_tools::ShapeShifter& 
   }
 }
 
-}  // namespace drum_sim_ode
+}  // namespace drum_recording

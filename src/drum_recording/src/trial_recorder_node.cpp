@@ -1,7 +1,7 @@
 // trial_recorder: one long-lived recorder for many trials (no process start per trial). It subscribes
 // to its topics once; ~start opens a new bag, ~stop closes it once /drum/hits and /drum/audio cover
 // the trial's end. Used by the dataset generator; scripts/record.sh uses `rosbag record` itself.
-#include "drum_sim_ode/trial_bag.h"
+#include "drum_recording/trial_bag.h"
 
 #include <drum_msgs/StartRecording.h>
 #include <drum_msgs/StopRecording.h>
@@ -95,7 +95,7 @@ private:
   }
 
   std::mutex mutex_;
-  drum_sim_ode::TrialBag bag_;
+  drum_recording::TrialBag bag_;
   std::vector<ros::Subscriber> subscribers_;
   ros::ServiceServer start_, stop_;
 };

@@ -1,0 +1,23 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>drum_recording</name>
+  <version>0.1.0</version>
+  <description>Recording of trials: TrialBag (one trial's bag from a long-lived recorder: any topic as it comes,
+    latched topics re-written at the start of every bag, the coverage of the sim-time streams tracked; no master)
+    and trial_recorder, the node whose start and stop services the dataset workers call.</description>
+  <maintainer email="maintainers@users.noreply.drumsim.example">drumsim maintainers</maintainer>
+  <license>BSD</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>roscpp</build_depend>
+  <exec_depend>roscpp</exec_depend>
+  <depend>rosbag</depend>
+  <depend>topic_tools</depend>
+  <build_depend>drum_msgs</build_depend>
+  <exec_depend>drum_msgs</exec_depend>
+  <build_depend>sensor_msgs</build_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <build_depend>tf2_msgs</build_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <test_depend>gtest</test_depend>
+  <test_depend>std_msgs</test_depend>
+</package>
