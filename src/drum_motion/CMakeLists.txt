@@ -20,8 +20,8 @@ catkin_package(
   CATKIN_DEPENDS drum_msgs drum_description roscpp roslib std_msgs trajectory_msgs rosgraph_msgs)
 
 # ROS-free: tabs, the robot model, motion primitives, the strike planner and its forward-kinematics check.
-add_library(drum_motion src/tab.cpp src/drummer_model.cpp src/motion_primitives.cpp src/strike_planner.cpp
-  src/plan_check.cpp
+add_library(drum_motion src/tab.cpp src/drummer_model.cpp src/motion_primitives.cpp src/planner_params.cpp
+  src/strike_plan.cpp src/strike_planner.cpp src/plan_check.cpp
   src/joint_dynamics.cpp)
 target_include_directories(drum_motion PUBLIC include ${drum_description_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
 target_link_libraries(drum_motion PUBLIC ${drum_description_LIBRARIES} PRIVATE PkgConfig::YAMLCPP)

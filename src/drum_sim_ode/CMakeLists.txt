@@ -32,13 +32,18 @@ add_library(drum_sim_ode
   src/simulation.cpp
   src/head_camera_renderer.cpp
   src/trial_runner.cpp
-  src/demo_trajectory.cpp
   src/sim_node_params.cpp)
 target_include_directories(drum_sim_ode PUBLIC include ${DESCRIPTION_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS}
   ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(drum_sim_ode PUBLIC ${DESCRIPTION_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
   PkgConfig::ODE PRIVATE PkgConfig::OSMESA)
 target_compile_options(drum_sim_ode PRIVATE -Wall -Wextra)
+
+# The demo strokes (a toy planner of its own) that the tests, bench/sim and save_head_camera play: a support
+# library of the build tree, never installed.
+add_library(drum_sim_ode_demo STATIC src/demo_trajectory.cpp)
+target_link_libraries(drum_sim_ode_demo PUBLIC drum_sim_ode)
+target_compile_options(drum_sim_ode_demo PRIVATE -Wall -Wextra)
 
 # The node: parameters and topics only.
 add_executable(drum_sim src/drum_sim_node.cpp)
@@ -49,18 +54,20 @@ add_dependencies(drum_sim ${catkin_EXPORTED_TARGETS})
 # Benchmark driver (bench/sim runs it): physics, physics + camera, and the node seen by a subscriber.
 add_executable(sim_bench src/sim_bench.cpp)
 target_include_directories(sim_bench PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(sim_bench drum_sim_ode ${catkin_LIBRARIES})
+target_link_libraries(sim_bench drum_sim_ode_demo ${catkin_LIBRARIES})
 add_dependencies(sim_bench ${catkin_EXPORTED_TARGETS})
 
 # Saves one head-camera frame as a PNG (docs/head_camera_64.png).
 add_executable(save_head_camera src/save_head_camera.cpp)
 target_include_directories(save_head_camera PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(save_head_camera drum_sim_ode ${OpenCV_LIBS})
+target_link_libraries(save_head_camera drum_sim_ode_demo ${OpenCV_LIBS})
 
-install(TARGETS drum_sim_ode drum_sim sim_bench save_head_camera
+# sim_bench and save_head_camera are developer tools of the build tree (bench/sim, the docs' pictures).
+install(TARGETS drum_sim_ode drum_sim
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}
+  PATTERN demo_trajectory.h EXCLUDE)
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
@@ -68,7 +75,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(unit joint_trajectory_spline robot_world joint_position_controller contact_detector simulation demo_trajectory
           head_camera_renderer trial_runner sim_node_params)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
-    target_link_libraries(test_${unit} drum_sim_ode GTest::gtest_main)
+    target_link_libraries(test_${unit} drum_sim_ode_demo GTest::gtest_main)
     target_compile_definitions(test_${unit} PRIVATE
       DRUM_DESCRIPTION_DIR="${PROJECT_SOURCE_DIR}/../drum_description" DRUM_SIM_ODE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()

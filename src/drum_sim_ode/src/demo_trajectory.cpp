@@ -219,36 +219,4 @@ std::vector<DemoStroke> benchGroove(double seconds)
   return strokes;
 }
 
-std::map<std::string, double> readyPoseFromYaml(const std::string& yaml_text, const std::string& source)
-{
-  std::map<std::string, double> pose;
-  std::istringstream in(yaml_text);
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line))
-  {
-    ++number;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos)
-      line.erase(hash);
-    const auto colon = line.find(':');
-    if (line.find_first_not_of(" \t\r") == std::string::npos)
-      continue;
-    if (colon == std::string::npos)
-      throw TrajectoryError(source + ":" + std::to_string(number) + ": expected 'joint: angle'");
-    std::string name = line.substr(0, colon);
-    name.erase(0, name.find_first_not_of(" \t"));
-    name.erase(name.find_last_not_of(" \t") + 1);
-    try
-    {
-      pose[name] = std::stod(line.substr(colon + 1));
-    }
-    catch (const std::exception&)
-    {
-      throw TrajectoryError(source + ":" + std::to_string(number) + ": '" + name + "' has no numeric angle");
-    }
-  }
-  return pose;
-}
-
 }  // namespace drum_sim_ode

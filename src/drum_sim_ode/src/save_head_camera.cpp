@@ -20,7 +20,7 @@ int main(int argc, char** argv)
   try
   {
     const auto kit = drum_description::Kit::fromFile(argv[2]);
-    const auto ready = drum_sim_ode::readyPoseFromYaml(drum_description::readTextFile(argv[3], "ready pose"), argv[3]);
+    const auto ready = drum_description::readReadyPoseFile(argv[3]);
     drum_sim_ode::Simulation sim(drum_description::readTextFile(argv[1], "URDF"), kit, ready, {}, argv[1]);
     drum_sim_ode::CameraParams camera;
     if (argc >= 7)

@@ -32,8 +32,7 @@ inline const Description& description()
     Description out;
     out.urdf = readFile(dir + "/urdf/drummer.urdf");
     out.kit = drum_description::Kit::fromFile(dir + "/config/kit.yaml");
-    out.ready = drum_sim_ode::readyPoseFromYaml(
-        readFile(std::string(DRUM_SIM_ODE_DIR) + "/test/fixtures/ready_pose.yaml"), "ready_pose.yaml");
+    out.ready = drum_description::readReadyPoseFile(std::string(DRUM_SIM_ODE_DIR) + "/test/fixtures/ready_pose.yaml");
     return out;
   }();
   return d;

@@ -11,7 +11,6 @@
 
 using namespace drum_sim_ode;
 using drum_sim_ode_test::description;
-using drum_sim_ode_test::readFile;
 
 namespace
 {
@@ -19,7 +18,7 @@ namespace
 std::map<std::string, double> productionReadyPose()
 {
   const std::string path = std::string(DRUM_DESCRIPTION_DIR) + "/config/ready_pose.yaml";
-  return readyPoseFromYaml(readFile(path), path);
+  return drum_description::readReadyPoseFile(path);
 }
 
 }  // namespace

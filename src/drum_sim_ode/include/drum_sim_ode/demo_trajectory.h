@@ -47,7 +47,4 @@ JointTrajectory makeDemoTrajectory(const std::string& urdf_xml, const drum_descr
 // through the kit (SD HH T2 T1 RC CC) while the other stick plays; a group every 1.7 s, about `seconds` long.
 std::vector<DemoStroke> benchGroove(double seconds);
 
-// Ready pose as a map from a ready_pose.yaml text ("joint: angle" lines).
-std::map<std::string, double> readyPoseFromYaml(const std::string& yaml_text, const std::string& source);
-
 }  // namespace drum_sim_ode

@@ -1,0 +1,135 @@
+// A planned motion: one stick's quintic segments between its waypoints, and the plan sampled for the simulator.
+#include "drum_motion/strike_planner.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace drum_motion
+{
+
+using drum_description::JointState1;
+using drum_description::QuinticSegment;
+
+StickTrajectory::StickTrajectory(std::string side, std::vector<std::string> joints, const Waypoint& first)
+  : side_(std::move(side))
+  , joints_(std::move(joints))
+  , waypoints_{ first }
+{
+}
+
+void StickTrajectory::append(const Waypoint& to)
+{
+  const Waypoint& from = waypoints_.back();
+  const double T = to.t - from.t;
+  if (!(T > 1e-9))
+    throw std::logic_error("StickTrajectory::append: waypoints must follow one another in time");
+  std::vector<QuinticSegment> segment;
+  for (unsigned int j = 0; j < from.q.rows(); ++j)
+    segment.emplace_back(T, JointState1{ from.q(j), from.qd(j), from.qdd(j) },
+                         JointState1{ to.q(j), to.qd(j), to.qdd(j) });
+  segments_.push_back(std::move(segment));
+  waypoints_.push_back(to);
+}
+
+void StickTrajectory::hold(double until)
+{
+  if (until <= waypoints_.back().t + 1e-9)
+    return;
+  Waypoint rest = waypoints_.back();
+  rest.t = until;
+  rest.qd.data.setZero();
+  rest.qdd.data.setZero();
+  append(rest);
+}
+
+void StickTrajectory::state(double t, KDL::JntArray& q, KDL::JntArray& qd, KDL::JntArray& qdd) const
+{
+  const auto at_rest = [&](const Waypoint& w) {
+    q = w.q;
+    qd = w.qd;
+    qdd = w.qdd;
+  };
+  if (t <= waypoints_.front().t)
+    return at_rest(waypoints_.front());
+  if (t >= waypoints_.back().t)
+    return at_rest(waypoints_.back());
+  const auto it = std::upper_bound(waypoints_.begin(), waypoints_.end(), t,
+                                   [](double time, const Waypoint& w) { return time < w.t; });
+  const std::size_t k = static_cast<std::size_t>(it - waypoints_.begin()) - 1;
+  const double tau = t - waypoints_[k].t;
+  const unsigned int n = waypoints_[k].q.rows();
+  q.resize(n);
+  qd.resize(n);
+  qdd.resize(n);
+  for (unsigned int j = 0; j < n; ++j)
+  {
+    const QuinticSegment& s = segments_[k][j];
+    q(j) = s.position(tau);
+    qd(j) = s.velocity(tau);
+    qdd(j) = s.acceleration(tau);
+  }
+}
+
+KDL::JntArray StickTrajectory::position(double t) const
+{
+  KDL::JntArray q, qd, qdd;
+  state(t, q, qd, qdd);
+  return q;
+}
+
+std::vector<std::string> StrikePlan::jointNames() const
+{
+  std::vector<std::string> names = left.jointNames();
+  names.insert(names.end(), right.jointNames().begin(), right.jointNames().end());
+  return names;
+}
+
+std::vector<TrajectorySample> StrikePlan::sample(double period) const
+{
+  // Waypoint times first: between two points every segment of both sticks is then a single quintic,
+  // which the simulator's quintic Hermite interpolation rebuilds exactly from the points' states.
+  // Waypoints closer than 0.1 ms merge (the plan is smooth there to far below a microradian).
+  std::vector<double> waypoint_times{ 0.0, duration };
+  for (const StickTrajectory* s : { &left, &right })
+    for (const Waypoint& w : s->waypoints())
+      if (w.t > 0.0 && w.t < duration)
+        waypoint_times.push_back(w.t);
+  std::sort(waypoint_times.begin(), waypoint_times.end());
+  std::vector<double> kept;
+  for (double t : waypoint_times)
+    if (kept.empty() || t - kept.back() > 1e-4)
+      kept.push_back(t);
+  std::vector<double> times = kept;
+  for (long k = 1; k * period < duration; ++k)
+  {
+    const double t = k * period;
+    const auto it = std::lower_bound(kept.begin(), kept.end(), t);
+    const double gap = std::min(it == kept.end() ? INFINITY : *it - t, it == kept.begin() ? INFINITY : t - *(it - 1));
+    if (gap > 0.25 * period)  // no point crowds a waypoint
+      times.push_back(t);
+  }
+  std::sort(times.begin(), times.end());
+
+  std::vector<TrajectorySample> samples;
+  samples.reserve(times.size());
+  KDL::JntArray q, qd, qdd;
+  for (double t : times)
+  {
+    TrajectorySample s;
+    s.t = t;
+    for (const StickTrajectory* stick : { &left, &right })
+    {
+      stick->state(t, q, qd, qdd);
+      for (unsigned int j = 0; j < q.rows(); ++j)
+      {
+        s.q.push_back(q(j));
+        s.qd.push_back(qd(j));
+        s.qdd.push_back(qdd(j));
+      }
+    }
+    samples.push_back(std::move(s));
+  }
+  return samples;
+}
+
+}  // namespace drum_motion
