@@ -17,7 +17,7 @@
   <exec_depend>sensor_msgs</exec_depend>
   <depend>drum_msgs</depend>
   <depend>drum_description</depend>
-  <depend>drum_motion</depend>
+  <depend>drum_tabs</depend>
   <depend>libsndfile1-dev</depend>
   <depend>yaml-cpp</depend>
   <depend>libopencv-dev</depend>

@@ -4,7 +4,7 @@ project(drum_motion)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-find_package(catkin REQUIRED COMPONENTS drum_msgs drum_description roscpp roslib std_msgs trajectory_msgs
+find_package(catkin REQUIRED COMPONENTS drum_msgs drum_description drum_tabs roscpp roslib std_msgs trajectory_msgs
   rosgraph_msgs)
 find_package(orocos_kdl REQUIRED)
 find_package(Eigen3 REQUIRED)
@@ -17,14 +17,15 @@ catkin_python_setup()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES drum_motion
-  CATKIN_DEPENDS drum_msgs drum_description roscpp roslib std_msgs trajectory_msgs rosgraph_msgs)
+  CATKIN_DEPENDS drum_msgs drum_description drum_tabs roscpp roslib std_msgs trajectory_msgs rosgraph_msgs)
 
 # ROS-free: tabs, the robot model, motion primitives, the strike planner and its forward-kinematics check.
-add_library(drum_motion src/tab.cpp src/drummer_model.cpp src/motion_primitives.cpp src/planner_params.cpp
+add_library(drum_motion src/drummer_model.cpp src/motion_primitives.cpp src/planner_params.cpp
   src/strike_plan.cpp src/strike_planner.cpp src/plan_check.cpp
   src/joint_dynamics.cpp)
-target_include_directories(drum_motion PUBLIC include ${drum_description_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
-target_link_libraries(drum_motion PUBLIC ${drum_description_LIBRARIES} PRIVATE PkgConfig::YAMLCPP)
+target_include_directories(drum_motion PUBLIC include ${drum_description_INCLUDE_DIRS} ${drum_tabs_INCLUDE_DIRS}
+  ${EIGEN3_INCLUDE_DIRS})
+target_link_libraries(drum_motion PUBLIC ${drum_description_LIBRARIES} ${drum_tabs_LIBRARIES} PRIVATE PkgConfig::YAMLCPP)
 
 # Command-line tools: they find drum_description's and this package's files through roslib, else here.
 set(PACKAGE_DIRS DRUM_DESCRIPTION_DIR="${drum_description_SOURCE_PREFIX}" DRUM_MOTION_DIR="${PROJECT_SOURCE_DIR}")
@@ -49,11 +50,11 @@ install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  foreach(unit tab motion_primitives strike_planner tabs_in_repository joint_limits)
+  foreach(unit motion_primitives strike_planner tabs_in_repository joint_limits)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
     target_link_libraries(test_${unit} drum_motion GTest::gtest_main)
     target_compile_definitions(test_${unit} PRIVATE FIXTURES="${PROJECT_SOURCE_DIR}/test/fixtures"
-      TABS_DIR="${PROJECT_SOURCE_DIR}/../../tabs" ${PACKAGE_DIRS})
+      TABS_DIR="${drum_tabs_SOURCE_PREFIX}/tabs" ${PACKAGE_DIRS})
   endforeach()
   add_rostest(test/planner_node.test DEPENDENCIES drum_planner)
 endif()

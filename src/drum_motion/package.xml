@@ -10,6 +10,7 @@
   <buildtool_depend>catkin</buildtool_depend>
   <depend>drum_msgs</depend>
   <depend>drum_description</depend>
+  <depend>drum_tabs</depend>
   <depend>roscpp</depend>
   <depend>roslib</depend>
   <depend>std_msgs</depend>
@@ -23,5 +24,4 @@
   <test_depend>rospy</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
-  <test_depend>drum_sim_ode</test_depend>
 </package>

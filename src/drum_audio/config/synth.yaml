@@ -11,7 +11,7 @@ noise_level: 0.003
 # same samples, bit for bit.
 seed: 0
 # m/s: a hit this fast plays a drum of gain 1 at master_gain (and at its full brightness); just above the
-# planner's accent (drum_motion::impactSpeedOf(1) = 0.4 m/s), so that accents use most of the headroom.
+# planner's accent (drum_tabs::impactSpeedOf(1) = 0.4 m/s), so that accents use most of the headroom.
 reference_speed: 0.5
 # Level grows as (speed / reference_speed) ^ loudness_exponent ...
 loudness_exponent: 1.0

@@ -2,7 +2,7 @@
 // render per 10 ms DrumHits window, hits added as their window arrives). Prints a table; --json writes it.
 #include "drum_audio/drum_synth.h"
 #include "drum_audio/timebase.h"
-#include "drum_motion/tab.h"
+#include "drum_tabs/tab.h"
 
 #include <ros/package.h>
 
@@ -51,7 +51,7 @@ double threadSeconds()
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-std::vector<drum_audio::Hit> groove(const drum_motion::Tab& tab, const drum_audio::DrumSynth& synth, double seconds)
+std::vector<drum_audio::Hit> groove(const drum_tabs::Tab& tab, const drum_audio::DrumSynth& synth, double seconds)
 {
   std::vector<drum_audio::Hit> hits;
   const double period = tab.duration();
@@ -64,7 +64,7 @@ std::vector<drum_audio::Hit> groove(const drum_motion::Tab& tab, const drum_audi
       drum_audio::Hit h;
       h.sample = drum_audio::sampleAtNanos(static_cast<std::uint64_t>(std::llround(t * 1e9)), synth.sampleRate());
       h.drum = synth.drumIndex(beat.drum);
-      h.speed = drum_motion::impactSpeedOf(beat.velocity);
+      h.speed = drum_tabs::impactSpeedOf(beat.velocity);
       // Contact points spread over the head, as a robot's would be.
       h.radius = 0.05 + 0.3 * std::fabs(std::sin(0.7 * static_cast<double>(hits.size())));
       hits.push_back(h);
@@ -166,7 +166,7 @@ int main(int argc, char** argv)
     const auto config = drum_audio::SynthConfig::fromFile(audio + "/config/synth.yaml");
     auto quiet = config;
     quiet.noise_level = 0.0;
-    const auto tab = drum_motion::parseTabFile(tab_path, kit);
+    const auto tab = drum_tabs::parseTabFile(tab_path, kit);
     const drum_audio::DrumSynth probe(kit, config);
     const auto hits = groove(tab, probe, seconds);
     const std::size_t window = config.sample_rate / 100;

@@ -4,7 +4,7 @@
 #include "drum_audio/drum_synth.h"
 #include "drum_audio/timebase.h"
 #include "drum_audio/wav_io.h"
-#include "drum_motion/tab.h"
+#include "drum_tabs/tab.h"
 
 #include <ros/package.h>
 
@@ -147,7 +147,7 @@ int main(int argc, char** argv)
     if (config.sample_dir.empty())
       config.sample_dir = directoryOf(kit_path);
     config.validate("synth_score options");
-    const auto tab = drum_motion::parseTabFile(tab_path, kit);
+    const auto tab = drum_tabs::parseTabFile(tab_path, kit);
 
     drum_audio::DrumSynth synth(kit, config);
     const std::uint32_t rate = synth.sampleRate();
@@ -161,7 +161,7 @@ int main(int argc, char** argv)
       drum_audio::Hit hit;
       hit.sample = drum_audio::sampleAtNanos(ns, rate);
       hit.drum = synth.drumIndex(beat.drum);
-      hit.speed = drum_motion::impactSpeedOf(beat.velocity);
+      hit.speed = drum_tabs::impactSpeedOf(beat.velocity);
       hit.radius = config.strike_radius;
       if (hit.sample >= total)
         continue;

@@ -2,7 +2,7 @@
 #include "drum_audio/timebase.h"
 #include "spectrum.h"
 
-#include "drum_motion/tab.h"
+#include "drum_tabs/tab.h"
 
 #include <gtest/gtest.h>
 
@@ -244,8 +244,8 @@ TEST(DrumSynth, ADenseGrooveStaysClearOfTheLimiter)
   for (int k = 0; k < 64; ++k)
   {
     const std::uint64_t at = 1000 + 5512u * k;
-    hits.push_back({ at, left[k % 3], drum_motion::impactSpeedOf(1.0f), 0.2 });
-    hits.push_back({ at, right[(k / 2) % 3], drum_motion::impactSpeedOf(1.0f), 0.2 });
+    hits.push_back({ at, left[k % 3], drum_tabs::impactSpeedOf(1.0f), 0.2 });
+    hits.push_back({ at, right[(k / 2) % 3], drum_tabs::impactSpeedOf(1.0f), 0.2 });
   }
   DrumSynth synth(kit(), SynthConfig{});
   for (const Hit& h : hits)

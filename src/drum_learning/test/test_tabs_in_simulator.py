@@ -19,7 +19,7 @@ from drum_learning.stroke_rates import (
 )
 
 ROOT = Path(__file__).resolve().parents[3]
-TABS = sorted((ROOT / "tabs").rglob("*.tab"))  # tabs/grooves/ too
+TABS = sorted((ROOT / "src" / "drum_tabs" / "tabs").rglob("*.tab"))  # drum_tabs holds them; tabs/grooves/ too
 
 
 @pytest.fixture(scope="module")

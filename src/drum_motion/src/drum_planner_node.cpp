@@ -35,14 +35,14 @@ namespace
 using drum_motion::checkedPlan;
 using drum_motion::DrummerModel;
 using drum_motion::MotionPrimitives;
-using drum_motion::parseTab;
 using drum_motion::PlannerParams;
 using drum_motion::StrikePlan;
 using drum_motion::StrikePlanner;
-using drum_motion::Tab;
-using drum_motion::TabBeat;
-using drum_motion::TabError;
 using drum_motion::TrajectorySample;
+using drum_tabs::parseTab;
+using drum_tabs::Tab;
+using drum_tabs::TabBeat;
+using drum_tabs::TabError;
 
 class PlannerNode
 {
@@ -75,7 +75,7 @@ public:
   std::pair<ros::Time, double> playText(const std::string& text, const std::string& source)
   {
     const ros::WallTime began = ros::WallTime::now();
-    const Tab tab = parseTab(text, source, planner_->model().kit());
+    const drum_tabs::Tab tab = drum_tabs::parseTab(text, source, planner_->model().kit());
     const StrikePlan plan = checkedPlan(*planner_, tab);
     const double planned_ms = (ros::WallTime::now() - began).toSec() * 1e3;
     std::lock_guard<std::mutex> lock(publishing_);
@@ -132,12 +132,12 @@ private:
     return clock->clock;
   }
 
-  static drum_msgs::Score scoreOf(const Tab& tab, const ros::Time& start)
+  static drum_msgs::Score scoreOf(const drum_tabs::Tab& tab, const ros::Time& start)
   {
     drum_msgs::Score score;
     score.header.stamp = start;
     score.title = tab.title;
-    for (const TabBeat& b : tab.beats)
+    for (const drum_tabs::TabBeat& b : tab.beats)
     {
       drum_msgs::Beat beat;
       beat.stamp = start + ros::Duration(b.time);

@@ -8,7 +8,7 @@
 // --primitives --params (the planner parameters, config/planner.yaml).
 #include "drum_motion/plan_check.h"
 #include "drum_motion/strike_planner.h"
-#include "drum_motion/tab.h"
+#include "drum_tabs/tab.h"
 #include "package_paths.h"
 
 #include <cmath>
@@ -54,7 +54,7 @@ StrikePlanner makePlanner(const Files& files)
 int check(const std::string& path, const Files& files, bool verbose)
 {
   const StrikePlanner planner = makePlanner(files);
-  const Tab tab = parseTabFile(path, planner.model().kit());
+  const drum_tabs::Tab tab = drum_tabs::parseTabFile(path, planner.model().kit());
   const StrikePlan plan = planner.plan(tab);
   const PlanCheckResult fk = checkPlan(planner.model(), plan);
 
@@ -64,7 +64,7 @@ int check(const std::string& path, const Files& files, bool verbose)
   for (const auto& drum : planner.model().kit().drums())
   {
     std::size_t count = 0;
-    for (const TabBeat& b : tab.beats)
+    for (const drum_tabs::TabBeat& b : tab.beats)
       count += b.drum == drum.code;
     if (count)
       std::printf(" %s %zu", drum.code.c_str(), count);
@@ -72,9 +72,9 @@ int check(const std::string& path, const Files& files, bool verbose)
   std::printf("\n  fastest interval per stick:");
   for (const std::string side : { "left", "right" })
   {
-    const TabBeat* previous = nullptr;
+    const drum_tabs::TabBeat* previous = nullptr;
     double fastest = INFINITY, at = 0.0;
-    for (const TabBeat& b : tab.beats)
+    for (const drum_tabs::TabBeat& b : tab.beats)
       if (b.stick == side)
       {
         if (previous && b.time - previous->time < fastest)
@@ -116,19 +116,19 @@ int check(const std::string& path, const Files& files, bool verbose)
 
 int beats(const std::string& path, const Files& files)
 {
-  const Tab tab = parseTabFile(path, drum_description::Kit::fromFile(files["--kit"]));
+  const drum_tabs::Tab tab = drum_tabs::parseTabFile(path, drum_description::Kit::fromFile(files["--kit"]));
   std::printf("time,drum,stick,velocity\n");
-  for (const TabBeat& b : tab.beats)
+  for (const drum_tabs::TabBeat& b : tab.beats)
     std::printf("%.6f,%s,%s,%.2f\n", b.time, b.drum.c_str(), b.stick.c_str(), b.velocity);
   return 0;
 }
 
 // A tab of `count` strokes every `interval` seconds, alternating between two drums of one stick (the
 // same drum twice for single strokes), built directly (not from text).
-Tab strokes(const drum_description::Drum& drum, const drum_description::Drum& other, Mark mark, double interval,
-            int count, double lead_in = 1.0)
+drum_tabs::Tab strokes(const drum_description::Drum& drum, const drum_description::Drum& other, drum_tabs::Mark mark,
+                       double interval, int count, double lead_in = 1.0)
 {
-  Tab tab;
+  drum_tabs::Tab tab;
   tab.source = "(limits)";
   tab.title = "single strokes";
   tab.tempo = 60.0 / interval;
@@ -137,13 +137,13 @@ Tab strokes(const drum_description::Drum& drum, const drum_description::Drum& ot
   tab.cells = static_cast<std::size_t>(count);
   for (int k = 0; k < count; ++k)
   {
-    TabBeat b;
+    drum_tabs::TabBeat b;
     b.cell = static_cast<std::size_t>(k);
     b.time = tab.timeOfCell(b.cell);
     b.drum = k % 2 ? other.code : drum.code;
     b.stick = drum.stick;
     b.mark = mark;
-    b.velocity = velocityOf(mark);
+    b.velocity = drum_tabs::velocityOf(mark);
     tab.beats.push_back(b);
   }
   return tab;
@@ -180,7 +180,7 @@ double smallestFeasible(const StrikePlanner& planner, TabOf tab_of)
 }
 
 double fastestInterval(const StrikePlanner& planner, const drum_description::Drum& a, const drum_description::Drum& b,
-                       Mark mark)
+                       drum_tabs::Mark mark)
 {
   return smallestFeasible(planner, [&](double interval) { return strokes(a, b, mark, interval, 8); });
 }
@@ -189,7 +189,7 @@ double fastestInterval(const StrikePlanner& planner, const drum_description::Dru
 double earliestFirstBeat(const StrikePlanner& planner, const drum_description::Drum& drum)
 {
   double earliest = 0.0;
-  for (Mark mark : kMarks)
+  for (drum_tabs::Mark mark : kMarks)
     earliest =
         std::max(earliest,
                  smallestFeasible(planner, [&](double lead_in) { return strokes(drum, drum, mark, 1.0, 1, lead_in); }));
@@ -211,8 +211,8 @@ int limits(const Files& files, bool yaml)
     for (const auto& drum : kit.drums())
     {
       std::printf("  %s: {", drum.code.c_str());
-      for (Mark mark : kMarks)
-        std::printf("%s%s: %.3f", mark == Mark::Ghost ? "" : ", ", nameOf(mark),
+      for (drum_tabs::Mark mark : kMarks)
+        std::printf("%s%s: %.3f", mark == drum_tabs::Mark::Ghost ? "" : ", ", drum_tabs::nameOf(mark),
                     fastestInterval(planner, drum, drum, mark));
       std::printf("}\n");
     }
@@ -220,7 +220,8 @@ int limits(const Files& files, bool yaml)
     for (const auto& a : kit.drums())
       for (const auto& b : kit.drums())
         if (a.stick == b.stick && a.code < b.code)
-          std::printf("  %s-%s: %.3f\n", a.code.c_str(), b.code.c_str(), fastestInterval(planner, a, b, Mark::Normal));
+          std::printf("  %s-%s: %.3f\n", a.code.c_str(), b.code.c_str(),
+                      fastestInterval(planner, a, b, drum_tabs::Mark::Normal));
     std::printf("first_beat:  # the earliest time of a stick's first beat on each drum, from the ready pose\n");
     for (const auto& drum : kit.drums())
       std::printf("  %s: %.3f\n", drum.code.c_str(), earliestFirstBeat(planner, drum));
@@ -240,11 +241,11 @@ int limits(const Files& files, bool yaml)
   for (const auto& drum : kit.drums())
   {
     std::printf("%-4s %-6s", drum.code.c_str(), drum.stick.c_str());
-    for (Mark mark : kMarks)
+    for (drum_tabs::Mark mark : kMarks)
     {
       const auto& s = planner.stroke(drum.code, mark);
-      std::printf("  %s %.3f/%.3f %.2f %.1f %.1f", nameOf(mark), s.down_time, s.up_time, s.speed, s.deceleration,
-                  1000.0 * s.dip);
+      std::printf("  %s %.3f/%.3f %.2f %.1f %.1f", drum_tabs::nameOf(mark), s.down_time, s.up_time, s.speed,
+                  s.deceleration, 1000.0 * s.dip);
     }
     std::printf("\n");
   }
@@ -253,7 +254,7 @@ int limits(const Files& files, bool yaml)
   for (const auto& drum : kit.drums())
   {
     std::printf("%-4s %-6s", drum.code.c_str(), drum.stick.c_str());
-    for (Mark mark : kMarks)
+    for (drum_tabs::Mark mark : kMarks)
     {
       const double fastest = fastestInterval(planner, drum, drum, mark);
       if (std::isfinite(fastest))
@@ -268,14 +269,14 @@ int limits(const Files& files, bool yaml)
     for (const auto& b : kit.drums())
       if (a.stick == b.stick && a.code < b.code)
         std::printf("%s <-> %s (%s stick): %.3f\n", a.code.c_str(), b.code.c_str(), a.stick.c_str(),
-                    fastestInterval(planner, a, b, Mark::Normal));
+                    fastestInterval(planner, a, b, drum_tabs::Mark::Normal));
   return 0;
 }
 
 int trajectory(const std::string& path, const Files& files)
 {
   const StrikePlanner planner = makePlanner(files);
-  const StrikePlan plan = planner.plan(parseTabFile(path, planner.model().kit()));
+  const StrikePlan plan = planner.plan(drum_tabs::parseTabFile(path, planner.model().kit()));
   std::printf("t");
   for (const std::string& name : plan.jointNames())
     std::printf(",%s", name.c_str());

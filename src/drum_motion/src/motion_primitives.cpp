@@ -240,7 +240,7 @@ MotionPrimitives MotionPrimitives::generate(const DrummerModel& model, const Opt
                               const KDL::Vector miss = p.contact_point - arm.tipFrame(q).p;
                               c.primitive.contact = alongLine(arm, q, miss, length(miss));
                               bool ok = arm.chain().limitClearance(c.primitive.contact) >= options.joint_margin;
-                              for (Mark mark : kMarks)
+                              for (drum_tabs::Mark mark : kMarks)
                               {
                                 KDL::JntArray& start = c.primitive.start[indexOf(mark)];
                                 start =
@@ -268,8 +268,8 @@ MotionPrimitives MotionPrimitives::generate(const DrummerModel& model, const Opt
         const Candidate& ca = candidates[a][pick[a]];
         c += options.strike_weight * std::sqrt(8.0 / std::max(ca.capability, 1e-3));
         for (std::size_t b = a + 1; b < n; ++b)
-          c += restToRestTime(arm, ca.primitive.startPose(Mark::Normal),
-                              candidates[b][pick[b]].primitive.startPose(Mark::Normal));
+          c += restToRestTime(arm, ca.primitive.startPose(drum_tabs::Mark::Normal),
+                              candidates[b][pick[b]].primitive.startPose(drum_tabs::Mark::Normal));
       }
       return c;
     };
@@ -326,7 +326,7 @@ std::map<std::string, double> MotionPrimitives::readyPose(const DrummerModel& mo
     for (const auto& [code, p] : primitives_)
       if (p.stick == side)
       {
-        mean.data += p.startPose(Mark::Normal).data;
+        mean.data += p.startPose(drum_tabs::Mark::Normal).data;
         tip += p.contact_point;
         ++count;
       }
@@ -377,7 +377,7 @@ std::string MotionPrimitives::toYaml() const
     out << buf;
     out << "    contact: " << vectorText(p.contact) << "\n";
     out << "    start:\n";
-    for (Mark mark : kMarks)
+    for (drum_tabs::Mark mark : kMarks)
       out << "      " << kMarkNames[indexOf(mark)] << ": " << vectorText(p.startPose(mark)) << "\n";
   }
   return out.str();
@@ -418,7 +418,7 @@ MotionPrimitives MotionPrimitives::fromYaml(const std::string& text, const std::
         throw PrimitivesError(where + "/contact: expected a list of joint angles");
       const unsigned int size = contact.size();
       p.contact = jointsFrom(contact, size, where + "/contact");
-      for (Mark mark : kMarks)
+      for (drum_tabs::Mark mark : kMarks)
       {
         const char* name = kMarkNames[indexOf(mark)];
         if (!h[name])
@@ -495,7 +495,7 @@ void MotionPrimitives::verify(const DrummerModel& model, double tolerance) const
       throw PrimitivesError(where + "the stick does not point down at the surface in the contact pose" + hint);
     if (arm.chain().limitClearance(p.contact) < kMinClearance)
       throw PrimitivesError(where + "the contact pose is at a joint limit" + hint);
-    for (Mark mark : kMarks)
+    for (drum_tabs::Mark mark : kMarks)
     {
       const KDL::JntArray& q = p.startPose(mark);
       const KDL::Vector expected = p.contact_point + normal * p.strike_height[indexOf(mark)];

@@ -207,7 +207,7 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
   return r;
 }
 
-StrikePlan checkedPlan(const StrikePlanner& planner, const Tab& tab)
+StrikePlan checkedPlan(const StrikePlanner& planner, const drum_tabs::Tab& tab)
 {
   StrikePlan plan = planner.plan(tab);
   const PlanCheckResult fk = checkPlan(planner.model(), plan);

@@ -127,7 +127,7 @@ struct StrikePlanner::Impl
     {
       const MotionPrimitive& prim = primitives.of(drum.code);
       const Arm& arm = model.arm(prim.stick);
-      for (Mark mark : kMarks)
+      for (drum_tabs::Mark mark : kMarks)
         strokes[drum.code][indexOf(mark)] = makeStroke(arm, prim, mark);
     }
   }
@@ -154,10 +154,10 @@ struct StrikePlanner::Impl
     return std::max(a, 0.0);
   }
 
-  Stroke makeStroke(const Arm& arm, const MotionPrimitive& prim, Mark mark) const
+  Stroke makeStroke(const Arm& arm, const MotionPrimitive& prim, drum_tabs::Mark mark) const
   {
     Stroke s;
-    s.speed = impactSpeedOf(velocityOf(mark));
+    s.speed = drum_tabs::impactSpeedOf(drum_tabs::velocityOf(mark));
     KDL::JntArray q = prim.contact;
     if (params.extra_depth > 0.0)
       q = MotionPrimitives::alongLine(arm, q, -prim.normal, params.extra_depth);
@@ -346,7 +346,7 @@ const PlannerParams& StrikePlanner::params() const
   return impl_->params;
 }
 
-const StrikePlanner::Stroke& StrikePlanner::stroke(const std::string& drum, Mark mark) const
+const StrikePlanner::Stroke& StrikePlanner::stroke(const std::string& drum, drum_tabs::Mark mark) const
 {
   const auto it = impl_->strokes.find(drum);
   if (it == impl_->strokes.end())
@@ -369,20 +369,22 @@ std::vector<Waypoint> joined(std::vector<Waypoint> a, const std::vector<Waypoint
 }
 }  // namespace
 
-StrikePlan StrikePlanner::plan(const Tab& tab) const
+StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
 {
   const Impl& impl = *impl_;
   StrikePlan result;
   result.title = tab.title;
 
   const auto beatName = [&](std::size_t index) {
-    const TabBeat& b = tab.beats[index];
+    const drum_tabs::TabBeat& b = tab.beats[index];
     char buf[256];
     std::snprintf(buf, sizeof buf, "%s:%d:%d: beat %zu, %s at %.3f s, %s stick: ", tab.source.c_str(), b.line, b.column,
                   index + 1, b.drum.c_str(), b.time, b.stick.c_str());
     return std::string(buf);
   };
-  const auto strokeOf = [&](const TabBeat& b) -> const Stroke& { return impl.strokes.at(b.drum)[indexOf(b.mark)]; };
+  const auto strokeOf = [&](const drum_tabs::TabBeat& b) -> const Stroke& {
+    return impl.strokes.at(b.drum)[indexOf(b.mark)];
+  };
 
   for (const std::string side : { "left", "right" })
   {
@@ -391,10 +393,10 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
     StickTrajectory trajectory(side, arm.chain().jointNames(), restAt(0.0, arm.ready()));
 
     Waypoint from = trajectory.waypoints().back();
-    const TabBeat* previous = nullptr;
+    const drum_tabs::TabBeat* previous = nullptr;
     std::size_t previous_index = 0;
     // After a contact the tip dips to the bottom of its stroke: always, whatever comes next.
-    const auto dipAfter = [&](const Waypoint& contact, const TabBeat& beat) {
+    const auto dipAfter = [&](const Waypoint& contact, const drum_tabs::TabBeat& beat) {
       Waypoint bottom = strokeOf(beat).bottom;
       bottom.t += contact.t;
       return bottom;
@@ -427,7 +429,7 @@ StrikePlan StrikePlanner::plan(const Tab& tab) const
 
     for (std::size_t index = 0; index < tab.beats.size(); ++index)
     {
-      const TabBeat& beat = tab.beats[index];
+      const drum_tabs::TabBeat& beat = tab.beats[index];
       if (beat.stick != side)
         continue;
       if (!impl.model.kit().find(beat.drum))

@@ -50,9 +50,9 @@ inline const drum_motion::StrikePlanner& planner()
   return p;
 }
 
-inline drum_motion::Tab tab(const std::string& text, const std::string& source = "test.tab")
+inline drum_tabs::Tab tab(const std::string& text, const std::string& source = "test.tab")
 {
-  return drum_motion::parseTab(text, source, model()->kit());
+  return drum_tabs::parseTab(text, source, model()->kit());
 }
 
 }  // namespace test_fixtures

@@ -68,7 +68,7 @@ TEST(JointLimits, EachJointsOwnInertiaTakesAboutItsShareOfTheEffortAtThePlanners
       if (p.stick == arm->side())
       {
         poses.push_back(p.contact);
-        for (Mark mark : kMarks)
+        for (drum_tabs::Mark mark : kMarks)
           poses.push_back(p.startPose(mark));
       }
     KDL::ChainDynParam dynamics(arm->chain().chain(), KDL::Vector(0.0, 0.0, -9.81));

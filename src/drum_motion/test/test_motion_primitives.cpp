@@ -54,16 +54,16 @@ TEST(MotionPrimitives, ForwardKinematicsPutsTheTipOnTheSurfaceAndStraightAbove)
     EXPECT_LT((to_drum.M * contact.M.UnitX()).z(), -std::sin(MotionPrimitives::Options{}.min_tilt) + 1e-3) << drum.code;
     EXPECT_GE(arm.chain().limitClearance(p.contact), 0.2) << drum.code;
     double previous = 0.0;
-    for (Mark mark : kMarks)
+    for (drum_tabs::Mark mark : kMarks)
     {
       const KDL::Vector start = to_drum * arm.tipFrame(p.startPose(mark)).p;
       const double h = p.strike_height[indexOf(mark)];
-      EXPECT_NEAR(start.x(), local.x(), 1e-6) << drum.code << " " << nameOf(mark);
-      EXPECT_NEAR(start.y(), local.y(), 1e-6) << drum.code << " " << nameOf(mark);
-      EXPECT_NEAR(start.z(), local.z() + h, 1e-6) << drum.code << " " << nameOf(mark);
+      EXPECT_NEAR(start.x(), local.x(), 1e-6) << drum.code << " " << drum_tabs::nameOf(mark);
+      EXPECT_NEAR(start.y(), local.y(), 1e-6) << drum.code << " " << drum_tabs::nameOf(mark);
+      EXPECT_NEAR(start.z(), local.z() + h, 1e-6) << drum.code << " " << drum_tabs::nameOf(mark);
       EXPECT_GT(h, previous) << drum.code << ": accents start higher than normal hits, normal than ghosts";
       previous = h;
-      EXPECT_GE(arm.chain().limitClearance(p.startPose(mark)), 0.2) << drum.code << " " << nameOf(mark);
+      EXPECT_GE(arm.chain().limitClearance(p.startPose(mark)), 0.2) << drum.code << " " << drum_tabs::nameOf(mark);
     }
   }
 }
@@ -76,7 +76,7 @@ TEST(MotionPrimitives, YamlRoundTripKeepsEveryPose)
     const MotionPrimitive& q = again.of(code);
     EXPECT_EQ(q.stick, p.stick);
     EXPECT_LT((q.contact.data - p.contact.data).cwiseAbs().maxCoeff(), 1e-9) << code;
-    for (Mark mark : kMarks)
+    for (drum_tabs::Mark mark : kMarks)
       EXPECT_LT((q.startPose(mark).data - p.startPose(mark).data).cwiseAbs().maxCoeff(), 1e-9) << code;
   }
 }

@@ -42,7 +42,7 @@ std::string planError(const std::string& text, const PlannerParams& params = tes
 
 TEST(StrikePlanner, HitsEveryBeatOnceOnTimeInsideTheLimits)
 {
-  const Tab t = tab(kGroove);
+  const drum_tabs::Tab t = tab(kGroove);
   const StrikePlan plan = planner().plan(t);
   const PlanCheckResult fk = checkPlan(*model(), plan);
   for (const std::string& problem : fk.problems)
@@ -65,7 +65,7 @@ TEST(StrikePlanner, HitsEveryBeatOnceOnTimeInsideTheLimits)
 TEST(StrikePlanner, ContactMovesTheTipDownAtTheImpactSpeedAndTurnsItUp)
 {
   for (const auto& drum : model()->kit().drums())
-    for (Mark mark : kMarks)
+    for (drum_tabs::Mark mark : kMarks)
     {
       const auto& stroke = planner().stroke(drum.code, mark);
       const Arm& arm = model()->arm(drum.stick);
@@ -73,7 +73,7 @@ TEST(StrikePlanner, ContactMovesTheTipDownAtTheImpactSpeedAndTurnsItUp)
       const Eigen::Vector3d v = J.data.topRows(3) * stroke.contact.qd.data;
       const Eigen::Vector3d a = J.data.topRows(3) * stroke.contact.qdd.data;
       const KDL::Vector bias = arm.biasAcceleration(stroke.contact.q, stroke.contact.qd);
-      EXPECT_NEAR(stroke.speed, impactSpeedOf(velocityOf(mark)), 1e-12);
+      EXPECT_NEAR(stroke.speed, drum_tabs::impactSpeedOf(drum_tabs::velocityOf(mark)), 1e-12);
       EXPECT_NEAR(v.x(), 0.0, 1e-9) << drum.code;
       EXPECT_NEAR(v.y(), 0.0, 1e-9) << drum.code;
       EXPECT_NEAR(v.z(), -stroke.speed, 1e-9) << drum.code;
@@ -195,7 +195,7 @@ TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
       edge -= 0.02;
     for (double interval = edge + 0.01; interval >= edge - 0.02; interval -= 0.001)
     {
-      const Tab t = edgeTab(pair, interval);
+      const drum_tabs::Tab t = edgeTab(pair, interval);
       StrikePlan plan;
       try
       {
@@ -237,12 +237,12 @@ TEST(StrikePlanner, TimeAdvancePlansEveryContactThatMuchEarlier)
   PlannerParams params = test_fixtures::params();
   params.time_advance = 0.004;
   const StrikePlanner early(model(), test_fixtures::primitives(), params);
-  const Tab t = tab(kGroove);
+  const drum_tabs::Tab t = tab(kGroove);
   const PlanCheckResult fk = checkPlan(*model(), early.plan(t));
   ASSERT_TRUE(fk.ok()) << fk.problems.front();
   for (const DetectedHit& hit : fk.hits)
   {
-    const bool matches = std::any_of(t.beats.begin(), t.beats.end(), [&](const TabBeat& b) {
+    const bool matches = std::any_of(t.beats.begin(), t.beats.end(), [&](const drum_tabs::TabBeat& b) {
       return b.drum == hit.drum && std::abs(hit.time - (b.time - 0.004)) < 1e-5;
     });
     EXPECT_TRUE(matches) << hit.drum << " at " << hit.time;
@@ -254,7 +254,7 @@ TEST(StrikePlanner, ExtraDepthAimsTheContactBelowTheSurface)
   PlannerParams params = test_fixtures::params();
   params.extra_depth = 0.003;
   const StrikePlanner deep(model(), test_fixtures::primitives(), params);
-  const auto& stroke = deep.stroke("SD", Mark::Normal);
+  const auto& stroke = deep.stroke("SD", drum_tabs::Mark::Normal);
   const drum_description::Drum& sd = *model()->kit().find("SD");
   const KDL::Vector tip = model()->drumFrame(sd).Inverse() * model()->arm("right").tipFrame(stroke.contact.q).p;
   EXPECT_NEAR(tip.z(), model()->arm("right").tipRadius() - 0.003, 1e-8);

@@ -59,7 +59,7 @@ TEST_P(TabInRepository, PlaysOnTimeInsideTheLimits)
 {
   const std::string& path = GetParam();
   const StrikePlanner& planner = test_fixtures::planner();
-  const Tab tab = parseTabFile(path, planner.model().kit());
+  const drum_tabs::Tab tab = drum_tabs::parseTabFile(path, planner.model().kit());
   const PlanCheckResult fk = checkPlan(planner.model(), planner.plan(tab));
   for (const std::string& problem : fk.problems)
     ADD_FAILURE() << problem;

@@ -4,6 +4,6 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1]
 WORKSPACE = PACKAGE.parents[1]
-TABS = WORKSPACE / "tabs"
+TABS = WORKSPACE / "src" / "drum_tabs" / "tabs"  # drum_tabs holds the tabs (the top-level tabs/ links to them)
 DRUM_TAB = WORKSPACE / "devel" / "lib" / "drum_motion" / "drum_tab"
 KIT = WORKSPACE / "src" / "drum_description" / "config" / "kit.yaml"

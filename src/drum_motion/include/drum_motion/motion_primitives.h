@@ -8,7 +8,7 @@
 #pragma once
 
 #include "drum_motion/drummer_model.h"
-#include "drum_motion/tab.h"
+#include "drum_tabs/tab.h"
 
 #include <array>
 #include <map>
@@ -25,8 +25,9 @@ public:
   using std::runtime_error::runtime_error;
 };
 
-constexpr std::array<Mark, 3> kMarks{ Mark::Ghost, Mark::Normal, Mark::Accent };
-inline std::size_t indexOf(Mark mark)
+constexpr std::array<drum_tabs::Mark, 3> kMarks{ drum_tabs::Mark::Ghost, drum_tabs::Mark::Normal,
+                                                 drum_tabs::Mark::Accent };
+inline std::size_t indexOf(drum_tabs::Mark mark)
 {
   return static_cast<std::size_t>(mark);
 }
@@ -42,7 +43,7 @@ struct MotionPrimitive
   std::array<double, 3> strike_height{};     // tip rise of the start pose, per Mark (m)
   std::array<KDL::JntArray, 3> start;        // start (= end) pose, per Mark
 
-  const KDL::JntArray& startPose(Mark mark) const { return start[indexOf(mark)]; }
+  const KDL::JntArray& startPose(drum_tabs::Mark mark) const { return start[indexOf(mark)]; }
 };
 
 class MotionPrimitives

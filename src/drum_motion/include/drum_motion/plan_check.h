@@ -5,6 +5,7 @@
 #pragma once
 
 #include "drum_motion/drummer_model.h"
+#include "drum_tabs/tab.h"
 
 #include <cstdint>
 #include <string>
@@ -81,11 +82,10 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
                           double tolerance = 5e-4);
 
 class StrikePlanner;
-struct Tab;
 
 // What the planner node sends: the plan of `tab`, checked by forward kinematics as `drum_tab check` checks it.
 // At the edge of what it can play, the planner's own contact check on each candidate motion can let through a
 // graze that a scan of the whole plan finds; such a plan is refused (PlanError "SOURCE: problem"), not sent.
-StrikePlan checkedPlan(const StrikePlanner& planner, const Tab& tab);
+StrikePlan checkedPlan(const StrikePlanner& planner, const drum_tabs::Tab& tab);
 
 }  // namespace drum_motion

@@ -15,7 +15,7 @@
 #include "drum_description/quintic.h"
 #include "drum_motion/drummer_model.h"
 #include "drum_motion/motion_primitives.h"
-#include "drum_motion/tab.h"
+#include "drum_tabs/tab.h"
 
 #include <array>
 #include <memory>
@@ -135,7 +135,7 @@ public:
   StrikePlanner(std::shared_ptr<const DrummerModel> model, MotionPrimitives primitives, PlannerParams params = {});
 
   // Throws PlanError naming the first beat that cannot be played.
-  StrikePlan plan(const Tab& tab) const;
+  StrikePlan plan(const drum_tabs::Tab& tab) const;
 
   const DrummerModel& model() const;
   const MotionPrimitives& primitives() const;
@@ -157,7 +157,7 @@ public:
     double down_time = 0.0;
     double up_time = 0.0;
   };
-  const Stroke& stroke(const std::string& drum, Mark mark) const;
+  const Stroke& stroke(const std::string& drum, drum_tabs::Mark mark) const;
 
   struct Impl;
 

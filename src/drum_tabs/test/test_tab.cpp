@@ -1,10 +1,10 @@
-#include "drum_motion/tab.h"
+#include "drum_tabs/tab.h"
 
 #include <gtest/gtest.h>
 
-using drum_motion::Mark;
-using drum_motion::parseTab;
-using drum_motion::TabError;
+using drum_tabs::Mark;
+using drum_tabs::parseTab;
+using drum_tabs::TabError;
 
 namespace
 {
@@ -32,7 +32,7 @@ std::string errorOf(const std::string& text)
 
 TEST(Tab, ParsesTheTwoBarFixture)
 {
-  const auto tab = drum_motion::parseTabFile(std::string(FIXTURES) + "/two_bars.tab", kit());
+  const auto tab = drum_tabs::parseTabFile(std::string(FIXTURES) + "/two_bars.tab", kit());
   EXPECT_EQ(tab.title, "Two bars");
   EXPECT_DOUBLE_EQ(tab.tempo, 120.0);
   EXPECT_EQ(tab.grid, 2);
@@ -72,8 +72,8 @@ TEST(Tab, EveryCellKind)
   const Mark expected[] = { Mark::Normal, Mark::Normal, Mark::Accent, Mark::Accent, Mark::Ghost };
   for (int i = 0; i < 5; ++i)
     EXPECT_EQ(tab.beats[i].mark, expected[i]) << i;
-  EXPECT_LT(drum_motion::velocityOf(Mark::Ghost), drum_motion::velocityOf(Mark::Normal));
-  EXPECT_LT(drum_motion::velocityOf(Mark::Normal), drum_motion::velocityOf(Mark::Accent));
+  EXPECT_LT(drum_tabs::velocityOf(Mark::Ghost), drum_tabs::velocityOf(Mark::Normal));
+  EXPECT_LT(drum_tabs::velocityOf(Mark::Normal), drum_tabs::velocityOf(Mark::Accent));
   EXPECT_DOUBLE_EQ(tab.lead_in, 1.0);  // the default
 }
 
@@ -113,5 +113,5 @@ TEST(Tab, CommentsAndBarsDoNotCount)
 
 TEST(Tab, MissingFileIsReported)
 {
-  EXPECT_THROW(drum_motion::parseTabFile("/nonexistent.tab", kit()), TabError);
+  EXPECT_THROW(drum_tabs::parseTabFile("/nonexistent.tab", kit()), TabError);
 }

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace drum_motion
+namespace drum_tabs
 {
 
 // A problem in a tab; what() reads "FILE:LINE:COLUMN: message".
@@ -73,4 +73,4 @@ struct Tab
 Tab parseTab(const std::string& text, const std::string& source, const drum_description::Kit& kit);
 Tab parseTabFile(const std::string& path, const drum_description::Kit& kit);
 
-}  // namespace drum_motion
+}  // namespace drum_tabs

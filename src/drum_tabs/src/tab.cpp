@@ -1,4 +1,4 @@
-#include "drum_motion/tab.h"
+#include "drum_tabs/tab.h"
 
 #include <algorithm>
 #include <cctype>
@@ -8,7 +8,7 @@
 #include <optional>
 #include <sstream>
 
-namespace drum_motion
+namespace drum_tabs
 {
 
 float velocityOf(Mark mark)
@@ -254,4 +254,4 @@ Tab parseTabFile(const std::string& path, const drum_description::Kit& kit)
   return parseTab(buffer.str(), path, kit);
 }
 
-}  // namespace drum_motion
+}  // namespace drum_tabs
