@@ -77,7 +77,7 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
     target_link_libraries(test_${unit} drum_sim_ode_demo GTest::gtest_main)
     target_compile_definitions(test_${unit} PRIVATE
-      DRUM_DESCRIPTION_DIR="${PROJECT_SOURCE_DIR}/../drum_description" DRUM_SIM_ODE_DIR="${PROJECT_SOURCE_DIR}")
+      DRUM_DESCRIPTION_DIR="${drum_description_SOURCE_PREFIX}" DRUM_SIM_ODE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
   add_rostest(test/sim.test DEPENDENCIES drum_sim sim_bench)
 endif()
