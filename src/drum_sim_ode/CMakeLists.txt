@@ -26,6 +26,7 @@ catkin_package(
 
 # The ROS-free simulator: world, controller, trajectories, contacts, camera, trial protocol, the node's parameters.
 add_library(drum_sim_ode
+  src/body_tree.cpp
   src/robot_world.cpp
   src/joint_position_controller.cpp
   src/contact_detector.cpp
@@ -72,7 +73,7 @@ install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  foreach(unit joint_trajectory_spline robot_world joint_position_controller contact_detector simulation demo_trajectory
+  foreach(unit joint_trajectory_spline body_tree robot_world joint_position_controller contact_detector simulation demo_trajectory
           head_camera_renderer trial_runner sim_node_params)
     catkin_add_gtest(test_${unit} test/test_${unit}.cpp)
     target_link_libraries(test_${unit} drum_sim_ode_demo GTest::gtest_main)

@@ -1,12 +1,7 @@
 #include "drum_sim_ode/robot_world.h"
 
-#include <urdf_model/model.h>
-#include <urdf_parser/urdf_parser.h>
-
 #include <algorithm>
 #include <cmath>
-#include <functional>
-#include <limits>
 #include <map>
 #include <mutex>
 
@@ -20,13 +15,6 @@ void initOde()
   static std::once_flag once;
   std::call_once(once, [] { dInitODE2(0); });
   dAllocateODEDataForThread(dAllocateMaskAll);
-}
-
-KDL::Frame toFrame(const urdf::Pose& p)
-{
-  double x, y, z, w;
-  p.rotation.getQuaternion(x, y, z, w);
-  return KDL::Frame(KDL::Rotation::Quaternion(x, y, z, w), KDL::Vector(p.position.x, p.position.y, p.position.z));
 }
 
 void setOdePose(dBodyID body, const KDL::Frame& f)
@@ -53,35 +41,6 @@ void setOdePose(dGeomID geom, const KDL::Frame& f)
   }
   dGeomSetPosition(geom, f.p.x(), f.p.y(), f.p.z());
   dGeomSetRotation(geom, r);
-}
-
-// Inertia tensor as a KDL rotation-like 3x3 (row-major array).
-using Matrix3 = std::array<double, 9>;
-
-Matrix3 rotateInertia(const KDL::Rotation& r, const Matrix3& i)
-{
-  // R I R^T
-  Matrix3 tmp{}, out{};
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b)
-      for (int k = 0; k < 3; ++k)
-        tmp[a * 3 + b] += r(a, k) * i[k * 3 + b];
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b)
-      for (int k = 0; k < 3; ++k)
-        out[a * 3 + b] += tmp[a * 3 + k] * r(b, k);
-  return out;
-}
-
-std::array<float, 4> materialColour(const urdf::ModelInterface& model, const urdf::VisualSharedPtr& visual)
-{
-  // A visual may name a material defined at the top of the URDF, or carry its own colour.
-  urdf::MaterialSharedPtr material = visual->material_name.empty() ? nullptr : model.getMaterial(visual->material_name);
-  if (!material)
-    material = visual->material;
-  if (!material)
-    return { 0.6f, 0.6f, 0.6f, 1.0f };
-  return { material->color.r, material->color.g, material->color.b, material->color.a };
 }
 
 }  // namespace
@@ -125,217 +84,51 @@ RobotWorld::~RobotWorld()
 
 void RobotWorld::build(const std::string& urdf_xml, const drum_description::Kit& kit, const std::string& source)
 {
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(urdf_xml);
-  if (!model)
-    throw ModelError(source + ": not a valid URDF (urdfdom could not parse it)");
-  const urdf::LinkConstSharedPtr root = model->getRoot();
-  if (!root)
-    throw ModelError(source + ": the URDF has no root link");
-  base_link_ = root->name;
+  BodyTree tree = buildBodyTree(urdf_xml, source);
+  base_link_ = tree.base_link;
+  links_ = tree.links;
+  bodies_ = tree.bodies;
+  joints_ = tree.joints;
+  body_inertia_ = tree.body_inertia;
+  tips_ = tree.tips;
+  createBodies(tree, source);
+  createHinges(tree);
+  indexChains(tree);
+  formGroups();
+  createTipGeoms();
+  placeDrums(kit);
+  configureWorld();
+  initState(tree);
+}
 
-  // Movable joints below each link, so that the longest chains (the arms) come first.
-  std::map<std::string, int> movable_below;
-  std::function<int(const urdf::LinkConstSharedPtr&)> count = [&](const urdf::LinkConstSharedPtr& link) {
-    int n = 0;
-    for (const urdf::LinkSharedPtr& child : link->child_links)
-      n += count(child) + (child->parent_joint->type == urdf::Joint::FIXED ? 0 : 1);
-    movable_below[link->name] = n;
-    return n;
-  };
-  count(root);
-
-  // Depth-first from the root: zero-angle poses (base frame), bodies and hinges.
-  std::vector<KDL::Frame> zero_pose;  // per link, in the base frame at all angles zero
-  std::map<std::string, int> link_index;
-  std::vector<int> parent_joint_of_body;
-  std::function<void(const urdf::LinkConstSharedPtr&, const KDL::Frame&, int)> visit =
-      [&](const urdf::LinkConstSharedPtr& link, const KDL::Frame& pose, int body) {
-        LinkInfo info;
-        info.name = link->name;
-        info.body = body;
-        if (link->parent_joint)
-        {
-          info.parent = link->parent_joint->parent_link_name;
-          info.origin = toFrame(link->parent_joint->parent_to_joint_origin_transform);
-          if (link->parent_joint->type != urdf::Joint::FIXED)
-            info.joint = static_cast<int>(joints_.size()) - 1;  // pushed just before visiting this link
-        }
-        for (const urdf::VisualSharedPtr& v : link->visual_array)
-        {
-          if (!v || !v->geometry)
-            continue;
-          VisualShape shape;
-          shape.origin = toFrame(v->origin);
-          shape.rgba = materialColour(*model, v);
-          switch (v->geometry->type)
-          {
-            case urdf::Geometry::BOX:
-            {
-              const auto& b = static_cast<const urdf::Box&>(*v->geometry);
-              shape.type = VisualShape::Type::Box;
-              shape.size = { b.dim.x, b.dim.y, b.dim.z };
-              break;
-            }
-            case urdf::Geometry::CYLINDER:
-            {
-              const auto& c = static_cast<const urdf::Cylinder&>(*v->geometry);
-              shape.type = VisualShape::Type::Cylinder;
-              shape.size = { c.radius, c.length, 0.0 };
-              break;
-            }
-            case urdf::Geometry::SPHERE:
-            {
-              const auto& s = static_cast<const urdf::Sphere&>(*v->geometry);
-              shape.type = VisualShape::Type::Sphere;
-              shape.size = { s.radius, 0.0, 0.0 };
-              break;
-            }
-            default:
-              continue;  // meshes are not drawn: the drummer is made of primitives
-          }
-          info.visuals.push_back(shape);
-        }
-        link_index[link->name] = static_cast<int>(links_.size());
-        links_.push_back(info);
-        zero_pose.push_back(pose);
-        if (body >= 0)
-          bodies_[body].links.push_back(link->name);
-
-        std::vector<urdf::LinkSharedPtr> children = link->child_links;
-        std::sort(children.begin(), children.end(), [&](const urdf::LinkSharedPtr& a, const urdf::LinkSharedPtr& b) {
-          const int na = movable_below[a->name] + (a->parent_joint->type == urdf::Joint::FIXED ? 0 : 1);
-          const int nb = movable_below[b->name] + (b->parent_joint->type == urdf::Joint::FIXED ? 0 : 1);
-          return na != nb ? na > nb : a->parent_joint->name < b->parent_joint->name;
-        });
-        for (const urdf::LinkSharedPtr& child : children)
-        {
-          const urdf::JointSharedPtr& joint = child->parent_joint;
-          const KDL::Frame origin = toFrame(joint->parent_to_joint_origin_transform);
-          const KDL::Frame child_pose = pose * origin;
-          if (joint->type == urdf::Joint::FIXED)
-          {
-            visit(child, child_pose, body);
-            continue;
-          }
-          if (joint->type != urdf::Joint::REVOLUTE && joint->type != urdf::Joint::CONTINUOUS)
-            throw ModelError(source + ": joint '" + joint->name +
-                             "' is neither fixed, revolute nor continuous (the simulator has hinges only)");
-          JointInfo j;
-          j.name = joint->name;
-          j.parent_link = link->name;
-          j.child_link = child->name;
-          j.origin = origin;
-          j.axis = KDL::Vector(joint->axis.x, joint->axis.y, joint->axis.z);
-          if (j.axis.Norm() < 1e-9)
-            throw ModelError(source + ": joint '" + joint->name + "' has a zero axis");
-          j.axis.Normalize();
-          j.continuous = joint->type == urdf::Joint::CONTINUOUS;
-          j.lower = -std::numeric_limits<double>::infinity();
-          j.upper = std::numeric_limits<double>::infinity();
-          if (joint->limits)
-          {
-            if (!j.continuous)
-            {
-              j.lower = joint->limits->lower;
-              j.upper = joint->limits->upper;
-            }
-            j.velocity_limit = joint->limits->velocity;
-            j.effort_limit = joint->limits->effort;
-          }
-          else if (!j.continuous)
-            throw ModelError(source + ": revolute joint '" + joint->name + "' has no <limit>");
-          if (!j.continuous && !(j.lower <= j.upper))
-            throw ModelError(source + ": joint '" + joint->name + "' has lower limit above upper limit");
-          j.parent_body = body;
-          j.body = static_cast<int>(bodies_.size());
-          BodyInfo b;
-          b.link = child->name;
-          bodies_.push_back(b);
-          parent_joint_of_body.push_back(static_cast<int>(joints_.size()));
-          joints_.push_back(j);
-          visit(child, child_pose, j.body);
-        }
-      };
-  visit(root, KDL::Frame::Identity(), -1);
-
-  // Merged mass properties of each body, in the frame of the link its joint moves.
+void RobotWorld::createBodies(const BodyTree& tree, const std::string& source)
+{
   for (std::size_t b = 0; b < bodies_.size(); ++b)
   {
-    BodyInfo& body = bodies_[b];
-    const KDL::Frame ref = zero_pose[link_index[body.link]];
-    struct Part
-    {
-      double m;
-      KDL::Vector c;
-      Matrix3 inertia;
-    };
-    std::vector<Part> parts;
-    for (const std::string& name : body.links)
-    {
-      const urdf::LinkConstSharedPtr link = model->getLink(name);
-      if (!link->inertial || link->inertial->mass <= 0.0)
-        continue;
-      const urdf::Inertial& in = *link->inertial;
-      const KDL::Frame in_ref = ref.Inverse() * zero_pose[link_index[name]] * toFrame(in.origin);
-      const Matrix3 local = { in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz };
-      parts.push_back({ in.mass, in_ref.p, rotateInertia(in_ref.M, local) });
-    }
-    double m = 0.0;
-    KDL::Vector c = KDL::Vector::Zero();
-    for (const Part& p : parts)
-    {
-      m += p.m;
-      c += p.m * p.c;
-    }
-    if (m <= 0.0)
-      throw ModelError(source + ": link '" + body.link + "' is moved by joint '" +
-                       joints_[parent_joint_of_body[b]].name + "' but neither it nor a link fixed to it has mass");
-    c = c / m;
-    Matrix3 inertia{};
-    for (const Part& p : parts)
-    {
-      const KDL::Vector d = p.c - c;
-      const double dd = KDL::dot(d, d);
-      for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 3; ++k)
-          inertia[i * 3 + k] += p.inertia[i * 3 + k] + p.m * ((i == k ? dd : 0.0) - d[i] * d[k]);
-    }
-    body.mass = m;
-    body.com = c;
-    body_inertia_.push_back(inertia);
-
+    const BodyInfo& body = bodies_[b];
+    const std::array<double, 9>& inertia = body_inertia_[b];
     dMass mass;
-    dMassSetParameters(&mass, m, 0, 0, 0, inertia[0], inertia[4], inertia[8], inertia[1], inertia[2], inertia[5]);
+    dMassSetParameters(&mass, body.mass, 0, 0, 0, inertia[0], inertia[4], inertia[8], inertia[1], inertia[2],
+                       inertia[5]);
     if (!dMassCheck(&mass))
       throw ModelError(source + ": the merged inertia of link '" + body.link + "' is not physical");
     dBodyID ode_body = dBodyCreate(world_);
     dBodySetMass(ode_body, &mass);
     dBodySetAutoDisableFlag(ode_body, 0);
-    setOdePose(ode_body, ref * KDL::Frame(c));
+    setOdePose(ode_body, tree.zero_pose[tree.link_index.at(body.link)] * KDL::Frame(body.com));
     ode_bodies_.push_back(ode_body);
   }
+}
 
-  // Link poses in their body frames (static links: in the base frame).
-  for (std::size_t l = 0; l < links_.size(); ++l)
-  {
-    LinkInfo& link = links_[l];
-    if (link.body < 0)
-      link.pose = zero_pose[l];
-    else
-    {
-      const BodyInfo& body = bodies_[link.body];
-      const KDL::Frame ref = zero_pose[link_index[body.link]];
-      link.pose = KDL::Frame(-body.com) * ref.Inverse() * zero_pose[l];
-    }
-  }
-
-  // Hinges, attached at all angles zero: that configuration is every hinge's angle 0. Body 1 is the child so
-  // that the ODE angle grows as the URDF angle does.
+// Hinges, attached at all angles zero: that configuration is every hinge's angle 0. Body 1 is the child so that
+// the ODE angle grows as the URDF angle does.
+void RobotWorld::createHinges(const BodyTree& tree)
+{
   feedback_.resize(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j)
   {
     const JointInfo& info = joints_[j];
-    const KDL::Frame joint_frame = zero_pose[link_index[info.child_link]];
+    const KDL::Frame joint_frame = tree.zero_pose[tree.link_index.at(info.child_link)];
     const KDL::Vector axis = joint_frame.M * info.axis;
     dJointID hinge = dJointCreateHinge(world_, nullptr);
     dJointAttach(hinge, ode_bodies_[info.body], info.parent_body >= 0 ? ode_bodies_[info.parent_body] : nullptr);
@@ -350,17 +143,21 @@ void RobotWorld::build(const std::string& urdf_xml, const drum_description::Kit&
     dJointSetFeedback(hinge, &feedback_[j]);
     hinges_.push_back(hinge);
   }
+}
 
-  // The bodies each joint carries: its own and all below it.
+// The bodies each joint carries (its own and all below it), the joints that move each body, the joints that
+// hang from each body and each joint's parent link.
+void RobotWorld::indexChains(const BodyTree& tree)
+{
   downstream_.assign(joints_.size(), {});
   for (std::size_t b = 0; b < bodies_.size(); ++b)
-    for (int j = parent_joint_of_body[b];;)
+    for (int j = tree.parent_joint_of_body[b];;)
     {
       downstream_[j].push_back(static_cast<int>(b));
       const int parent_body = joints_[j].parent_body;
       if (parent_body < 0)
         break;
-      j = parent_joint_of_body[parent_body];
+      j = tree.parent_joint_of_body[parent_body];
     }
 
   upstream_.assign(bodies_.size(), {});
@@ -372,10 +169,13 @@ void RobotWorld::build(const std::string& urdf_xml, const drum_description::Kit&
   {
     if (joints_[j].parent_body >= 0)
       child_joints_[joints_[j].parent_body].push_back(static_cast<int>(j));
-    parent_link_index_.push_back(link_index[joints_[j].parent_link]);
+    parent_link_index_.push_back(tree.link_index.at(joints_[j].parent_link));
   }
+}
 
-  // Groups: every joint on the static base starts one; the rest join their parent's.
+// Groups: every joint on the static base starts one; the rest join their parent's.
+void RobotWorld::formGroups()
+{
   joint_group_.assign(joints_.size(), -1);
   body_group_.assign(bodies_.size(), -1);
   for (std::size_t j = 0; j < joints_.size(); ++j)
@@ -394,48 +194,30 @@ void RobotWorld::build(const std::string& urdf_xml, const drum_description::Kit&
     groups_[g].joints.push_back(static_cast<int>(j));
     groups_[g].bodies.push_back(joints_[j].body);
   }
+}
 
-  // Stick tips: the collision sphere centred on each <stick>_stick_tip link.
-  for (const std::string stick : { "left", "right" })
+// Stick tips: a collision sphere on each tip's body.
+void RobotWorld::createTipGeoms()
+{
+  for (std::size_t t = 0; t < tips_.size(); ++t)
   {
-    StickTip tip;
-    tip.stick = stick;
-    tip.link = stick + "_stick_tip";
-    const auto it = link_index.find(tip.link);
-    if (it == link_index.end())
-      throw ModelError(source + ": the robot has no link '" + tip.link + "'");
-    const LinkInfo& tip_link = links_[it->second];
-    if (tip_link.body < 0)
-      throw ModelError(source + ": link '" + tip.link + "' does not move");
-    tip.body = tip_link.body;
-    tip.position = tip_link.pose.p;
-    for (const std::string& name : bodies_[tip.body].links)
-    {
-      const urdf::LinkConstSharedPtr link = model->getLink(name);
-      for (const urdf::CollisionSharedPtr& c : link->collision_array)
-        if (c && c->geometry && c->geometry->type == urdf::Geometry::SPHERE)
-        {
-          const KDL::Vector centre = links_[link_index[name]].pose * toFrame(c->origin).p;
-          if ((centre - tip.position).Norm() < 1e-3)
-            tip.radius = static_cast<const urdf::Sphere&>(*c->geometry).radius;
-        }
-    }
-    if (tip.radius <= 0.0)
-      throw ModelError(source + ": no collision sphere is centred on link '" + tip.link + "' (the stick tip)");
+    const StickTip& tip = tips_[t];
     dGeomID geom = dCreateSphere(nullptr, tip.radius);
     dGeomSetBody(geom, ode_bodies_[tip.body]);
     dGeomSetOffsetPosition(geom, tip.position.x(), tip.position.y(), tip.position.z());
     tip_geoms_.push_back(geom);
-    groups_[body_group_[tip.body]].tips.push_back(static_cast<int>(tips_.size()));
-    tips_.push_back(tip);
+    groups_[body_group_[tip.body]].tips.push_back(static_cast<int>(t));
   }
+}
 
-  // Drums, static, at their kit poses.
-  const auto frame = link_index.find(kit.frame());
-  if (frame == link_index.end() || links_[frame->second].body >= 0)
+// Drums, static, at their kit poses.
+void RobotWorld::placeDrums(const drum_description::Kit& kit)
+{
+  const int frame = linkIndex(kit.frame());
+  if (frame < 0 || links_[frame].body >= 0)
     throw ModelError("kit_description: frame '" + kit.frame() + "' is not a link fixed to the robot's base '" +
                      base_link_ + "'");
-  const KDL::Frame kit_frame = links_[frame->second].pose;
+  const KDL::Frame kit_frame = links_[frame].pose;
   for (const drum_description::Drum& d : kit.drums())
   {
     DrumSurface drum;
@@ -451,18 +233,25 @@ void RobotWorld::build(const std::string& urdf_xml, const drum_description::Kit&
     drum_geoms_.push_back(geom);
     drums_.push_back(drum);
   }
+}
 
+void RobotWorld::configureWorld()
+{
   dWorldSetGravity(world_, 0, 0, params_.gravity);
   dWorldSetERP(world_, params_.erp);
   dWorldSetCFM(world_, params_.cfm);
   dWorldSetQuickStepNumIterations(world_, params_.quick_iterations);
   dWorldSetAutoDisableFlag(world_, 0);
   dWorldSetContactSurfaceLayer(world_, 0.0);
+}
 
-  // Where each hinge sits on the body it moves (to follow it when ODE has moved the body).
+// Where each hinge sits on the body it moves (to follow it when ODE has moved the body), and the state at every
+// angle zero.
+void RobotWorld::initState(const BodyTree& tree)
+{
   for (std::size_t j = 0; j < joints_.size(); ++j)
   {
-    const KDL::Frame joint_frame = zero_pose[link_index[joints_[j].child_link]];
+    const KDL::Frame joint_frame = tree.zero_pose[tree.link_index.at(joints_[j].child_link)];
     const KDL::Frame body = joint_frame * KDL::Frame(bodies_[joints_[j].body].com);
     anchor_in_body_.push_back(body.Inverse(joint_frame.p));
     axis_in_body_.push_back(body.M.Inverse(joint_frame.M * joints_[j].axis));

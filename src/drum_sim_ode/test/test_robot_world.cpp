@@ -40,32 +40,11 @@ TEST(RobotWorld, HasOneBodyPerMovingLinkGroupAndOneHingePerRevoluteJoint)
     EXPECT_EQ(world.joints()[j].name, expected[j]);
   ASSERT_EQ(world.bodies().size(), 15u);  // 7 per arm and the head
 
-  // The fixed hand, gripper, stick and tip are merged into the wrist's body, with their masses.
-  const int wrist = world.joints()[world.jointIndex("right_w2")].body;
-  EXPECT_EQ(world.bodies()[wrist].link, "right_wrist");
-  EXPECT_EQ(world.bodies()[wrist].links, (std::vector<std::string>{ "right_wrist", "right_hand", "right_gripper_base",
-                                                                    "right_stick", "right_stick_tip" }));
-  EXPECT_NEAR(world.bodies()[wrist].mass, 0.35093 + 0.19125 + 0.3 + 0.05, 1e-9);
-  EXPECT_NEAR(world.bodies()[world.joints()[world.jointIndex("left_s1")].body].mass, 3.22698, 1e-9);
-  EXPECT_EQ(world.bodies()[world.joints()[world.jointIndex("head_pan")].body].links,
-            (std::vector<std::string>{ "head", "head_camera", "head_camera_optical" }));
-
-  // Links fixed to the base are the static environment.
-  for (const std::string link : { "base", "pedestal", "torso", "left_arm_mount", "right_arm_mount" })
-    EXPECT_EQ(world.links()[world.linkIndex(link)].body, -1) << link;
-
-  // URDF limits on the hinges; the shoulders hang from the static base.
-  const JointInfo& s1 = world.joints()[world.jointIndex("left_s1")];
-  EXPECT_DOUBLE_EQ(s1.lower, -2.147);
-  EXPECT_DOUBLE_EQ(s1.upper, 1.047);
-  EXPECT_DOUBLE_EQ(s1.effort_limit, 50.0);
-  EXPECT_DOUBLE_EQ(world.joints()[world.jointIndex("right_w1")].effort_limit, 15.0);
-  EXPECT_EQ(world.joints()[world.jointIndex("left_s0")].parent_body, -1);
+  // What is merged into which body: test_body_tree.cpp. Here, the world that ODE gets from it.
   EXPECT_EQ(world.groups().size(), 3u);
 
   ASSERT_EQ(world.tips().size(), 2u);
-  EXPECT_EQ(world.tips()[0].stick, "left");
-  EXPECT_DOUBLE_EQ(world.tips()[0].radius, 0.009);
+  EXPECT_EQ(world.groups()[0].tips, std::vector<int>{ 0 });  // the left arm's island holds the left tip
 }
 
 TEST(RobotWorld, DrumsStandAtTheirKitPoses)

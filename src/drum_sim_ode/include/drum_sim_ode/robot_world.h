@@ -9,6 +9,8 @@
 // `right_stick_tip`) collide, and only with the playing surfaces: that is all drumming needs.
 #pragma once
 
+#include "drum_sim_ode/body_tree.h"
+
 #include <drum_description/kit.h>
 #include <ode/ode.h>
 #include <kdl/frames.hpp>
@@ -21,13 +23,6 @@
 namespace drum_sim_ode
 {
 
-// A problem in the robot or kit description or a parameter; what() names the source.
-class ModelError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
-
 struct WorldParams
 {
   double gravity = -9.81;                 // m/s^2 along the base z axis
@@ -38,64 +33,6 @@ struct WorldParams
   double contact_friction = 0.6;          // Coulomb friction between stick tip and drum surface
   double contact_bounce_velocity = 0.05;  // m/s: slower impacts do not bounce
   double surface_thickness = 0.02;        // m: depth of a playing surface's collision cylinder
-};
-
-struct VisualShape
-{
-  enum class Type
-  {
-    Box,       // size = x, y, z
-    Cylinder,  // size = radius, length (along z)
-    Sphere     // size = radius
-  };
-  Type type = Type::Box;
-  std::array<double, 3> size{};
-  KDL::Frame origin;  // in the link frame
-  std::array<float, 4> rgba{ 0.6f, 0.6f, 0.6f, 1.0f };
-};
-
-struct LinkInfo
-{
-  std::string name;
-  int body = -1;       // index into bodies(); -1 for a link fixed to the base
-  KDL::Frame pose;     // in its body's frame, or in the base frame when static
-  std::string parent;  // parent link ("" for the root)
-  int joint = -1;      // index into joints() of the revolute joint that moves it; -1 when fixed to its parent
-  KDL::Frame origin;   // parent link frame to this link's frame (at angle 0)
-  std::vector<VisualShape> visuals;
-};
-
-struct BodyInfo
-{
-  std::string link;                // the link its joint moves
-  std::vector<std::string> links;  // that link and every link fixed to it
-  double mass = 0.0;
-  KDL::Vector com;  // centre of mass in `link`'s frame (the body's origin)
-};
-
-struct JointInfo
-{
-  std::string name;
-  std::string parent_link;
-  std::string child_link;
-  KDL::Frame origin;  // parent link frame to joint frame at angle 0
-  KDL::Vector axis;   // unit axis in the joint frame
-  bool continuous = false;
-  double lower = 0.0;  // rad (continuous: -inf)
-  double upper = 0.0;  // rad (continuous: +inf)
-  double velocity_limit = 0.0;
-  double effort_limit = 0.0;  // N m
-  int body = -1;              // the body it moves
-  int parent_body = -1;       // the body it hangs from; -1 for the static base
-};
-
-struct StickTip
-{
-  std::string stick;  // left | right
-  std::string link;   // <stick>_stick_tip
-  int body = -1;
-  KDL::Vector position;  // centre of the tip sphere in its body's frame
-  double radius = 0.0;
 };
 
 struct DrumSurface
@@ -172,7 +109,17 @@ public:
   KDL::Frame jointTransform(int joint, double q) const;
 
 private:
+  // The stages of the construction, in order: the body tree (body_tree.h), then ODE's bodies, hinges, the
+  // kinematic chains and islands, the tips' and drums' geometry, the world's parameters and the state.
   void build(const std::string& urdf_xml, const drum_description::Kit& kit, const std::string& source);
+  void createBodies(const BodyTree& tree, const std::string& source);
+  void createHinges(const BodyTree& tree);
+  void indexChains(const BodyTree& tree);
+  void formGroups();
+  void createTipGeoms();
+  void placeDrums(const drum_description::Kit& kit);
+  void configureWorld();
+  void initState(const BodyTree& tree);
 
   WorldParams params_;
   std::string base_link_;
