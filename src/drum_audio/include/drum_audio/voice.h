@@ -2,6 +2,7 @@
 #pragma once
 
 #include "drum_audio/simd.h"
+#include "drum_description/error.h"
 
 #include <cstddef>
 #include <stdexcept>
@@ -11,11 +12,7 @@ namespace drum_audio
 {
 
 // A problem with the synth's configuration or one of its files; what() names the file or parameter.
-class SynthError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using SynthError = drum_description::Error<struct SynthErrorTag>;
 
 // How one hit drives a voice (DrumSynth derives it from the impact speed and the contact point).
 struct Strike

@@ -4,6 +4,7 @@
 // parameter or the file, the place in it and the problem.
 #pragma once
 
+#include "drum_description/error.h"
 #include "drum_description/kit.h"
 #include "drum_description/parameters.h"
 
@@ -15,11 +16,7 @@ namespace drum_description
 {
 
 // A problem with a description file or parameter; what() names it.
-class DescriptionError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using DescriptionError = drum_description::Error<struct DescriptionErrorTag>;
 
 struct Description
 {

@@ -3,6 +3,8 @@
 // reads `robot_description`) and hand it to Kit::fromString.
 #pragma once
 
+#include "drum_description/error.h"
+
 #include <array>
 #include <stdexcept>
 #include <string>
@@ -12,11 +14,7 @@ namespace drum_description
 {
 
 // A problem in a kit file; what() reads "FILE:LINE:COLUMN: message".
-class KitError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using KitError = drum_description::Error<struct KitErrorTag>;
 
 // Parameters of the drum's synthesised voice (drum_audio interprets them).
 struct SynthParams

@@ -4,6 +4,8 @@
 // resolved name ("parameter /drum_sim/physics_step = 0.500000 must lie in [0.000010, 0.010000]").
 #pragma once
 
+#include "drum_description/error.h"
+
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -14,11 +16,7 @@ namespace drum_description
 {
 
 // A parameter problem; what() names the parameter.
-class ParameterError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using ParameterError = drum_description::Error<struct ParameterErrorTag>;
 
 // One value of the parameter server. A struct is not a value: its members are entries of their own,
 // "camera/rate" for the member rate of camera. std::monostate stands for any other type (a list of numbers,

@@ -2,6 +2,8 @@
 // ROS-free: the caller passes the URDF text. Shared by the reachability test and drum_motion.
 #pragma once
 
+#include "drum_description/error.h"
+
 #include <kdl/chain.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
@@ -14,11 +16,7 @@
 namespace drum_description
 {
 
-class ChainError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using ChainError = drum_description::Error<struct ChainErrorTag>;
 
 struct JointLimit
 {

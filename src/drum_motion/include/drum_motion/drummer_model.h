@@ -3,6 +3,7 @@
 // ROS-free: built from the same texts the node reads from the parameter server.
 #pragma once
 
+#include "drum_description/error.h"
 #include "drum_description/kit.h"
 #include "drum_description/stick_chain.h"
 
@@ -27,11 +28,7 @@ inline double length(const KDL::Vector& v)
   return std::sqrt(KDL::dot(v, v));
 }
 
-class ModelError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using ModelError = drum_description::Error<struct ModelErrorTag>;
 
 struct JointLimits
 {

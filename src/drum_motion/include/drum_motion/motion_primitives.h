@@ -7,6 +7,7 @@
 // config/primitives.yaml (committed), and checked by forward kinematics whenever they are loaded.
 #pragma once
 
+#include "drum_description/error.h"
 #include "drum_motion/drummer_model.h"
 #include "drum_tabs/tab.h"
 
@@ -19,11 +20,7 @@
 namespace drum_motion
 {
 
-class PrimitivesError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using PrimitivesError = drum_description::Error<struct PrimitivesErrorTag>;
 
 constexpr std::array<drum_tabs::Mark, 3> kMarks{ drum_tabs::Mark::Ghost, drum_tabs::Mark::Normal,
                                                  drum_tabs::Mark::Accent };

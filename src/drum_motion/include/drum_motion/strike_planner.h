@@ -12,6 +12,7 @@
 // is checked by forward kinematics: the tip enters a drum only at a beat, on the beat's drum.
 #pragma once
 
+#include "drum_description/error.h"
 #include "drum_description/quintic.h"
 #include "drum_motion/drummer_model.h"
 #include "drum_motion/motion_primitives.h"
@@ -28,11 +29,7 @@ namespace drum_motion
 
 // A tab the planner cannot play; what() names the beat: "SOURCE:LINE:COL: beat 17, SD at 3.250 s, right
 // stick: needs 5.1 rad/s at right_w1, limit 4.0".
-class PlanError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using PlanError = drum_description::Error<struct PlanErrorTag>;
 
 // The planner's parameters; config/planner.yaml documents each once and drum_planner reads them as
 // private parameters of the same names.

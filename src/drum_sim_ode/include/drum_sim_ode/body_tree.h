@@ -5,6 +5,8 @@
 // ODE world from this tree.
 #pragma once
 
+#include "drum_description/error.h"
+
 #include <kdl/frames.hpp>
 
 #include <array>
@@ -17,11 +19,7 @@ namespace drum_sim_ode
 {
 
 // A problem in the robot or kit description or a parameter; what() names the source.
-class ModelError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using ModelError = drum_description::Error<struct ModelErrorTag>;
 
 struct VisualShape
 {

@@ -5,6 +5,7 @@
 // (the node converts trajectory_msgs/JointTrajectory into JointTrajectory) nor of ODE.
 #pragma once
 
+#include "drum_description/error.h"
 #include "drum_description/quintic.h"
 
 #include <algorithm>
@@ -34,11 +35,7 @@ struct JointTrajectory
 };
 
 // Why a trajectory was refused; what() is one line meant for a log and for TrialDone.message.
-class TrajectoryError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using TrajectoryError = drum_description::Error<struct TrajectoryErrorTag>;
 
 // The position range a trajectory point must stay inside.
 struct JointBounds

@@ -1,6 +1,7 @@
 // The drum tab format of docs/contract.md (tabs/*.tab), parsed into timed beats. ROS-free.
 #pragma once
 
+#include "drum_description/error.h"
 #include "drum_description/kit.h"
 
 #include <cstddef>
@@ -12,11 +13,7 @@ namespace drum_tabs
 {
 
 // A problem in a tab; what() reads "FILE:LINE:COLUMN: message".
-class TabError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using TabError = drum_description::Error<struct TabErrorTag>;
 
 enum class Mark
 {
