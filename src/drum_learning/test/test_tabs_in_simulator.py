@@ -5,6 +5,7 @@ The figures of every tab are printed at the end of the run."""
 from pathlib import Path
 
 import pytest
+import rospkg
 
 from drum_learning import check_bag
 from drum_learning.data.random_tabs import generator, random_tab, stroke_limits
@@ -18,8 +19,7 @@ from drum_learning.stroke_rates import (
     play_strokes,
 )
 
-ROOT = Path(__file__).resolve().parents[3]
-TABS = sorted((ROOT / "src" / "drum_tabs" / "tabs").rglob("*.tab"))  # drum_tabs holds them; tabs/grooves/ too
+TABS = sorted((Path(rospkg.RosPack().get_path("drum_tabs")) / "tabs").rglob("*.tab"))  # tabs/grooves/ too
 
 
 @pytest.fixture(scope="module")

@@ -8,10 +8,10 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from tool_paths import PACKAGE, WORKSPACE
+from tool_paths import DESCRIPTION, PACKAGE, WORKSPACE
 
 MAKE_PRIMITIVES = WORKSPACE / "devel" / "lib" / "drum_motion" / "make_primitives"
-READY_POSE = WORKSPACE / "src" / "drum_description" / "config" / "ready_pose.yaml"
+READY_POSE = DESCRIPTION / "config" / "ready_pose.yaml"
 
 
 def test_primitives_and_ready_pose_regenerate_byte_identical(tmp_path: Path) -> None:

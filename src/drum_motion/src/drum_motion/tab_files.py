@@ -7,7 +7,19 @@ import os
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2]  # drum_motion's folder (this module is src/drum_motion/ in it)
-DEFAULT_KIT = PACKAGE.parent / "drum_description" / "config" / "kit.yaml"
+
+
+def _package_path(name: str) -> Path:
+    """A package of the workspace by name (rospkg, from the sourced workspace), else beside this one."""
+    try:
+        import rospkg
+
+        return Path(rospkg.RosPack().get_path(name))
+    except Exception:  # not sourced (rospkg.ResourceNotFound), or no rospkg: the source tree's layout
+        return PACKAGE.parent / name
+
+
+DEFAULT_KIT = _package_path("drum_description") / "config" / "kit.yaml"
 DEFAULT_LIMITS = PACKAGE / "config" / "stroke_limits.yaml"
 
 
