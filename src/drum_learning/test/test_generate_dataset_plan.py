@@ -81,3 +81,27 @@ def test_shard_argument_is_checked() -> None:
             assert "--shard" in str(err)
         else:
             raise AssertionError(bad)
+
+
+def test_a_slurm_array_task_is_its_part_counted_from_the_arrays_first_index() -> None:
+    env = {"SLURM_ARRAY_TASK_ID": "12", "SLURM_ARRAY_TASK_MIN": "10", "SLURM_ARRAY_TASK_COUNT": "4"}
+    assert gd.shard_from_environment(env) == (3, 4)
+
+
+def test_a_kubernetes_indexed_pod_is_its_index_plus_one() -> None:
+    assert gd.shard_from_environment({"JOB_COMPLETION_INDEX": "0", "DRUMSIM_SHARD_COUNT": "8"}) == (1, 8)
+
+
+def test_a_shard_environment_that_is_incomplete_or_out_of_range_is_named() -> None:
+    cases = {
+        "DRUMSIM_SHARD_COUNT": {"JOB_COMPLETION_INDEX": "0"},
+        "is not one of 2": {"DRUMSIM_SHARD_INDEX": "2", "DRUMSIM_SHARD_COUNT": "2"},
+        "none of SLURM_ARRAY_TASK_ID": {},
+    }
+    for expected, env in cases.items():
+        try:
+            gd.shard_from_environment(env)
+        except gd.argparse.ArgumentTypeError as err:
+            assert expected in str(err) and "--shard env" in str(err), str(err)
+        else:
+            raise AssertionError(f"{env} accepted")

@@ -31,11 +31,18 @@ ROOT = Path(__file__).resolve().parents[3]
 FIXTURES = Path(__file__).resolve().parent / "fixtures"
 
 
-def run(*argv: str, timeout: float = 180) -> subprocess.CompletedProcess:
+def run(*argv: str, timeout: float = 180, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     """The command in a session of its own: on a timeout its whole process group goes, not only its shell
-    (a roscore or node left over would fail every later test's "no process left behind")."""
+    (a roscore or node left over would fail every later test's "no process left behind"). env: variables added
+    to this process's environment."""
     proc = subprocess.Popen(
-        list(argv), cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+        list(argv),
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        env={**os.environ, **(env or {})},
     )
     try:
         out, err = proc.communicate(timeout=timeout)
@@ -158,6 +165,34 @@ def test_dataset_is_complete_and_deterministic(tmp_path: Path) -> None:
         assert a.keys() == b.keys()
         for topic in a:
             assert a[topic] == b[topic], f"{r['name']}: {topic} differs between two runs"
+    assert not ros_processes()
+
+
+def test_shards_started_as_job_engines_start_them_merge_into_the_whole_dataset(tmp_path: Path) -> None:
+    """Part 1 of 2 as a Slurm job array's task (--array=3-4) and part 2 as a Kubernetes Indexed Job's pod start
+    it, each taking its part from the environment (--shard env) into one folder; --merge joins them."""
+    from drum_learning import generate_dataset as gd
+
+    out = tmp_path / "sharded"
+    engines = {
+        "slurm": {"SLURM_ARRAY_TASK_ID": "3", "SLURM_ARRAY_TASK_MIN": "3", "SLURM_ARRAY_TASK_COUNT": "2"},
+        "kubernetes": {"JOB_COMPLETION_INDEX": "1", "DRUMSIM_SHARD_COUNT": "2"},
+    }
+    for name, env in engines.items():
+        result = run(
+            "scripts/generate_dataset.sh", "--out", str(out), "--trials", "4", "-j", "1", "--seed", "5",
+            "--shard", "env", env=env, timeout=300,
+        )  # fmt: skip
+        assert result.returncode == 0, f"{name}: {result.stdout}{result.stderr}"
+    shard_rows = {k: list(csv.DictReader(open(out / f"manifest-{k}-of-2.csv"))) for k in (1, 2)}
+    assert [int(r["index"]) for r in shard_rows[1]] == [0, 2] and [int(r["index"]) for r in shard_rows[2]] == [1, 3]
+    merged = run("scripts/generate_dataset.sh", "--merge", str(out), "--out", str(out))
+    assert merged.returncode == 0, merged.stdout + merged.stderr
+    rows = list(csv.DictReader(open(out / "manifest.csv")))
+    assert [r["name"] for r in rows] == [s.name for s in gd.plan_trials(4, 5, [])]
+    for r in rows:
+        assert r["ok"] == "True"
+        assert check_bag.check(read_bag(out / r["bag"]), check_bag.SYNC_TOLERANCE).ok
     assert not ros_processes()
 
 

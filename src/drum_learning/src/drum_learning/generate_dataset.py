@@ -12,7 +12,9 @@ set of nodes, trial after trial. A trial's bag is written as `trials/NAME.bag.pa
 quality bars (check_bag, docs/contract.md), and renamed to `trials/NAME.bag` with its record `trials/NAME.json`
 only when it passes. A rerun skips trials that have both and redoes the others; a worker killed mid-trial is restarted
 and its trial redone. `--shard K/N` keeps the trials i with i % N == K-1, so job arrays split one dataset
-into disjoint parts; `--merge` joins their manifests.
+into disjoint parts, each writing its own manifest-K-of-N.csv; `--merge` joins their manifests. `--shard env`
+takes K/N from a job engine's environment (SHARD_ENVIRONMENTS): a Slurm job array, a Kubernetes Indexed Job,
+or DRUMSIM_SHARD_INDEX (from 0) and DRUMSIM_SHARD_COUNT for any other (deploy/ holds the templates).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ import os
 import queue
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -285,7 +287,42 @@ def parse_schemes(text: str) -> tuple[str, ...]:
     return schemes
 
 
+# Where each engine says which part this process is: (engine, index variable, first index, count variable). A
+# Kubernetes Indexed Job numbers its pods from 0 but does not put the number of completions in the environment:
+# its template sets DRUMSIM_SHARD_COUNT.
+SHARD_ENVIRONMENTS = (
+    ("Slurm job array", "SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_COUNT"),
+    ("Kubernetes Indexed Job", "JOB_COMPLETION_INDEX", None, "DRUMSIM_SHARD_COUNT"),
+    ("drumsim", "DRUMSIM_SHARD_INDEX", None, "DRUMSIM_SHARD_COUNT"),
+)
+
+
+def shard_from_environment(env: Mapping[str, str]) -> tuple[int, int]:
+    """(K, N) of the first engine whose index variable is set; ArgumentTypeError naming what is missing or bad."""
+    for engine, index_name, first_name, count_name in SHARD_ENVIRONMENTS:
+        if index_name not in env:
+            continue
+        try:
+            index = int(env[index_name]) - (int(env[first_name]) if first_name else 0)
+            count = int(env[count_name])
+        except KeyError as missing:
+            raise argparse.ArgumentTypeError(f"--shard env: {engine}: {index_name} is set but not {missing}") from None
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"--shard env: {engine}: {index_name}, {count_name} must be whole numbers"
+            ) from None
+        if not 0 <= index < count:
+            raise argparse.ArgumentTypeError(
+                f"--shard env: {engine}: part {index} (from 0) is not one of {count} ({index_name}, {count_name})"
+            )
+        return index + 1, count
+    names = ", ".join(index for _, index, _, _ in SHARD_ENVIRONMENTS)
+    raise argparse.ArgumentTypeError(f"--shard env: none of {names} is set")
+
+
 def parse_shard(text: str) -> tuple[int, int]:
+    if text == "env":
+        return shard_from_environment(os.environ)
     try:
         k, n = (int(v) for v in text.split("/"))
     except ValueError:
@@ -314,7 +351,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="generated kinds in turn: paper (each stick every 0.4-0.9 s, the paper's), groove "
         "(0.35-0.7 s), human (0.125-0.5 s, human tempi); default paper,groove",
     )
-    parser.add_argument("--shard", type=parse_shard, default=(1, 1), metavar="K/N", help="the K-th of N parts")
+    parser.add_argument(
+        "--shard",
+        type=parse_shard,
+        default=(1, 1),
+        metavar="K/N",
+        help="the K-th of N parts; 'env': K/N from a Slurm job array or a Kubernetes Indexed Job (deploy/)",
+    )
     parser.add_argument(
         "--param",
         action="append",
