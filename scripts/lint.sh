@@ -6,7 +6,7 @@
 # C++: clang-format (.clang-format). Python: ruff check and ruff format (pyproject.toml), on the *.py files and
 # the Python scripts without a suffix. Packages: catkin_lint (its errors fail; warnings are listed).
 # Set-up installs the tools (clang-format and catkin-lint from Debian, ruff into the venv: deps/rosdep.yaml).
-set -uo pipefail
+set -euo pipefail
 source "$(dirname "$0")/env.sh"
 cd "$DRUMSIM_ROOT"
 
@@ -27,25 +27,31 @@ while IFS= read -r f; do
   head -n 1 "$f" | grep -q '^#!.*python' && py+=("$f")
 done < <(git ls-files 'src/*/scripts/*' 'src/*/nodes/*' | grep -v '\.[a-z]*$')
 
+# Every check runs, whatever the one before found; the differences go to build/lint/ and their start is shown.
 failed=()
+logs=build/lint
+mkdir -p "$logs"
 if [ "$fix" = 1 ]; then
+  drumsim_step "formatting the tree (clang-format -i, ruff check --fix, ruff format)"
   clang-format -i "${cpp[@]}"
-  ruff check --fix -q "${py[@]}" || true
+  ruff check --fix -q "${py[@]}" || true   # what it cannot fix is reported below
   ruff format -q "${py[@]}"
 fi
 
-drumsim_log "clang-format: ${#cpp[@]} C++ files"
-clang-format --dry-run -Werror "${cpp[@]}" 2>&1 | head -n 60 || true
-clang-format --dry-run -Werror "${cpp[@]}" > /dev/null 2>&1 || failed+=("clang-format (scripts/lint.sh --fix formats)")
+drumsim_step "clang-format: ${#cpp[@]} C++ files" "$logs/clang-format.txt"
+if ! clang-format --dry-run -Werror "${cpp[@]}" > "$logs/clang-format.txt" 2>&1; then
+  sed -n '1,60p' "$logs/clang-format.txt"
+  failed+=("clang-format (scripts/lint.sh --fix formats; every difference: $logs/clang-format.txt)")
+fi
 
-drumsim_log "ruff check and ruff format: ${#py[@]} Python files"
+drumsim_step "ruff check and ruff format: ${#py[@]} Python files"
 ruff check --output-format concise "${py[@]}" || failed+=("ruff check")
 ruff format --check "${py[@]}" || failed+=("ruff format (scripts/lint.sh --fix formats)")
 
-drumsim_log "catkin_lint: the packages under src/"
-lint_out=$(catkin_lint --offline -W1 --color never src 2>&1)
-lint_rc=$?
-grep -v 'rosdep' <<<"$lint_out"
+drumsim_step "catkin_lint: the packages under src/" "$logs/catkin_lint.txt"
+lint_rc=0
+catkin_lint --offline -W1 --color never src > "$logs/catkin_lint.txt" 2>&1 || lint_rc=$?
+grep -v 'rosdep' "$logs/catkin_lint.txt" || true   # its warnings are shown; only its errors fail
 [ "$lint_rc" -eq 0 ] || failed+=("catkin_lint")
 
 if [ ${#failed[@]} -gt 0 ]; then

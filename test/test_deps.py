@@ -82,7 +82,7 @@ def test_every_resolved_debian_package_is_installed():
 def test_the_venv_packages_come_from_pip_entries():
     done = resolve("pip")
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["rosbags==0.11.9"]
+    assert done.stdout.split() == ["rosbags==0.11.9", "ruff==0.17.7"]  # drum_learning's, the workspace's lint
 
 
 def test_an_unknown_dependency_names_its_package_xml_and_line():
