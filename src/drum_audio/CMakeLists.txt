@@ -31,7 +31,7 @@ target_compile_options(drum_audio PRIVATE -ffp-contract=off -fno-fast-math -Wall
 
 # The video: frame timeline, audio window, upscaling, hit labels and the ffmpeg pipe (ROS-free, OpenCV).
 add_library(drum_audio_video src/video.cpp)
-target_include_directories(drum_audio_video PUBLIC include PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_include_directories(drum_audio_video PUBLIC include ${KIT_INCLUDE_DIRS} PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(drum_audio_video PRIVATE ${OpenCV_LIBS})
 target_compile_options(drum_audio_video PRIVATE -Wall -Wextra)
 
