@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
-import queue
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from multiprocessing import connection as mp_connection
+from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Any
 
@@ -101,7 +102,7 @@ def _load_factory(spec: str) -> Any:
 def _sim_worker(
     wid: int,
     jobs: mp.Queue,
-    results: mp.Queue,
+    results: Connection,
     bag_dir: str,
     log_dir: str,
     seed: int,
@@ -113,28 +114,28 @@ def _sim_worker(
     worker = _load_factory(factory)(Path(log_dir) / f"worker{wid}", overrides, seed=seed)
     try:
         worker.start()
-        results.put(("ready", wid, None))
+        results.send(("ready", wid, None))
         while True:
             job = jobs.get()
             if job is None:
                 break
-            results.put(("start", wid, job.name))
+            results.send(("start", wid, job.name))
             try:
-                results.put(("done", wid, _run_job(worker, job, Path(bag_dir))))
+                results.send(("done", wid, _run_job(worker, job, Path(bag_dir))))
             except WorkerError as err:
                 try:
                     worker.check_alive()
                     alive = True
                 except WorkerError:
                     alive = False
-                results.put(("done", wid, SimResult(job.name, False, f"{'refused' if alive else 'worker'}: {err}")))
+                results.send(("done", wid, SimResult(job.name, False, f"{'refused' if alive else 'worker'}: {err}")))
                 if not alive:
                     break  # a node died: this process (and its rospy) ends, the pool starts a fresh one
     except Exception as err:  # the worker never came up: say why, once
-        results.put(("failed", wid, f"{type(err).__name__}: {err}"))
+        results.send(("failed", wid, f"{type(err).__name__}: {err}"))
     finally:
         worker.stop()
-        results.put(("exit", wid, None))
+        results.send(("exit", wid, None))
 
 
 def run_jobs(
@@ -155,7 +156,10 @@ def run_jobs(
     bag_dir, log_dir = out_dir / "bags", out_dir / "logs"
     bag_dir.mkdir(parents=True, exist_ok=True)
     ctx = mp.get_context("spawn")
-    job_q, res_q = ctx.Queue(), ctx.Queue()
+    # Results come back on one pipe per worker: a worker killed while it writes can break only its own pipe,
+    # where a shared queue's lock, held by the dead writer, would stop every other worker's results.
+    job_q = ctx.Queue()
+    conns: dict[int, Connection] = {}
     by_name = {j.name: j for j in jobs}
     if len(by_name) != len(jobs):
         raise ValueError("job names must be unique")
@@ -168,13 +172,32 @@ def run_jobs(
     results: dict[str, SimResult] = {}
 
     def spawn(w: int) -> None:
+        receive, send = ctx.Pipe(duplex=False)
         procs[w] = ctx.Process(
             target=_sim_worker,
-            args=(w, job_q, res_q, str(bag_dir), str(log_dir), seed, dict(overrides or {}), factory),
+            args=(w, job_q, send, str(bag_dir), str(log_dir), seed, dict(overrides or {}), factory),
             daemon=True,
         )
         procs[w].start()
+        send.close()  # the worker holds the only writing end: its death is the pipe's end of file
+        if w in conns:  # the pipe of the worker this one replaces (it has said all it will)
+            conns.pop(w).close()
+        conns[w] = receive
         running[w] = None
+
+    def messages(timeout: float) -> list[tuple[str, int, Any]]:
+        """What the workers sent within timeout; a worker's closed pipe ends its messages."""
+        if not conns:
+            time.sleep(timeout)
+            return []
+        out = []
+        for conn in mp_connection.wait(list(conns.values()), timeout=timeout):
+            w = next(k for k, c in conns.items() if c is conn)
+            try:
+                out.append(conn.recv())
+            except (EOFError, OSError):
+                conns.pop(w).close()
+        return out
 
     for w in range(workers):
         spawn(w)
@@ -183,9 +206,8 @@ def run_jobs(
         total=len(jobs), desc="closed-loop trials", unit="trial", disable=not progress, dynamic_ncols=True
     ) as bar:
         while len(results) < len(jobs):
-            try:
-                kind, w, payload = res_q.get(timeout=1.0)
-            except queue.Empty:
+            batch = messages(timeout=1.0)
+            if not batch:
                 for w, p in list(procs.items()):
                     if not p.is_alive() and w in running:
                         lost = running.pop(w)
@@ -196,33 +218,36 @@ def run_jobs(
                 if failures and not any(p.is_alive() for p in procs.values()):
                     break
                 continue
-            if kind == "start":
-                running[w] = payload
-            elif kind == "done":
-                running[w] = None
-                if not payload.ok and payload.message.startswith("worker:") and attempts[payload.name] < retries:
-                    _requeue(payload.name, by_name, attempts, retries, job_q, results, bar, payload.message)
-                else:
-                    results[payload.name] = payload
-                    bar.update()
-            elif kind == "failed":
-                failures.append(f"worker {w}: {payload}")
-            elif kind == "exit":
-                procs[w].join()
-                lost = running.pop(w, None)
-                if lost is not None and lost not in results:
-                    _requeue(lost, by_name, attempts, retries, job_q, results, bar, "worker exited")
-                if failures:
-                    if not any(p.is_alive() for p in procs.values()):
-                        break
-                elif len(results) < len(jobs):
-                    spawn(w)
+            for kind, w, payload in batch:
+                if kind == "start":
+                    running[w] = payload
+                elif kind == "done":
+                    running[w] = None
+                    if not payload.ok and payload.message.startswith("worker:") and attempts[payload.name] < retries:
+                        _requeue(payload.name, by_name, attempts, retries, job_q, results, bar, payload.message)
+                    else:
+                        results[payload.name] = payload
+                        bar.update()
+                elif kind == "failed":
+                    failures.append(f"worker {w}: {payload}")
+                elif kind == "exit":
+                    procs[w].join()
+                    lost = running.pop(w, None)
+                    if lost is not None and lost not in results:
+                        _requeue(lost, by_name, attempts, retries, job_q, results, bar, "worker exited")
+                    if failures:
+                        if not any(p.is_alive() for p in procs.values()):
+                            break
+                    elif len(results) < len(jobs):
+                        spawn(w)
     for _ in procs:
         job_q.put(None)
     for p in procs.values():
         p.join(timeout=30)
         if p.is_alive():
             p.terminate()
+    for conn in conns.values():
+        conn.close()
     if failures and len(results) < len(jobs):
         raise ClosedLoopError("the simulator workers could not start: " + "; ".join(failures) + f" (logs in {log_dir})")
     return results
