@@ -24,7 +24,8 @@ done
 mapfile -t cpp < <(git ls-files '*.cpp' '*.h' '*.hpp')
 mapfile -t py < <(git ls-files '*.py')
 while IFS= read -r f; do
-  head -n 1 "$f" | grep -q '^#!.*python' && py+=("$f")
+  read -r shebang < "$f" || true
+  [[ $shebang == '#!'*python* ]] && py+=("$f")
 done < <(git ls-files 'src/*/scripts/*' 'src/*/nodes/*' | grep -v '\.[a-z]*$')
 
 # Every check runs, whatever the one before found; the differences go to build/lint/ and their start is shown.
