@@ -5,7 +5,7 @@
 Samples every process whose parent chain reaches PID until PID exits, keeping for each the latest user + system
 CPU time and its peak resident set (VmHWM). Long-lived processes (a dataset worker's master and nodes) lose at
 most one period of CPU time to the sampling. Each process is named by its program: the executable's name, or
-for Python the module or script it runs; processes forked from the same Python program (multiprocessing
+for Python the module or script it runs; processes that a Python program forks or spawns (multiprocessing
 workers) are that program's "worker". Writes {name: {"processes", "cpu_s", "peak_rss_mib"}}.
 """
 
@@ -50,6 +50,9 @@ def program_of(pid: int) -> str:
     name = os.path.basename(argv[0])
     if name.startswith("python"):
         rest = argv[1:]
+        if "-c" in rest:  # multiprocessing's spawned workers and its resource tracker
+            code = rest[rest.index("-c") + 1]
+            return "resource_tracker" if "resource_tracker" in code else "python -c"
         if "-m" in rest:
             return rest[rest.index("-m") + 1].split(".")[-1]
         scripts = [a for a in rest if not a.startswith("-")]
@@ -81,7 +84,8 @@ def sample(root: int, period: float) -> dict[str, dict]:
         for pid in descendants(root, parents):
             if pid not in cpu:
                 continue
-            record = seen.setdefault(pid, {"program": program_of(pid), "parent": parents[pid]})
+            record = seen.setdefault(pid, {"parent": parents[pid]})
+            record["program"] = program_of(pid)  # again each time: a shell script may exec its program
             record["cpu_s"] = cpu[pid]
             record["rss_mib"] = max(record.get("rss_mib", 0.0), peak_rss_mib(pid))
         time.sleep(period)
@@ -89,8 +93,8 @@ def sample(root: int, period: float) -> dict[str, dict]:
     for record in seen.values():
         name = record["program"]
         parent = seen.get(record["parent"])
-        if parent and parent["program"] == name:
-            name += " worker"  # forked from the same program (multiprocessing)
+        if parent and (parent["program"] == name or name == "python -c"):
+            name = parent["program"] + " worker"  # forked or spawned by that program (multiprocessing)
         row = costs.setdefault(name, {"processes": 0, "cpu_s": 0.0, "peak_rss_mib": 0.0})
         row["processes"] += 1
         row["cpu_s"] += record["cpu_s"]
