@@ -75,7 +75,7 @@ public:
   std::pair<ros::Time, double> playText(const std::string& text, const std::string& source)
   {
     const ros::WallTime began = ros::WallTime::now();
-    const drum_tabs::Tab tab = drum_tabs::parseTab(text, source, planner_->model().kit());
+    const Tab tab = parseTab(text, source, planner_->model().kit());
     const StrikePlan plan = checkedPlan(*planner_, tab);
     const double planned_ms = (ros::WallTime::now() - began).toSec() * 1e3;
     std::lock_guard<std::mutex> lock(publishing_);
@@ -132,12 +132,12 @@ private:
     return clock->clock;
   }
 
-  static drum_msgs::Score scoreOf(const drum_tabs::Tab& tab, const ros::Time& start)
+  static drum_msgs::Score scoreOf(const Tab& tab, const ros::Time& start)
   {
     drum_msgs::Score score;
     score.header.stamp = start;
     score.title = tab.title;
-    for (const drum_tabs::TabBeat& b : tab.beats)
+    for (const TabBeat& b : tab.beats)
     {
       drum_msgs::Beat beat;
       beat.stamp = start + ros::Duration(b.time);

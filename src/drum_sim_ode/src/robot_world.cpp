@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <utility>
 
 namespace drum_sim_ode
 {
@@ -85,12 +86,13 @@ RobotWorld::~RobotWorld()
 void RobotWorld::build(const std::string& urdf_xml, const drum_description::Kit& kit, const std::string& source)
 {
   BodyTree tree = buildBodyTree(urdf_xml, source);
-  base_link_ = tree.base_link;
-  links_ = tree.links;
-  bodies_ = tree.bodies;
-  joints_ = tree.joints;
-  body_inertia_ = tree.body_inertia;
-  tips_ = tree.tips;
+  // The stages below read only the tree's poses, link indices and body parents: the rest moves into the world.
+  base_link_ = std::move(tree.base_link);
+  links_ = std::move(tree.links);
+  bodies_ = std::move(tree.bodies);
+  joints_ = std::move(tree.joints);
+  body_inertia_ = std::move(tree.body_inertia);
+  tips_ = std::move(tree.tips);
   createBodies(tree, source);
   createHinges(tree);
   indexChains(tree);
