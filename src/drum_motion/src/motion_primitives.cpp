@@ -38,6 +38,35 @@ KDL::JntArray weightedTipInverse(const Arm& arm, const KDL::JntArray& q, const K
   return out;
 }
 
+double strikeCapability(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& normal)
+{
+  const KDL::JntArray u = weightedTipInverse(arm, q, normal);
+  double a = std::numeric_limits<double>::infinity();
+  for (unsigned int i = 0; i < arm.size(); ++i)
+    if (std::abs(u(i)) > 1e-12)
+      a = std::min(a, 0.8 * arm.limits()[i].acceleration / std::abs(u(i)));
+  return a;
+}
+
+namespace
+{
+// One joint swinging back and forth by `d` as a sine of half-period T: T >= pi sqrt(d / 2a) and
+// T >= pi d / 2v. `smooth` rounds |d| near zero so that the refinement's gradient exists everywhere.
+double swingInterval(const JointLimits& limits, double d, double smooth = 0.0)
+{
+  d = std::sqrt(d * d + smooth * smooth);
+  return std::max(M_PI * std::sqrt(d / (2.0 * limits.acceleration)), M_PI * d / (2.0 * limits.velocity));
+}
+}  // namespace
+
+double alternationInterval(const Arm& arm, const KDL::JntArray& a, const KDL::JntArray& b)
+{
+  double t = 0.0;
+  for (unsigned int j = 0; j < arm.size(); ++j)
+    t = std::max(t, swingInterval(arm.limits()[j], a(j) - b(j)));
+  return t;
+}
+
 KDL::JntArray MotionPrimitives::alongLine(const Arm& arm, const KDL::JntArray& q0, const KDL::Vector& direction,
                                           double distance)
 {
@@ -87,27 +116,14 @@ std::string pointText(const KDL::Vector& p)
   return buf;
 }
 
-// The shortest rest-to-rest quintic between two poses within the limits (s): the primitives of one stick
-// are chosen close to one another in this measure, so that the stick changes drums quickly.
-// How hard the joints can push the tip up along the surface normal while keeping it from moving sideways
-// (m/s^2, with every joint at most at 80% of its acceleration limit): how quickly a stroke turns around
-// at the surface, which sets both its dip below the surface and the fastest stroke rate.
-double strikeCapability(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& normal)
-{
-  const KDL::JntArray u = weightedTipInverse(arm, q, normal);
-  double a = std::numeric_limits<double>::infinity();
-  for (unsigned int i = 0; i < arm.size(); ++i)
-    if (std::abs(u(i)) > 1e-12)
-      a = std::min(a, 0.8 * arm.limits()[i].acceleration / std::abs(u(i)));
-  return a;
-}
-
 struct Candidate
 {
   MotionPrimitive primitive;
   double capability = 0.0;
 };
 
+// The shortest rest-to-rest quintic between two poses within the limits (s): the grid's primitives of one
+// stick are chosen close to one another in this measure, so that the stick changes drums quickly.
 double restToRestTime(const Arm& arm, const KDL::JntArray& a, const KDL::JntArray& b)
 {
   double t = 0.0;
@@ -190,6 +206,156 @@ void forEachStrikeAttitude(const Arm& arm, const KDL::Vector& point, const KDL::
         if (q)
           use(attitude, *q);
       }
+}
+
+// How far the stick at `q` is from striking `drum` as a primitive must (0 when it does): the tip sphere on
+// the playing surface within `contact_reach` of the radius, the stick pointing down at least `min_tilt`,
+// every joint `joint_margin` inside its limits. Squared distances, weighted so that the refinement ends
+// within a few micrometres and a few milliradians of them (the last bit is corrected exactly).
+double strikeViolation(const Arm& arm, const KDL::Frame& drum_frame, double radius, const KDL::JntArray& q,
+                       const MotionPrimitives::Options& options)
+{
+  // Aimed inside each bound by this much, so that the end lies inside; the joints by more, for the start
+  // poses, whose lift turns them by up to a few hundredths of a radian.
+  constexpr double kSlack = 0.01, kJointSlack = 0.08;
+  const KDL::Frame tip = arm.tipFrame(q);
+  const KDL::Vector local = drum_frame.Inverse(tip.p);
+  const double height = local.z() - arm.tipRadius();
+  double v = 1e4 * height * height;
+  const double outside = std::hypot(local.x(), local.y()) - (options.contact_reach - kSlack) * radius;
+  if (outside > 0.0)
+    v += 1e4 * outside * outside;
+  const double up = KDL::dot(tip.M.UnitX(), drum_frame.M.UnitZ()) + std::sin(options.min_tilt) + kSlack;
+  if (up > 0.0)
+    v += 1e3 * up * up;
+  for (unsigned int j = 0; j < arm.size(); ++j)
+  {
+    const JointLimits& l = arm.limits()[j];
+    const double margin = options.joint_margin + kJointSlack;
+    const double low = l.lower + margin - q(j), high = q(j) - (l.upper - margin);
+    if (low > 0.0)
+      v += 1e3 * low * low;
+    if (high > 0.0)
+      v += 1e3 * high * high;
+  }
+  return v;
+}
+
+// Moves the contact poses of one stick's drums (the grid's choice in, refined out) to minimise a soft maximum
+// of the alternation intervals between every two of them, while each keeps striking its drum
+// (strikeViolation) with at least options.wanted_capability: Adam on central differences, a fixed number
+// of steps from a fixed start, so deterministic. The contact point is where the refined tip lands.
+void refineForQuickChanges(const DrummerModel& model, const Arm& arm, std::vector<MotionPrimitive>& picked,
+                           const MotionPrimitives::Options& options)
+{
+  const std::size_t m = picked.size();
+  const unsigned int n = arm.size();
+  if (m == 0 || options.refine_iterations <= 0)
+    return;
+  std::vector<KDL::Frame> frames;
+  std::vector<double> radii;
+  for (const MotionPrimitive& p : picked)
+  {
+    const drum_description::Drum& drum = *model.kit().find(p.drum);
+    frames.push_back(model.drumFrame(drum));
+    radii.push_back(drum.radius);
+  }
+  // A drum's neighbour is the stick's drum whose rim is nearest to its own; a change between neighbours
+  // counts in full, any other change at kFarShare (it may take 1 / kFarShare as long before it binds).
+  constexpr double kFarShare = 0.8;
+  std::vector<std::vector<double>> share(m, std::vector<double>(m, kFarShare));
+  for (std::size_t a = 0; a < m; ++a)
+  {
+    std::size_t nearest = a;
+    double gap = std::numeric_limits<double>::infinity();
+    for (std::size_t b = 0; b < m; ++b)
+      if (b != a && length(frames[a].p - frames[b].p) - radii[a] - radii[b] < gap)
+      {
+        gap = length(frames[a].p - frames[b].p) - radii[a] - radii[b];
+        nearest = b;
+      }
+    share[a][nearest] = share[nearest][a] = 1.0;
+  }
+  constexpr double kSharpness = 60.0;  // 1/s of the soft maximums (within ~17 ms of the true ones)
+  const auto softMax = [](const std::vector<double>& x) {
+    const double top = *std::max_element(x.begin(), x.end());
+    double sum = 0.0;
+    for (double v : x)
+      sum += std::exp(kSharpness * (v - top));
+    return top + std::log(sum) / kSharpness;
+  };
+  const auto cost = [&](const std::vector<KDL::JntArray>& q) {
+    double c = 0.0;
+    std::vector<double> intervals;
+    for (std::size_t a = 0; a < m; ++a)
+    {
+      c += strikeViolation(arm, frames[a], radii[a], q[a], options);
+      const double shortfall = std::log(options.wanted_capability /
+                                        std::max(strikeCapability(arm, q[a], frames[a].M.UnitZ()), 1e-3));
+      if (shortfall > 0.0)
+        c += shortfall * shortfall;
+      for (std::size_t b = a + 1; b < m; ++b)
+      {
+        std::vector<double> joints;
+        for (unsigned int j = 0; j < n; ++j)
+          joints.push_back(swingInterval(arm.limits()[j], q[a](j) - q[b](j), 1e-5));
+        intervals.push_back(share[a][b] * softMax(joints));
+      }
+    }
+    return intervals.empty() ? c : c + softMax(intervals);
+  };
+
+  std::vector<KDL::JntArray> q;
+  for (const MotionPrimitive& p : picked)
+    q.push_back(p.contact);
+  const std::size_t dims = m * n;
+  Eigen::VectorXd first = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dims)), second = first;
+  constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kStep = 2e-3, kDelta = 1e-6;
+  for (int it = 1; it <= options.refine_iterations; ++it)
+  {
+    Eigen::VectorXd gradient(static_cast<Eigen::Index>(dims));
+    for (std::size_t k = 0; k < dims; ++k)
+    {
+      std::vector<KDL::JntArray> plus = q, minus = q;
+      plus[k / n](k % n) += kDelta;
+      minus[k / n](k % n) -= kDelta;
+      gradient(static_cast<Eigen::Index>(k)) = (cost(plus) - cost(minus)) / (2.0 * kDelta);
+    }
+    first = kBeta1 * first + (1.0 - kBeta1) * gradient;
+    second = kBeta2 * second + (1.0 - kBeta2) * gradient.cwiseProduct(gradient);
+    const double step = it > options.refine_iterations * 3 / 4 ? 0.1 * kStep : kStep;
+    const Eigen::VectorXd move = (first / (1.0 - std::pow(kBeta1, it))).array() /
+                                 ((second / (1.0 - std::pow(kBeta2, it))).array().sqrt() + 1e-8);
+    for (std::size_t k = 0; k < dims; ++k)
+      q[k / n](k % n) -= step * move(static_cast<Eigen::Index>(k));
+  }
+
+  // Exactly onto the surface at the point under the refined tip; start poses from there. A drum whose
+  // refined pose misses a bound keeps the grid's.
+  for (std::size_t a = 0; a < m; ++a)
+  {
+    MotionPrimitive refined = picked[a];
+    const KDL::Vector local = frames[a].Inverse(arm.tipFrame(q[a]).p);
+    double x = local.x(), y = local.y();
+    const double r = std::hypot(x, y), reach = options.contact_reach * radii[a];
+    if (r > reach)
+      x *= reach / r, y *= reach / r;
+    refined.contact_point = frames[a] * KDL::Vector(x, y, arm.tipRadius());
+    const KDL::Vector miss = refined.contact_point - arm.tipFrame(q[a]).p;
+    refined.contact = MotionPrimitives::alongLine(arm, q[a], miss, length(miss));
+    const KDL::Vector stick = arm.tipFrame(refined.contact).M.UnitX();
+    refined.attitude = { std::asin(std::clamp(-stick.z(), -1.0, 1.0)), std::atan2(stick.y(), stick.x()), 0.0 };
+    bool ok = arm.chain().limitClearance(refined.contact) >= options.joint_margin &&
+              KDL::dot(stick, frames[a].M.UnitZ()) <= -std::sin(options.min_tilt);
+    for (drum_tabs::Mark mark : kMarks)
+    {
+      KDL::JntArray& start = refined.start[indexOf(mark)];
+      start = MotionPrimitives::alongLine(arm, refined.contact, refined.normal, options.strike_height[indexOf(mark)]);
+      ok = ok && arm.chain().limitClearance(start) >= options.joint_margin;
+    }
+    if (ok)
+      picked[a] = std::move(refined);
+  }
 }
 
 }  // namespace
@@ -305,11 +471,12 @@ MotionPrimitives MotionPrimitives::generate(const DrummerModel& model, const Opt
         best_pick = pick;
       }
     }
+    std::vector<MotionPrimitive> picked;
     for (std::size_t a = 0; a < n; ++a)
-    {
-      const MotionPrimitive& p = candidates[a][best_pick[a]].primitive;
-      result.primitives_[p.drum] = p;
-    }
+      picked.push_back(candidates[a][best_pick[a]].primitive);
+    refineForQuickChanges(model, arm, picked, options);
+    for (MotionPrimitive& p : picked)
+      result.primitives_[p.drum] = std::move(p);
   }
   return result;
 }

@@ -20,6 +20,9 @@ namespace
 constexpr double kContactLoad = 0.9;     // share of an acceleration limit the contact acceleration may take
 constexpr double kStrokeLoad = 0.95;     // share of the limits a natural stroke may take
 constexpr double kLiftClearance = 0.02;  // m a lifted transition keeps the tip above the drums it passes
+// m the planner keeps the tip sphere from every drum but at a beat: a motion that would only graze one
+// between its samples is refused by the planner itself, not later by the whole plan's check (checkedPlan).
+constexpr double kTouchMargin = 0.001;
 
 // How hard a motion works the joints: the largest share of a velocity or acceleration limit it uses
 // (> 1: infeasible), and what to say about the worst joint.
@@ -122,7 +125,7 @@ struct StrikePlanner::Impl
     , params(pp)
   {
     for (const std::string side : { "left", "right" })
-      contacts.emplace(side, DrumContacts(model, model.arm(side).tipRadius()));
+      contacts.emplace(side, DrumContacts(model, model.arm(side).tipRadius() + kTouchMargin));
     for (const auto& drum : model.kit().drums())
     {
       const MotionPrimitive& prim = primitives.of(drum.code);
@@ -305,16 +308,18 @@ struct StrikePlanner::Impl
     return {};
   }
 
-  // Poses above `from_pose` and `to_pose` (each only when its tip is lower) at the height of the higher of
-  // the two drums plus a clearance: a transition through them does not pass under or through a drum.
+  // Poses above `from_pose` and `to_pose` (each only when its tip is lower; one when they are the same) at the
+  // height of the highest of `drums` plus `clearance`: a transition through them does not pass under or
+  // through a drum.
   std::vector<KDL::JntArray> lifts(const Arm& arm, const KDL::JntArray& from_pose, const KDL::JntArray& to_pose,
-                                   const std::vector<std::string>& drums) const
+                                   const std::vector<std::string>& drums, double clearance = kLiftClearance) const
   {
     double top = -INFINITY;
     for (const std::string& code : drums)
-      top = std::max(top, model.drumFrame(*model.kit().find(code)).p.z() + arm.tipRadius() + kLiftClearance);
+      top = std::max(top, model.drumFrame(*model.kit().find(code)).p.z() + arm.tipRadius() + clearance);
     std::vector<KDL::JntArray> out;
-    for (const KDL::JntArray* q : { &from_pose, &to_pose })
+    for (const KDL::JntArray* q : samePose(from_pose, to_pose) ? std::vector<const KDL::JntArray*>{ &from_pose }
+                                                               : std::vector<const KDL::JntArray*>{ &from_pose, &to_pose })
     {
       const double z = arm.tipFrame(*q).p.z();
       if (z < top)
@@ -520,8 +525,55 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
           }
         }
 
+      // A quick drum change: one apex from the last contact (or its dip) to the next, lifted just clear of the
+      // higher of the two drums, so that the wrist swings the stick over in one throw. The apex lies halfway
+      // in joint space, or above either end (climbing to a higher drum, the tip must be over it first).
+      // With time to spare the same throw starts from the end pose at rest, `window` before the contact
+      // (so that a change that plays at one interval plays at every longer one).
+      std::vector<std::pair<Waypoint, std::vector<Waypoint>>> leaves;  // the state the throw leaves, the path to it
+      if (previous && previous->drum != beat.drum)
+      {
+        leaves.push_back({ from, {} });
+        leaves.push_back({ base, pre });
+        for (double window : { 0.12, 0.16, 0.2, 0.25, 0.3 })
+          if (contact.t - window > base.t + up + 1e-6)
+          {
+            std::vector<Waypoint> wait = pre;
+            wait.push_back(restAt(base.t + up, end));
+            wait.push_back(restAt(contact.t - window, end));
+            leaves.push_back({ wait.back(), wait });
+          }
+      }
+      for (const auto& [leave, before] : leaves)
+        for (double clearance : { 0.005, 0.015, 0.03, 0.05, 0.08 })
+        {
+          // (poses, shares of the time between them)
+          std::vector<std::pair<std::vector<KDL::JntArray>, std::vector<std::vector<double>>>> throws;
+          const std::vector<std::vector<double>> one_apex{ { 0.5, 0.5 }, { 0.4, 0.6 }, { 0.6, 0.4 } };
+          for (double where : { 0.5, 1.0, 0.0, 0.75, 0.25 })
+          {
+            KDL::JntArray middle(arm.size());
+            middle.data = (1.0 - where) * leave.q.data + where * contact.q.data;
+            const std::vector<KDL::JntArray> apex = impl.lifts(arm, middle, middle, passing, clearance);
+            throws.push_back({ apex.empty() ? std::vector<KDL::JntArray>{ middle } : apex, one_apex });
+          }
+          // Up over the higher drum first, across, then down: a climb onto a cymbal.
+          const std::vector<KDL::JntArray> over = impl.lifts(arm, leave.q, contact.q, passing, clearance);
+          if (over.size() == 2)
+            throws.push_back({ over, { { 0.35, 0.3, 0.35 }, { 0.3, 0.3, 0.4 }, { 0.4, 0.3, 0.3 } } });
+          for (const auto& [poses, splits] : throws)
+            for (double gamma : { 0.0, 0.5, 1.0 })
+              for (const std::vector<double>& shares : splits)
+              {
+                Candidate c;
+                c.path = joined(before, through(arm, leave, poses, contact, gamma, &shares));
+                c.path.push_back(contact);
+                candidates.push_back(std::move(c));
+              }
+        }
+
       const std::size_t from_drum = previous ? drums.indexOf(previous->drum) : drums.size();
-      const double entry_window = 1e-3 + impl.params.extra_depth / std::max(stroke.speed, 1e-3);
+      const double entry_window = 1e-3 + (impl.params.extra_depth + kTouchMargin) / std::max(stroke.speed, 1e-3);
       for (const Waypoint& w :
            choose(candidates, canonical, from_drum, drums.indexOf(beat.drum), entry_window, beatName(index)))
         trajectory.append(w);

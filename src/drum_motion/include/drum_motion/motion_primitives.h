@@ -54,12 +54,19 @@ public:
     double contact_offset = 0.5;  // share of the radius the contact point lies from the centre toward
                                   // the middle of the stick's drums
     double strike_weight = 1.5;   // s: weight of strong strokes against quick drum changes in the choice
+    // The refinement of the chosen poses (refineForQuickChanges):
+    double contact_reach = 0.7;        // share of the radius the contact point may lie from the centre, at most
+    double wanted_capability = 70.0;   // m/s^2 of strike capability wanted at every drum (fast single strokes)
+    int refine_iterations = 12000;     // gradient steps of the refinement (0: the grid's choice as it is)
   };
 
   // For every drum, a contact pose that points the stick down and keeps `joint_margin` from the limits,
   // with its start poses: among a grid of stick attitudes, per stick the combination whose joints can
-  // turn the tip around hardest at the surface and move between the stick's drums fastest. Independent
-  // of the ready pose (which readyPose() derives from the primitives). Deterministic; throws naming the drum.
+  // turn the tip around hardest at the surface and move between the stick's drums fastest, then refined
+  // continuously (the contact point free within `contact_reach` of the radius, the arm free in its
+  // redundancy) until the stick alternates between any two of its drums quickly and strikes each one with
+  // at least `wanted_capability`. Independent of the ready pose (which readyPose() derives from the
+  // primitives). Deterministic; throws naming the drum.
   static MotionPrimitives generate(const DrummerModel& model, const Options& options);
 
   // The inverse kinematics contact poses of `side`'s drums for every stick attitude generate() chooses
@@ -94,6 +101,16 @@ private:
   std::string source_ = "(generated)";
   std::map<std::string, MotionPrimitive> primitives_;
 };
+
+// The shortest interval at which a stick can alternate between poses a and b (s): each joint swinging
+// between them as a sine within its velocity and acceleration limits. A lower bound of any drum change
+// between the two (the planner's also lifts and strikes); what the primitives are refined to keep short.
+double alternationInterval(const Arm& arm, const KDL::JntArray& a, const KDL::JntArray& b);
+
+// How hard the joints can push the tip along `normal` (m/s^2, every joint at most at 80% of its
+// acceleration limit, weighted as weightedTipInverse): how quickly a stroke turns around at the surface,
+// which sets its dip below the surface and the fastest stroke rate.
+double strikeCapability(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& normal);
 
 // Minimum-norm joint rates for a tip linear velocity or acceleration, weighted by how far each joint can
 // turn in a fast stroke (q̇ = W Jᵀ (J W Jᵀ)⁻¹ v with W = diag(reach^exponent), reach the rest-to-rest angle
