@@ -34,6 +34,11 @@ position_margin: 0.02
 # pose, to and from the ready pose) when the beats leave time for it.
 transition_time: 0.6
 
+# Metres the planner keeps the tip sphere from every drum but at a beat, checking each candidate motion
+# every millisecond: a motion that would only graze a drum between those samples is refused while the
+# planner can still choose another, not later by the whole plan's check (0: touching only).
+touch_margin: 0.001
+
 # Read by drum_planner itself:
 # primitives: the motion primitives file; empty: drum_motion's config/primitives.yaml.
 primitives: ""

@@ -209,7 +209,7 @@ void forEachStrikeAttitude(const Arm& arm, const KDL::Vector& point, const KDL::
 }
 
 // How far the stick at `q` is from striking `drum` as a primitive must (0 when it does): the tip sphere on
-// the playing surface within `contact_reach` of the radius, the stick pointing down at least `min_tilt`,
+// the playing surface at least `rim_margin` inside the rim, the stick pointing down at least `min_tilt`,
 // every joint `joint_margin` inside its limits. Squared distances, weighted so that the refinement ends
 // within a few micrometres and a few milliradians of them (the last bit is corrected exactly).
 double strikeViolation(const Arm& arm, const KDL::Frame& drum_frame, double radius, const KDL::JntArray& q,
@@ -222,7 +222,7 @@ double strikeViolation(const Arm& arm, const KDL::Frame& drum_frame, double radi
   const KDL::Vector local = drum_frame.Inverse(tip.p);
   const double height = local.z() - arm.tipRadius();
   double v = 1e4 * height * height;
-  const double outside = std::hypot(local.x(), local.y()) - (options.contact_reach - kSlack) * radius;
+  const double outside = std::hypot(local.x(), local.y()) - (radius - options.rim_margin - kSlack);
   if (outside > 0.0)
     v += 1e4 * outside * outside;
   const double up = KDL::dot(tip.M.UnitX(), drum_frame.M.UnitZ()) + std::sin(options.min_tilt) + kSlack;
@@ -337,7 +337,7 @@ void refineForQuickChanges(const DrummerModel& model, const Arm& arm, std::vecto
     MotionPrimitive refined = picked[a];
     const KDL::Vector local = frames[a].Inverse(arm.tipFrame(q[a]).p);
     double x = local.x(), y = local.y();
-    const double r = std::hypot(x, y), reach = options.contact_reach * radii[a];
+    const double r = std::hypot(x, y), reach = radii[a] - options.rim_margin;
     if (r > reach)
       x *= reach / r, y *= reach / r;
     refined.contact_point = frames[a] * KDL::Vector(x, y, arm.tipRadius());

@@ -34,6 +34,7 @@ const std::vector<ParamSpec>& paramSpecs()
     { "acceleration_scale", &PlannerParams::acceleration_scale, 0.0, 1.0, true },
     { "position_margin", &PlannerParams::position_margin, 0.0, 0.3, false },
     { "transition_time", &PlannerParams::transition_time, 0.05, 5.0, false },
+    { "touch_margin", &PlannerParams::touch_margin, 0.0, 0.01, false },
   };
   return specs;
 }

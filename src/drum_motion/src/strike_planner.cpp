@@ -20,9 +20,6 @@ namespace
 constexpr double kContactLoad = 0.9;     // share of an acceleration limit the contact acceleration may take
 constexpr double kStrokeLoad = 0.95;     // share of the limits a natural stroke may take
 constexpr double kLiftClearance = 0.02;  // m a lifted transition keeps the tip above the drums it passes
-// m the planner keeps the tip sphere from every drum but at a beat: a motion that would only graze one
-// between its samples is refused by the planner itself, not later by the whole plan's check (checkedPlan).
-constexpr double kTouchMargin = 0.001;
 
 // How hard a motion works the joints: the largest share of a velocity or acceleration limit it uses
 // (> 1: infeasible), and what to say about the worst joint.
@@ -125,7 +122,7 @@ struct StrikePlanner::Impl
     , params(pp)
   {
     for (const std::string side : { "left", "right" })
-      contacts.emplace(side, DrumContacts(model, model.arm(side).tipRadius() + kTouchMargin));
+      contacts.emplace(side, DrumContacts(model, model.arm(side).tipRadius() + params.touch_margin));
     for (const auto& drum : model.kit().drums())
     {
       const MotionPrimitive& prim = primitives.of(drum.code);
@@ -573,7 +570,7 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
         }
 
       const std::size_t from_drum = previous ? drums.indexOf(previous->drum) : drums.size();
-      const double entry_window = 1e-3 + (impl.params.extra_depth + kTouchMargin) / std::max(stroke.speed, 1e-3);
+      const double entry_window = 1e-3 + (impl.params.extra_depth + impl.params.touch_margin) / std::max(stroke.speed, 1e-3);
       for (const Waypoint& w :
            choose(candidates, canonical, from_drum, drums.indexOf(beat.drum), entry_window, beatName(index)))
         trajectory.append(w);

@@ -166,9 +166,13 @@ TEST(StrikePlanner, ABeatTooFastIsNamedWithTheJointAndLimit)
 
 TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
 {
-  // Near the edge drum_tab limits finds, the planner can accept a motion along which the tip touches a
-  // drum besides its beats (its per-candidate check misses it; the node sends checkedPlan's plans). The
-  // first such tab of a scan of each stick's drum changes in 1 ms steps toward their edge must be refused.
+  // Near the edge drum_tab limits finds, a planner that keeps no margin from the drums (touch_margin 0) can
+  // accept a motion along which the tip touches a drum besides its beats between the samples of its
+  // per-candidate check (the node sends checkedPlan's plans). Every such tab of a scan of each stick's drum
+  // changes in 1 ms steps toward their edge must be refused.
+  PlannerParams params = test_fixtures::params();
+  params.touch_margin = 0.0;
+  const StrikePlanner touching(model(), test_fixtures::primitives(), params);
   const char* pairs[][2] = { { "RC", "SD" }, { "RC", "T2" }, { "SD", "T2" },
                              { "HH", "T1" }, { "CC", "HH" }, { "CC", "T1" } };
   const auto edgeTab = [](const char* const* pair, double interval) {
@@ -179,7 +183,7 @@ TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
   const auto plays = [&](const char* const* pair, double interval) {
     try
     {
-      planner().plan(edgeTab(pair, interval));
+      touching.plan(edgeTab(pair, interval));
       return true;
     }
     catch (const PlanError&)
@@ -199,7 +203,7 @@ TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
       StrikePlan plan;
       try
       {
-        plan = planner().plan(t);
+        plan = touching.plan(t);
       }
       catch (const PlanError&)
       {
@@ -210,7 +214,7 @@ TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
       ++grazing;
       try
       {
-        checkedPlan(planner(), t);
+        checkedPlan(touching, t);
         ADD_FAILURE() << "checkedPlan sent a plan that grazes a drum: " << pair[0] << "-" << pair[1] << " every "
                       << interval << " s";
       }
@@ -223,7 +227,7 @@ TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
   std::printf("drum changes near the edge that the planner accepts but graze a drum (all refused): %d\n", grazing);
   RecordProperty("grazing_plans_found", grazing);
   EXPECT_GT(grazing, 0) << "the scan found no grazing plan: it tested nothing";
-  EXPECT_NO_THROW(checkedPlan(planner(), tab(kGroove)));
+  EXPECT_NO_THROW(checkedPlan(touching, tab(kGroove)));
 }
 
 TEST(StrikePlanner, ABeatBeforeTheStickCanGetThereIsNamed)

@@ -55,7 +55,7 @@ public:
                                   // the middle of the stick's drums
     double strike_weight = 1.5;   // s: weight of strong strokes against quick drum changes in the choice
     // The refinement of the chosen poses (refineForQuickChanges):
-    double contact_reach = 0.7;        // share of the radius the contact point may lie from the centre, at most
+    double rim_margin = 0.045;         // m the contact point keeps inside the rim, at least
     double wanted_capability = 70.0;   // m/s^2 of strike capability wanted at every drum (fast single strokes)
     int refine_iterations = 12000;     // gradient steps of the refinement (0: the grid's choice as it is)
   };
@@ -63,7 +63,7 @@ public:
   // For every drum, a contact pose that points the stick down and keeps `joint_margin` from the limits,
   // with its start poses: among a grid of stick attitudes, per stick the combination whose joints can
   // turn the tip around hardest at the surface and move between the stick's drums fastest, then refined
-  // continuously (the contact point free within `contact_reach` of the radius, the arm free in its
+  // continuously (the contact point free up to `rim_margin` from the rim, the arm free in its
   // redundancy) until the stick alternates between any two of its drums quickly and strikes each one with
   // at least `wanted_capability`. Independent of the ready pose (which readyPose() derives from the
   // primitives). Deterministic; throws naming the drum.
