@@ -290,8 +290,8 @@ void refineForQuickChanges(const DrummerModel& model, const Arm& arm, std::vecto
     for (std::size_t a = 0; a < m; ++a)
     {
       c += strikeViolation(arm, frames[a], radii[a], q[a], options);
-      const double shortfall = std::log(options.wanted_capability /
-                                        std::max(strikeCapability(arm, q[a], frames[a].M.UnitZ()), 1e-3));
+      const double shortfall =
+          std::log(options.wanted_capability / std::max(strikeCapability(arm, q[a], frames[a].M.UnitZ()), 1e-3));
       if (shortfall > 0.0)
         c += shortfall * shortfall;
       for (std::size_t b = a + 1; b < m; ++b)

@@ -315,8 +315,9 @@ struct StrikePlanner::Impl
     for (const std::string& code : drums)
       top = std::max(top, model.drumFrame(*model.kit().find(code)).p.z() + arm.tipRadius() + clearance);
     std::vector<KDL::JntArray> out;
-    for (const KDL::JntArray* q : samePose(from_pose, to_pose) ? std::vector<const KDL::JntArray*>{ &from_pose }
-                                                               : std::vector<const KDL::JntArray*>{ &from_pose, &to_pose })
+    for (const KDL::JntArray* q : samePose(from_pose, to_pose)
+                                      ? std::vector<const KDL::JntArray*>{ &from_pose }
+                                      : std::vector<const KDL::JntArray*>{ &from_pose, &to_pose })
     {
       const double z = arm.tipFrame(*q).p.z();
       if (z < top)
@@ -570,7 +571,8 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
         }
 
       const std::size_t from_drum = previous ? drums.indexOf(previous->drum) : drums.size();
-      const double entry_window = 1e-3 + (impl.params.extra_depth + impl.params.touch_margin) / std::max(stroke.speed, 1e-3);
+      const double entry_window =
+          1e-3 + (impl.params.extra_depth + impl.params.touch_margin) / std::max(stroke.speed, 1e-3);
       for (const Waypoint& w :
            choose(candidates, canonical, from_drum, drums.indexOf(beat.drum), entry_window, beatName(index)))
         trajectory.append(w);

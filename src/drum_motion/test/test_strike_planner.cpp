@@ -194,9 +194,9 @@ TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
   int grazing = 0;
   for (const auto& pair : pairs)
   {
-    double edge = 1.5;  // the planner's edge for this pair, to 20 ms
-    while (edge > 0.2 && plays(pair, edge - 0.02))
-      edge -= 0.02;
+    double edge = 1.5, below = 0.1;  // the planner's edge for this pair (plays at edge, not at below), to 5 ms
+    while (edge - below > 0.005)
+      (plays(pair, 0.5 * (edge + below)) ? edge : below) = 0.5 * (edge + below);
     for (double interval = edge + 0.01; interval >= edge - 0.02; interval -= 0.001)
     {
       const drum_tabs::Tab t = edgeTab(pair, interval);

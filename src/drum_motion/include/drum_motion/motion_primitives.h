@@ -55,9 +55,9 @@ public:
                                   // the middle of the stick's drums
     double strike_weight = 1.5;   // s: weight of strong strokes against quick drum changes in the choice
     // The refinement of the chosen poses (refineForQuickChanges):
-    double rim_margin = 0.045;         // m the contact point keeps inside the rim, at least
-    double wanted_capability = 70.0;   // m/s^2 of strike capability wanted at every drum (fast single strokes)
-    int refine_iterations = 12000;     // gradient steps of the refinement (0: the grid's choice as it is)
+    double rim_margin = 0.045;        // m the contact point keeps inside the rim, at least
+    double wanted_capability = 70.0;  // m/s^2 of strike capability wanted at every drum (fast single strokes)
+    int refine_iterations = 12000;    // gradient steps of the refinement (0: the grid's choice as it is)
   };
 
   // For every drum, a contact pose that points the stick down and keeps `joint_margin` from the limits,
