@@ -528,53 +528,68 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
       // in joint space, or above either end (climbing to a higher drum, the tip must be over it first).
       // With time to spare the same throw starts from the end pose at rest, `window` before the contact
       // (so that a change that plays at one interval plays at every longer one).
-      std::vector<std::pair<Waypoint, std::vector<Waypoint>>> leaves;  // the state the throw leaves, the path to it
-      if (previous && previous->drum != beat.drum)
-      {
-        leaves.push_back({ from, {} });
-        leaves.push_back({ base, pre });
-        for (double window : { 0.12, 0.16, 0.2, 0.25, 0.3 })
-          if (contact.t - window > base.t + up + 1e-6)
-          {
-            std::vector<Waypoint> wait = pre;
-            wait.push_back(restAt(base.t + up, end));
-            wait.push_back(restAt(contact.t - window, end));
-            leaves.push_back({ wait.back(), wait });
-          }
-      }
-      for (const auto& [leave, before] : leaves)
-        for (double clearance : { 0.005, 0.015, 0.03, 0.05, 0.08 })
+      // Tried only when none of the motions above plays: they are many, and most tabs never need them.
+      const auto throwCandidates = [&] {
+        std::vector<Candidate> throws_out;
+        std::vector<std::pair<Waypoint, std::vector<Waypoint>>> leaves;  // the state the throw leaves, the path to it
         {
-          // (poses, shares of the time between them)
-          std::vector<std::pair<std::vector<KDL::JntArray>, std::vector<std::vector<double>>>> throws;
-          const std::vector<std::vector<double>> one_apex{ { 0.5, 0.5 }, { 0.4, 0.6 }, { 0.6, 0.4 } };
-          for (double where : { 0.5, 1.0, 0.0, 0.75, 0.25 })
-          {
-            KDL::JntArray middle(arm.size());
-            middle.data = (1.0 - where) * leave.q.data + where * contact.q.data;
-            const std::vector<KDL::JntArray> apex = impl.lifts(arm, middle, middle, passing, clearance);
-            throws.push_back({ apex.empty() ? std::vector<KDL::JntArray>{ middle } : apex, one_apex });
-          }
-          // Up over the higher drum first, across, then down: a climb onto a cymbal.
-          const std::vector<KDL::JntArray> over = impl.lifts(arm, leave.q, contact.q, passing, clearance);
-          if (over.size() == 2)
-            throws.push_back({ over, { { 0.35, 0.3, 0.35 }, { 0.3, 0.3, 0.4 }, { 0.4, 0.3, 0.3 } } });
-          for (const auto& [poses, splits] : throws)
-            for (double gamma : { 0.0, 0.5, 1.0 })
-              for (const std::vector<double>& shares : splits)
-              {
-                Candidate c;
-                c.path = joined(before, through(arm, leave, poses, contact, gamma, &shares));
-                c.path.push_back(contact);
-                candidates.push_back(std::move(c));
-              }
+          leaves.push_back({ from, {} });
+          leaves.push_back({ base, pre });
+          for (double window : { 0.12, 0.16, 0.2, 0.25, 0.3 })
+            if (contact.t - window > base.t + up + 1e-6)
+            {
+              std::vector<Waypoint> wait = pre;
+              wait.push_back(restAt(base.t + up, end));
+              wait.push_back(restAt(contact.t - window, end));
+              leaves.push_back({ wait.back(), wait });
+            }
         }
+        for (const auto& [leave, before] : leaves)
+          for (double clearance : { 0.005, 0.015, 0.03, 0.05, 0.08 })
+          {
+            // (poses, shares of the time between them)
+            std::vector<std::pair<std::vector<KDL::JntArray>, std::vector<std::vector<double>>>> throws;
+            const std::vector<std::vector<double>> one_apex{ { 0.5, 0.5 }, { 0.4, 0.6 }, { 0.6, 0.4 } };
+            for (double where : { 0.5, 1.0, 0.0, 0.75, 0.25 })
+            {
+              KDL::JntArray middle(arm.size());
+              middle.data = (1.0 - where) * leave.q.data + where * contact.q.data;
+              const std::vector<KDL::JntArray> apex = impl.lifts(arm, middle, middle, passing, clearance);
+              throws.push_back({ apex.empty() ? std::vector<KDL::JntArray>{ middle } : apex, one_apex });
+            }
+            // Up over the higher drum first, across, then down: a climb onto a cymbal.
+            const std::vector<KDL::JntArray> over = impl.lifts(arm, leave.q, contact.q, passing, clearance);
+            if (over.size() == 2)
+              throws.push_back({ over, { { 0.35, 0.3, 0.35 }, { 0.3, 0.3, 0.4 }, { 0.4, 0.3, 0.3 } } });
+            for (const auto& [poses, splits] : throws)
+              for (double gamma : { 0.0, 0.5, 1.0 })
+                for (const std::vector<double>& shares : splits)
+                {
+                  Candidate c;
+                  c.path = joined(before, through(arm, leave, poses, contact, gamma, &shares));
+                  c.path.push_back(contact);
+                  throws_out.push_back(std::move(c));
+                }
+          }
+        return throws_out;
+      };
 
       const std::size_t from_drum = previous ? drums.indexOf(previous->drum) : drums.size();
       const double entry_window =
           1e-3 + (impl.params.extra_depth + impl.params.touch_margin) / std::max(stroke.speed, 1e-3);
-      for (const Waypoint& w :
-           choose(candidates, canonical, from_drum, drums.indexOf(beat.drum), entry_window, beatName(index)))
+      std::vector<Waypoint> chosen;
+      try
+      {
+        chosen = choose(candidates, canonical, from_drum, drums.indexOf(beat.drum), entry_window, beatName(index));
+      }
+      catch (const PlanError&)
+      {
+        if (!previous || previous->drum == beat.drum)
+          throw;
+        std::vector<Candidate> throws = throwCandidates();
+        chosen = choose(throws, 0, from_drum, drums.indexOf(beat.drum), entry_window, beatName(index));
+      }
+      for (const Waypoint& w : chosen)
         trajectory.append(w);
 
       PlannedBeat planned;
