@@ -442,29 +442,47 @@ def test_decoders_on_clean_signals() -> None:
 def test_kinematic_decoder_finds_strikes_of_a_real_stroke() -> None:
     desc = Description.find(ARM_JOINTS)
     t = np.arange(150) * 0.02
-    q = np.tile(desc.limits.ready, (t.size, 1))
-    # a stroke of the right shoulder: s1 dips twice (slowly enough), by the angle that brings the tip from the
-    # ready pose 5 mm into the snare (found by bisection: it depends on the ready pose)
-    s1 = ARM_JOINTS.index("right_s1")
     sd = desc.kit.codes.index("SD")
+    right = [i for i, name in enumerate(ARM_JOINTS) if name.startswith("right_")]
+
+    def over_snare(q: np.ndarray) -> np.ndarray:
+        """The right tip in the snare's frame (the snare is the right stick's)."""
+        return desc.kit.in_drum_frames(desc.robot.stick_tips(q[None], ARM_JOINTS))[0, sd]
+
+    def jacobian(q: np.ndarray) -> np.ndarray:
+        columns = []
+        for i in right:
+            step = np.zeros_like(q)
+            step[i] = 1e-6
+            columns.append((over_snare(q + step) - over_snare(q - step)) / 2e-6)
+        return np.stack(columns, axis=1)
+
+    # The right arm from the ready pose to 8 cm over the snare's centre (Gauss-Newton), then a stroke straight
+    # down twice (slowly enough), by the amount that takes the tip 5 mm into the snare (found by bisection).
+    q = np.array(desc.limits.ready, dtype=float)
+    for _ in range(50):
+        q[right] += np.linalg.lstsq(jacobian(q), np.array([0.0, 0.0, 0.08]) - over_snare(q), rcond=None)[0]
+    assert np.allclose(over_snare(q), [0.0, 0.0, 0.08], atol=1e-6)
+    down = np.zeros_like(q)
+    down[right] = np.linalg.lstsq(jacobian(q), np.array([0.0, 0.0, -1.0]), rcond=None)[0]
     dips = np.exp(-0.5 * ((t - 1.0) / 0.12) ** 2) + np.exp(-0.5 * ((t - 2.0) / 0.12) ** 2)
 
-    def lowest(amplitude: float) -> float:
-        qq = q.copy()
-        qq[:, s1] += amplitude * dips
-        return float(desc.kit.tip_heights(desc.robot.stick_tips(qq, ARM_JOINTS))[:, sd].min())
+    def stroke(amount: float) -> np.ndarray:
+        return np.tile(q, (t.size, 1)) + amount * dips[:, None] * down[None]
 
-    lo, hi = 0.0, 1.5
+    def lowest(amount: float) -> float:
+        return float(desc.kit.tip_heights(desc.robot.stick_tips(stroke(amount), ARM_JOINTS))[:, sd].min())
+
+    lo, hi = 0.0, 0.5
     for _ in range(40):
         lo, hi = ((lo + hi) / 2, hi) if lowest((lo + hi) / 2) > -0.005 else (lo, (lo + hi) / 2)
-    qq = q.copy()
-    qq[:, s1] += hi * dips
-    assert abs(desc.kit.tip_heights(desc.robot.stick_tips(qq, ARM_JOINTS))[:, sd].min()) < 0.02
+    qq = stroke(hi)
+    assert abs(lowest(hi) + 0.005) < 1e-3
     beats = decoders.beats_from_kinematics(qq, t, ARM_JOINTS, desc, decoders.DecoderParams(0.03))
-    right = [(round(float(x), 2), d) for x, d, s in zip(beats.time_s, beats.drum, beats.stick) if s == "right"]
-    assert [x for x, _ in right] == pytest.approx([1.0, 2.0], abs=0.011), beats
-    assert [d for _, d in right] == ["SD", "SD"]
-    assert len(beats) == len(right)  # the left arm did not move
+    hits = [(round(float(x), 2), d) for x, d, s in zip(beats.time_s, beats.drum, beats.stick) if s == "right"]
+    assert [x for x, _ in hits] == pytest.approx([1.0, 2.0], abs=0.011), beats
+    assert [d for _, d in hits] == ["SD", "SD"]
+    assert len(beats) == len(hits)  # the left arm did not move
 
 
 def test_sliding_means_and_retrieval_by_hand() -> None:

@@ -269,10 +269,11 @@ struct StrikePlanner::Impl
   }
 
   // Checks by forward kinematics that along the motion the tip enters no drum, except that it may start
-  // inside `from_drum` (just after striking it) and enter `to_drum` in the last `entry_window` seconds
-  // (the contact itself, a little earlier when extra_depth aims below the surface). Empty when fine.
+  // inside `from_drum` (just after striking it; no deeper than `max_dip` below its contact height) and enter
+  // `to_drum` in the last `entry_window` seconds (the contact itself, a little earlier when extra_depth aims
+  // below the surface). Empty when fine.
   std::string touchesElsewhere(const Arm& arm, const Waypoint& from, const std::vector<Waypoint>& path,
-                               std::size_t from_drum, std::size_t to_drum, double entry_window) const
+                               std::size_t from_drum, std::size_t to_drum, double entry_window, double max_dip) const
   {
     const DrumContacts& drums = contacts.at(arm.side());
     StickTrajectory motion(arm.side(), {}, from);
@@ -287,7 +288,16 @@ struct StrikePlanner::Impl
     for (int i = 0; i <= n; ++i)
     {
       const double t = i == 0 ? t0 + kEdge : i == n ? t1 - kEdge : t0 + (t1 - t0) * i / n;
-      const std::uint32_t now = drums.touching(arm.tipFrame(motion.position(t)).p);
+      const KDL::Vector tip = arm.tipFrame(motion.position(t)).p;
+      const std::uint32_t now = drums.touching(tip);
+      // A stick that drives on into the drum it struck would stay on it (a cymbal's is only a plate).
+      if ((now & from_bit) && drums.height(from_drum, tip) < arm.tipRadius() - max_dip)
+      {
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "the tip would dip more than %.1f mm into %s after its beat", 1e3 * max_dip,
+                      drums.code(from_drum).c_str());
+        return buf;
+      }
       // The tip is on the surface of from_drum at t0 (entering it) and may enter to_drum at the end.
       const std::uint32_t ok = (t <= t0 + 2e-3 ? from_bit : 0u) | (t >= t1 - entry_window ? to_bit : 0u);
       const std::uint32_t entered = (i == 0 ? now : now & ~previous) & ~ok;
@@ -398,7 +408,8 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
     Waypoint from = trajectory.waypoints().back();
     const drum_tabs::TabBeat* previous = nullptr;
     std::size_t previous_index = 0;
-    // After a contact the tip dips to the bottom of its stroke: always, whatever comes next.
+    // After a contact the tip dips to the bottom of its stroke, whatever comes next (only a drum change thrown
+    // straight from the contact leaves it out, and then dips no deeper).
     const auto dipAfter = [&](const Waypoint& contact, const drum_tabs::TabBeat& beat) {
       Waypoint bottom = strokeOf(beat).bottom;
       bottom.t += contact.t;
@@ -406,6 +417,8 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
     };
     const auto choose = [&](std::vector<Candidate>& candidates, std::size_t canonical, std::size_t from_drum,
                             std::size_t to_drum, double entry_window, const std::string& name) {
+      // After a beat the tip dips no deeper than its stroke's planned dip (and a millimetre).
+      const double max_dip = previous ? strokeOf(*previous).dip + 1e-3 : INFINITY;
       for (Candidate& c : candidates)
         c.load = impl.load(arm, from, c.path);
       // The canonical motions first when they are feasible, then the rest from the lightest load.
@@ -416,7 +429,7 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
       {
         if (!c.load.feasible())
           continue;
-        const std::string problem = impl.touchesElsewhere(arm, from, c.path, from_drum, to_drum, entry_window);
+        const std::string problem = impl.touchesElsewhere(arm, from, c.path, from_drum, to_drum, entry_window, max_dip);
         if (problem.empty())
           return c.path;
         if (touch.empty())
