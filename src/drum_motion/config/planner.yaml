@@ -39,6 +39,9 @@ transition_time: 0.6
 # planner can still choose another, not later by the whole plan's check (0: touching only).
 touch_margin: 0.001
 
+# Seconds between the samples of that check along each candidate motion.
+touch_check_period: 0.001
+
 # Read by drum_planner itself:
 # primitives: the motion primitives file; empty: drum_motion's config/primitives.yaml.
 primitives: ""

@@ -3,23 +3,23 @@
 # played at that value as `drum_tab check` plays a tab. Written by `rosrun drum_motion drum_tab
 # limits --yaml`; random_tab draws its tabs within them (test_stroke_limits.py plays each).
 single_stroke:
-  SD: {ghost: 0.070, normal: 0.115, accent: 0.155}
+  SD: {ghost: 0.067, normal: 0.111, accent: 0.150}
   HH: {ghost: 0.067, normal: 0.109, accent: 0.161}
-  CC: {ghost: 0.062, normal: 0.108, accent: 0.156}
-  RC: {ghost: 0.073, normal: 0.123, accent: 0.173}
-  T1: {ghost: 0.067, normal: 0.110, accent: 0.146}
-  T2: {ghost: 0.061, normal: 0.103, accent: 0.142}
+  CC: {ghost: 0.063, normal: 0.110, accent: 0.158}
+  RC: {ghost: 0.072, normal: 0.122, accent: 0.172}
+  T1: {ghost: 0.067, normal: 0.110, accent: 0.147}
+  T2: {ghost: 0.064, normal: 0.106, accent: 0.145}
 drum_change:
-  SD-T2: 0.264
-  HH-T1: 0.197
-  CC-HH: 0.257
-  CC-T1: 0.284
-  RC-SD: 0.351
-  RC-T2: 0.242
+  SD-T2: 0.249
+  HH-T1: 0.201
+  CC-HH: 0.249
+  CC-T1: 0.312
+  RC-SD: 0.368
+  RC-T2: 0.239
 first_beat:  # the earliest time of a stick's first beat on each drum, from the ready pose
-  SD: 0.277
-  HH: 0.208
-  CC: 0.258
-  RC: 0.253
-  T1: 0.276
-  T2: 0.206
+  SD: 0.286
+  HH: 0.199
+  CC: 0.320
+  RC: 0.330
+  T1: 0.264
+  T2: 0.283

@@ -262,7 +262,7 @@ void refineForQuickChanges(const DrummerModel& model, const Arm& arm, std::vecto
   }
   // A drum's neighbour is the stick's drum whose rim is nearest to its own; a change between neighbours
   // counts in full, any other change at kFarShare (it may take 1 / kFarShare as long before it binds).
-  constexpr double kFarShare = 0.8;
+  constexpr double kFarShare = 0.6;
   std::vector<std::vector<double>> share(m, std::vector<double>(m, kFarShare));
   for (std::size_t a = 0; a < m; ++a)
   {
@@ -494,7 +494,8 @@ std::map<std::string, double> MotionPrimitives::readyPose(const DrummerModel& mo
       if (p.stick == side)
       {
         mean.data += p.startPose(drum_tabs::Mark::Normal).data;
-        tip += p.contact_point;
+        tip += model.drumFrame(*model.kit().find(code)).p;  // the middle of the drums, not of the contact points,
+                                                            // which lean toward each stick's neighbouring drums
         ++count;
       }
     if (count == 0)

@@ -35,6 +35,7 @@ const std::vector<ParamSpec>& paramSpecs()
     { "position_margin", &PlannerParams::position_margin, 0.0, 0.3, false },
     { "transition_time", &PlannerParams::transition_time, 0.05, 5.0, false },
     { "touch_margin", &PlannerParams::touch_margin, 0.0, 0.01, false },
+    { "touch_check_period", &PlannerParams::touch_check_period, 1e-4, 0.05, false },
   };
   return specs;
 }

@@ -280,7 +280,8 @@ struct StrikePlanner::Impl
     for (const Waypoint& w : path)
       motion.append(w);
     const double t0 = from.t, t1 = path.back().t;
-    constexpr double kStep = 1e-3, kEdge = 1e-6;
+    const double kStep = params.touch_check_period;
+    constexpr double kEdge = 1e-6;
     const std::uint32_t to_bit = to_drum < drums.size() ? (1u << to_drum) : 0u;
     const std::uint32_t from_bit = from_drum < drums.size() ? (1u << from_drum) : 0u;
     std::uint32_t previous = 0;
@@ -417,8 +418,8 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
     };
     const auto choose = [&](std::vector<Candidate>& candidates, std::size_t canonical, std::size_t from_drum,
                             std::size_t to_drum, double entry_window, const std::string& name) {
-      // After a beat the tip dips no deeper than its stroke's planned dip (and a millimetre).
-      const double max_dip = previous ? strokeOf(*previous).dip + 1e-3 : INFINITY;
+      // After a beat the tip dips no deeper than its stroke's planned dip below the contact (and a millimetre).
+      const double max_dip = previous ? strokeOf(*previous).dip + impl.params.extra_depth + 1e-3 : INFINITY;
       for (Candidate& c : candidates)
         c.load = impl.load(arm, from, c.path);
       // The canonical motions first when they are feasible, then the rest from the lightest load.

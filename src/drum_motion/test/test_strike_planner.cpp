@@ -166,12 +166,13 @@ TEST(StrikePlanner, ABeatTooFastIsNamedWithTheJointAndLimit)
 
 TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
 {
-  // Near the edge drum_tab limits finds, a planner that keeps no margin from the drums (touch_margin 0) can
-  // accept a motion along which the tip touches a drum besides its beats between the samples of its
-  // per-candidate check (the node sends checkedPlan's plans). Every such tab of a scan of each stick's drum
-  // changes in 1 ms steps toward their edge must be refused.
+  // Near the edge drum_tab limits finds, a planner that checks its candidate motions coarsely (no margin,
+  // every 20 ms) accepts motions along which the tip touches a drum besides its beats between its samples
+  // (the node sends checkedPlan's plans). Every such tab of a scan of each stick's drum changes in 1 ms steps
+  // toward their edge must be refused.
   PlannerParams params = test_fixtures::params();
   params.touch_margin = 0.0;
+  params.touch_check_period = 0.02;
   const StrikePlanner touching(model(), test_fixtures::primitives(), params);
   const char* pairs[][2] = { { "RC", "SD" }, { "RC", "T2" }, { "SD", "T2" },
                              { "HH", "T1" }, { "CC", "HH" }, { "CC", "T1" } };

@@ -80,7 +80,7 @@ public:
   std::string toYaml() const;
 
   // A ready pose for each arm among its primitives: the mean of its start poses, moved until the tip is
-  // `height` above the middle of its contact points (joint name -> radians, both arms).
+  // `height` above the middle of its drums' surface centres (joint name -> radians, both arms).
   std::map<std::string, double> readyPose(const DrummerModel& model, double height = 0.15) const;
 
   // Throws PrimitivesError naming the drum and pose when forward kinematics with `model` does not put the

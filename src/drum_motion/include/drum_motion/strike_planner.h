@@ -44,6 +44,7 @@ struct PlannerParams
   double position_margin = 0.02;      // rad every joint keeps from its position limits
   double transition_time = 0.6;       // s of a rest-to-rest move between poses when there is time for it
   double touch_margin = 0.001;        // m the tip keeps from every drum but at a beat
+  double touch_check_period = 0.001;  // s between the samples of that check along each candidate motion
 
   static const std::vector<std::string>& names();
   // Keys of config/planner.yaml that drum_planner reads itself (fromYaml skips them).
