@@ -38,35 +38,6 @@ KDL::JntArray weightedTipInverse(const Arm& arm, const KDL::JntArray& q, const K
   return out;
 }
 
-double strikeCapability(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& normal)
-{
-  const KDL::JntArray u = weightedTipInverse(arm, q, normal);
-  double a = std::numeric_limits<double>::infinity();
-  for (unsigned int i = 0; i < arm.size(); ++i)
-    if (std::abs(u(i)) > 1e-12)
-      a = std::min(a, 0.8 * arm.limits()[i].acceleration / std::abs(u(i)));
-  return a;
-}
-
-namespace
-{
-// One joint swinging back and forth by `d` as a sine of half-period T: T >= pi sqrt(d / 2a) and
-// T >= pi d / 2v. `smooth` rounds |d| near zero so that the refinement's gradient exists everywhere.
-double swingInterval(const JointLimits& limits, double d, double smooth = 0.0)
-{
-  d = std::sqrt(d * d + smooth * smooth);
-  return std::max(M_PI * std::sqrt(d / (2.0 * limits.acceleration)), M_PI * d / (2.0 * limits.velocity));
-}
-}  // namespace
-
-double alternationInterval(const Arm& arm, const KDL::JntArray& a, const KDL::JntArray& b)
-{
-  double t = 0.0;
-  for (unsigned int j = 0; j < arm.size(); ++j)
-    t = std::max(t, swingInterval(arm.limits()[j], a(j) - b(j)));
-  return t;
-}
-
 KDL::JntArray MotionPrimitives::alongLine(const Arm& arm, const KDL::JntArray& q0, const KDL::Vector& direction,
                                           double distance)
 {
@@ -114,6 +85,28 @@ std::string pointText(const KDL::Vector& p)
   char buf[96];
   std::snprintf(buf, sizeof buf, "[%.10f, %.10f, %.10f]", p.x(), p.y(), p.z());
   return buf;
+}
+
+// How hard the joints can push the tip along `normal` (m/s^2, every joint at most at 80% of its
+// acceleration limit, weighted as weightedTipInverse): how quickly a stroke turns around at the surface,
+// which sets its dip below the surface and the fastest stroke rate.
+double strikeCapability(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& normal)
+{
+  const KDL::JntArray u = weightedTipInverse(arm, q, normal);
+  double a = std::numeric_limits<double>::infinity();
+  for (unsigned int i = 0; i < arm.size(); ++i)
+    if (std::abs(u(i)) > 1e-12)
+      a = std::min(a, 0.8 * arm.limits()[i].acceleration / std::abs(u(i)));
+  return a;
+}
+
+// The alternation interval of one joint: swinging back and forth by `d` as a sine of half-period T within its
+// limits, T >= pi sqrt(d / 2a) and T >= pi d / 2v; a lower bound of any drum change that moves it by d.
+// `smooth` rounds |d| near zero so that the refinement's gradient exists everywhere.
+double swingInterval(const JointLimits& limits, double d, double smooth)
+{
+  d = std::sqrt(d * d + smooth * smooth);
+  return std::max(M_PI * std::sqrt(d / (2.0 * limits.acceleration)), M_PI * d / (2.0 * limits.velocity));
 }
 
 struct Candidate
@@ -267,13 +260,16 @@ void refineForQuickChanges(const DrummerModel& model, const Arm& arm, std::vecto
   for (std::size_t a = 0; a < m; ++a)
   {
     std::size_t nearest = a;
-    double gap = std::numeric_limits<double>::infinity();
+    double nearest_gap = std::numeric_limits<double>::infinity();
     for (std::size_t b = 0; b < m; ++b)
-      if (b != a && length(frames[a].p - frames[b].p) - radii[a] - radii[b] < gap)
+    {
+      const double gap = length(frames[a].p - frames[b].p) - radii[a] - radii[b];
+      if (b != a && gap < nearest_gap)
       {
-        gap = length(frames[a].p - frames[b].p) - radii[a] - radii[b];
+        nearest_gap = gap;
         nearest = b;
       }
+    }
     share[a][nearest] = share[nearest][a] = 1.0;
   }
   constexpr double kSharpness = 60.0;  // 1/s of the soft maximums (within ~17 ms of the true ones)

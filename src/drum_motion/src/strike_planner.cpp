@@ -280,12 +280,12 @@ struct StrikePlanner::Impl
     for (const Waypoint& w : path)
       motion.append(w);
     const double t0 = from.t, t1 = path.back().t;
-    const double kStep = params.touch_check_period;
+    const double step = params.touch_check_period;
     constexpr double kEdge = 1e-6;
     const std::uint32_t to_bit = to_drum < drums.size() ? (1u << to_drum) : 0u;
     const std::uint32_t from_bit = from_drum < drums.size() ? (1u << from_drum) : 0u;
     std::uint32_t previous = 0;
-    const int n = std::max(2, static_cast<int>(std::ceil((t1 - t0) / kStep)));
+    const int n = std::max(2, static_cast<int>(std::ceil((t1 - t0) / step)));
     for (int i = 0; i <= n; ++i)
     {
       const double t = i == 0 ? t0 + kEdge : i == n ? t1 - kEdge : t0 + (t1 - t0) * i / n;
@@ -316,24 +316,33 @@ struct StrikePlanner::Impl
     return {};
   }
 
-  // Poses above `from_pose` and `to_pose` (each only when its tip is lower; one when they are the same) at the
-  // height of the highest of `drums` plus `clearance`: a transition through them does not pass under or
-  // through a drum.
-  std::vector<KDL::JntArray> lifts(const Arm& arm, const KDL::JntArray& from_pose, const KDL::JntArray& to_pose,
-                                   const std::vector<std::string>& drums, double clearance = kLiftClearance) const
+  // The height of the tip centre `clearance` above the highest of `drums`.
+  double clearTop(const Arm& arm, const std::vector<std::string>& drums, double clearance) const
   {
     double top = -INFINITY;
     for (const std::string& code : drums)
       top = std::max(top, model.drumFrame(*model.kit().find(code)).p.z() + arm.tipRadius() + clearance);
+    return top;
+  }
+
+  // `q` moved straight up until its tip is `clearance` above the highest of `drums`; `q` when it is already.
+  KDL::JntArray above(const Arm& arm, const KDL::JntArray& q, const std::vector<std::string>& drums,
+                      double clearance) const
+  {
+    const double z = arm.tipFrame(q).p.z(), top = clearTop(arm, drums, clearance);
+    return z < top ? MotionPrimitives::alongLine(arm, q, KDL::Vector(0.0, 0.0, 1.0), top - z) : q;
+  }
+
+  // Poses above `from_pose` and `to_pose` (each only when its tip is lower) at the height of the highest of
+  // `drums` plus `clearance`: a transition through them does not pass under or through a drum.
+  std::vector<KDL::JntArray> lifts(const Arm& arm, const KDL::JntArray& from_pose, const KDL::JntArray& to_pose,
+                                   const std::vector<std::string>& drums, double clearance = kLiftClearance) const
+  {
+    const double top = clearTop(arm, drums, clearance);
     std::vector<KDL::JntArray> out;
-    for (const KDL::JntArray* q : samePose(from_pose, to_pose)
-                                      ? std::vector<const KDL::JntArray*>{ &from_pose }
-                                      : std::vector<const KDL::JntArray*>{ &from_pose, &to_pose })
-    {
-      const double z = arm.tipFrame(*q).p.z();
-      if (z < top)
-        out.push_back(MotionPrimitives::alongLine(arm, *q, KDL::Vector(0.0, 0.0, 1.0), top - z));
-    }
+    for (const KDL::JntArray* q : { &from_pose, &to_pose })
+      if (arm.tipFrame(*q).p.z() < top)
+        out.push_back(above(arm, *q, drums, clearance));
     return out;
   }
 };
@@ -545,19 +554,16 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
       // Tried only when none of the motions above plays: they are many, and most tabs never need them.
       const auto throwCandidates = [&] {
         std::vector<Candidate> throws_out;
-        std::vector<std::pair<Waypoint, std::vector<Waypoint>>> leaves;  // the state the throw leaves, the path to it
-        {
-          leaves.push_back({ from, {} });
-          leaves.push_back({ base, pre });
-          for (double window : { 0.12, 0.16, 0.2, 0.25, 0.3 })
-            if (contact.t - window > base.t + up + 1e-6)
-            {
-              std::vector<Waypoint> wait = pre;
-              wait.push_back(restAt(base.t + up, end));
-              wait.push_back(restAt(contact.t - window, end));
-              leaves.push_back({ wait.back(), wait });
-            }
-        }
+        // the state the throw leaves, the path to it
+        std::vector<std::pair<Waypoint, std::vector<Waypoint>>> leaves{ { from, {} }, { base, pre } };
+        for (double window : { 0.12, 0.16, 0.2, 0.25, 0.3 })
+          if (contact.t - window > base.t + up + 1e-6)
+          {
+            std::vector<Waypoint> wait = pre;
+            wait.push_back(restAt(base.t + up, end));
+            wait.push_back(restAt(contact.t - window, end));
+            leaves.push_back({ wait.back(), wait });
+          }
         for (const auto& [leave, before] : leaves)
           for (double clearance : { 0.005, 0.015, 0.03, 0.05, 0.08 })
           {
@@ -568,8 +574,7 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
             {
               KDL::JntArray middle(arm.size());
               middle.data = (1.0 - where) * leave.q.data + where * contact.q.data;
-              const std::vector<KDL::JntArray> apex = impl.lifts(arm, middle, middle, passing, clearance);
-              throws.push_back({ apex.empty() ? std::vector<KDL::JntArray>{ middle } : apex, one_apex });
+              throws.push_back({ { impl.above(arm, middle, passing, clearance) }, one_apex });
             }
             // Up over the higher drum first, across, then down: a climb onto a cymbal.
             const std::vector<KDL::JntArray> over = impl.lifts(arm, leave.q, contact.q, passing, clearance);

@@ -102,16 +102,6 @@ private:
   std::map<std::string, MotionPrimitive> primitives_;
 };
 
-// The shortest interval at which a stick can alternate between poses a and b (s): each joint swinging
-// between them as a sine within its velocity and acceleration limits. A lower bound of any drum change
-// between the two (the planner's also lifts and strikes); what the primitives are refined to keep short.
-double alternationInterval(const Arm& arm, const KDL::JntArray& a, const KDL::JntArray& b);
-
-// How hard the joints can push the tip along `normal` (m/s^2, every joint at most at 80% of its
-// acceleration limit, weighted as weightedTipInverse): how quickly a stroke turns around at the surface,
-// which sets its dip below the surface and the fastest stroke rate.
-double strikeCapability(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& normal);
-
 // Minimum-norm joint rates for a tip linear velocity or acceleration, weighted by how far each joint can
 // turn in a fast stroke (q̇ = W Jᵀ (J W Jᵀ)⁻¹ v with W = diag(reach^exponent), reach the rest-to-rest angle
 // its acceleration and velocity limits allow in 60 ms). With exponent 2 this minimises the sum of the
