@@ -6,7 +6,9 @@ Samples every process whose parent chain reaches PID until PID exits, keeping fo
 CPU time and its peak resident set (VmHWM). Long-lived processes (a dataset worker's master and nodes) lose at
 most one period of CPU time to the sampling. Each process is named by its program: the executable's name, or
 for Python the module or script it runs; processes that a Python program forks or spawns (multiprocessing
-workers) are that program's "worker". Writes {name: {"processes", "cpu_s", "peak_rss_mib"}}.
+workers) are that program's "worker". A program whose threads have names of their own (trial_pipeline's simulator
+and recorder threads) also gets its CPU time per thread name. Writes {name: {"processes", "cpu_s", "peak_rss_mib"}
+and, with named threads, "threads": {thread name: cpu_s}}.
 """
 
 from __future__ import annotations
@@ -28,6 +30,24 @@ def read_stat(pid: int) -> tuple[int, float] | None:
         return None
     fields = text[text.rindex(")") + 2 :].split()  # the command name in parentheses may hold spaces
     return int(fields[1]), (int(fields[11]) + int(fields[12])) / TICKS
+
+
+def thread_cpu(pid: int) -> dict[str, float]:
+    """CPU seconds per thread name (the kernel's comm) of a live process."""
+    out: dict[str, float] = {}
+    try:
+        tids = os.listdir(f"/proc/{pid}/task")
+    except OSError:
+        return out
+    for tid in tids:
+        try:
+            text = Path(f"/proc/{pid}/task/{tid}/stat").read_text()
+        except OSError:
+            continue
+        name = text[text.index("(") + 1 : text.rindex(")")]
+        fields = text[text.rindex(")") + 2 :].split()
+        out[name] = out.get(name, 0.0) + (int(fields[11]) + int(fields[12])) / TICKS
+    return out
 
 
 def peak_rss_mib(pid: int) -> float:
@@ -88,6 +108,11 @@ def sample(root: int, period: float) -> dict[str, dict]:
             record["program"] = program_of(pid)  # again each time: a shell script may exec its program
             record["cpu_s"] = cpu[pid]
             record["rss_mib"] = max(record.get("rss_mib", 0.0), peak_rss_mib(pid))
+            threads = thread_cpu(pid)
+            if len(threads) > 1 and threads:  # a thread that has exited is no longer listed: keep the largest seen
+                kept = record.setdefault("threads", {})
+                for name, seconds in threads.items():
+                    kept[name] = max(kept.get(name, 0.0), seconds)
         time.sleep(period)
     costs: dict[str, dict] = {}
     for record in seen.values():
@@ -99,6 +124,10 @@ def sample(root: int, period: float) -> dict[str, dict]:
         row["processes"] += 1
         row["cpu_s"] += record["cpu_s"]
         row["peak_rss_mib"] = max(row["peak_rss_mib"], record["rss_mib"])
+        named = {k: v for k, v in record.get("threads", {}).items() if k != Path(name.split()[0]).name[:15]}
+        for thread, seconds in named.items():
+            row.setdefault("threads", {})
+            row["threads"][thread] = row["threads"].get(thread, 0.0) + seconds
     return dict(sorted(costs.items(), key=lambda kv: -kv[1]["cpu_s"]))
 
 

@@ -22,6 +22,8 @@ rosnode: {debian: [python3-rosnode]}
 rosparam: {debian: [python3-rosparam]}
 rosgraph: {debian: [python3-rosgraph]}
 topic_tools: {debian: [libtopic-tools-dev]}
+nodelet: {debian: [libnodeletlib-dev, libnodeletlib-tools, python3-nodelet]}
+pluginlib: {debian: [pluginlib-dev]}
 message_generation: {debian: [ros-message-generation, python3-genmsg, python3-gencpp, python3-genpy]}
 message_runtime: {debian: [ros-message-runtime]}
 robot_state_publisher: {debian: [ros-robot-state-publisher]}

@@ -9,7 +9,8 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 find_package(catkin REQUIRED COMPONENTS drum_description)
 set(KIT_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
 set(KIT_LIBRARIES ${catkin_LIBRARIES})
-find_package(catkin REQUIRED COMPONENTS roscpp roslib rosbag sensor_msgs drum_msgs drum_description drum_tabs)
+find_package(catkin REQUIRED COMPONENTS roscpp roslib rosbag sensor_msgs drum_msgs drum_description drum_tabs nodelet
+  pluginlib)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
@@ -17,8 +18,8 @@ pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES drum_audio
-  CATKIN_DEPENDS drum_msgs drum_description)
+  LIBRARIES drum_audio drum_synth_nodelet
+  CATKIN_DEPENDS drum_msgs drum_description nodelet)
 
 add_library(drum_audio
   src/mode_bank.cpp src/noise_bank.cpp src/modal_voice.cpp src/metal_voice.cpp src/sample_voice.cpp
@@ -41,10 +42,16 @@ target_include_directories(drum_audio_bag PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(drum_audio_bag PUBLIC ${catkin_LIBRARIES})
 add_dependencies(drum_audio_bag ${catkin_EXPORTED_TARGETS})
 
+# The ROS glue (SynthNode) and the nodelet that holds it, in the plugin library that nodelet_plugins.xml names;
+# the stand-alone node links the same library.
+add_library(drum_synth_nodelet src/synth_node.cpp src/synth_nodelet.cpp)
+target_include_directories(drum_synth_nodelet PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(drum_synth_nodelet PUBLIC drum_audio ${catkin_LIBRARIES})
+add_dependencies(drum_synth_nodelet ${catkin_EXPORTED_TARGETS})
+target_compile_options(drum_synth_nodelet PRIVATE -Wall -Wextra)
+
 add_executable(drum_synth src/drum_synth_node.cpp)
-target_include_directories(drum_synth PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(drum_synth drum_audio ${catkin_LIBRARIES})
-add_dependencies(drum_synth ${catkin_EXPORTED_TARGETS})
+target_link_libraries(drum_synth drum_synth_nodelet)
 
 add_executable(synth_score src/synth_score.cpp)
 target_include_directories(synth_score PRIVATE ${catkin_INCLUDE_DIRS})
@@ -64,10 +71,11 @@ add_executable(synth_bench src/synth_bench.cpp)
 target_include_directories(synth_bench PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(synth_bench drum_audio ${catkin_LIBRARIES})
 
-install(TARGETS drum_audio drum_audio_video drum_audio_bag drum_synth synth_score bag_to_wav bag_to_video synth_bench
+install(TARGETS drum_audio drum_audio_video drum_audio_bag drum_synth_nodelet drum_synth synth_score bag_to_wav bag_to_video synth_bench
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY config launch bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)

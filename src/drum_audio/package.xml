@@ -4,7 +4,7 @@
   <version>0.1.0</version>
   <description>Sample-accurate drum synthesis from contacts: a ROS-free synthesis library (modal membranes,
     metal partial clusters, WAV samples, a seeded noise floor), the drum_synth node (/drum/hits to
-    /drum/audio), and the synth_score and bag_to_wav tools.</description>
+    /drum/audio; its glue class is also the nodelet drum_audio/SynthNodelet), and the synth_score and bag_to_wav tools.</description>
   <maintainer email="maintainers@users.noreply.drumsim.example">drumsim maintainers</maintainer>
   <license>BSD</license>
 
@@ -15,6 +15,8 @@
   <depend>rosbag</depend>
   <build_depend>sensor_msgs</build_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <depend>drum_msgs</depend>
   <depend>drum_description</depend>
   <depend>drum_tabs</depend>
@@ -30,4 +32,7 @@
   <test_depend>python3-soundfile</test_depend>
   <test_depend>python3-yaml</test_depend>
   <test_depend>tf2_ros</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

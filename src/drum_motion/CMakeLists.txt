@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS drum_msgs drum_description drum_tabs roscpp roslib std_msgs trajectory_msgs
-  rosgraph_msgs)
+  rosgraph_msgs nodelet pluginlib)
 find_package(orocos_kdl REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -16,8 +16,8 @@ catkin_python_setup()
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES drum_motion
-  CATKIN_DEPENDS drum_msgs drum_description drum_tabs roscpp roslib std_msgs trajectory_msgs rosgraph_msgs)
+  LIBRARIES drum_motion drum_planner_nodelet
+  CATKIN_DEPENDS drum_msgs drum_description drum_tabs roscpp roslib std_msgs trajectory_msgs rosgraph_msgs nodelet)
 
 # ROS-free: tabs, the robot model, motion primitives, the strike planner and its forward-kinematics check.
 add_library(drum_motion src/drummer_model.cpp src/motion_primitives.cpp src/planner_params.cpp
@@ -37,16 +37,23 @@ foreach(tool drum_tab make_primitives make_joint_limits)
 endforeach()
 
 # The node: parameters, topics and the play service around the library.
+# The ROS glue (PlannerNode) and the nodelet that holds it, in the plugin library that nodelet_plugins.xml names;
+# the stand-alone node links the same library.
+add_library(drum_planner_nodelet src/planner_node.cpp src/planner_nodelet.cpp)
+target_include_directories(drum_planner_nodelet PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(drum_planner_nodelet PUBLIC drum_motion ${catkin_LIBRARIES})
+add_dependencies(drum_planner_nodelet ${catkin_EXPORTED_TARGETS})
+target_compile_options(drum_planner_nodelet PRIVATE -Wall -Wextra)
+
 add_executable(drum_planner src/drum_planner_node.cpp)
-target_include_directories(drum_planner PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(drum_planner drum_motion ${catkin_LIBRARIES})
-add_dependencies(drum_planner ${catkin_EXPORTED_TARGETS})
+target_link_libraries(drum_planner drum_planner_nodelet)
 
 catkin_install_python(PROGRAMS scripts/midi_to_tab scripts/random_tab DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS drum_motion drum_tab make_primitives make_joint_limits drum_planner
+install(TARGETS drum_motion drum_planner_nodelet drum_tab make_primitives make_joint_limits drum_planner
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

@@ -4,12 +4,12 @@ project(drum_recording)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag topic_tools drum_msgs sensor_msgs tf2_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag topic_tools drum_msgs sensor_msgs tf2_msgs nodelet pluginlib)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${PROJECT_NAME}
-  CATKIN_DEPENDS rosbag topic_tools)
+  LIBRARIES ${PROJECT_NAME} trial_recorder_nodelet
+  CATKIN_DEPENDS rosbag topic_tools nodelet)
 
 # One trial's bag (rosbag's C++ API, no master): written as messages come, latched topics re-written, coverage
 # of the sim-time streams tracked.
@@ -19,15 +19,28 @@ target_link_libraries(${PROJECT_NAME} PUBLIC ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME} ${catkin_EXPORTED_TARGETS})
 target_compile_options(${PROJECT_NAME} PRIVATE -Wall -Wextra)
 
-# The node: the start and stop services around the library.
-add_executable(trial_recorder src/trial_recorder_node.cpp)
-target_link_libraries(trial_recorder ${PROJECT_NAME} ${catkin_LIBRARIES})
-add_dependencies(trial_recorder ${catkin_EXPORTED_TARGETS})
+# The ROS glue (TrialRecorder: the start and stop services around the library) and the nodelet that holds it, in
+# the plugin library that nodelet_plugins.xml names; the stand-alone node links the same library.
+add_library(trial_recorder_nodelet src/trial_recorder.cpp src/trial_recorder_nodelet.cpp)
+target_link_libraries(trial_recorder_nodelet PUBLIC ${PROJECT_NAME} ${catkin_LIBRARIES})
+add_dependencies(trial_recorder_nodelet ${catkin_EXPORTED_TARGETS})
+target_compile_options(trial_recorder_nodelet PRIVATE -Wall -Wextra)
 
-install(TARGETS ${PROJECT_NAME} trial_recorder
+add_executable(trial_recorder src/trial_recorder_node.cpp)
+target_link_libraries(trial_recorder trial_recorder_nodelet)
+
+# The whole pipeline in one process: the four nodelets of one manager and the trial protocol around them.
+add_executable(trial_pipeline src/trial_pipeline.cpp)
+target_include_directories(trial_pipeline PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(trial_pipeline ${catkin_LIBRARIES})
+add_dependencies(trial_pipeline ${catkin_EXPORTED_TARGETS})
+target_compile_options(trial_pipeline PRIVATE -Wall -Wextra)
+
+install(TARGETS ${PROJECT_NAME} trial_recorder_nodelet trial_recorder trial_pipeline
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_trial_bag test/test_trial_bag.cpp)

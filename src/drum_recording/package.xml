@@ -4,7 +4,9 @@
   <version>0.1.0</version>
   <description>Recording of trials: TrialBag (one trial's bag from a long-lived recorder: any topic as it comes,
     latched topics re-written at the start of every bag, the coverage of the sim-time streams tracked; no master)
-    and trial_recorder, the node whose start and stop services the dataset workers call.</description>
+    and trial_recorder, the node whose start and stop services the dataset workers call (its glue class is also
+    the nodelet drum_recording/TrialRecorderNodelet); trial_pipeline runs the recorder, the synth, the simulator
+    and the planner as nodelets of one process.</description>
   <maintainer email="maintainers@users.noreply.drumsim.example">drumsim maintainers</maintainer>
   <license>BSD</license>
   <buildtool_depend>catkin</buildtool_depend>
@@ -12,6 +14,11 @@
   <exec_depend>roscpp</exec_depend>
   <depend>rosbag</depend>
   <depend>topic_tools</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
+  <exec_depend>drum_audio</exec_depend>  <!-- trial_pipeline loads their nodelets -->
+  <exec_depend>drum_sim_ode</exec_depend>
+  <exec_depend>drum_motion</exec_depend>
   <build_depend>drum_msgs</build_depend>
   <exec_depend>drum_msgs</exec_depend>
   <build_depend>sensor_msgs</build_depend>
@@ -20,4 +27,7 @@
   <exec_depend>tf2_msgs</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>std_msgs</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -10,7 +10,7 @@ find_package(catkin REQUIRED COMPONENTS drum_description)
 set(DESCRIPTION_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
 set(DESCRIPTION_LIBRARIES ${catkin_LIBRARIES})
 find_package(catkin REQUIRED COMPONENTS roscpp rosgraph_msgs std_msgs geometry_msgs sensor_msgs trajectory_msgs
-  tf2_msgs drum_msgs drum_description)
+  tf2_msgs drum_msgs drum_description nodelet pluginlib)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -20,8 +20,8 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES drum_sim_ode
-  CATKIN_DEPENDS drum_msgs drum_description
+  LIBRARIES drum_sim_ode drum_sim_nodelet
+  CATKIN_DEPENDS drum_msgs drum_description nodelet
   DEPENDS orocos_kdl urdfdom)
 
 # The ROS-free simulator: world, controller, trajectories, contacts, camera, trial protocol, the node's parameters.
@@ -46,11 +46,16 @@ add_library(drum_sim_ode_demo STATIC src/demo_trajectory.cpp)
 target_link_libraries(drum_sim_ode_demo PUBLIC drum_sim_ode)
 target_compile_options(drum_sim_ode_demo PRIVATE -Wall -Wextra)
 
-# The node: parameters and topics only.
+# The ROS glue (SimNode: parameters and topics only) and the nodelet that holds it, in the plugin library that
+# nodelet_plugins.xml names; the stand-alone node links the same library.
+add_library(drum_sim_nodelet src/sim_node.cpp src/sim_nodelet.cpp)
+target_include_directories(drum_sim_nodelet PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(drum_sim_nodelet PUBLIC drum_sim_ode ${catkin_LIBRARIES})
+add_dependencies(drum_sim_nodelet ${catkin_EXPORTED_TARGETS})
+target_compile_options(drum_sim_nodelet PRIVATE -Wall -Wextra)
+
 add_executable(drum_sim src/drum_sim_node.cpp)
-target_include_directories(drum_sim PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(drum_sim drum_sim_ode ${catkin_LIBRARIES})
-add_dependencies(drum_sim ${catkin_EXPORTED_TARGETS})
+target_link_libraries(drum_sim drum_sim_nodelet)
 
 # Benchmark driver (bench/sim runs it): physics, physics + camera, and the node seen by a subscriber.
 add_executable(sim_bench src/sim_bench.cpp)
@@ -64,12 +69,13 @@ target_include_directories(save_head_camera PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(save_head_camera drum_sim_ode_demo ${OpenCV_LIBS})
 
 # sim_bench and save_head_camera are developer tools of the build tree (bench/sim, the docs' pictures).
-install(TARGETS drum_sim_ode drum_sim
+install(TARGETS drum_sim_ode drum_sim_nodelet drum_sim
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}
   PATTERN demo_trajectory.h EXCLUDE)
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

@@ -5,7 +5,7 @@
   <description>The ODE simulator that replaces Gazebo: physics of the drummer and kit, stiff joint position
     control, stick-on-drum contact onsets, an OSMesa head camera and the simulation clock. A ROS-free library
     (Simulation, RobotWorld, JointTrajectorySpline, ContactDetector, HeadCameraRenderer, TrialRunner) and a
-    thin node, drum_sim.</description>
+    thin node, drum_sim, whose glue class is also the nodelet drum_sim_ode/SimNodelet.</description>
   <maintainer email="maintainers@users.noreply.drumsim.example">drumsim maintainers</maintainer>
   <license>BSD</license>
   <buildtool_depend>catkin</buildtool_depend>
@@ -23,6 +23,8 @@
   <exec_depend>trajectory_msgs</exec_depend>
   <depend>tf2_msgs</depend>
   <exec_depend>rosbag</exec_depend>  <!-- record.launch runs rosbag record -->
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <depend>drum_msgs</depend>
   <depend>drum_description</depend>
   <depend>orocos_kdl</depend>
@@ -37,4 +39,7 @@
   <test_depend>rospy</test_depend>
   <test_depend>roslib</test_depend>
   <test_depend>rostopic</test_depend>  <!-- bench/sim waits for the node with rostopic -->
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

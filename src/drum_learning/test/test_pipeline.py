@@ -1,10 +1,10 @@
-"""The recording pipeline end to end: real roscore, real nodes, real rosbag record (no mocks).
+"""The recording pipeline end to end: real ROS masters, real nodes and nodelets, real rosbag record (no mocks).
 
-record.sh on a short tab gives a bag that check_bag passes; a malformed and an infeasible tab fail with
-their message and leave no bag and no process; a 4-trial dataset with -j2 is complete and deterministic; a
-killed worker's trial is redone; check_bag fails on a bag with a removed audio chunk and on a truncated
-bag; replaying a bag's /drum/hits into a fresh drum_synth reproduces its audio exactly; record.launch gives a
-bag that check_bag passes.
+record.sh (the nodelets of trial_pipeline) on a short tab gives a bag that check_bag passes; a malformed and an
+infeasible tab fail with their message and leave no bag and no process; a 4-trial dataset with -j2 is complete and
+deterministic; a killed worker's trial is redone; check_bag fails on a bag with a removed audio chunk and on a
+truncated bag; replaying a bag's /drum/hits into a fresh drum_synth reproduces its audio exactly; record.launch (the
+stand-alone nodes and rosbag record) gives a bag that check_bag passes, with the same payloads as record.sh's.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rosbag
+from rosgraph_msgs.msg import Clock
 
 from drum_learning import check_bag
 from drum_learning.evaluation.tabs import missing_nodes
@@ -57,7 +58,9 @@ def run(*argv: str, timeout: float = 180, env: dict[str, str] | None = None) -> 
     return subprocess.CompletedProcess(list(argv), proc.returncode, out, err)
 
 
-ROS_PROGRAMS = {"rosmaster", "roscore", "drum_sim", "drum_synth", "drum_planner", "trial_recorder", "record"}
+ROS_PROGRAMS = {
+    "rosmaster", "roscore", "drum_sim", "drum_synth", "drum_planner", "trial_recorder", "trial_pipeline", "record"
+}  # fmt: skip
 
 
 def ros_processes() -> list[str]:
@@ -138,11 +141,20 @@ def test_check_bag_fails_on_a_truncated_bag(recorded: Path, tmp_path: Path) -> N
     assert "truncated.bag" in result.stderr
 
 
-def payloads(bag: Path) -> dict[str, list[bytes]]:
+def payloads(bag: Path, with_clock: bool = False) -> dict[str, list[bytes]]:
+    """The serialised messages of each topic, in order. /tf_static is left out (a long-lived worker's bag re-writes it
+    at its start), and /clock too, unless with_clock: then its distinct ticks from the trial's start on (the
+    simulator ticks in wall time while it waits, a different number of times in every run)."""
     out: dict[str, list[bytes]] = {}
     with rosbag.Bag(str(bag)) as b:
+        start = next(m.start for _, m, _ in b.read_messages(topics=["/drum_sim/trial_done"]))
         for topic, msg, _ in b.read_messages(raw=True):
-            if topic not in ("/clock", "/tf_static"):
+            if topic == "/clock" and with_clock:
+                ticks = out.setdefault(topic, [])
+                tick = msg[1]
+                if Clock().deserialize(tick).clock >= start and (not ticks or ticks[-1] != tick):
+                    ticks.append(tick)
+            elif topic not in ("/clock", "/tf_static"):
                 out.setdefault(topic, []).append(msg[1])
     return out
 
@@ -207,12 +219,12 @@ def test_a_killed_worker_trial_is_redone(tmp_path: Path) -> None:
     )
     deadline = time.monotonic() + 120
     killed = False
-    while time.monotonic() < deadline and not killed:  # kill -9 a simulator in the middle of a trial
+    while time.monotonic() < deadline and not killed:  # kill -9 a pipeline (the simulator's) in the middle of a trial
         partials = list((out / "trials").glob("*.partial")) if (out / "trials").exists() else []
         sims = [
             line.split()[0]
-            for line in ros_processes()  # this workspace's simulators only
-            if str(ROOT) in line and ("drum_sim " in line or line.endswith("drum_sim"))
+            for line in ros_processes()  # this workspace's pipelines only
+            if str(ROOT) in line and "trial_pipeline --serve" in line
         ]
         if partials and sims:
             os.kill(int(sims[0]), signal.SIGKILL)
@@ -237,8 +249,10 @@ def test_noise_free_recording_has_every_onset_at_its_sample(tmp_path: Path) -> N
     assert not ros_processes()
 
 
-def test_record_launch_gives_a_bag_that_passes_check_bag(tmp_path: Path) -> None:
-    """roslaunch drum_sim_ode record.launch: the same wiring as record.sh, for roslaunch users."""
+def test_record_launch_gives_a_bag_that_passes_check_bag(tmp_path: Path, recorded: Path) -> None:
+    """roslaunch drum_sim_ode record.launch: the stand-alone nodes and rosbag record, for roslaunch users. Its messages
+    are byte for byte those of record.sh's nodelets (the same tab and seed), but for /clock, which ticks in wall time
+    while the simulator waits: there the ticks of the trial itself."""
     bag = tmp_path / "launched.bag"
     import socket
 
@@ -255,6 +269,10 @@ def test_record_launch_gives_a_bag_that_passes_check_bag(tmp_path: Path) -> None
     report = check_bag.check(read_bag(bag), sync_tolerance=check_bag.SYNC_TOLERANCE)
     assert report.ok and report.overall.beats == 4 and report.overall.f1_2ms == 1.0, report.failures
     assert not ros_processes()
+    launched, nodelets = payloads(bag, with_clock=True), payloads(recorded, with_clock=True)
+    assert launched.keys() == nodelets.keys() and "/drum/audio" in launched
+    for topic in launched:
+        assert launched[topic] == nodelets[topic], f"{topic} differs between record.launch and record.sh"
 
 
 def test_replaying_the_hits_into_a_fresh_synth_reproduces_the_audio(recorded: Path, tmp_path: Path) -> None:

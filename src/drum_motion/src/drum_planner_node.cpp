@@ -1,188 +1,20 @@
-// drum_planner: the strike planner as a ROS node; it only wires parameters, topics and a service to the
-// ROS-free drum_motion::StrikePlanner.
-//
-// Reads robot_description, kit_description, ready_pose/<joint>, joint_limits/<joint>/max_acceleration
-// (drum_description's loader checks them) and its private parameters (config/planner.yaml). Publishes
-// the latched drum_msgs/Score on /drum/score and the latched trajectory of both arms on
-// /drum_sim/joint_trajectory, stamped at the (paused) sim time T read from /clock; every Beat is stamped
-// T + its tab time.
-// Latched because the simulator's /clock can reach the planner before the simulator's subscription
-// to the trajectory is connected: a plain publisher lost the trial now and then (and counting
-// subscribers does not help: rosbag record subscribes to the trajectory too).
-//   ~tab FILE   play that tab once at start-up, as soon as the simulator's /clock arrives; a bad or
-//               infeasible tab is printed and the node exits 1 before publishing anything.
-//   ~play       drum_msgs/PlayTab service: plan and publish a tab given as text (trial after trial).
+// drum_planner: the strike planner as a stand-alone node (the nodelet drum_motion/PlannerNodelet is the same
+// PlannerNode). ~tab FILE plays that tab once at start-up; a bad or infeasible one exits 1 unpublished.
 #include "drum_description/description.h"
-#include "drum_description/ros_parameters.h"
-#include "drum_motion/plan_check.h"
-#include "drum_motion/strike_planner.h"
-#include "drum_msgs/PlayTab.h"
-#include "drum_msgs/Score.h"
+#include "drum_motion/planner_node.h"
 
-#include <ros/callback_queue.h>
-#include <ros/package.h>
 #include <ros/ros.h>
-#include <rosgraph_msgs/Clock.h>
-#include <trajectory_msgs/JointTrajectory.h>
 
-#include <cmath>
 #include <memory>
-#include <mutex>
-
-namespace
-{
-
-using drum_motion::checkedPlan;
-using drum_motion::DrummerModel;
-using drum_motion::MotionPrimitives;
-using drum_motion::PlannerParams;
-using drum_motion::StrikePlan;
-using drum_motion::StrikePlanner;
-using drum_motion::TrajectorySample;
-using drum_tabs::parseTab;
-using drum_tabs::Tab;
-using drum_tabs::TabBeat;
-using drum_tabs::TabError;
-
-class PlannerNode
-{
-public:
-  PlannerNode() : private_("~")
-  {
-    const drum_description::Parameters global = drum_description::readParameters(
-        node_, { "robot_description", "kit_description", "ready_pose", "joint_limits" });
-    const drum_description::Description description = drum_description::loadDescription(global);
-    const auto model = std::make_shared<const DrummerModel>(description.urdf, description.urdf_source, description.kit,
-                                                            description.ready_pose, description.max_acceleration);
-
-    const drum_description::Parameters own = drum_description::readAllParameters(private_);
-    PlannerParams params;
-    for (const std::string& name : PlannerParams::names())
-      if (own.has(name))
-        params.set(name, own.number(name, 0.0, -INFINITY, INFINITY));
-    std::string primitives = own.text("primitives", "");
-    if (primitives.empty())
-      primitives = ros::package::getPath("drum_motion") + "/config/primitives.yaml";
-    wait_timeout_ = own.number("wait_timeout", 30.0, 0.0, INFINITY);
-    planner_ = std::make_unique<StrikePlanner>(model, MotionPrimitives::fromFile(primitives), params);
-
-    score_pub_ = node_.advertise<drum_msgs::Score>("/drum/score", 1, true);
-    trajectory_pub_ = node_.advertise<trajectory_msgs::JointTrajectory>("/drum_sim/joint_trajectory", 1, true);
-    service_ = private_.advertiseService("play", &PlannerNode::play, this);
-  }
-
-  // Plans, then publishes at the simulator's paused time; throws what the parser or planner says.
-  std::pair<ros::Time, double> playText(const std::string& text, const std::string& source)
-  {
-    const ros::WallTime began = ros::WallTime::now();
-    const Tab tab = parseTab(text, source, planner_->model().kit());
-    const StrikePlan plan = checkedPlan(*planner_, tab);
-    const double planned_ms = (ros::WallTime::now() - began).toSec() * 1e3;
-    std::lock_guard<std::mutex> lock(publishing_);
-    const ros::Time start = currentTime();
-    score_pub_.publish(scoreOf(tab, start));
-    trajectory_pub_.publish(trajectoryOf(plan, start));
-    ROS_INFO("drum_planner: playing %s (%zu beats, %.3f s) from %.3f s; planned in %.0f ms, published %.0f ms later",
-             source.c_str(), tab.beats.size(), plan.duration, start.toSec(), planned_ms,
-             (ros::WallTime::now() - began).toSec() * 1e3 - planned_ms);
-    return { start, plan.duration };
-  }
-
-private:
-  bool play(drum_msgs::PlayTab::Request& request, drum_msgs::PlayTab::Response& response)
-  {
-    try
-    {
-      const auto [start, duration] = playText(request.tab_text, request.source.empty() ? "tab" : request.source);
-      response.ok = true;
-      response.start = start;
-      response.duration = duration;
-      response.message = "playing " + request.source;
-    }
-    catch (const std::exception& e)
-    {
-      response.ok = false;
-      response.message = e.what();
-      ROS_WARN("drum_planner: %s", e.what());
-    }
-    return true;
-  }
-
-  // The sim time now: with /use_sim_time, the next /clock (the simulator holds it still while it waits
-  // for a trajectory, and may sit at 0, which ros::Time::isValid would not accept). The wait is in wall
-  // time: ros::topic::waitForMessage counts its timeout in sim time, which stands still.
-  ros::Time currentTime()
-  {
-    if (!ros::Time::isSimTime())
-      return ros::Time::now();
-    ros::CallbackQueue queue;
-    ros::NodeHandle handle(node_);
-    handle.setCallbackQueue(&queue);
-    rosgraph_msgs::ClockConstPtr clock;
-    ros::Subscriber sub =
-        handle.subscribe<rosgraph_msgs::Clock>("/clock", 1, [&](const rosgraph_msgs::ClockConstPtr& c) { clock = c; });
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wait_timeout_);
-    while (!clock)
-    {
-      if (!ros::ok() || ros::WallTime::now() > deadline)
-        throw std::runtime_error("no /clock within " + std::to_string(wait_timeout_) +
-                                 " s of wall time (is drum_sim running?)");
-      queue.callAvailable(ros::WallDuration(0.01));
-    }
-    return clock->clock;
-  }
-
-  static drum_msgs::Score scoreOf(const Tab& tab, const ros::Time& start)
-  {
-    drum_msgs::Score score;
-    score.header.stamp = start;
-    score.title = tab.title;
-    for (const TabBeat& b : tab.beats)
-    {
-      drum_msgs::Beat beat;
-      beat.stamp = start + ros::Duration(b.time);
-      beat.drum = b.drum;
-      beat.stick = b.stick;
-      beat.velocity = b.velocity;
-      score.beats.push_back(beat);
-    }
-    return score;
-  }
-
-  trajectory_msgs::JointTrajectory trajectoryOf(const StrikePlan& plan, const ros::Time& start) const
-  {
-    trajectory_msgs::JointTrajectory msg;
-    msg.header.stamp = start;
-    msg.joint_names = plan.jointNames();
-    for (const TrajectorySample& s : plan.sample(planner_->params().sample_period))
-    {
-      trajectory_msgs::JointTrajectoryPoint point;
-      point.positions = s.q;
-      point.velocities = s.qd;
-      point.accelerations = s.qdd;
-      point.time_from_start = ros::Duration(s.t);
-      msg.points.push_back(std::move(point));
-    }
-    return msg;
-  }
-
-  ros::NodeHandle node_, private_;
-  std::unique_ptr<StrikePlanner> planner_;
-  ros::Publisher score_pub_, trajectory_pub_;
-  ros::ServiceServer service_;
-  double wait_timeout_ = 30.0;
-  std::mutex publishing_;
-};
-
-}  // namespace
+#include <string>
 
 int main(int argc, char** argv)
 {
   ros::init(argc, argv, "drum_planner");
-  std::unique_ptr<PlannerNode> node;
+  std::unique_ptr<drum_motion::PlannerNode> node;
   try
   {
-    node = std::make_unique<PlannerNode>();
+    node = std::make_unique<drum_motion::PlannerNode>(ros::NodeHandle(), ros::NodeHandle("~"));
   }
   catch (const std::exception& e)
   {

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 
 namespace drum_motion
@@ -22,15 +23,35 @@ constexpr double kStrokeLoad = 0.95;     // share of the limits a natural stroke
 constexpr double kLiftClearance = 0.02;  // m a lifted transition keeps the tip above the drums it passes
 
 // How hard a motion works the joints: the largest share of a velocity or acceleration limit it uses
-// (> 1: infeasible), and what to say about the worst joint.
+// (> 1: infeasible), and what to say about the worst joint (put in words only when asked: most loads are
+// compared, never shown).
 struct Load
 {
+  enum class Worst
+  {
+    None,
+    NoTime,
+    Velocity,
+    Acceleration,
+    Position
+  };
   double ratio = 0.0;
   bool position_ok = true;
-  std::string what;  // "needs 5.10 rad/s at right_w1, limit 4.00"
+  Worst worst = Worst::None;
+  double needed = 0.0, limit = 0.0;
+  const std::string* joint = nullptr;
 
   bool feasible() const { return position_ok && ratio <= 1.0 + 1e-9; }
   double badness() const { return position_ok ? ratio : 1e3 + ratio; }
+  void set(Worst kind, double value, const std::string& name, double bound)
+  {
+    worst = kind;
+    needed = value;
+    joint = &name;
+    limit = bound;
+  }
+  // "needs 5.10 rad/s at right_w1, limit 4.00"
+  std::string what() const;
 };
 
 Waypoint restAt(double t, const KDL::JntArray& q)
@@ -43,10 +64,27 @@ Waypoint restAt(double t, const KDL::JntArray& q)
   return w;
 }
 
-std::string format(const char* fmt, double a, const std::string& joint, double b)
+std::string Load::what() const
 {
+  const char* fmt = nullptr;
+  switch (worst)
+  {
+    case Worst::None:
+      return "is within every limit";
+    case Worst::NoTime:
+      return "has no time to move";
+    case Worst::Velocity:
+      fmt = "needs %.2f rad/s at %s, limit %.2f";
+      break;
+    case Worst::Acceleration:
+      fmt = "needs %.2f rad/s^2 at %s, limit %.2f";
+      break;
+    case Worst::Position:
+      fmt = "needs %.3f rad at %s, limit %.3f";
+      break;
+  }
   char buf[160];
-  std::snprintf(buf, sizeof buf, fmt, a, joint.c_str(), b);
+  std::snprintf(buf, sizeof buf, fmt, needed, joint->c_str(), limit);
   return buf;
 }
 
@@ -219,8 +257,9 @@ struct StrikePlanner::Impl
     return s;
   }
 
-  // The load of the motion from `from` through `path`.
-  Load load(const Arm& arm, const Waypoint& from, const std::vector<Waypoint>& path) const
+  // The load of the motion from `from` through `path`. With `give_up`, it stops as soon as it knows the motion
+  // infeasible beyond it (a ratio above give_up, or a position limit crossed): the load is then only a lower bound.
+  Load load(const Arm& arm, const Waypoint& from, const std::vector<Waypoint>& path, double give_up = INFINITY) const
   {
     Load worst;
     const Waypoint* a = &from;
@@ -231,37 +270,49 @@ struct StrikePlanner::Impl
       {
         worst.ratio = INFINITY;
         worst.position_ok = false;
-        worst.what = "has no time to move";
+        worst.worst = Load::Worst::NoTime;
         return worst;
       }
       for (unsigned int j = 0; j < arm.size(); ++j)
       {
         const QuinticSegment s(T, { a->q(j), a->qd(j), a->qdd(j) }, { b.q(j), b.qd(j), b.qdd(j) });
-        const QuinticSegment::Extremes x = s.extremes();
         const std::string& name = arm.limits()[j].name;
-        const double v = x.max_abs_velocity, vl = velocityLimit(arm, j);
-        const double acc = x.max_abs_acceleration, al = accelerationLimit(arm, j);
+        const double vl = velocityLimit(arm, j), al = accelerationLimit(arm, j);
+        const double lo = arm.limits()[j].lower + params.position_margin;
+        const double hi = arm.limits()[j].upper - params.position_margin;
+        // The exact extremes only where the cheap enclosure cannot tell that this joint changes nothing: the
+        // load is the same, at a fraction of the cost (most candidates' joints are far inside their limits).
+        const QuinticSegment::Extremes bound = s.enclosure();
+        constexpr double kSlack = 1.0 + 1e-9;  // the enclosure's own rounding
+        if (bound.max_abs_velocity * kSlack < worst.ratio * vl &&
+            bound.max_abs_acceleration * kSlack < worst.ratio * al &&
+            (!worst.position_ok || (bound.min_position - 1e-9 > lo && bound.max_position + 1e-9 < hi)))
+          continue;
+        const QuinticSegment::Extremes x = s.extremes();
+        const double v = x.max_abs_velocity, acc = x.max_abs_acceleration;
         if (v / vl > worst.ratio)
         {
           worst.ratio = v / vl;
           if (worst.position_ok)
-            worst.what = format("needs %.2f rad/s at %s, limit %.2f", v, name, vl);
+            worst.set(Load::Worst::Velocity, v, name, vl);
         }
         if (acc / al > worst.ratio)
         {
           worst.ratio = acc / al;
           if (worst.position_ok)
-            worst.what = format("needs %.2f rad/s^2 at %s, limit %.2f", acc, name, al);
+            worst.set(Load::Worst::Acceleration, acc, name, al);
         }
-        const double lo = arm.limits()[j].lower + params.position_margin;
-        const double hi = arm.limits()[j].upper - params.position_margin;
         const double pmin = x.min_position, pmax = x.max_position;
         if (worst.position_ok && (pmin < lo || pmax > hi))
         {
           worst.position_ok = false;
-          worst.what = pmin < lo ? format("needs %.3f rad at %s, limit %.3f", pmin, name, lo)
-                                 : format("needs %.3f rad at %s, limit %.3f", pmax, name, hi);
+          if (pmin < lo)
+            worst.set(Load::Worst::Position, pmin, name, lo);
+          else
+            worst.set(Load::Worst::Position, pmax, name, hi);
         }
+        if (!worst.position_ok || worst.ratio > give_up)
+          return worst;
       }
       a = &b;
     }
@@ -335,14 +386,17 @@ struct StrikePlanner::Impl
 
   // Poses above `from_pose` and `to_pose` (each only when its tip is lower) at the height of the highest of
   // `drums` plus `clearance`: a transition through them does not pass under or through a drum.
-  std::vector<KDL::JntArray> lifts(const Arm& arm, const KDL::JntArray& from_pose, const KDL::JntArray& to_pose,
-                                   const std::vector<std::string>& drums, double clearance = kLiftClearance) const
+  // `lift(q, clearance)` stands for above(arm, q, drums, clearance) where the caller keeps the poses it lifted.
+  std::vector<KDL::JntArray> lifts(
+      const Arm& arm, const KDL::JntArray& from_pose, const KDL::JntArray& to_pose,
+      const std::vector<std::string>& drums, double clearance = kLiftClearance,
+      const std::function<const KDL::JntArray&(const KDL::JntArray&, double)>& lift = nullptr) const
   {
     const double top = clearTop(arm, drums, clearance);
     std::vector<KDL::JntArray> out;
     for (const KDL::JntArray* q : { &from_pose, &to_pose })
       if (arm.tipFrame(*q).p.z() < top)
-        out.push_back(above(arm, *q, drums, clearance));
+        out.push_back(lift ? lift(*q, clearance) : above(arm, *q, drums, clearance));
     return out;
   }
 };
@@ -429,8 +483,11 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
                             std::size_t to_drum, double entry_window, const std::string& name) {
       // After a beat the tip dips no deeper than its stroke's planned dip below the contact (and a millimetre).
       const double max_dip = previous ? strokeOf(*previous).dip + impl.params.extra_depth + 1e-3 : INFINITY;
+      // An infeasible candidate's load is only known to be infeasible (the order below puts every one of them
+      // after every feasible one, whatever their loads); the exact loads are worked out only to explain a failure.
+      constexpr double kFeasible = 1.0 + 1e-9;
       for (Candidate& c : candidates)
-        c.load = impl.load(arm, from, c.path);
+        c.load = impl.load(arm, from, c.path, kFeasible);
       // The canonical motions first when they are feasible, then the rest from the lightest load.
       std::stable_sort(candidates.begin() + static_cast<long>(std::min(canonical, candidates.size())), candidates.end(),
                        [](const Candidate& a, const Candidate& b) { return a.load.badness() < b.load.badness(); });
@@ -447,10 +504,13 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
       }
       if (candidates.empty())
         throw PlanError(name + "has no time to move");
+      for (Candidate& c : candidates)
+        if (!c.load.feasible())
+          c.load = impl.load(arm, from, c.path);
       const Candidate& best =
           *std::min_element(candidates.begin(), candidates.end(),
                             [](const Candidate& a, const Candidate& b) { return a.load.badness() < b.load.badness(); });
-      throw PlanError(name + (best.load.feasible() ? touch : best.load.what));
+      throw PlanError(name + (best.load.feasible() ? touch : best.load.what()));
     };
 
     for (std::size_t index = 0; index < tab.beats.size(); ++index)
@@ -554,6 +614,16 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
       // Tried only when none of the motions above plays: they are many, and most tabs never need them.
       const auto throwCandidates = [&] {
         std::vector<Candidate> throws_out;
+        // The lifted poses, each worked out once: the leaves share their poses (every wait is at the end pose) and
+        // one apex lies over the contact whatever the leave.
+        std::vector<std::tuple<KDL::JntArray, double, KDL::JntArray>> lifted_once;
+        const auto liftedAbove = [&](const KDL::JntArray& q, double clearance) -> const KDL::JntArray& {
+          for (const auto& [pose, c, result] : lifted_once)
+            if (c == clearance && pose.data == q.data)
+              return result;
+          lifted_once.emplace_back(q, clearance, impl.above(arm, q, passing, clearance));
+          return std::get<2>(lifted_once.back());
+        };
         // the state the throw leaves, the path to it
         std::vector<std::pair<Waypoint, std::vector<Waypoint>>> leaves{ { from, {} }, { base, pre } };
         for (double window : { 0.12, 0.16, 0.2, 0.25, 0.3 })
@@ -574,10 +644,11 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
             {
               KDL::JntArray middle(arm.size());
               middle.data = (1.0 - where) * leave.q.data + where * contact.q.data;
-              throws.push_back({ { impl.above(arm, middle, passing, clearance) }, one_apex });
+              throws.push_back({ { liftedAbove(middle, clearance) }, one_apex });
             }
             // Up over the higher drum first, across, then down: a climb onto a cymbal.
-            const std::vector<KDL::JntArray> over = impl.lifts(arm, leave.q, contact.q, passing, clearance);
+            const std::vector<KDL::JntArray> over =
+                impl.lifts(arm, leave.q, contact.q, passing, clearance, liftedAbove);
             if (over.size() == 2)
               throws.push_back({ over, { { 0.35, 0.3, 0.35 }, { 0.3, 0.3, 0.4 }, { 0.4, 0.3, 0.3 } } });
             for (const auto& [poses, splits] : throws)

@@ -1,114 +1,24 @@
-// trial_recorder: one long-lived recorder for many trials (no process start per trial). It subscribes
-// to its topics once; ~start opens a new bag, ~stop closes it once /drum/hits and /drum/audio cover
-// the trial's end. Used by the dataset generator; scripts/record.sh uses `rosbag record` itself.
-#include "drum_recording/trial_bag.h"
+// trial_recorder: the recorder as a stand-alone node (the nodelet drum_recording/TrialRecorderNodelet is the same
+// TrialRecorder). Used by the dataset workers; scripts/record.sh and record.launch record with their own.
+#include "drum_recording/trial_recorder.h"
 
-#include <drum_msgs/StartRecording.h>
-#include <drum_msgs/StopRecording.h>
 #include <ros/ros.h>
 
-#include <mutex>
-#include <optional>
-#include <thread>
-#include <vector>
-
-namespace
-{
-
-class TrialRecorderNode
-{
-public:
-  explicit TrialRecorderNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : bag_(readTopics(pnh, "latched_topics", false))
-  {
-    // queue_size 0: unbounded, so that a simulator far faster than real time never loses a message here.
-    for (const std::string& topic : readTopics(pnh, "topics", true))
-      subscribers_.push_back(nh.subscribe<topic_tools::ShapeShifter>(
-          topic, 0, [this, topic](const ros::MessageEvent<topic_tools::ShapeShifter const>& event) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            bag_.write(topic, ros::Time::now(), event.getConstMessage());
-          }));
-    start_ = pnh.advertiseService("start", &TrialRecorderNode::start, this);
-    stop_ = pnh.advertiseService("stop", &TrialRecorderNode::stop, this);
-  }
-
-private:
-  static std::set<std::string> readTopics(ros::NodeHandle& pnh, const std::string& name, bool required)
-  {
-    std::vector<std::string> topics;
-    if (!pnh.getParam(name, topics) && required)
-    {
-      ROS_FATAL("trial_recorder: the parameter ~%s (a list of topic names) is missing", name.c_str());
-      ros::shutdown();
-    }
-    return { topics.begin(), topics.end() };
-  }
-
-  bool start(drum_msgs::StartRecording::Request& req, drum_msgs::StartRecording::Response& res)
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    try
-    {
-      bag_.open(req.path, ros::Time::now());
-      res.ok = true;
-    }
-    catch (const std::exception& e)
-    {
-      res.ok = false;
-      res.message = req.path + ": cannot open the bag: " + e.what();
-    }
-    return true;
-  }
-
-  bool stop(drum_msgs::StopRecording::Request& req, drum_msgs::StopRecording::Response& res)
-  {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(req.timeout);
-    // Every tracked stream (hits, audio, joint states, images) reaches the trial's end; the short grace then
-    // lets the rest (tf, camera_info, clock), sent before them, arrive over their own connections.
-    std::optional<ros::WallTime> grace_end;
-    for (;;)
-    {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (!bag_.isOpen())
-        {
-          res.ok = false;
-          res.message = "no bag is open";
-          return true;
-        }
-        const bool covered = bag_.covers(req.until);
-        if (covered && !grace_end)
-          grace_end = ros::WallTime::now() + ros::WallDuration(0.02);
-        if ((covered && ros::WallTime::now() > *grace_end) || (!covered && ros::WallTime::now() > deadline))
-        {
-          res.ok = covered;
-          if (!covered)
-            res.message = bag_.path() + ": the streams reached only " + std::to_string(bag_.hitsCoverage().toSec()) +
-                          " s (hits), " + std::to_string(bag_.audioCoverage().toSec()) + " s (audio) and " +
-                          std::to_string(bag_.stampCoverage().toSec()) + " s (joint states, images) of " +
-                          std::to_string(req.until.toSec()) + " s";
-          res.messages = bag_.close();
-          return true;
-        }
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-  }
-
-  std::mutex mutex_;
-  drum_recording::TrialBag bag_;
-  std::vector<ros::Subscriber> subscribers_;
-  ros::ServiceServer start_, stop_;
-};
-
-}  // namespace
+#include <memory>
 
 int main(int argc, char** argv)
 {
   ros::init(argc, argv, "trial_recorder");
-  ros::NodeHandle nh, pnh("~");
-  TrialRecorderNode node(nh, pnh);
-  ros::AsyncSpinner spinner(2);  // ~stop waits while messages keep arriving
-  spinner.start();
-  ros::waitForShutdown();
+  std::unique_ptr<drum_recording::TrialRecorder> node;
+  try
+  {
+    node = std::make_unique<drum_recording::TrialRecorder>(ros::NodeHandle(), ros::NodeHandle("~"));
+  }
+  catch (const std::exception& e)
+  {
+    ROS_FATAL("trial_recorder: %s", e.what());
+    return 1;
+  }
+  ros::waitForShutdown();  // the recorder spins threads of its own
   return 0;
 }

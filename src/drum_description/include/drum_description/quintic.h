@@ -13,6 +13,7 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace drum_description
@@ -102,6 +103,10 @@ public:
   };
   // The four above in one pass over the brackets (the same values): what the planner's limit check needs.
   Extremes extremes() const;
+  // Bounds on the four that cost a few multiplications: the hulls of the Bernstein coefficients of the position,
+  // velocity and acceleration on [0, T], which enclose each polynomial there. So min_position <= minPosition()
+  // and the others >= theirs, within rounding: a check that the enclosure passes needs no extremes().
+  Extremes enclosure() const;
 
   const std::array<double, 6>& coefficients() const { return c_; }
 
@@ -267,6 +272,48 @@ inline QuinticSegment::Extremes QuinticSegment::extremes() const
     fa0 = fa1;
   }
   return e;
+}
+
+namespace detail
+{
+// [min, max] of the Bernstein coefficients of c(t) on [0, T], which enclose c there.
+template <std::size_t N>
+std::pair<double, double> bernsteinHull(const std::array<double, N>& c, double T)
+{
+  constexpr std::size_t n = N - 1;
+  std::array<double, N> a{};  // the coefficients in u = t / T
+  double Tk = 1.0;
+  for (std::size_t k = 0; k < N; ++k, Tk *= T)
+    a[k] = c[k] * Tk;
+  // binomial[i][k] = C(i, k)
+  std::array<std::array<double, N>, N> binomial{};
+  for (std::size_t i = 0; i < N; ++i)
+  {
+    binomial[i][0] = 1.0;
+    for (std::size_t k = 1; k <= i; ++k)
+      binomial[i][k] = binomial[i - 1][k - 1] + (k < i ? binomial[i - 1][k] : 0.0);
+  }
+  double lo = INFINITY, hi = -INFINITY;
+  for (std::size_t i = 0; i <= n; ++i)
+  {
+    double b = 0.0;
+    for (std::size_t k = 0; k <= i; ++k)
+      b += binomial[i][k] / binomial[n][k] * a[k];
+    lo = std::min(lo, b);
+    hi = std::max(hi, b);
+  }
+  return { lo, hi };
+}
+}  // namespace detail
+
+inline QuinticSegment::Extremes QuinticSegment::enclosure() const
+{
+  const auto [pmin, pmax] = detail::bernsteinHull(c_, T_);
+  const auto [vmin, vmax] =
+      detail::bernsteinHull(std::array<double, 5>{ c_[1], 2.0 * c_[2], 3.0 * c_[3], 4.0 * c_[4], 5.0 * c_[5] }, T_);
+  const auto [amin, amax] =
+      detail::bernsteinHull(std::array<double, 4>{ 2.0 * c_[2], 6.0 * c_[3], 12.0 * c_[4], 20.0 * c_[5] }, T_);
+  return { pmin, pmax, std::max(-vmin, vmax), std::max(-amin, amax) };
 }
 
 }  // namespace drum_description

@@ -20,6 +20,10 @@ from ..ros.rosworker import find_executable
 
 TAB_TEMPO, TAB_GRID = 400, 30  # 5 ms cells: the finest the tab format allows in round numbers
 NODES = (
+    (
+        "drum_recording",
+        "trial_pipeline",
+    ),  # which loads the simulator's, the recorder's, the planner's, the synth's nodelets
     ("drum_sim_ode", "drum_sim"),
     ("drum_recording", "trial_recorder"),
     ("drum_motion", "drum_planner"),

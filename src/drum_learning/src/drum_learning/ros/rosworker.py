@@ -1,19 +1,23 @@
-"""A private ROS master with one long-lived set of drumming nodes that plays trial after trial.
+"""A private ROS master with one long-lived drumming pipeline that plays trial after trial.
 
 `DrumWorker` starts a ROS master on a free port bound to 127.0.0.1, loads the description and every node's
-configuration, and starts drum_sim (reset between trials), drum_synth, drum_planner (its /drum_planner/play
-service takes each tab) and trial_recorder (one bag per trial). `play()` records one trial to
-`BAG.partial`; the caller checks it and renames it. Used by the dataset generator and the closed loop, so
-that no process starts per trial. One worker per process: rospy talks to one master per process.
+configuration, and starts drum_recording's `trial_pipeline --serve`: the recorder, the synth, the simulator (reset
+between trials) and the planner as nodelets of one process, so that messages pass between them as shared pointers.
+`play()` hands it a tab and records one trial to `BAG.partial` (one request line on its stdin, one answer line on its
+stdout); the caller checks the bag and renames it. `play_trajectory()` (a raw trajectory, no planner) talks to the
+nodelets over ROS itself, with rospy. Used by the dataset generator and the closed loop, so that no process starts
+per trial. One worker per process: rospy talks to one master per process.
 """
 
 from __future__ import annotations
 
 import functools
 import os
+import select
 import signal
 import socket
 import subprocess
+import sys
 import threading
 import time
 from collections.abc import Mapping
@@ -23,12 +27,14 @@ from typing import Any
 
 import yaml
 
-NODE_CONFIGS = {  # node name -> (package, executable, config file in that package)
+NODE_CONFIGS = {  # node (and nodelet) name -> (package, stand-alone executable, config file in that package)
     "drum_sim": ("drum_sim_ode", "drum_sim", "config/sim.yaml"),
     "drum_synth": ("drum_audio", "drum_synth", "config/synth.yaml"),
     "drum_planner": ("drum_motion", "drum_planner", "config/planner.yaml"),
     "trial_recorder": ("drum_recording", "trial_recorder", None),
 }
+
+PIPELINE_NODE = "/drum_pipeline"  # trial_pipeline's node: the master lists its nodelets' subscriptions under it
 
 RECORDED_TOPICS = [
     "/clock",
@@ -101,18 +107,19 @@ def set_nested(params: dict[str, Any], dotted: str, value: Any) -> None:
 
 
 class ManagedProcess:
-    """A child in its own process group, stopped by PID: SIGINT, then SIGKILL."""
+    """A child in its own process group, stopped by PID: SIGINT, then SIGKILL. With pipes, its stdin and stdout are
+    pipes to this process (its stderr alone goes to the log), and stop() first closes its stdin."""
 
-    def __init__(self, name: str, argv: list[str], env: Mapping[str, str], log_dir: Path):
+    def __init__(self, name: str, argv: list[str], env: Mapping[str, str], log_dir: Path, pipes: bool = False):
         self.name = name
         self.log_path = log_dir / f"{name}.log"
-        self._log = open(self.log_path, "wb")
+        self._log = open(self.log_path, "ab")  # a restarted worker keeps what the one before it said
         self.proc = subprocess.Popen(
             argv,
             env=dict(env),
-            stdout=self._log,
-            stderr=subprocess.STDOUT,
-            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE if pipes else self._log,
+            stderr=self._log if pipes else subprocess.STDOUT,
+            stdin=subprocess.PIPE if pipes else subprocess.DEVNULL,
             start_new_session=True,
         )
 
@@ -120,6 +127,12 @@ class ManagedProcess:
         return self.proc.poll() is None
 
     def stop(self, grace_s: float = 5.0) -> None:
+        if self.proc.stdin and not self.proc.stdin.closed:
+            try:
+                self.proc.stdin.close()  # a serving pipeline's end of requests: it unloads and exits
+                self.proc.wait(grace_s)
+            except (OSError, subprocess.TimeoutExpired):
+                pass
         if self.alive():
             try:
                 os.killpg(self.proc.pid, signal.SIGINT)
@@ -140,7 +153,7 @@ class ManagedProcess:
 
 
 class DrumWorker:
-    """rosmaster + drum_sim + drum_synth + drum_planner + trial_recorder on 127.0.0.1:PORT."""
+    """rosmaster + trial_pipeline (drum_sim, drum_synth, drum_planner and trial_recorder nodelets) on 127.0.0.1:PORT."""
 
     def __init__(self, log_dir: Path, overrides: Mapping[str, Any] | None = None, seed: int = 0):
         self.log_dir = Path(log_dir)
@@ -156,6 +169,9 @@ class DrumWorker:
             ROS_LOG_DIR=str(self.log_dir / "ros"),
         )
         self.processes: list[ManagedProcess] = []
+        self._pipeline: ManagedProcess | None = None
+        self._answers = b""
+        self._rospy = False
         self._done = threading.Event()
         self._last_done: Any = None
 
@@ -168,30 +184,22 @@ class DrumWorker:
         self.stop()
 
     def start(self, timeout_s: float = 30.0) -> None:
-        os.environ.update({k: self.env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
         # A bare master: roscore would add roslaunch and rosout, which nothing here reads.
         self.processes.append(
             ManagedProcess("rosmaster", ["rosmaster", "--core", "-p", str(self.port)], self.env, self.log_dir)
         )
-        self._wait_for_master(timeout_s)
-        import rospy  # after ROS_MASTER_URI points at our master
-
-        from drum_msgs.msg import TrialDone
-
-        # Before /use_sim_time is set, so that this node keeps wall time: with sim time rospy would take
-        # every /clock message (hundreds per trial) in Python, and the worker only waits in wall time.
-        rospy.init_node("drum_worker", anonymous=True, disable_signals=True)
-        self._upload_params()
-        for name, (package, executable, _) in NODE_CONFIGS.items():
-            path = find_executable(package, executable)
-            if path is None:
-                raise WorkerError(f"{package}/{executable} is not built (scripts/setup.sh builds the workspace)")
-            self.processes.append(ManagedProcess(name, [str(path), f"__name:={name}"], self.env, self.log_dir))
-        rospy.Subscriber("/drum_sim/trial_done", TrialDone, self._on_done, queue_size=10)
-        for service in ("/drum_planner/play", "/trial_recorder/start", "/trial_recorder/stop"):
-            self._wait_for_service(service, timeout_s)
-        # The synth has no service: wait until it hears the simulator and the recorder hears it.
-        self._wait_for_connections("/drum_synth", ["/drum/hits", "/drum/audio"], timeout_s)
+        try:
+            upload_parameters(self.env["ROS_MASTER_URI"], drum_parameters(self.seed, self.overrides), timeout_s)
+        except WorkerError:
+            raise WorkerError(f"no ROS master on port {self.port}:\n{self.processes[0].tail()}") from None
+        path = find_executable("drum_recording", "trial_pipeline")
+        if path is None:
+            raise WorkerError("drum_recording/trial_pipeline is not built (scripts/setup.sh builds the workspace)")
+        self._pipeline = ManagedProcess("trial_pipeline", [str(path), "--serve"], self.env, self.log_dir, pipes=True)
+        self.processes.append(self._pipeline)
+        ready = self._answer(timeout_s, "trial_pipeline did not load its nodelets")
+        if ready != ["READY"]:
+            raise WorkerError(f"trial_pipeline said {ready!r} instead of READY")
 
     def stop(self) -> None:
         for p in reversed(self.processes):
@@ -206,29 +214,39 @@ class DrumWorker:
     # ------------------------------------------------------------------ trials
     def play(self, tab_text: str, source: str, bag_partial: Path, timeout_s: float = 120.0) -> TrialOutcome:
         """Records one trial of the tab into bag_partial (left in place even when the trial fails)."""
-        import rospy
-
-        from drum_msgs.srv import PlayTab, StartRecording, StopRecording
-
         self.check_alive()
-        started = rospy.ServiceProxy("/trial_recorder/start", StartRecording)(path=str(bag_partial))
-        if not started.ok:
-            raise WorkerError(started.message)
-        self._done.clear()
-        reply = rospy.ServiceProxy("/drum_planner/play", PlayTab)(tab_text=tab_text, source=source)
-        if not reply.ok:
-            rospy.ServiceProxy("/trial_recorder/stop", StopRecording)(until=rospy.Time(0), timeout=0.0)
-            raise TabRejected(reply.message)
+        tab_file = self.log_dir / "trial.tab"
+        tab_file.write_text(tab_text)
+        request = "\t".join(("PLAY", str(bag_partial), str(tab_file), source.replace("\t", " ")))
+        self._pipeline.proc.stdin.write(request.encode() + b"\n")
+        self._pipeline.proc.stdin.flush()
+        answer = self._answer(timeout_s + 30.0, f"{source}: the trial did not finish")
+        if answer[0] == "OK" and len(answer) == 4:
+            return TrialOutcome(start_ns=int(answer[1]), end_ns=int(answer[2]), messages=int(answer[3]))
+        if answer[0] == "REJECTED":
+            raise TabRejected(answer[1])
+        raise WorkerError(answer[1] if len(answer) > 1 else f"trial_pipeline answered {answer!r}")
+
+    def _answer(self, timeout_s: float, what: str) -> list[str]:
+        """The pipeline's next answer line, split at tabs; WorkerError when it dies or takes longer than timeout_s."""
+        out = self._pipeline.proc.stdout
         deadline = time.monotonic() + timeout_s
-        while not self._done.wait(0.05):
+        while b"\n" not in self._answers:
             self.check_alive()
-            if time.monotonic() > deadline:
-                raise WorkerError(f"{source}: the trial did not finish within {timeout_s:.0f} s of wall time")
-        done = self._last_done
-        stopped = rospy.ServiceProxy("/trial_recorder/stop", StopRecording)(until=done.end, timeout=30.0)
-        if not stopped.ok:
-            raise WorkerError(stopped.message)
-        return TrialOutcome(start_ns=done.start.to_nsec(), end_ns=done.end.to_nsec(), messages=stopped.messages)
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise WorkerError(
+                    f"{what} within {timeout_s:.0f} s of wall time; {self._pipeline.log_path} ends:\n"
+                    f"{self._pipeline.tail()}"
+                )
+            if select.select([out], [], [], min(left, 0.5))[0]:
+                chunk = os.read(out.fileno(), 65536)
+                if not chunk:
+                    self._pipeline.proc.wait(5)
+                    self.check_alive()
+                self._answers += chunk
+        line, _, self._answers = self._answers.partition(b"\n")
+        return line.decode(errors="replace").split("\t")
 
     def play_trajectory(
         self, trajectory_msg: Any, bag_partial: Path, timeout_s: float = 120.0, subscriber_timeout_s: float = 30.0
@@ -242,6 +260,7 @@ class DrumWorker:
         from drum_msgs.srv import StartRecording, StopRecording
 
         self.check_alive()
+        self._init_rospy()
         if getattr(self, "_trajectory_pub", None) is None:
             self._trajectory_pub = rospy.Publisher("/drum_sim/joint_trajectory", JointTrajectory, queue_size=1)
         started = rospy.ServiceProxy("/trial_recorder/start", StartRecording)(path=str(bag_partial))
@@ -258,11 +277,13 @@ class DrumWorker:
                 subscribers = next((s for t, s in master.getSystemState()[1] if t == topic), [])
             except Exception:
                 subscribers = []
-            if "/drum_sim" in subscribers and self._trajectory_pub.get_num_connections() >= len(subscribers):
+            if PIPELINE_NODE in subscribers and self._trajectory_pub.get_num_connections() >= len(subscribers):
                 break
             if time.monotonic() > deadline:
                 rospy.ServiceProxy("/trial_recorder/stop", StopRecording)(until=rospy.Time(0), timeout=0.0)
-                raise WorkerError(f"/drum_sim did not subscribe to {topic} within {subscriber_timeout_s:.0f} s")
+                raise WorkerError(
+                    f"{PIPELINE_NODE} (the simulator) did not subscribe to {topic} within {subscriber_timeout_s:.0f} s"
+                )
             time.sleep(0.02)
         self._done.clear()
         self._trajectory_pub.publish(trajectory_msg)
@@ -281,43 +302,28 @@ class DrumWorker:
             raise WorkerError(stopped.message)
         return TrialOutcome(start_ns=done.start.to_nsec(), end_ns=done.end.to_nsec(), messages=stopped.messages)
 
+    def _init_rospy(self) -> None:
+        """This process as a rospy node on the worker's master, the first time a trial needs one."""
+        if self._rospy:
+            return
+        os.environ.update({k: self.env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
+        import rospy
+
+        from drum_msgs.msg import TrialDone
+
+        # This node keeps wall time (rospy reads /use_sim_time once, in init_node): with sim time it would take every
+        # /clock message in Python, and the worker only waits in wall time. The nodelets read it long before.
+        rospy.set_param("/use_sim_time", False)
+        rospy.init_node("drum_worker", anonymous=True, disable_signals=True)
+        rospy.set_param("/use_sim_time", True)
+        rospy.Subscriber("/drum_sim/trial_done", TrialDone, self._on_done, queue_size=10)
+        for service in ("/trial_recorder/start", "/trial_recorder/stop"):
+            rospy.wait_for_service(service, timeout=30.0)
+        self._rospy = True
+
     def _on_done(self, msg: Any) -> None:
         self._last_done = msg
         self._done.set()
-
-    # ------------------------------------------------------------------ set-up
-    def _wait_for_master(self, timeout_s: float) -> None:
-        import rosgraph
-
-        master = rosgraph.Master("/drum_worker", master_uri=self.env["ROS_MASTER_URI"])
-        deadline = time.monotonic() + timeout_s
-        while True:
-            try:
-                master.getPid()
-                return
-            except Exception:
-                if time.monotonic() > deadline or not self.processes[0].alive():
-                    raise WorkerError(f"no ROS master on port {self.port}:\n{self.processes[0].tail()}") from None
-                time.sleep(0.1)
-
-    def _wait_for_service(self, service: str, timeout_s: float) -> None:
-        import rospy
-
-        deadline = time.monotonic() + timeout_s
-        while True:
-            self.check_alive()
-            try:
-                rospy.wait_for_service(service, timeout=0.5)
-                return
-            except rospy.ROSException:
-                if time.monotonic() > deadline:
-                    raise WorkerError(f"{service} did not come up within {timeout_s:.0f} s") from None
-
-    def _wait_for_connections(self, node: str, topics: list[str], timeout_s: float) -> None:
-        wait_for_connections(self.env["ROS_MASTER_URI"], node, topics, timeout_s, alive=self.check_alive)
-
-    def _upload_params(self) -> None:
-        upload_parameters(self.env["ROS_MASTER_URI"], drum_parameters(self.seed, self.overrides, one_trial=False))
 
 
 def wait_for_connections(master_uri: str, node: str, topics: list[str], timeout_s: float, alive=lambda: None) -> None:
@@ -343,7 +349,7 @@ def wait_for_connections(master_uri: str, node: str, topics: list[str], timeout_
         time.sleep(0.05)
 
 
-def drum_parameters(seed: int, overrides: Mapping[str, Any], one_trial: bool) -> dict[str, Any]:
+def drum_parameters(seed: int, overrides: Mapping[str, Any]) -> dict[str, Any]:
     """Every parameter of a recording: the description, each node's config file, then the overrides."""
     description = package_path("drum_description")
     params: dict[str, Any] = {
@@ -361,7 +367,6 @@ def drum_parameters(seed: int, overrides: Mapping[str, Any], one_trial: bool) ->
         "/head_camera/image_raw",
         "/drum_sim/trial_done",
     ]
-    params["drum_sim"]["exit_when_done"] = one_trial
     params["drum_synth"]["seed"] = seed
     params["trial_recorder"] = {"topics": RECORDED_TOPICS, "latched_topics": ["/tf_static"]}
     for key, value in overrides.items():
@@ -369,10 +374,20 @@ def drum_parameters(seed: int, overrides: Mapping[str, Any], one_trial: bool) ->
     return params
 
 
-def upload_parameters(master_uri: str, params: Mapping[str, Any]) -> None:
+def upload_parameters(master_uri: str, params: Mapping[str, Any], timeout_s: float = 0.0) -> None:
+    """Sets every parameter on the master, waiting up to timeout_s for it to answer first."""
     import rosgraph
 
     master = rosgraph.Master("/drumsim_params", master_uri=master_uri)
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            master.getPid()
+            break
+        except Exception:
+            if time.monotonic() > deadline:
+                raise WorkerError(f"no ROS master answers at {master_uri}") from None
+            time.sleep(0.05)
     for key, value in params.items():
         master.setParam("/" + key, value)
 
@@ -390,7 +405,7 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     """`python -m drum_learning.ros.rosworker --master URI [--seed N] [--param k=v ...]`: load one trial's parameters
-    into a running master (what scripts/record.sh does before it starts the nodes)."""
+    into a running master, once it answers (what scripts/record.sh does before it starts the pipeline)."""
     import argparse
 
     parser = argparse.ArgumentParser(description=main.__doc__)
@@ -407,7 +422,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.wait_for_connection:
         wait_for_connections(args.master, args.wait_for_connection[0], [args.wait_for_connection[1]], 30.0)
         return 0
-    upload_parameters(args.master, drum_parameters(args.seed, parse_overrides(args.param), one_trial=True))
+    try:
+        upload_parameters(args.master, drum_parameters(args.seed, parse_overrides(args.param)), timeout_s=30.0)
+    except WorkerError as err:
+        print(f"rosworker: {err}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -1,0 +1,279 @@
+// trial_pipeline: the whole trial pipeline in one process. It loads the recorder, the synth, the simulator and the
+// planner as nodelets of one manager (drum_recording/TrialRecorderNodelet, drum_audio/SynthNodelet,
+// drum_sim_ode/SimNodelet, drum_motion/PlannerNodelet, named /trial_recorder, /drum_synth, /drum_sim and
+// /drum_planner, so their parameters and services are those of the stand-alone nodes), so every message passes
+// between them as a shared pointer and only the bag serialises it. The parameters must be on the master first.
+//
+//   trial_pipeline --tab FILE --bag OUT [--timeout S]   one trial of FILE recorded to OUT, then exit
+//                                                       (0 recorded, 1 failed, 3 the planner refused the tab)
+//   trial_pipeline --serve [--timeout S]                trial after trial: says READY on stdout once loaded, then
+//                                                       reads requests from stdin and answers each on stdout
+//                                                       (ROS's own log lines go to stderr) until stdin ends
+//
+// A request is one line, `PLAY<TAB>BAG<TAB>TABFILE<TAB>SOURCE`; its answer one line:
+// `OK<TAB>START_NS<TAB>END_NS<TAB>MESSAGES`, `REJECTED<TAB>WHY` (the planner refused the tab; nothing was
+// recorded) or `FAILED<TAB>WHY` (the trial did not finish, or the bag could not be closed complete).
+// --timeout: wall seconds a trial may take once its trajectory is published (default 120).
+#include <drum_msgs/PlayTab.h>
+#include <drum_msgs/StartRecording.h>
+#include <drum_msgs/StopRecording.h>
+#include <console_bridge/console.h>
+#include <drum_msgs/TrialDone.h>
+#include <nodelet/loader.h>
+#include <ros/ros.h>
+
+#include <unistd.h>
+
+#include <condition_variable>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace
+{
+
+// The nodelets in the order they are loaded: whoever subscribes first, so that the simulator finds its subscribers
+// connected, and the planner last, so that its service stands for a pipeline that is complete.
+const std::vector<std::pair<std::string, std::string>> kNodelets = {
+  { "trial_recorder", "drum_recording/TrialRecorderNodelet" },
+  { "drum_synth", "drum_audio/SynthNodelet" },
+  { "drum_sim", "drum_sim_ode/SimNodelet" },
+  { "drum_planner", "drum_motion/PlannerNodelet" },
+};
+
+class TrialFailed : public std::runtime_error
+{
+public:
+  TrialFailed(const std::string& why, bool rejected) : std::runtime_error(why), rejected(rejected) {}
+  const bool rejected;  // the planner refused the tab: nothing was played
+};
+
+struct TrialResult
+{
+  ros::Time start, end;
+  std::uint64_t messages = 0;
+};
+
+// Plays trials on the loaded nodelets through their own services: the recorder's ~start and ~stop around the
+// planner's ~play, waiting for the simulator's trial_done in between.
+class TrialDriver
+{
+public:
+  TrialDriver(ros::NodeHandle& nh, double timeout_s) : timeout_s_(timeout_s)
+  {
+    done_sub_ = nh.subscribe<drum_msgs::TrialDone>("/drum_sim/trial_done", 10, [this](const auto& msg) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = msg;
+      changed_.notify_all();
+    });
+    start_ = nh.serviceClient<drum_msgs::StartRecording>("/trial_recorder/start");
+    stop_ = nh.serviceClient<drum_msgs::StopRecording>("/trial_recorder/stop");
+    play_ = nh.serviceClient<drum_msgs::PlayTab>("/drum_planner/play");
+  }
+
+  TrialResult play(const std::string& bag, const std::string& tab_text, const std::string& source)
+  {
+    drum_msgs::StartRecording start;
+    start.request.path = bag;
+    if (!start_.call(start) || !start.response.ok)
+      throw TrialFailed(start.response.message.empty() ? "the recorder's ~start failed" : start.response.message,
+                        false);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_.reset();
+    }
+    drum_msgs::PlayTab play;
+    play.request.tab_text = tab_text;
+    play.request.source = source;
+    const bool called = play_.call(play);
+    if (!called || !play.response.ok)
+    {
+      closeBag(ros::Time(0), 0.0);
+      throw TrialFailed(called ? play.response.message : "the planner's ~play service failed", called);
+    }
+    drum_msgs::TrialDone::ConstPtr done;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!changed_.wait_for(lock, std::chrono::duration<double>(timeout_s_), [this] { return done_ != nullptr; }))
+      {
+        lock.unlock();
+        closeBag(ros::Time(0), 0.0);
+        throw TrialFailed(source + ": the trial did not finish within " + std::to_string(timeout_s_) +
+                              " s of wall time",
+                          false);
+      }
+      done = done_;
+    }
+    if (!done->ok)
+    {
+      closeBag(ros::Time(0), 0.0);
+      throw TrialFailed(source + ": the simulator reports: " + done->message, false);
+    }
+    TrialResult result;
+    result.start = done->start;
+    result.end = done->end;
+    result.messages = closeBag(done->end, 30.0);
+    return result;
+  }
+
+private:
+  std::uint64_t closeBag(const ros::Time& until, double timeout_s)
+  {
+    drum_msgs::StopRecording stop;
+    stop.request.until = until;
+    stop.request.timeout = timeout_s;
+    if (!stop_.call(stop))
+      throw TrialFailed("the recorder's ~stop failed", false);
+    if (!stop.response.ok && until != ros::Time(0))
+      throw TrialFailed(stop.response.message, false);
+    return stop.response.messages;
+  }
+
+  double timeout_s_;
+  ros::Subscriber done_sub_;
+  ros::ServiceClient start_, stop_, play_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  drum_msgs::TrialDone::ConstPtr done_;
+};
+
+std::string readFile(const std::string& path)
+{
+  std::ifstream in(path);
+  if (!in)
+    throw TrialFailed(path + ": cannot read the tab", true);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string oneLine(std::string text)
+{
+  for (char& c : text)
+    if (c == '\n' || c == '\t')
+      c = ' ';
+  return text;
+}
+
+// Says READY on `answers`, then answers requests from stdin until stdin ends.
+int serve(TrialDriver& driver, std::FILE* answers)
+{
+  std::fprintf(answers, "READY\n");
+  std::fflush(answers);
+  std::string line;
+  while (ros::ok() && std::getline(std::cin, line))
+  {
+    if (line.empty())
+      continue;
+    std::vector<std::string> fields;
+    std::stringstream in(line);
+    for (std::string f; std::getline(in, f, '\t');)
+      fields.push_back(f);
+    if (fields.size() != 4 || fields[0] != "PLAY")
+    {
+      std::fprintf(answers, "FAILED\tnot a request: '%s' (expected PLAY, BAG, TABFILE, SOURCE, tab-separated)\n",
+                   oneLine(line).c_str());
+      std::fflush(answers);
+      continue;
+    }
+    try
+    {
+      const TrialResult r = driver.play(fields[1], readFile(fields[2]), fields[3]);
+      std::fprintf(answers, "OK\t%llu\t%llu\t%llu\n", static_cast<unsigned long long>(r.start.toNSec()),
+                   static_cast<unsigned long long>(r.end.toNSec()), static_cast<unsigned long long>(r.messages));
+    }
+    catch (const TrialFailed& e)
+    {
+      std::fprintf(answers, "%s\t%s\n", e.rejected ? "REJECTED" : "FAILED", oneLine(e.what()).c_str());
+    }
+    std::fflush(answers);
+  }
+  return 0;
+}
+
+int usage()
+{
+  std::cerr << "usage: trial_pipeline --tab FILE --bag OUT [--timeout S] | --serve [--timeout S]\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  ros::init(argc, argv, "drum_pipeline");
+  std::string tab, bag;
+  bool serving = false;
+  double timeout_s = 120.0;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string arg = argv[i];
+    if (arg == "--serve")
+      serving = true;
+    else if ((arg == "--tab" || arg == "--bag" || arg == "--timeout") && i + 1 < argc)
+    {
+      const std::string value = argv[++i];
+      if (arg == "--tab")
+        tab = value;
+      else if (arg == "--bag")
+        bag = value;
+      else
+        timeout_s = std::stod(value);
+    }
+    else
+      return usage();
+  }
+  if (serving == !(tab.empty() && bag.empty()) || (!serving && (tab.empty() || bag.empty())))
+    return usage();
+  // The answers keep stdout to themselves: every log line goes to stderr.
+  std::FILE* answers = nullptr;
+  if (serving)
+  {
+    answers = fdopen(dup(STDOUT_FILENO), "w");
+    dup2(STDERR_FILENO, STDOUT_FILENO);
+  }
+
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_WARN);  // class_loader's debug lines at unload
+  ros::NodeHandle nh;
+  ros::AsyncSpinner spinner(1);  // the driver's trial_done and service replies
+  spinner.start();
+  nodelet::Loader loader(false);
+  // Unloaded before ROS shuts down, the simulator's thread first: left to the destructors, the nodelets would go
+  // after ROS's own singletons and abort the exit.
+  const auto finish = [&](int code) {
+    loader.clear();
+    spinner.stop();
+    ros::shutdown();
+    return code;
+  };
+  for (const auto& [name, type] : kNodelets)
+    if (!loader.load(ros::names::resolve(name), type, {}, {}))
+    {
+      ROS_FATAL("trial_pipeline: the nodelet %s (%s) did not load; its error is above", name.c_str(), type.c_str());
+      return finish(1);
+    }
+  int code = 0;
+  {
+    TrialDriver driver(nh, timeout_s);
+    if (serving)
+      code = serve(driver, answers);
+    else
+      try
+      {
+        const TrialResult r = driver.play(bag, readFile(tab), tab);
+        ROS_INFO("trial_pipeline: %s recorded to %s (%.3f s to %.3f s of sim time, %llu messages)", tab.c_str(),
+                 bag.c_str(), r.start.toSec(), r.end.toSec(), static_cast<unsigned long long>(r.messages));
+      }
+      catch (const TrialFailed& e)
+      {
+        ROS_FATAL("trial_pipeline: %s", e.what());
+        code = e.rejected ? 3 : 1;
+      }
+  }
+  return finish(code);
+}

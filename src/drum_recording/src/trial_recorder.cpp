@@ -1,0 +1,136 @@
+// TrialRecorder: one long-lived recorder for many trials (no process start per trial), the ROS glue behind the
+// stand-alone trial_recorder and the nodelet drum_recording/TrialRecorderNodelet. It subscribes to its topics
+// once; ~start opens a new bag, ~stop closes it once /drum/hits and /drum/audio cover the trial's end.
+#include "drum_recording/trial_recorder.h"
+
+#include "drum_recording/trial_bag.h"
+
+#include <drum_msgs/StartRecording.h>
+#include <drum_msgs/StopRecording.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+
+#include <pthread.h>
+
+#include <atomic>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace drum_recording
+{
+
+class TrialRecorder::Impl
+{
+public:
+  Impl(ros::NodeHandle nh, ros::NodeHandle pnh) : bag_(readTopics(pnh, "latched_topics", false))
+  {
+    // Its own queue and threads: ~stop waits while messages keep arriving, and in a nodelet manager a waiting
+    // callback would hold up every nodelet whose callbacks share its thread (the synth's, whose audio it waits for).
+    nh.setCallbackQueue(&queue_);
+    pnh.setCallbackQueue(&queue_);
+    // queue_size 0: unbounded, so that a simulator far faster than real time never loses a message here.
+    for (const std::string& topic : readTopics(pnh, "topics", true))
+      subscribers_.push_back(nh.subscribe<topic_tools::ShapeShifter>(
+          topic, 0, [this, topic](const ros::MessageEvent<topic_tools::ShapeShifter const>& event) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            bag_.write(topic, ros::Time::now(), event.getConstMessage());
+          }));
+    start_ = pnh.advertiseService("start", &Impl::start, this);
+    stop_ = pnh.advertiseService("stop", &Impl::stop, this);
+    for (int i = 0; i < 2; ++i)
+      threads_.emplace_back([this] {
+        pthread_setname_np(pthread_self(), "trial_recorder");  // what a per-thread cost table calls them
+        // One callback at a time: a batch (callAvailable) taken with ~stop in it would hold the messages after
+        // it until ~stop gave up waiting for them.
+        while (running_)
+          queue_.callOne(ros::WallDuration(0.01));
+      });
+  }
+
+  ~Impl()
+  {
+    running_ = false;
+    for (std::thread& t : threads_)
+      t.join();
+  }
+
+private:
+  static std::set<std::string> readTopics(const ros::NodeHandle& pnh, const std::string& name, bool required)
+  {
+    std::vector<std::string> topics;
+    if (!pnh.getParam(name, topics) && required)
+      throw std::invalid_argument("the parameter " + pnh.resolveName(name) + " (a list of topic names) is missing");
+    return { topics.begin(), topics.end() };
+  }
+
+  bool start(drum_msgs::StartRecording::Request& req, drum_msgs::StartRecording::Response& res)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    try
+    {
+      bag_.open(req.path, ros::Time::now());
+      res.ok = true;
+    }
+    catch (const std::exception& e)
+    {
+      res.ok = false;
+      res.message = req.path + ": cannot open the bag: " + e.what();
+    }
+    return true;
+  }
+
+  bool stop(drum_msgs::StopRecording::Request& req, drum_msgs::StopRecording::Response& res)
+  {
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(req.timeout);
+    // Every tracked stream (hits, audio, joint states, images) reaches the trial's end; the short grace then
+    // lets the rest (tf, camera_info, clock), sent before them, arrive over their own connections.
+    std::optional<ros::WallTime> grace_end;
+    for (;;)
+    {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!bag_.isOpen())
+        {
+          res.ok = false;
+          res.message = "no bag is open";
+          return true;
+        }
+        const bool covered = bag_.covers(req.until);
+        if (covered && !grace_end)
+          grace_end = ros::WallTime::now() + ros::WallDuration(0.02);
+        if ((covered && ros::WallTime::now() > *grace_end) || (!covered && ros::WallTime::now() > deadline))
+        {
+          res.ok = covered;
+          if (!covered)
+            res.message = bag_.path() + ": the streams reached only " + std::to_string(bag_.hitsCoverage().toSec()) +
+                          " s (hits), " + std::to_string(bag_.audioCoverage().toSec()) + " s (audio) and " +
+                          std::to_string(bag_.stampCoverage().toSec()) + " s (joint states, images) of " +
+                          std::to_string(req.until.toSec()) + " s";
+          res.messages = bag_.close();
+          return true;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+
+  ros::CallbackQueue queue_;  // first, so that it outlives the subscriptions and services on it
+  std::mutex mutex_;
+  drum_recording::TrialBag bag_;
+  std::vector<ros::Subscriber> subscribers_;
+  ros::ServiceServer start_, stop_;
+  std::atomic<bool> running_{ true };
+  std::vector<std::thread> threads_;
+};
+
+TrialRecorder::TrialRecorder(const ros::NodeHandle& node, const ros::NodeHandle& private_node)
+  : impl_(std::make_unique<Impl>(node, private_node))
+{
+}
+
+TrialRecorder::~TrialRecorder() = default;
+
+}  // namespace drum_recording
