@@ -105,7 +105,9 @@ def sample(root: int, period: float) -> dict[str, dict]:
             if pid not in cpu:
                 continue
             record = seen.setdefault(pid, {"parent": parents[pid]})
-            record["program"] = program_of(pid)  # again each time: a shell script may exec its program
+            program = program_of(pid)  # again each time: a shell script may exec its program
+            if program != "?" or "program" not in record:  # "?": gone between two reads, keep what it was
+                record["program"] = program
             record["cpu_s"] = cpu[pid]
             record["rss_mib"] = max(record.get("rss_mib", 0.0), peak_rss_mib(pid))
             threads = thread_cpu(pid)
@@ -124,7 +126,7 @@ def sample(root: int, period: float) -> dict[str, dict]:
         row["processes"] += 1
         row["cpu_s"] += record["cpu_s"]
         row["peak_rss_mib"] = max(row["peak_rss_mib"], record["rss_mib"])
-        named = {k: v for k, v in record.get("threads", {}).items() if k != Path(name.split()[0]).name[:15]}
+        named = {k: v for k, v in record.get("threads", {}).items() if k != name[:15] and v > 0.0}
         for thread, seconds in named.items():
             row.setdefault("threads", {})
             row["threads"][thread] = row["threads"].get(thread, 0.0) + seconds

@@ -257,6 +257,30 @@ struct StrikePlanner::Impl
     return s;
   }
 
+  // At most the load's ratio, and cheap: what each segment's velocity and acceleration use of the limits at its
+  // ends and its middle (the load looks there too, and between). A candidate whose bound is heavier than a known
+  // load needs no load of its own.
+  double loadLowerBound(const Arm& arm, const Waypoint& from, const std::vector<Waypoint>& path) const
+  {
+    double bound = 0.0;
+    const Waypoint* a = &from;
+    for (const Waypoint& b : path)
+    {
+      const double T = b.t - a->t;
+      if (!(T > 1e-9))
+        return 0.0;
+      for (unsigned int j = 0; j < arm.size(); ++j)
+      {
+        const QuinticSegment s(T, { a->q(j), a->qd(j), a->qdd(j) }, { b.q(j), b.qd(j), b.qdd(j) });
+        const double v = std::max({ std::abs(a->qd(j)), std::abs(b.qd(j)), std::abs(s.velocity(0.5 * T)) });
+        const double acc = std::max({ std::abs(a->qdd(j)), std::abs(b.qdd(j)), std::abs(s.acceleration(0.5 * T)) });
+        bound = std::max({ bound, v / velocityLimit(arm, j), acc / accelerationLimit(arm, j) });
+      }
+      a = &b;
+    }
+    return bound * (1.0 - 1e-9);  // the load's own evaluation of the same points rounds differently
+  }
+
   // The load of the motion from `from` through `path`. With `give_up`, it stops as soon as it knows the motion
   // infeasible beyond it (a ratio above give_up, or a position limit crossed): the load is then only a lower bound.
   Load load(const Arm& arm, const Waypoint& from, const std::vector<Waypoint>& path, double give_up = INFINITY) const
@@ -483,30 +507,58 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
                             std::size_t to_drum, double entry_window, const std::string& name) {
       // After a beat the tip dips no deeper than its stroke's planned dip below the contact (and a millimetre).
       const double max_dip = previous ? strokeOf(*previous).dip + impl.params.extra_depth + 1e-3 : INFINITY;
-      // An infeasible candidate's load is only known to be infeasible (the order below puts every one of them
-      // after every feasible one, whatever their loads); the exact loads are worked out only to explain a failure.
+      // An infeasible candidate's load is only known to be infeasible: every one of them comes after every feasible
+      // one, whatever their loads, and the exact loads are worked out only to explain a failure.
       constexpr double kFeasible = 1.0 + 1e-9;
-      for (Candidate& c : candidates)
-        c.load = impl.load(arm, from, c.path, kFeasible);
-      // The canonical motions first when they are feasible, then the rest from the lightest load.
-      std::stable_sort(candidates.begin() + static_cast<long>(std::min(canonical, candidates.size())), candidates.end(),
-                       [](const Candidate& a, const Candidate& b) { return a.load.badness() < b.load.badness(); });
       std::string touch;
-      for (const Candidate& c : candidates)
-      {
-        if (!c.load.feasible())
-          continue;
+      const auto plays = [&](const Candidate& c) {
         const std::string problem = impl.touchesElsewhere(arm, from, c.path, from_drum, to_drum, entry_window, max_dip);
-        if (problem.empty())
-          return c.path;
-        if (touch.empty())
+        if (!problem.empty() && touch.empty())
           touch = problem;
+        return problem.empty();
+      };
+      // The canonical motions first, in their order, when they are feasible.
+      const std::size_t first_rest = std::min(canonical, candidates.size());
+      for (std::size_t i = 0; i < first_rest; ++i)
+      {
+        candidates[i].load = impl.load(arm, from, candidates[i].path, kFeasible);
+        if (candidates[i].load.feasible() && plays(candidates[i]))
+          return candidates[i].path;
+      }
+      // Then the rest from the lightest load (ties in their order), each load worked out only once a lower bound
+      // says it could come next: most of a drum change's many throws are never needed.
+      std::vector<std::pair<double, std::size_t>> pending;  // (lower bound, index), lightest last
+      for (std::size_t i = first_rest; i < candidates.size(); ++i)
+        pending.emplace_back(impl.loadLowerBound(arm, from, candidates[i].path), i);
+      std::sort(pending.begin(), pending.end(), std::greater<>());
+      std::vector<std::pair<double, std::size_t>> known;  // (badness, index), a heap with the lightest on top
+      std::vector<bool> worked_out(candidates.size(), false);
+      for (;;)
+      {
+        while (!pending.empty() && (known.empty() || pending.back().first <= known.front().first))
+        {
+          Candidate& c = candidates[pending.back().second];
+          c.load = impl.load(arm, from, c.path, kFeasible);
+          worked_out[pending.back().second] = true;
+          known.emplace_back(c.load.badness(), pending.back().second);
+          std::push_heap(known.begin(), known.end(), std::greater<>());
+          pending.pop_back();
+        }
+        if (known.empty())
+          break;
+        std::pop_heap(known.begin(), known.end(), std::greater<>());
+        const Candidate& c = candidates[known.back().second];
+        known.pop_back();
+        if (!c.load.feasible())
+          break;  // and so is every other: the known ones are heavier, the pending ones' bounds heavier still
+        if (plays(c))
+          return c.path;
       }
       if (candidates.empty())
         throw PlanError(name + "has no time to move");
-      for (Candidate& c : candidates)
-        if (!c.load.feasible())
-          c.load = impl.load(arm, from, c.path);
+      for (std::size_t i = 0; i < candidates.size(); ++i)
+        if (i >= first_rest || !candidates[i].load.feasible())
+          candidates[i].load = impl.load(arm, from, candidates[i].path);
       const Candidate& best =
           *std::min_element(candidates.begin(), candidates.end(),
                             [](const Candidate& a, const Candidate& b) { return a.load.badness() < b.load.badness(); });

@@ -1,12 +1,10 @@
 #include "drum_recording/trial_bag.h"
 
-#include <drum_msgs/AudioChunk.h>
-#include <drum_msgs/DrumHits.h>
-#include <sensor_msgs/Image.h>
-#include <sensor_msgs/JointState.h>
-#include <tf2_msgs/TFMessage.h>
+#include <ros/serialization.h>
 
 #include <algorithm>
+#include <cstring>
+#include <optional>
 
 namespace drum_recording
 {
@@ -17,6 +15,43 @@ ros::Time bagTime(const ros::Time& t)
 {
   return std::max(t, ros::TIME_MIN);
 }
+
+// Fields of a serialised message read in place, at their byte offsets (ROS 1 serialisation: little-endian, a
+// string as its uint32 length and its bytes): the coverage needs a stamp or two of each message, and deserialising
+// a whole image or audio chunk for them cost the recorder as much as the bag's writing. Empty past the end.
+class SerialisedFields
+{
+public:
+  SerialisedFields(const std::vector<std::uint8_t>& bytes) : bytes_(bytes) {}
+
+  template <typename T>
+  std::optional<T> at(std::size_t offset) const
+  {
+    if (offset + sizeof(T) > bytes_.size())
+      return std::nullopt;
+    T value;
+    std::memcpy(&value, bytes_.data() + offset, sizeof(T));
+    return value;
+  }
+  std::optional<ros::Time> time(std::size_t offset) const
+  {
+    const auto sec = at<std::uint32_t>(offset), nsec = at<std::uint32_t>(offset + 4);
+    if (!sec || !nsec)
+      return std::nullopt;
+    return ros::Time(*sec, *nsec);
+  }
+  // Where the fields after a std_msgs/Header at `offset` (seq, stamp, frame_id) begin.
+  std::optional<std::size_t> afterHeader(std::size_t offset = 0) const
+  {
+    const auto frame_id = at<std::uint32_t>(offset + 12);
+    if (!frame_id)
+      return std::nullopt;
+    return offset + 16 + *frame_id;
+  }
+
+private:
+  const std::vector<std::uint8_t>& bytes_;
+};
 }  // namespace
 
 TrialBag::TrialBag(std::set<std::string> latched_topics) : latched_topics_(std::move(latched_topics)) {}
@@ -79,23 +114,45 @@ ros::Time TrialBag::stampCoverage() const
 void TrialBag::track(const std::string& topic, const topic_tools::ShapeShifter& msg)
 {
   const std::string& datatype = msg.getDataType();
-  if (datatype == "sensor_msgs/JointState")
-    stamped_[topic] = std::max(stamped_[topic], msg.instantiate<sensor_msgs::JointState>()->header.stamp);
-  else if (datatype == "sensor_msgs/Image")
-    stamped_[topic] = std::max(stamped_[topic], msg.instantiate<sensor_msgs::Image>()->header.stamp);
-  else if (datatype == "tf2_msgs/TFMessage" && !latched_topics_.count(topic))
+  const bool stamped = datatype == "sensor_msgs/JointState" || datatype == "sensor_msgs/Image";
+  const bool tf = datatype == "tf2_msgs/TFMessage" && !latched_topics_.count(topic);
+  const bool hits = datatype == "drum_msgs/DrumHits", audio = datatype == "drum_msgs/AudioChunk";
+  if (!stamped && !tf && !hits && !audio)
+    return;
+  bytes_.resize(msg.size());
+  ros::serialization::OStream out(bytes_.data(), static_cast<std::uint32_t>(bytes_.size()));
+  msg.write(out);
+  const SerialisedFields fields(bytes_);
+  if (stamped)  // header.stamp
   {
-    const auto tf = msg.instantiate<tf2_msgs::TFMessage>();
-    if (!tf->transforms.empty())
-      stamped_[topic] = std::max(stamped_[topic], tf->transforms.front().header.stamp);
+    if (const auto stamp = fields.time(4))
+      stamped_[topic] = std::max(stamped_[topic], *stamp);
   }
-  if (datatype == "drum_msgs/DrumHits")
-    hits_end_ = std::max(hits_end_, msg.instantiate<drum_msgs::DrumHits>()->window_end);
-  else if (datatype == "drum_msgs/AudioChunk")
+  else if (tf)  // transforms[0].header.stamp, after the array's length
   {
-    const auto chunk = msg.instantiate<drum_msgs::AudioChunk>();
-    sample_rate_ = chunk->sample_rate;
-    audio_end_sample_ = std::max<std::uint64_t>(audio_end_sample_, chunk->first_sample + chunk->samples.size());
+    const auto count = fields.at<std::uint32_t>(0);
+    const auto stamp = fields.time(8);
+    if (count && *count > 0 && stamp)
+      stamped_[topic] = std::max(stamped_[topic], *stamp);
+  }
+  else if (hits)  // header, window_start, window_end
+  {
+    const auto end = fields.afterHeader();
+    if (const auto window_end = end ? fields.time(*end + 8) : std::nullopt)
+      hits_end_ = std::max(hits_end_, *window_end);
+  }
+  else  // header, sample_rate, first_sample, samples (their count first)
+  {
+    const auto end = fields.afterHeader();
+    if (!end)
+      return;
+    const auto rate = fields.at<std::uint32_t>(*end);
+    const auto first = fields.at<std::uint64_t>(*end + 4);
+    const auto count = fields.at<std::uint32_t>(*end + 12);
+    if (!rate || !first || !count)
+      return;
+    sample_rate_ = *rate;
+    audio_end_sample_ = std::max<std::uint64_t>(audio_end_sample_, *first + *count);
   }
 }
 

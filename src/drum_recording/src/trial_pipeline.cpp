@@ -14,10 +14,10 @@
 // `OK<TAB>START_NS<TAB>END_NS<TAB>MESSAGES`, `REJECTED<TAB>WHY` (the planner refused the tab; nothing was
 // recorded) or `FAILED<TAB>WHY` (the trial did not finish, or the bag could not be closed complete).
 // --timeout: wall seconds a trial may take once its trajectory is published (default 120).
+#include <console_bridge/console.h>
 #include <drum_msgs/PlayTab.h>
 #include <drum_msgs/StartRecording.h>
 #include <drum_msgs/StopRecording.h>
-#include <console_bridge/console.h>
 #include <drum_msgs/TrialDone.h>
 #include <nodelet/loader.h>
 #include <ros/ros.h>
@@ -103,9 +103,8 @@ public:
       {
         lock.unlock();
         closeBag(ros::Time(0), 0.0);
-        throw TrialFailed(source + ": the trial did not finish within " + std::to_string(timeout_s_) +
-                              " s of wall time",
-                          false);
+        throw TrialFailed(
+            source + ": the trial did not finish within " + std::to_string(timeout_s_) + " s of wall time", false);
       }
       done = done_;
     }

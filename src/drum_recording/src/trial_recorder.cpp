@@ -27,10 +27,11 @@ class TrialRecorder::Impl
 public:
   Impl(ros::NodeHandle nh, ros::NodeHandle pnh) : bag_(readTopics(pnh, "latched_topics", false))
   {
-    // Its own queue and threads: ~stop waits while messages keep arriving, and in a nodelet manager a waiting
-    // callback would hold up every nodelet whose callbacks share its thread (the synth's, whose audio it waits for).
-    nh.setCallbackQueue(&queue_);
-    pnh.setCallbackQueue(&queue_);
+    // Queues and threads of its own, one for the messages and one for the services: ~stop waits while messages keep
+    // arriving, and on a shared thread it would hold them up (in a nodelet manager, the synth's too, whose audio it
+    // waits for).
+    nh.setCallbackQueue(&messages_);
+    pnh.setCallbackQueue(&services_);
     // queue_size 0: unbounded, so that a simulator far faster than real time never loses a message here.
     for (const std::string& topic : readTopics(pnh, "topics", true))
       subscribers_.push_back(nh.subscribe<topic_tools::ShapeShifter>(
@@ -40,13 +41,11 @@ public:
           }));
     start_ = pnh.advertiseService("start", &Impl::start, this);
     stop_ = pnh.advertiseService("stop", &Impl::stop, this);
-    for (int i = 0; i < 2; ++i)
-      threads_.emplace_back([this] {
+    for (ros::CallbackQueue* queue : { &messages_, &services_ })
+      threads_.emplace_back([this, queue] {
         pthread_setname_np(pthread_self(), "trial_recorder");  // what a per-thread cost table calls them
-        // One callback at a time: a batch (callAvailable) taken with ~stop in it would hold the messages after
-        // it until ~stop gave up waiting for them.
         while (running_)
-          queue_.callOne(ros::WallDuration(0.01));
+          queue->callAvailable(ros::WallDuration(0.01));
       });
   }
 
@@ -117,7 +116,7 @@ private:
     }
   }
 
-  ros::CallbackQueue queue_;  // first, so that it outlives the subscriptions and services on it
+  ros::CallbackQueue messages_, services_;  // first, so that they outlive the subscriptions and services on them
   std::mutex mutex_;
   drum_recording::TrialBag bag_;
   std::vector<ros::Subscriber> subscribers_;

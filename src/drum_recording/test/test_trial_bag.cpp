@@ -3,8 +3,10 @@
 #include <drum_msgs/AudioChunk.h>
 #include <drum_msgs/DrumHits.h>
 #include <rosbag/view.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/String.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <gtest/gtest.h>
 
@@ -105,6 +107,38 @@ TEST(TrialBag, CoverageFollowsHitsWindowsAndAudioSamples)
   EXPECT_FALSE(bag.covers(end));  // a joint state of the trial's end is still to come
   state.header.stamp = end;
   bag.write("/joint_states", ros::Time(0), shapeShift(state));
+  EXPECT_TRUE(bag.covers(end));
+}
+
+TEST(TrialBag, CoverageReadsTheStampsOfEveryStreamPastItsFrameIds)
+{
+  TrialBag bag({ "/tf_static" });
+  const ros::Time end(3.5);
+  drum_msgs::DrumHits hits = window(3.49);
+  hits.header.frame_id = "base";
+  bag.write("/drum/hits", ros::Time(0), shapeShift(hits));
+  drum_msgs::AudioChunk audio = chunk(44100 * 3, 44100 / 2);
+  audio.header.frame_id = "a frame id of some length";
+  bag.write("/drum/audio", ros::Time(0), shapeShift(audio));
+  EXPECT_EQ(bag.hitsCoverage(), end);
+  EXPECT_EQ(bag.audioCoverage(), end);
+  sensor_msgs::Image image;
+  image.header.frame_id = "head_camera_optical";
+  image.header.stamp = ros::Time(3.48);
+  image.data.assign(64 * 64 * 3, 7);
+  bag.write("/head_camera/image_raw", ros::Time(0), shapeShift(image));
+  tf2_msgs::TFMessage tf;
+  tf.transforms.resize(2);
+  tf.transforms[0].header.frame_id = "base";
+  tf.transforms[0].header.stamp = end;
+  tf.transforms[1].header.stamp = ros::Time(9.0);
+  bag.write("/tf", ros::Time(0), shapeShift(tf));
+  bag.write("/tf_static", ros::Time(0), shapeShift(tf));  // latched: not a sampled stream
+  EXPECT_EQ(bag.stampCoverage(), ros::Time(3.48));        // the image is the lowest
+  EXPECT_FALSE(bag.covers(end));
+  image.header.stamp = end;
+  bag.write("/head_camera/image_raw", ros::Time(0), shapeShift(image));
+  EXPECT_EQ(bag.stampCoverage(), end);
   EXPECT_TRUE(bag.covers(end));
 }
 

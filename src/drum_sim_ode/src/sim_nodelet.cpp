@@ -6,10 +6,10 @@
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 
+#include <pthread.h>
 #include <atomic>
 #include <exception>
 #include <future>
-#include <pthread.h>
 #include <memory>
 #include <thread>
 

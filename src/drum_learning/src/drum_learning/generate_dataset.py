@@ -120,14 +120,21 @@ def is_complete(out: Path, spec: TrialSpec) -> bool:
     return bag.is_file() and record.is_file()
 
 
-def run_trial(worker, out: Path, spec: TrialSpec) -> dict:
+def record_trial(worker, out: Path, spec: TrialSpec):
+    """Plays the trial into its BAG.partial; (the outcome, that path)."""
+    bag, _ = record_path(out, spec)
+    partial = bag.with_name(bag.name + ".partial")
+    partial.unlink(missing_ok=True)
+    return play(worker, spec, partial), partial
+
+
+def finish_trial(out: Path, spec: TrialSpec, outcome, partial: Path) -> dict:
+    """Checks a recorded trial: its row, with the bag renamed to BAG and its record written when it passes, to
+    NAME.failed.bag when it does not."""
     from drum_learning import check_bag
     from drum_learning.io.bagreader import BagError, read_bag
 
     bag, record = record_path(out, spec)
-    partial = bag.with_name(bag.name + ".partial")
-    partial.unlink(missing_ok=True)
-    outcome = play(worker, spec, partial)
     row = dict(
         index=spec.index,
         name=spec.name,
@@ -165,28 +172,45 @@ def worker_main(
     worker_id: int, specs: list[TrialSpec], out: str, overrides: dict, seed: int, results: mp.Queue
 ) -> None:
     """Plays its trials in order on one long-lived DrumWorker. The synth's noise seed is the dataset's: each
-    trial's audio starts afresh, so a trial is the same on whichever worker it runs. When a node dies the
-    process exits (rospy cannot move to a new master): the parent starts it again, and it goes on with the
-    trials that are not complete."""
+    trial's audio starts afresh, so a trial is the same on whichever worker it runs. Each trial's bag is checked
+    on a thread while the pipeline plays the next (the check is this process's work, the trial the pipeline's).
+    When a node dies the process exits (rospy cannot move to a new master): the parent starts it again, and it
+    goes on with the trials that are not complete."""
+    from concurrent.futures import Future, ThreadPoolExecutor
+
     from drum_learning.ros.rosworker import DrumWorker, TabRejected, WorkerError
 
     out_dir = Path(out)
     worker = DrumWorker(out_dir / "logs" / f"worker{worker_id}", overrides, seed=seed)
-    try:
-        worker.start()
-        for spec in specs:
-            if is_complete(out_dir, spec):
-                continue
-            try:
-                results.put(("row", worker_id, run_trial(worker, out_dir, spec)))
-            except TabRejected as err:
-                results.put(("error", worker_id, f"{spec.name}: {err}"))
-    except WorkerError as err:
-        results.put(("restart", worker_id, str(err)))
-        worker.stop()
-        os._exit(3)
-    finally:
-        worker.stop()
+    checked: Future | None = None
+
+    def report_checked() -> None:
+        nonlocal checked
+        if checked is not None:
+            results.put(("row", worker_id, checked.result()))
+            checked = None
+
+    with ThreadPoolExecutor(1, thread_name_prefix="check") as checker:
+        try:
+            worker.start()
+            for spec in specs:
+                if is_complete(out_dir, spec):
+                    continue
+                try:
+                    outcome, partial = record_trial(worker, out_dir, spec)
+                except TabRejected as err:
+                    results.put(("error", worker_id, f"{spec.name}: {err}"))
+                    continue
+                report_checked()
+                checked = checker.submit(finish_trial, out_dir, spec, outcome, partial)
+            report_checked()
+        except WorkerError as err:
+            report_checked()
+            results.put(("restart", worker_id, str(err)))
+            worker.stop()
+            os._exit(3)
+        finally:
+            worker.stop()
     results.put(("exit", worker_id, None))
 
 

@@ -13,6 +13,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <vector>
 
 namespace drum_recording
 {
@@ -55,6 +56,7 @@ private:
   std::uint64_t audio_end_sample_ = 0;
   std::uint32_t sample_rate_ = 0;
   std::map<std::string, ros::Time> stamped_;  // topic -> latest header stamp
+  std::vector<std::uint8_t> bytes_;           // the message being tracked, serialised
 };
 
 }  // namespace drum_recording
