@@ -5,7 +5,7 @@
 # every node's config (with use_sim_time), and plays the trial in one process, drum_recording's trial_pipeline:
 # the recorder, the synth, the simulator and the planner as nodelets of one manager, every topic of
 # docs/contract.md recorded to OUT.bag.partial. It then stops the master, checks the bag and only then renames it
-# to OUT.bag. A bad tab fails before anything starts; a trial that fails leaves no bag and prints the log's end.
+# to OUT.bag. A bad tab fails before the trial starts; a trial that fails leaves no bag and prints the log's end.
 # --param takes a parameter path, e.g. drum_sim/camera/width=120 or drum_synth/noise_level=0.
 # --timeout: wall-clock seconds the trial may take once its trajectory is published (default 120).
 set -euo pipefail
@@ -32,8 +32,12 @@ partial="$out.partial"
 mkdir -p "$(dirname "$out")"
 rm -f "$partial"
 
-# Parse and plan first: a malformed or infeasible tab stops here, with the planner's message.
-rosrun drum_motion drum_tab check "$tab" > /dev/null
+libexec() {  # libexec PKG EXE: the workspace's build of it (rosrun's own look-up takes longer than a trial's check)
+  local path=$DRUMSIM_ROOT/devel/lib/$1/$2
+  [ -x "$path" ] || path=$(catkin_find --first-only --libexec "$1")/$2
+  [ -x "$path" ] || drumsim_die "$1/$2 is not built (scripts/setup.sh builds the workspace)"
+  echo "$path"
+}
 
 logs=$(mktemp -d "${TMPDIR:-/tmp}/drumsim_record.XXXXXX")
 port=$(python -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
@@ -61,15 +65,20 @@ fail() {
 trap 'stop_master; rm -f "$partial"' INT TERM
 trap 'stop_master' EXIT
 
-# A bare master: roscore's roslaunch and rosout cost more than the trial, and nothing here reads them.
+# A bare master: roscore's roslaunch and rosout cost more than the trial, and nothing here reads them. It starts
+# while the tab is parsed and planned: a malformed or infeasible tab stops here, with the planner's message.
 setsid rosmaster --core -p "$port" > "$logs/rosmaster.log" 2>&1 < /dev/null &
 master=$!
+if ! "$(libexec drum_motion drum_tab)" check "$tab" > /dev/null; then
+  stop_master
+  rm -rf "$logs"
+  exit 1
+fi
 python -m drum_learning.ros.rosworker --master "$ROS_MASTER_URI" --seed "$seed" "${params[@]}" \
   || fail "could not load the parameters"
 
 drumsim_log "recording $tab (master on port $port, logs in $logs)"
-pipeline=$(catkin_find --first-only --libexec drum_recording trial_pipeline)
-"$pipeline" --tab "$(realpath "$tab")" --bag "$partial" --timeout "$timeout_s" > "$logs/trial_pipeline.log" 2>&1 \
+"$(libexec drum_recording trial_pipeline)" --tab "$(realpath "$tab")" --bag "$partial" --timeout "$timeout_s" > "$logs/trial_pipeline.log" 2>&1 \
   || fail "the trial failed (trial_pipeline exited with $?)"
 stop_master
 [ -s "$partial" ] || fail "the recorder wrote nothing"

@@ -28,6 +28,7 @@
 #include <trajectory_msgs/JointTrajectory.h>
 
 #include <cmath>
+#include <ctime>
 #include <memory>
 #include <mutex>
 
@@ -37,6 +38,16 @@ namespace drum_motion
 using drum_tabs::parseTab;
 using drum_tabs::Tab;
 using drum_tabs::TabBeat;
+
+namespace
+{
+double threadCpuSeconds()
+{
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + t.tv_nsec * 1e-9;
+}
+}  // namespace
 
 class PlannerNode::Impl
 {
@@ -69,16 +80,20 @@ public:
   std::pair<ros::Time, double> playText(const std::string& text, const std::string& source)
   {
     const ros::WallTime began = ros::WallTime::now();
+    const double began_cpu = threadCpuSeconds();
     const Tab tab = parseTab(text, source, planner_->model().kit());
     const StrikePlan plan = checkedPlan(*planner_, tab);
     const double planned_ms = (ros::WallTime::now() - began).toSec() * 1e3;
+    const double planned_cpu_ms = (threadCpuSeconds() - began_cpu) * 1e3;
     std::lock_guard<std::mutex> lock(publishing_);
     const ros::Time start = currentTime();
     score_pub_.publish(scoreOf(tab, start));
     trajectory_pub_.publish(trajectoryOf(plan, start));
-    ROS_INFO("drum_planner: playing %s (%zu beats, %.3f s) from %.3f s; planned in %.0f ms, published %.0f ms later",
-             source.c_str(), tab.beats.size(), plan.duration, start.toSec(), planned_ms,
-             (ros::WallTime::now() - began).toSec() * 1e3 - planned_ms);
+    ROS_INFO(
+        "drum_planner: playing %s (%zu beats, %.3f s) from %.3f s; planned in %.0f ms (%.0f ms of CPU), "
+        "published %.0f ms later",
+        source.c_str(), tab.beats.size(), plan.duration, start.toSec(), planned_ms, planned_cpu_ms,
+        (ros::WallTime::now() - began).toSec() * 1e3 - planned_ms);
     return { start, plan.duration };
   }
 

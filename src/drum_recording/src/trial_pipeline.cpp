@@ -71,9 +71,10 @@ public:
       done_ = msg;
       changed_.notify_all();
     });
-    start_ = nh.serviceClient<drum_msgs::StartRecording>("/trial_recorder/start");
-    stop_ = nh.serviceClient<drum_msgs::StopRecording>("/trial_recorder/stop");
-    play_ = nh.serviceClient<drum_msgs::PlayTab>("/drum_planner/play");
+    // Persistent: a call then costs no look-up at the master and no new connection (three calls a trial).
+    start_ = nh.serviceClient<drum_msgs::StartRecording>("/trial_recorder/start", true);
+    stop_ = nh.serviceClient<drum_msgs::StopRecording>("/trial_recorder/stop", true);
+    play_ = nh.serviceClient<drum_msgs::PlayTab>("/drum_planner/play", true);
   }
 
   TrialResult play(const std::string& bag, const std::string& tab_text, const std::string& source)

@@ -27,6 +27,9 @@ class TrialRecorder::Impl
 public:
   Impl(ros::NodeHandle nh, ros::NodeHandle pnh) : bag_(readTopics(pnh, "latched_topics", false))
   {
+    pnh.param("grace", grace_s_, grace_s_);
+    if (!(grace_s_ >= 0.0))
+      throw std::invalid_argument("the parameter " + pnh.resolveName("grace") + " must be 0 or more seconds");
     // Queues and threads of its own, one for the messages and one for the services: ~stop waits while messages keep
     // arriving, and on a shared thread it would hold them up (in a nodelet manager, the synth's too, whose audio it
     // waits for).
@@ -84,8 +87,9 @@ private:
   bool stop(drum_msgs::StopRecording::Request& req, drum_msgs::StopRecording::Response& res)
   {
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(req.timeout);
-    // Every tracked stream (hits, audio, joint states, images) reaches the trial's end; the short grace then
-    // lets the rest (tf, camera_info, clock), sent before them, arrive over their own connections.
+    // Every tracked stream (hits, audio, joint states, images) reaches the trial's end and every message received is
+    // written; the grace (config/trial_recorder.yaml) then lets the rest (tf, camera_info, clock), sent before them,
+    // arrive over their own connections.
     std::optional<ros::WallTime> grace_end;
     for (;;)
     {
@@ -97,10 +101,10 @@ private:
           res.message = "no bag is open";
           return true;
         }
-        const bool covered = bag_.covers(req.until);
+        const bool covered = bag_.covers(req.until) && messages_.isEmpty();
         if (covered && !grace_end)
-          grace_end = ros::WallTime::now() + ros::WallDuration(0.02);
-        if ((covered && ros::WallTime::now() > *grace_end) || (!covered && ros::WallTime::now() > deadline))
+          grace_end = ros::WallTime::now() + ros::WallDuration(grace_s_);
+        if ((covered && ros::WallTime::now() >= *grace_end) || (!covered && ros::WallTime::now() > deadline))
         {
           res.ok = covered;
           if (!covered)
@@ -112,7 +116,7 @@ private:
           return true;
         }
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
     }
   }
 
@@ -121,6 +125,7 @@ private:
   drum_recording::TrialBag bag_;
   std::vector<ros::Subscriber> subscribers_;
   ros::ServiceServer start_, stop_;
+  double grace_s_ = 0.02;
   std::atomic<bool> running_{ true };
   std::vector<std::thread> threads_;
 };

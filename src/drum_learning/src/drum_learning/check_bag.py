@@ -9,16 +9,34 @@ Prints a table (or JSON with --json) and exits 1 when a bar fails, 2 when the ba
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import sys
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import mir_eval
 import numpy as np
 
 from drum_learning.io.bagreader import NS, AudioStream, BagError, TrialStreams, check_streams, read_bag
+
+
+def _mir_eval_util():
+    """mir_eval's util module (its one-to-one event matching) on its own: the package's __init__ imports every metric,
+    and scipy.stats with them, which cost a one-trial recording more than its whole check."""
+    name = "drum_learning._mir_eval_util"
+    if name not in sys.modules:
+        package = importlib.util.find_spec("mir_eval")
+        if package is None or not package.submodule_search_locations:
+            raise ImportError("mir_eval is not installed (scripts/setup.sh installs it)")
+        spec = importlib.util.spec_from_file_location(name, Path(package.submodule_search_locations[0]) / "util.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        sys.modules[name] = module
+    return sys.modules[name]
+
+
+match_events = _mir_eval_util().match_events
 
 WINDOWS_S = (0.002, 0.050)  # onset F-measure tolerances
 TIMING_BAR_S = 0.002  # every beat within 2 ms
@@ -70,7 +88,7 @@ def _f1(matched: int, beats: int, hits: int) -> float:
 def score_class(beats: np.ndarray, hits: np.ndarray) -> ClassScore:
     """beats, hits: onset times in seconds of one class; matched one-to-one (mir_eval's matching)."""
     beats, hits = np.sort(beats), np.sort(hits)
-    matched = {w: mir_eval.util.match_events(beats, hits, w) for w in WINDOWS_S}
+    matched = {w: match_events(beats, hits, w) for w in WINDOWS_S}
     wide = matched[WINDOWS_S[-1]]
     errors = np.array([hits[j] - beats[i] for i, j in wide]) if wide else np.zeros(0)
     return ClassScore(
@@ -93,7 +111,7 @@ def matched_pairs(
     pairs: list[tuple[float, float, str]] = []
     for lab in sorted(set(beat_label.tolist()) | set(hit_label.tolist())):
         b, h = np.sort(beat_t[beat_label == lab]), np.sort(hit_t[hit_label == lab])
-        pairs += [(float(b[i]), float(h[j]), lab) for i, j in mir_eval.util.match_events(b, h, window_s)]
+        pairs += [(float(b[i]), float(h[j]), lab) for i, j in match_events(b, h, window_s)]
     return pairs
 
 

@@ -97,12 +97,14 @@ def tab_text(spec: TrialSpec, attempt: int) -> str:
     return random_tab(spec.kind, trial_seed(spec.seed, attempt) if attempt else spec.seed)
 
 
-def play(worker, spec: TrialSpec, partial: Path):
+def play(worker, spec: TrialSpec, partial: Path, first_text: str | None = None):
+    """first_text: the trial's first draw, when the caller has it already."""
     from drum_learning.ros.rosworker import TabRejected
 
     for attempt in range(REDRAWS if spec.kind != "tab" else 1):
         try:
-            return worker.play(tab_text(spec, attempt), spec.source, partial)
+            text = first_text if attempt == 0 and first_text is not None else tab_text(spec, attempt)
+            return worker.play(text, spec.source, partial)
         except TabRejected:
             if attempt == REDRAWS - 1 or spec.kind == "tab":
                 raise
@@ -120,12 +122,12 @@ def is_complete(out: Path, spec: TrialSpec) -> bool:
     return bag.is_file() and record.is_file()
 
 
-def record_trial(worker, out: Path, spec: TrialSpec):
+def record_trial(worker, out: Path, spec: TrialSpec, first_text: str | None = None):
     """Plays the trial into its BAG.partial; (the outcome, that path)."""
     bag, _ = record_path(out, spec)
     partial = bag.with_name(bag.name + ".partial")
     partial.unlink(missing_ok=True)
-    return play(worker, spec, partial), partial
+    return play(worker, spec, partial, first_text), partial
 
 
 def finish_trial(out: Path, spec: TrialSpec, outcome, partial: Path) -> dict:
@@ -193,13 +195,17 @@ def worker_main(
     with ThreadPoolExecutor(1, thread_name_prefix="check") as checker:
         try:
             worker.start()
-            for spec in specs:
-                if is_complete(out_dir, spec):
-                    continue
+            todo = [spec for spec in specs if not is_complete(out_dir, spec)]
+            # Each tab is drawn before the previous trial's check starts, which would slow the drawing down (the GIL).
+            text = tab_text(todo[0], 0) if todo else None
+            for i, spec in enumerate(todo):
                 try:
-                    outcome, partial = record_trial(worker, out_dir, spec)
+                    outcome, partial = record_trial(worker, out_dir, spec, text)
                 except TabRejected as err:
                     results.put(("error", worker_id, f"{spec.name}: {err}"))
+                    outcome = None
+                text = tab_text(todo[i + 1], 0) if i + 1 < len(todo) else None
+                if outcome is None:
                     continue
                 report_checked()
                 checked = checker.submit(finish_trial, out_dir, spec, outcome, partial)

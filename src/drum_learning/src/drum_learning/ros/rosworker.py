@@ -31,7 +31,7 @@ NODE_CONFIGS = {  # node (and nodelet) name -> (package, stand-alone executable,
     "drum_sim": ("drum_sim_ode", "drum_sim", "config/sim.yaml"),
     "drum_synth": ("drum_audio", "drum_synth", "config/synth.yaml"),
     "drum_planner": ("drum_motion", "drum_planner", "config/planner.yaml"),
-    "trial_recorder": ("drum_recording", "trial_recorder", None),
+    "trial_recorder": ("drum_recording", "trial_recorder", "config/trial_recorder.yaml"),
 }
 
 PIPELINE_NODE = "/drum_pipeline"  # trial_pipeline's node: the master lists its nodelets' subscriptions under it
@@ -368,7 +368,8 @@ def drum_parameters(seed: int, overrides: Mapping[str, Any]) -> dict[str, Any]:
         "/drum_sim/trial_done",
     ]
     params["drum_synth"]["seed"] = seed
-    params["trial_recorder"] = {"topics": RECORDED_TOPICS, "latched_topics": ["/tf_static"]}
+    params["trial_recorder"].update(topics=RECORDED_TOPICS, latched_topics=["/tf_static"])
+    params["trial_recorder"]["grace"] = 0.0  # every recorded publisher is a nodelet of the recorder's trial_pipeline
     for key, value in overrides.items():
         set_nested(params, key, value)
     return params
