@@ -54,7 +54,11 @@ private:
 };
 }  // namespace
 
-TrialBag::TrialBag(std::set<std::string> latched_topics) : latched_topics_(std::move(latched_topics)) {}
+TrialBag::TrialBag(std::set<std::string> latched_topics, bool trial_done)
+  : latched_topics_(std::move(latched_topics))
+  , wait_for_trial_done_(trial_done)
+{
+}
 
 void TrialBag::open(const std::string& path, const ros::Time& now)
 {
@@ -117,7 +121,8 @@ void TrialBag::track(const std::string& topic, const topic_tools::ShapeShifter& 
   const bool stamped = datatype == "sensor_msgs/JointState" || datatype == "sensor_msgs/Image";
   const bool tf = datatype == "tf2_msgs/TFMessage" && !latched_topics_.count(topic);
   const bool hits = datatype == "drum_msgs/DrumHits", audio = datatype == "drum_msgs/AudioChunk";
-  if (!stamped && !tf && !hits && !audio)
+  const bool done = datatype == "drum_msgs/TrialDone";
+  if (!stamped && !tf && !hits && !audio && !done)
     return;
   bytes_.resize(msg.size());
   ros::serialization::OStream out(bytes_.data(), static_cast<std::uint32_t>(bytes_.size()));
@@ -134,6 +139,12 @@ void TrialBag::track(const std::string& topic, const topic_tools::ShapeShifter& 
     const auto stamp = fields.time(8);
     if (count && *count > 0 && stamp)
       stamped_[topic] = std::max(stamped_[topic], *stamp);
+  }
+  else if (done)  // header, trial, start, end
+  {
+    const auto end = fields.afterHeader();
+    if (const auto trial_end = end ? fields.time(*end + 12) : std::nullopt)
+      trial_done_end_ = std::max(trial_done_end_, *trial_end);
   }
   else if (hits)  // header, window_start, window_end
   {

@@ -25,7 +25,9 @@ namespace drum_recording
 class TrialRecorder::Impl
 {
 public:
-  Impl(ros::NodeHandle nh, ros::NodeHandle pnh) : bag_(readTopics(pnh, "latched_topics", false))
+  Impl(ros::NodeHandle nh, ros::NodeHandle pnh)
+    : topics_(readTopics(pnh, "topics", true))
+    , bag_(readTopics(pnh, "latched_topics", false), topics_.count(nh.resolveName("/drum_sim/trial_done")) > 0)
   {
     pnh.param("grace", grace_s_, grace_s_);
     if (!(grace_s_ >= 0.0))
@@ -36,7 +38,7 @@ public:
     nh.setCallbackQueue(&messages_);
     pnh.setCallbackQueue(&services_);
     // queue_size 0: unbounded, so that a simulator far faster than real time never loses a message here.
-    for (const std::string& topic : readTopics(pnh, "topics", true))
+    for (const std::string& topic : topics_)
       subscribers_.push_back(nh.subscribe<topic_tools::ShapeShifter>(
           topic, 0, [this, topic](const ros::MessageEvent<topic_tools::ShapeShifter const>& event) {
             std::lock_guard<std::mutex> lock(mutex_);
@@ -122,6 +124,7 @@ private:
 
   ros::CallbackQueue messages_, services_;  // first, so that they outlive the subscriptions and services on them
   std::mutex mutex_;
+  const std::set<std::string> topics_;
   drum_recording::TrialBag bag_;
   std::vector<ros::Subscriber> subscribers_;
   ros::ServiceServer start_, stop_;

@@ -2,6 +2,7 @@
 
 #include <drum_msgs/AudioChunk.h>
 #include <drum_msgs/DrumHits.h>
+#include <drum_msgs/TrialDone.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
@@ -139,6 +140,22 @@ TEST(TrialBag, CoverageReadsTheStampsOfEveryStreamPastItsFrameIds)
   image.header.stamp = end;
   bag.write("/head_camera/image_raw", ros::Time(0), shapeShift(image));
   EXPECT_EQ(bag.stampCoverage(), end);
+  EXPECT_TRUE(bag.covers(end));
+}
+
+TEST(TrialBag, WithTrialDoneATrialIsCoveredOnlyOnceItsTrialDoneHasCome)
+{
+  TrialBag bag({}, true);
+  const ros::Time end(0.01);
+  bag.write("/drum/hits", ros::Time(0), shapeShift(window(0.0)));
+  bag.write("/drum/audio", ros::Time(0), shapeShift(chunk(0, 441)));
+  EXPECT_FALSE(bag.covers(end));  // the simulator's last messages of the trial may still be on their way
+  drum_msgs::TrialDone done;
+  done.header.frame_id = "any";
+  done.start = ros::Time(0.0);
+  done.end = end;
+  done.ok = true;
+  bag.write("/drum_sim/trial_done", ros::Time(0), shapeShift(done));
   EXPECT_TRUE(bag.covers(end));
 }
 

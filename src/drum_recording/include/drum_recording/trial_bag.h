@@ -21,7 +21,9 @@ namespace drum_recording
 class TrialBag
 {
 public:
-  explicit TrialBag(std::set<std::string> latched_topics);
+  // With trial_done, a trial is covered only once its drum_msgs/TrialDone has come too: the simulator sends it after
+  // every other message of the trial, so a recorder in its process then has them all (in the order they were sent).
+  explicit TrialBag(std::set<std::string> latched_topics, bool trial_done = false);
 
   // Opens a new bag and writes the cached latched messages to it; throws rosbag::BagException.
   void open(const std::string& path, const ros::Time& now);
@@ -41,7 +43,8 @@ public:
   // Whether every tracked stream has reached `until` (the sim publishes its samples at the trial's end too).
   bool covers(const ros::Time& until) const
   {
-    return hits_end_ >= until && audioCoverage() >= until && stampCoverage() >= until;
+    return hits_end_ >= until && audioCoverage() >= until && stampCoverage() >= until &&
+           (!wait_for_trial_done_ || trial_done_end_ >= until);
   }
 
 private:
@@ -53,6 +56,8 @@ private:
   std::string path_;
   std::uint64_t written_ = 0;
   ros::Time hits_end_;
+  bool wait_for_trial_done_ = false;
+  ros::Time trial_done_end_;  // the latest TrialDone's end
   std::uint64_t audio_end_sample_ = 0;
   std::uint32_t sample_rate_ = 0;
   std::map<std::string, ros::Time> stamped_;  // topic -> latest header stamp
