@@ -111,7 +111,7 @@ def sample(root: int, period: float) -> dict[str, dict]:
             record["cpu_s"] = cpu[pid]
             record["rss_mib"] = max(record.get("rss_mib", 0.0), peak_rss_mib(pid))
             threads = thread_cpu(pid)
-            if len(threads) > 1 and threads:  # a thread that has exited is no longer listed: keep the largest seen
+            if len(threads) > 1:  # a thread that has exited is no longer listed: keep the largest seen
                 kept = record.setdefault("threads", {})
                 for name, seconds in threads.items():
                     kept[name] = max(kept.get(name, 0.0), seconds)

@@ -532,14 +532,12 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
         pending.emplace_back(impl.loadLowerBound(arm, from, candidates[i].path), i);
       std::sort(pending.begin(), pending.end(), std::greater<>());
       std::vector<std::pair<double, std::size_t>> known;  // (badness, index), a heap with the lightest on top
-      std::vector<bool> worked_out(candidates.size(), false);
       for (;;)
       {
         while (!pending.empty() && (known.empty() || pending.back().first <= known.front().first))
         {
           Candidate& c = candidates[pending.back().second];
           c.load = impl.load(arm, from, c.path, kFeasible);
-          worked_out[pending.back().second] = true;
           known.emplace_back(c.load.badness(), pending.back().second);
           std::push_heap(known.begin(), known.end(), std::greater<>());
           pending.pop_back();

@@ -143,6 +143,8 @@ class ManagedProcess:
                 except ProcessLookupError:
                     pass
                 self.proc.wait()
+        if self.proc.stdout:
+            self.proc.stdout.close()
         self._log.close()
 
     def tail(self, lines: int = 15) -> str:
