@@ -80,3 +80,76 @@ def test_trial_not_covered(tmp_path: Path) -> None:
     problems = [str(p) for p in bagreader.check_streams(bagreader.read_bag(bag))]
     assert any(p.startswith("/drum/audio: covers") for p in problems)
     assert any(p.startswith("/joint_states: covers") for p in problems)
+
+
+def _append_messages(path: Path, messages: list[tuple[str, object]]) -> Path:
+    """Appends these (topic, message) pairs to the bag, one millisecond apart after its own messages."""
+    import rosbag
+    import rospy
+
+    with rosbag.Bag(str(path), "a") as bag:
+        for i, (topic, msg) in enumerate(messages):
+            bag.write(topic, msg, rospy.Time(200, i * 1_000_000), raw=isinstance(msg, tuple))
+    return path
+
+
+def _joint_state(stamp_s: int, names: list[str], position: list[float], velocity: list[float]) -> object:
+    import rospy
+    from sensor_msgs.msg import JointState
+
+    msg = JointState(name=names, position=position, velocity=velocity)
+    msg.header.stamp = rospy.Time(stamp_s)
+    msg.header.frame_id = "base"
+    return msg
+
+
+def test_joint_states_that_list_other_joints_fill_their_own_cells(tmp_path: Path) -> None:
+    """A message that lists other joints, or no velocities, fills only its own cells; the names are their union."""
+    extra = [
+        _joint_state(51, ["left_s0", "extra"], [3.0, 4.0], []),
+        _joint_state(50, ["extra", "left_s0"], [1.0, 2.0], [0.1, 0.2]),
+    ]
+    bag = _append_messages(make_bag(tmp_path / "js.bag"), [("/joint_states", m) for m in extra])
+    js = bagreader.read_bag(bag).joint_states
+    assert js.names == tuple(JOINTS) + ("extra",)
+    assert js.stamp_ns[-2:].tolist() == [50 * 10**9, 51 * 10**9]
+    left_s0, extra_column = js.names.index("left_s0"), len(JOINTS)
+    np.testing.assert_array_equal(js.position[-2:, [left_s0, extra_column]], [[2.0, 1.0], [3.0, 4.0]])
+    np.testing.assert_array_equal(js.velocity[-2:, [left_s0, extra_column]], [[0.2, 0.1], [np.nan, np.nan]])
+    assert np.isnan(js.position[-2:, 1:extra_column]).all() and np.isnan(js.position[:-2, extra_column]).all()
+    np.testing.assert_allclose(js.position[10, :extra_column], joint_angle(10 / 200.0)[0])
+
+
+def test_trajectory_with_uneven_points_reads_each_point(tmp_path: Path) -> None:
+    """Points with and without velocities: the ones without get NaN rows, the positions all read back."""
+    import rospy
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+    uneven = JointTrajectory(joint_names=["a", "b"])
+    uneven.header.stamp = rospy.Time(60)
+    uneven.points = [
+        JointTrajectoryPoint(positions=[0.0, 1.0], velocities=[0.5, 0.5], time_from_start=rospy.Duration(0, 0)),
+        JointTrajectoryPoint(positions=[2.0, 3.0], time_from_start=rospy.Duration(1, 500)),
+    ]
+    bag = _append_messages(make_bag(tmp_path / "t.bag"), [(bagreader.TOPIC_TRAJECTORY, uneven)])
+    planned, appended = bagreader.read_bag(bag).trajectories
+    assert appended.stamp_ns == 60 * 10**9 and appended.joint_names == ("a", "b")
+    assert appended.time_from_start_ns.tolist() == [0, 1_000_000_500]
+    np.testing.assert_array_equal(appended.positions, [[0.0, 1.0], [2.0, 3.0]])
+    np.testing.assert_array_equal(appended.velocities, [[0.5, 0.5], [np.nan, np.nan]])
+    assert planned.positions.shape == (11, 14) and np.isnan(planned.velocities).all()
+    assert planned.time_from_start_ns[[3, -1]].tolist() == [300_000_000, 10**9]
+    np.testing.assert_allclose(planned.positions[3], joint_angle(0.5 + 0.3)[0, :14])
+
+
+def test_a_cut_joint_state_names_the_bag(tmp_path: Path) -> None:
+    from io import BytesIO
+
+    from sensor_msgs.msg import JointState
+
+    buffer = BytesIO()
+    _joint_state(60, ["a"], [1.0], [2.0]).serialize(buffer)
+    cut = (JointState._type, buffer.getvalue()[:-4], JointState._md5sum, None, JointState)
+    bag = _append_messages(make_bag(tmp_path / "cut.bag"), [("/joint_states", cut)])
+    with pytest.raises(BagError, match=r"cut\.bag: .*JointState of \d+ bytes"):
+        bagreader.read_bag(bag)

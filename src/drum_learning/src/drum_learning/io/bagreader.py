@@ -17,6 +17,7 @@ times.
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -259,9 +260,135 @@ def _read_messages(path: Path) -> dict[str, Any]:
         wanted = [c for c in reader.connections if c.topic in messages]
         if wanted:
             store = _typestore(wanted)
+            joint_state = _JointStateDecoder()
+            last_camera_info = None  # the trial uses the latest; the others are counted, not decoded
             for conn, _, data in reader.messages(connections=wanted):
-                messages[conn.topic].append(store.deserialize_ros1(data, conn.msgtype))
+                if conn.topic == TOPIC_CAMERA_INFO:
+                    last_camera_info = (conn, data)
+                    continue
+                decoded = None
+                if conn.msgtype == "sensor_msgs/msg/JointState" and conn.digest == _JOINT_STATE_MD5:
+                    decoded = joint_state(data)
+                elif conn.msgtype == "trajectory_msgs/msg/JointTrajectory" and conn.digest == _JOINT_TRAJECTORY_MD5:
+                    decoded = _uniform_trajectory(data)
+                messages[conn.topic].append(
+                    decoded if decoded is not None else store.deserialize_ros1(data, conn.msgtype)
+                )
+            if last_camera_info is not None:
+                conn, data = last_camera_info
+                messages[TOPIC_CAMERA_INFO].append(store.deserialize_ros1(data, conn.msgtype))
     return {"topics": counts, "messages": messages}
+
+
+# The two messages that rosbags' generic deserialiser is slow on, decoded from their ROS 1 serialisation
+# (little-endian; a string or an array is its uint32 length, then its items) where their definitions are the standard
+# ones. A trial holds about 180 joint states per sim second, each with 14 names, and one trajectory of about 150
+# points per sim second; rosbags took longer over them than over every other message of the trial.
+_JOINT_STATE_MD5 = "3066dcd76a6cfaef579bd0f34173e9fd"  # sensor_msgs/JointState
+_JOINT_TRAJECTORY_MD5 = "65b4f94a94d1ed67169da35a02f33d3f"  # trajectory_msgs/JointTrajectory
+_U32 = struct.Struct("<I")
+_STAMP_AND_FRAME_ID = struct.Struct("<3I")  # header.stamp (sec, nsec), the length of header.frame_id
+
+
+@dataclass(frozen=True)
+class _JointStateRow:
+    """One sensor_msgs/JointState, as _joint_states needs it."""
+
+    stamp_ns: int
+    name: tuple[str, ...]
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+
+
+class _JointStateDecoder:
+    """sensor_msgs/JointState from its bytes. A publisher repeats one list of names: it is decoded once and then
+    matched as bytes."""
+
+    def __init__(self) -> None:
+        self._names_bytes = b""
+        self._names: tuple[str, ...] = ()
+
+    def __call__(self, data: bytes) -> _JointStateRow:
+        try:
+            sec, nsec, frame_id = _STAMP_AND_FRAME_ID.unpack_from(data, 4)
+            at = 16 + frame_id
+            if self._names_bytes and data.startswith(self._names_bytes, at):
+                at += len(self._names_bytes)
+            else:
+                first = at
+                names, at = _strings(data, at)
+                self._names_bytes, self._names = bytes(data[first:at]), tuple(names)
+            arrays = []
+            for _ in range(3):  # position, velocity, effort
+                (count,) = _U32.unpack_from(data, at)
+                arrays.append(np.frombuffer(data, np.float64, count, at + 4))
+                at += 4 + 8 * count
+        except (struct.error, ValueError, UnicodeDecodeError) as err:
+            raise ValueError(f"sensor_msgs/JointState of {len(data)} bytes does not decode: {err}") from err
+        if at != len(data):
+            raise ValueError(f"sensor_msgs/JointState of {len(data)} bytes ends after {at}")
+        return _JointStateRow(sec * NS + nsec, self._names, *arrays)
+
+
+def _strings(data: bytes, at: int) -> tuple[list[str], int]:
+    """A string[] at `at`: its items and the offset after it."""
+    (count,) = _U32.unpack_from(data, at)
+    at += 4
+    items = []
+    for _ in range(count):
+        (size,) = _U32.unpack_from(data, at)
+        items.append(bytes(data[at + 4 : at + 4 + size]).decode())
+        at += 4 + size
+    if at > len(data):
+        raise ValueError("a string runs past the end")
+    return items, at
+
+
+def _uniform_trajectory(data: bytes) -> TrajectoryCommand | None:
+    """trajectory_msgs/JointTrajectory from its bytes when every point has as many values of each kind as the first
+    (what the planner sends): the points are then one numpy record array. None otherwise (rosbags reads it)."""
+    try:
+        sec, nsec, frame_id = _STAMP_AND_FRAME_ID.unpack_from(data, 4)
+        names, at = _strings(data, 16 + frame_id)
+        (points,) = _U32.unpack_from(data, at)
+        at += 4
+        fields: list[tuple[str, str] | tuple[str, str, int]] = []
+        probe = at
+        for kind in ("positions", "velocities", "accelerations", "effort"):
+            (size,) = _U32.unpack_from(data, probe)
+            fields += [(kind + "_count", "<u4"), (kind, "<f8", size)]
+            probe += 4 + 8 * size
+        point = np.dtype(fields + [("sec", "<i4"), ("nsec", "<i4")])
+        if points == 0 or at + points * point.itemsize != len(data):
+            return None
+        table = np.frombuffer(data, point, points, at)
+    except (struct.error, ValueError, UnicodeDecodeError):
+        return None
+    if any((table[k + "_count"] != point[k].shape[0]).any() for k in ("positions", "velocities", "accelerations")):
+        return None
+
+    def matrix(kind: str) -> np.ndarray:
+        width = point[kind].shape[0]
+        return table[kind].copy() if width == len(names) else np.full((points, len(names)), np.nan)
+
+    return TrajectoryCommand(
+        stamp_ns=sec * NS + nsec,
+        joint_names=tuple(names),
+        time_from_start_ns=table["sec"].astype(np.int64) * NS + table["nsec"],
+        positions=matrix("positions"),
+        velocities=matrix("velocities"),
+        accelerations=matrix("accelerations"),
+    )
+
+
+def _joint_state_row(msg: Any) -> _JointStateRow:
+    """A JointState that rosbags deserialised (a definition other than sensor_msgs')."""
+    return _JointStateRow(
+        stamp_to_ns(msg.header.stamp),
+        tuple(msg.name),
+        *(np.asarray(v, dtype=np.float64) for v in (msg.position, msg.velocity, msg.effort)),
+    )
 
 
 def _assemble(path: Path, raw: dict[str, Any]) -> TrialStreams:
@@ -278,24 +405,29 @@ def _assemble(path: Path, raw: dict[str, Any]) -> TrialStreams:
         audio=_audio(m[TOPIC_AUDIO]),
         score=_score(path, m[TOPIC_SCORE]) if m[TOPIC_SCORE] else _no_score(trial_done[0] if trial_done else None),
         trial_done=trial_done[0] if trial_done else None,
-        camera_info=_camera_info(m[TOPIC_CAMERA_INFO][-1]) if m[TOPIC_CAMERA_INFO] else None,
-        trajectories=[_trajectory(x) for x in m[TOPIC_TRAJECTORY]],
+        camera_info=_camera_info(m[TOPIC_CAMERA_INFO][0]) if m[TOPIC_CAMERA_INFO] else None,
+        trajectories=[x if isinstance(x, TrajectoryCommand) else _trajectory(x) for x in m[TOPIC_TRAJECTORY]],
     )
 
 
 def _joint_states(msgs: list[Any]) -> JointStates:
+    rows = [m if isinstance(m, _JointStateRow) else _joint_state_row(m) for m in msgs]
     names: list[str] = []
-    for msg in msgs:  # the union of names, first-seen order (publishers may not always send every joint)
-        names += [n for n in msg.name if n not in names]
+    for listed in dict.fromkeys(r.name for r in rows):  # the union of names, first-seen order (publishers may
+        names += [n for n in listed if n not in names]  # not always send every joint)
     index = {n: i for i, n in enumerate(names)}
-    shape = (len(msgs), len(names))
+    shape = (len(rows), len(names))
     position, velocity, effort = (np.full(shape, np.nan) for _ in range(3))
-    for row, msg in enumerate(msgs):
-        cols = [index[n] for n in msg.name]
-        for target, values in ((position, msg.position), (velocity, msg.velocity), (effort, msg.effort)):
-            if len(values) == len(cols):
-                target[row, cols] = values
-    stamps = np.array([stamp_to_ns(x.header.stamp) for x in msgs], dtype=np.int64)
+    # Rows that list the same names share their columns: each such group is one assignment per array.
+    groups: dict[tuple, list[int]] = {}
+    for i, r in enumerate(rows):
+        groups.setdefault((r.name, len(r.position), len(r.velocity), len(r.effort)), []).append(i)
+    for (listed, *sizes), members in groups.items():
+        cols = [index[n] for n in listed]
+        for target, size, field_name in zip((position, velocity, effort), sizes, ("position", "velocity", "effort")):
+            if size == len(cols):
+                target[np.ix_(members, cols)] = np.stack([getattr(rows[i], field_name) for i in members])
+    stamps = np.array([r.stamp_ns for r in rows], dtype=np.int64)
     order = np.argsort(stamps, kind="stable")
     return JointStates(tuple(names), stamps[order], position[order], velocity[order], effort[order])
 
