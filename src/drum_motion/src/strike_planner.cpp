@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <mutex>
+#include <tuple>
 
 namespace drum_motion
 {
@@ -152,6 +154,14 @@ struct StrikePlanner::Impl
   const PlannerParams params;
   std::map<std::string, std::array<Stroke, 3>> strokes;  // drum -> per Mark
   std::map<std::string, DrumContacts> contacts;          // side -> the drums as its tip meets them
+
+  // Poses that above() lifted, kept for the planner's life: a dataset's tabs change between the same drums again
+  // and again, and each lift is tens of inverse-kinematics steps (most of the planning time of a drum change).
+  // A lift is a function of the arm, the pose and the height, so a kept one is the one that would be worked out.
+  using LiftKey = std::tuple<std::string, std::vector<double>, double>;  // side, pose, height of the tip
+  static constexpr std::size_t kMaxLifts = 20000;                        // about 5 MB
+  mutable std::mutex lifts_mutex;
+  mutable std::map<LiftKey, KDL::JntArray> lifted;
 
   Impl(std::shared_ptr<const DrummerModel> m, MotionPrimitives p, const PlannerParams& pp)
     : model_ptr(std::move(m))
@@ -405,7 +415,21 @@ struct StrikePlanner::Impl
                       double clearance) const
   {
     const double z = arm.tipFrame(q).p.z(), top = clearTop(arm, drums, clearance);
-    return z < top ? MotionPrimitives::alongLine(arm, q, KDL::Vector(0.0, 0.0, 1.0), top - z) : q;
+    if (z >= top)
+      return q;
+    LiftKey key{ arm.side(), std::vector<double>(q.data.data(), q.data.data() + q.rows()), top };
+    {
+      const std::lock_guard<std::mutex> lock(lifts_mutex);
+      const auto kept = lifted.find(key);
+      if (kept != lifted.end())
+        return kept->second;
+    }
+    KDL::JntArray out = MotionPrimitives::alongLine(arm, q, KDL::Vector(0.0, 0.0, 1.0), top - z);
+    const std::lock_guard<std::mutex> lock(lifts_mutex);
+    if (lifted.size() >= kMaxLifts)
+      lifted.clear();
+    lifted.emplace(std::move(key), out);
+    return out;
   }
 
   // Poses above `from_pose` and `to_pose` (each only when its tip is lower) at the height of the highest of

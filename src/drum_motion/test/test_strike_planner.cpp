@@ -155,6 +155,31 @@ TEST(StrikePlanner, WaypointsJoinWithContinuousPositionVelocityAndAcceleration)
       }
 }
 
+// The planner keeps the poses it lifted over drums for its next plans: a plan must not depend on what came before.
+TEST(StrikePlanner, APlanIsTheSameWhateverThePlannerPlannedBefore)
+{
+  const drum_tabs::Tab changes =
+      tab("title: changes\ntempo: 150\ngrid: 4\nlead_in: 0.5\n"
+          "SD|------X--------X|---------|\n"
+          "HH|---x------------|---------|\n"
+          "CC|---------g------|x--------|\n"
+          "RC|----------g-----|-----x---|\n"
+          "T1|----------------|------x--|\n");
+  const StrikePlanner fresh(model(), test_fixtures::primitives(), test_fixtures::params());
+  const StrikePlanner used(model(), test_fixtures::primitives(), test_fixtures::params());
+  used.plan(tab(kGroove));
+  used.plan(changes);
+  const std::vector<TrajectorySample> first = fresh.plan(changes).sample(0.005);
+  const std::vector<TrajectorySample> again = used.plan(changes).sample(0.005);
+  ASSERT_EQ(first.size(), again.size());
+  for (std::size_t i = 0; i < first.size(); ++i)
+  {
+    ASSERT_EQ(first[i].t, again[i].t) << "sample " << i;
+    ASSERT_EQ(first[i].q, again[i].q) << "sample " << i;
+    ASSERT_EQ(first[i].qd, again[i].qd) << "sample " << i;
+  }
+}
+
 TEST(StrikePlanner, ABeatTooFastIsNamedWithTheJointAndLimit)
 {
   // 32nd notes at 120 bpm on the hi-hat: 0.0625 s per normal stroke, faster than the arm.

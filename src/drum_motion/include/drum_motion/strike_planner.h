@@ -161,7 +161,7 @@ public:
   struct Impl;
 
 private:
-  std::shared_ptr<const Impl> impl_;  // immutable once built: copies of a planner share it
+  std::shared_ptr<const Impl> impl_;  // immutable once built but for a memo of its lifts: copies of a planner share it
 };
 
 }  // namespace drum_motion
