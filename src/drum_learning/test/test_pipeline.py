@@ -309,3 +309,23 @@ kill -INT -- -$rec; wait $rec || true
     n = min(original.samples.size, again.size)
     assert n > 0.9 * original.samples.size
     assert np.array_equal(original.samples[:n], again[:n])
+
+
+def test_a_tab_planned_ahead_plays_as_it_would_have(tmp_path: Path) -> None:
+    """A worker that hands the planner each next tab during the trial before it records the same trials as one that
+    does not, and its planner did plan them ahead."""
+    from drum_learning.ros.rosworker import DrumWorker
+
+    first, second = (FIXTURES / "short.tab").read_text(), (ROOT / "tabs" / "paper_pattern_a.tab").read_text()
+    bags: dict[str, dict[str, Path]] = {}
+    for way in ("in turn", "ahead"):
+        out = tmp_path / way.replace(" ", "_")
+        with DrumWorker(out / "logs", seed=3) as worker:
+            bags[way] = {"first": out / "first.bag", "second": out / "second.bag"}
+            worker.play(first, "first", bags[way]["first"], prepare=(second, "second") if way == "ahead" else None)
+            worker.play(second, "second", bags[way]["second"])
+        log = (out / "logs" / "trial_pipeline.log").read_text(errors="replace")
+        assert ("playing second" in log and "planned ahead" in log) == (way == "ahead"), log[-2000:]
+    for trial in ("first", "second"):
+        assert payloads(bags["ahead"][trial]) == payloads(bags["in turn"][trial]), f"the {trial} trial differs"
+    assert not ros_processes()

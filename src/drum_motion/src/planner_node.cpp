@@ -13,6 +13,9 @@
 //   ~tab FILE   (the stand-alone node) play that tab once at start-up, as soon as the simulator's /clock
 //               arrives; a bad or infeasible tab is printed and the node exits 1 before publishing anything.
 //   ~play       drum_msgs/PlayTab service: plan and publish a tab given as text (trial after trial).
+//   ~prepare    drum_msgs/PlayTab service: plan a tab ahead of its ~play (the trial pipeline's next trial, while the
+//               simulator runs this one) and keep the plan; its answer's start is unset. The last few plans (and
+//               refusals) are kept by tab text, so a ~play of a tab being prepared waits for that plan.
 #include "drum_motion/planner_node.h"
 #include "drum_description/description.h"
 #include "drum_description/ros_parameters.h"
@@ -28,9 +31,13 @@
 #include <trajectory_msgs/JointTrajectory.h>
 
 #include <cmath>
+#include <cstdio>
 #include <ctime>
+#include <deque>
+#include <future>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 namespace drum_motion
 {
@@ -74,30 +81,80 @@ public:
     score_pub_ = node_.advertise<drum_msgs::Score>("/drum/score", 1, true);
     trajectory_pub_ = node_.advertise<trajectory_msgs::JointTrajectory>("/drum_sim/joint_trajectory", 1, true);
     service_ = private_.advertiseService("play", &Impl::play, this);
+    prepare_service_ = private_.advertiseService("prepare", &Impl::prepare, this);
   }
 
-  // Plans, then publishes at the simulator's paused time; throws what the parser or planner says.
+  // Plans (or takes the kept plan), then publishes at the simulator's paused time; throws what the parser or
+  // planner says.
   std::pair<ros::Time, double> playText(const std::string& text, const std::string& source)
   {
     const ros::WallTime began = ros::WallTime::now();
-    const double began_cpu = threadCpuSeconds();
-    const Tab tab = parseTab(text, source, planner_->model().kit());
-    const StrikePlan plan = checkedPlan(*planner_, tab);
+    const auto [planned, fresh] = planOf(text, source);
+    const std::string how = fresh ? planned->how : "planned ahead";
     const double planned_ms = (ros::WallTime::now() - began).toSec() * 1e3;
-    const double planned_cpu_ms = (threadCpuSeconds() - began_cpu) * 1e3;
     std::lock_guard<std::mutex> lock(publishing_);
     const ros::Time start = currentTime();
-    score_pub_.publish(scoreOf(tab, start));
-    trajectory_pub_.publish(trajectoryOf(plan, start));
-    ROS_INFO(
-        "drum_planner: playing %s (%zu beats, %.3f s) from %.3f s; planned in %.0f ms (%.0f ms of CPU), "
-        "published %.0f ms later",
-        source.c_str(), tab.beats.size(), plan.duration, start.toSec(), planned_ms, planned_cpu_ms,
-        (ros::WallTime::now() - began).toSec() * 1e3 - planned_ms);
-    return { start, plan.duration };
+    score_pub_.publish(scoreOf(planned->tab, start));
+    trajectory_pub_.publish(trajectoryOf(planned->plan, start));
+    ROS_INFO("drum_planner: playing %s (%zu beats, %.3f s) from %.3f s; %s, published %.0f ms later", source.c_str(),
+             planned->tab.beats.size(), planned->plan.duration, start.toSec(), how.c_str(),
+             (ros::WallTime::now() - began).toSec() * 1e3 - planned_ms);
+    return { start, planned->plan.duration };
   }
 
 private:
+  struct Planned
+  {
+    Tab tab;
+    StrikePlan plan;
+    std::string how;  // "planned in N ms (M ms of CPU)"
+  };
+  using PlanFuture = std::shared_future<std::shared_ptr<const Planned>>;
+  static constexpr std::size_t kKeptPlans = 4;
+
+  // The plan of `text`: a kept one (or the one being worked out for it, waited for), else planned now and kept;
+  // true when planned by this call. Throws what the parser or planner says, for a kept refusal too.
+  std::pair<std::shared_ptr<const Planned>, bool> planOf(const std::string& text, const std::string& source)
+  {
+    std::promise<std::shared_ptr<const Planned>> promise;
+    std::optional<PlanFuture> kept;
+    {
+      std::lock_guard<std::mutex> lock(kept_mutex_);
+      for (const auto& [kept_text, future] : kept_)
+        if (kept_text == text)
+          kept = future;
+      if (!kept)
+      {
+        kept_.emplace_back(text, promise.get_future().share());
+        if (kept_.size() > kKeptPlans)
+          kept_.pop_front();
+      }
+    }
+    if (kept)
+      return { kept->get(), false };
+    try
+    {
+      // One plan at a time: the planner is not safe to call from two threads (see StrikePlanner::plan).
+      const std::lock_guard<std::mutex> planning(planning_);
+      const ros::WallTime began = ros::WallTime::now();
+      const double began_cpu = threadCpuSeconds();
+      auto planned = std::make_shared<Planned>();
+      planned->tab = parseTab(text, source, planner_->model().kit());
+      planned->plan = checkedPlan(*planner_, planned->tab);
+      char how[80];
+      std::snprintf(how, sizeof how, "planned in %.0f ms (%.0f ms of CPU)",
+                    (ros::WallTime::now() - began).toSec() * 1e3, (threadCpuSeconds() - began_cpu) * 1e3);
+      planned->how = how;
+      promise.set_value(planned);
+      return { planned, true };
+    }
+    catch (...)
+    {
+      promise.set_exception(std::current_exception());
+      throw;
+    }
+  }
+
   bool play(drum_msgs::PlayTab::Request& request, drum_msgs::PlayTab::Response& response)
   {
     try
@@ -113,6 +170,27 @@ private:
       response.ok = false;
       response.message = e.what();
       ROS_WARN("drum_planner: %s", e.what());
+    }
+    return true;
+  }
+
+  bool prepare(drum_msgs::PlayTab::Request& request, drum_msgs::PlayTab::Response& response)
+  {
+    const std::string source = request.source.empty() ? "tab" : request.source;
+    try
+    {
+      const auto [planned, fresh] = planOf(request.tab_text, source);
+      response.ok = true;
+      response.duration = planned->plan.duration;
+      response.message = "planned " + source;
+      if (fresh)
+        ROS_INFO("drum_planner: %s (%zu beats, %.3f s) %s, ahead of its ~play", source.c_str(),
+                 planned->tab.beats.size(), planned->plan.duration, planned->how.c_str());
+    }
+    catch (const std::exception& e)
+    {
+      response.ok = false;
+      response.message = e.what();
     }
     return true;
   }
@@ -178,9 +256,11 @@ private:
   ros::NodeHandle node_, private_;
   std::unique_ptr<StrikePlanner> planner_;
   ros::Publisher score_pub_, trajectory_pub_;
-  ros::ServiceServer service_;
+  ros::ServiceServer service_, prepare_service_;
   double wait_timeout_ = 30.0;
   std::mutex publishing_;
+  std::mutex kept_mutex_, planning_;
+  std::deque<std::pair<std::string, PlanFuture>> kept_;  // tab text -> its plan, the latest last
 };
 
 PlannerNode::PlannerNode(const ros::NodeHandle& node, const ros::NodeHandle& private_node)

@@ -13,6 +13,9 @@
 // A request is one line, `PLAY<TAB>BAG<TAB>TABFILE<TAB>SOURCE`; its answer one line:
 // `OK<TAB>START_NS<TAB>END_NS<TAB>MESSAGES`, `REJECTED<TAB>WHY` (the planner refused the tab; nothing was
 // recorded) or `FAILED<TAB>WHY` (the trial did not finish, or the bag could not be closed complete).
+// `PREPARE<TAB>TABFILE<TAB>SOURCE`, unanswered, hands the planner a later trial's tab at once (its ~prepare), so
+// that it is planned while the simulator runs the trial before it; requests are read as they come, and PLAYs
+// wait their turn.
 // --timeout: wall seconds a trial may take once its trajectory is published (default 120).
 #include <console_bridge/console.h>
 #include <drum_msgs/PlayTab.h>
@@ -24,14 +27,18 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace
@@ -75,6 +82,17 @@ public:
     start_ = nh.serviceClient<drum_msgs::StartRecording>("/trial_recorder/start", true);
     stop_ = nh.serviceClient<drum_msgs::StopRecording>("/trial_recorder/stop", true);
     play_ = nh.serviceClient<drum_msgs::PlayTab>("/drum_planner/play", true);
+    prepare_ = nh.serviceClient<drum_msgs::PlayTab>("/drum_planner/prepare", true);
+  }
+
+  // Has the planner plan a tab before its turn (from a thread other than play's); a refusal comes again at its play.
+  void prepare(const std::string& tab_text, const std::string& source)
+  {
+    drum_msgs::PlayTab prepare;
+    prepare.request.tab_text = tab_text;
+    prepare.request.source = source;
+    if (!prepare_.call(prepare))
+      ROS_WARN("trial_pipeline: the planner's ~prepare failed for %s; it is planned at its turn", source.c_str());
   }
 
   TrialResult play(const std::string& bag, const std::string& tab_text, const std::string& source)
@@ -136,7 +154,7 @@ private:
 
   double timeout_s_;
   ros::Subscriber done_sub_;
-  ros::ServiceClient start_, stop_, play_;
+  ros::ServiceClient start_, stop_, play_, prepare_;
   std::mutex mutex_;
   std::condition_variable changed_;
   drum_msgs::TrialDone::ConstPtr done_;
@@ -160,24 +178,95 @@ std::string oneLine(std::string text)
   return text;
 }
 
+std::vector<std::string> fieldsOf(const std::string& line)
+{
+  std::vector<std::string> fields;
+  std::stringstream in(line);
+  for (std::string f; std::getline(in, f, '\t');)
+    fields.push_back(f);
+  return fields;
+}
+
+// Reads requests from stdin on a thread of its own: each PREPARE goes to the planner as it comes, while the main
+// thread plays; PLAY lines queue for the main thread.
+class RequestReader
+{
+public:
+  explicit RequestReader(TrialDriver& driver) : driver_(driver), thread_([this] { read(); }) {}
+  ~RequestReader()
+  {
+    if (thread_.joinable())
+      thread_.detach();  // still blocked on stdin when ROS shuts down first; the process ends with it
+  }
+
+  // The next line that is not a PREPARE; nothing once stdin has ended.
+  std::optional<std::string> next()
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (lines_.empty() && !ended_ && ros::ok())
+      arrived_.wait_for(lock, std::chrono::milliseconds(100));
+    if (lines_.empty())
+      return std::nullopt;
+    std::string line = std::move(lines_.front());
+    lines_.pop_front();
+    return line;
+  }
+
+private:
+  void read()
+  {
+    for (std::string line; std::getline(std::cin, line);)
+    {
+      const std::vector<std::string> fields = fieldsOf(line);
+      if (fields.size() == 3 && fields[0] == "PREPARE")
+      {
+        try
+        {
+          driver_.prepare(readFile(fields[1]), fields[2]);
+        }
+        catch (const TrialFailed& e)
+        {
+          ROS_WARN("trial_pipeline: %s", e.what());
+        }
+        continue;
+      }
+      std::lock_guard<std::mutex> lock(mutex_);
+      lines_.push_back(std::move(line));
+      arrived_.notify_one();
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    ended_ = true;
+    arrived_.notify_one();
+  }
+
+  TrialDriver& driver_;
+  std::mutex mutex_;
+  std::condition_variable arrived_;
+  std::deque<std::string> lines_;
+  bool ended_ = false;
+  std::thread thread_;  // last: it starts once the rest is built
+};
+
 // Says READY on `answers`, then answers requests from stdin until stdin ends.
 int serve(TrialDriver& driver, std::FILE* answers)
 {
   std::fprintf(answers, "READY\n");
   std::fflush(answers);
-  std::string line;
-  while (ros::ok() && std::getline(std::cin, line))
+  RequestReader requests(driver);
+  while (ros::ok())
   {
-    if (line.empty())
+    const std::optional<std::string> line = requests.next();
+    if (!line)
+      break;
+    if (line->empty())
       continue;
-    std::vector<std::string> fields;
-    std::stringstream in(line);
-    for (std::string f; std::getline(in, f, '\t');)
-      fields.push_back(f);
+    const std::vector<std::string> fields = fieldsOf(*line);
     if (fields.size() != 4 || fields[0] != "PLAY")
     {
-      std::fprintf(answers, "FAILED\tnot a request: '%s' (expected PLAY, BAG, TABFILE, SOURCE, tab-separated)\n",
-                   oneLine(line).c_str());
+      std::fprintf(answers,
+                   "FAILED\tnot a request: '%s' (expected PLAY, BAG, TABFILE, SOURCE or PREPARE, TABFILE, SOURCE, "
+                   "tab-separated)\n",
+                   oneLine(*line).c_str());
       std::fflush(answers);
       continue;
     }

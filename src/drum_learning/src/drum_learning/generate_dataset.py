@@ -97,14 +97,15 @@ def tab_text(spec: TrialSpec, attempt: int) -> str:
     return random_tab(spec.kind, trial_seed(spec.seed, attempt) if attempt else spec.seed)
 
 
-def play(worker, spec: TrialSpec, partial: Path, first_text: str | None = None):
-    """first_text: the trial's first draw, when the caller has it already."""
+def play(worker, spec: TrialSpec, partial: Path, first_text: str | None = None, prepare: tuple[str, str] | None = None):
+    """first_text: the trial's first draw, when the caller has it already; prepare: the next trial's (tab, source),
+    planned while this one plays."""
     from drum_learning.ros.rosworker import TabRejected
 
     for attempt in range(REDRAWS if spec.kind != "tab" else 1):
         try:
             text = first_text if attempt == 0 and first_text is not None else tab_text(spec, attempt)
-            return worker.play(text, spec.source, partial)
+            return worker.play(text, spec.source, partial, prepare=prepare)
         except TabRejected:
             if attempt == REDRAWS - 1 or spec.kind == "tab":
                 raise
@@ -122,12 +123,14 @@ def is_complete(out: Path, spec: TrialSpec) -> bool:
     return bag.is_file() and record.is_file()
 
 
-def record_trial(worker, out: Path, spec: TrialSpec, first_text: str | None = None):
+def record_trial(
+    worker, out: Path, spec: TrialSpec, first_text: str | None = None, prepare: tuple[str, str] | None = None
+):
     """Plays the trial into its BAG.partial; (the outcome, that path)."""
     bag, _ = record_path(out, spec)
     partial = bag.with_name(bag.name + ".partial")
     partial.unlink(missing_ok=True)
-    return play(worker, spec, partial, first_text), partial
+    return play(worker, spec, partial, first_text, prepare), partial
 
 
 def finish_trial(out: Path, spec: TrialSpec, outcome, partial: Path) -> dict:
@@ -196,15 +199,18 @@ def worker_main(
         try:
             worker.start()
             todo = [spec for spec in specs if not is_complete(out_dir, spec)]
-            # Each tab is drawn before the previous trial's check starts, which would slow the drawing down (the GIL).
+            # Each tab is drawn a trial ahead, so that the planner plans it while the simulator runs the one before
+            # (and before that trial's check starts, which would slow the drawing down: the GIL).
             text = tab_text(todo[0], 0) if todo else None
             for i, spec in enumerate(todo):
+                next_text = tab_text(todo[i + 1], 0) if i + 1 < len(todo) else None
+                prepare = (next_text, todo[i + 1].source) if next_text is not None else None
                 try:
-                    outcome, partial = record_trial(worker, out_dir, spec, text)
+                    outcome, partial = record_trial(worker, out_dir, spec, text, prepare)
                 except TabRejected as err:
                     results.put(("error", worker_id, f"{spec.name}: {err}"))
                     outcome = None
-                text = tab_text(todo[i + 1], 0) if i + 1 < len(todo) else None
+                text = next_text
                 if outcome is None:
                     continue
                 report_checked()

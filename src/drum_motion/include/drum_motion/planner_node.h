@@ -1,6 +1,7 @@
 // PlannerNode: the ROS glue of the strike planner, the one class behind both the stand-alone node (drum_planner)
 // and the nodelet (drum_motion/PlannerNodelet). It serves ~play (drum_msgs/PlayTab): parse and plan a tab, then
-// publish its latched /drum/score and /drum_sim/joint_trajectory at the simulator's paused time.
+// publish its latched /drum/score and /drum_sim/joint_trajectory at the simulator's paused time; and ~prepare: plan
+// a tab ahead of its ~play. It keeps its last plans by tab text.
 #pragma once
 
 #include <ros/node_handle.h>
@@ -21,9 +22,9 @@ public:
   PlannerNode(const ros::NodeHandle& node, const ros::NodeHandle& private_node);
   ~PlannerNode();
 
-  // Parses and plans `text` (named `source` in errors), then publishes it at the sim time now (waiting for the
-  // next /clock); returns that start and the plan's duration. Throws what the parser or the planner says,
-  // before anything is published.
+  // Parses and plans `text` (named `source` in errors), or takes its kept plan, then publishes it at the sim time
+  // now (waiting for the next /clock); returns that start and the plan's duration. Throws what the parser or the
+  // planner says, before anything is published.
   std::pair<ros::Time, double> playText(const std::string& text, const std::string& source);
 
 private:

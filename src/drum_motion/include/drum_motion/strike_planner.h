@@ -133,7 +133,8 @@ public:
   // std::invalid_argument for bad parameters.
   StrikePlanner(std::shared_ptr<const DrummerModel> model, MotionPrimitives primitives, PlannerParams params = {});
 
-  // Throws PlanError naming the first beat that cannot be played.
+  // Throws PlanError naming the first beat that cannot be played. Not for two threads at once, nor beside any other
+  // use of the model's arms: KDL's joints keep the last pose they worked out.
   StrikePlan plan(const drum_tabs::Tab& tab) const;
 
   const DrummerModel& model() const;

@@ -214,13 +214,27 @@ class DrumWorker:
                 raise WorkerError(f"{p.name} exited with {p.proc.returncode}; its log ({p.log_path}) ends:\n{p.tail()}")
 
     # ------------------------------------------------------------------ trials
-    def play(self, tab_text: str, source: str, bag_partial: Path, timeout_s: float = 120.0) -> TrialOutcome:
-        """Records one trial of the tab into bag_partial (left in place even when the trial fails)."""
+    def play(
+        self,
+        tab_text: str,
+        source: str,
+        bag_partial: Path,
+        timeout_s: float = 120.0,
+        prepare: tuple[str, str] | None = None,
+    ) -> TrialOutcome:
+        """Records one trial of the tab into bag_partial (left in place even when the trial fails). prepare: the
+        (tab text, source) of the trial to come, which the planner then plans while the simulator runs this one."""
         self.check_alive()
         tab_file = self.log_dir / "trial.tab"
         tab_file.write_text(tab_text)
-        request = "\t".join(("PLAY", str(bag_partial), str(tab_file), source.replace("\t", " ")))
-        self._pipeline.proc.stdin.write(request.encode() + b"\n")
+        requests = ["\t".join(("PLAY", str(bag_partial), str(tab_file), source.replace("\t", " ")))]
+        if prepare is not None:
+            # Its own file: the pipeline may not have read this trial's yet. The pipeline reads it before the next
+            # request line, and the next PREPARE comes after this trial's answer.
+            next_file = self.log_dir / "next.tab"
+            next_file.write_text(prepare[0])
+            requests.append("\t".join(("PREPARE", str(next_file), prepare[1].replace("\t", " "))))
+        self._pipeline.proc.stdin.write("".join(r + "\n" for r in requests).encode())
         self._pipeline.proc.stdin.flush()
         answer = self._answer(timeout_s + 30.0, f"{source}: the trial did not finish")
         if answer[0] == "OK" and len(answer) == 4:
