@@ -13,6 +13,7 @@
 #include <pthread.h>
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -46,12 +47,21 @@ public:
           }));
     start_ = pnh.advertiseService("start", &Impl::start, this);
     stop_ = pnh.advertiseService("stop", &Impl::stop, this);
-    for (ros::CallbackQueue* queue : { &messages_, &services_ })
-      threads_.emplace_back([this, queue] {
-        pthread_setname_np(pthread_self(), "trial_recorder");  // what a per-thread cost table calls them
-        while (running_)
-          queue->callAvailable(ros::WallDuration(0.01));
-      });
+    // The messages are taken in batches, a millisecond apart: woken for each one, as the queue's wait would, the
+    // thread cost the simulator's process a context switch per message (thirty thousand a second).
+    threads_.emplace_back([this] {
+      pthread_setname_np(pthread_self(), "trial_recorder");  // what a per-thread cost table calls them
+      while (running_)
+      {
+        messages_.callAvailable();
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    });
+    threads_.emplace_back([this] {
+      pthread_setname_np(pthread_self(), "trial_recorder");
+      while (running_)
+        services_.callAvailable(ros::WallDuration(0.01));
+    });
   }
 
   ~Impl()
