@@ -220,6 +220,10 @@ def worker_main(
             report_checked()
             results.put(("restart", worker_id, str(err)))
             worker.stop()
+            # The queue's feeder thread sends in the background, holding a lock that every worker's sends share: an
+            # exit in the middle of a send left it held, and the whole dataset waiting for ever.
+            results.close()
+            results.join_thread()
             os._exit(3)
         finally:
             worker.stop()

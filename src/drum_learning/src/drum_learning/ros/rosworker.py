@@ -107,8 +107,10 @@ def set_nested(params: dict[str, Any], dotted: str, value: Any) -> None:
 
 
 class ManagedProcess:
-    """A child in its own process group, stopped by PID: SIGINT, then SIGKILL. With pipes, its stdin and stdout are
-    pipes to this process (its stderr alone goes to the log), and stop() first closes its stdin."""
+    """A child in its own process group, stopped by PID: SIGTERM, then SIGKILL. With pipes, its stdin and stdout are
+    pipes to this process (its stderr alone goes to the log), and stop() first closes its stdin. Not SIGINT: a
+    program started from a shell's background job (`generate_dataset.sh ... &`) inherits SIGINT ignored, and Python
+    (rosmaster) keeps it so; each worker's stop then waited out its whole grace."""
 
     def __init__(self, name: str, argv: list[str], env: Mapping[str, str], log_dir: Path, pipes: bool = False):
         self.name = name
@@ -135,7 +137,7 @@ class ManagedProcess:
                 pass
         if self.alive():
             try:
-                os.killpg(self.proc.pid, signal.SIGINT)
+                os.killpg(self.proc.pid, signal.SIGTERM)
                 self.proc.wait(grace_s)
             except (subprocess.TimeoutExpired, ProcessLookupError):
                 try:
