@@ -12,7 +12,9 @@ from drum_learning.ros.rosworker import ManagedProcess
 
 
 def test_a_child_that_ignores_sigint_is_stopped_by_sigterm(tmp_path: Path) -> None:
-    program = "import signal, sys, time; signal.signal(signal.SIGINT, signal.SIG_IGN); print('up', flush=True); time.sleep(60)"
+    program = (
+        "import signal, time; signal.signal(signal.SIGINT, signal.SIG_IGN); print('up', flush=True); time.sleep(60)"
+    )
     child = ManagedProcess("sleeper", [sys.executable, "-c", program], {}, tmp_path)
     while "up" not in child.log_path.read_text():
         assert child.alive(), child.tail()
