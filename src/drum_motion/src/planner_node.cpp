@@ -122,7 +122,10 @@ private:
       std::lock_guard<std::mutex> lock(kept_mutex_);
       for (const auto& [kept_text, future] : kept_)
         if (kept_text == text)
+        {
           kept = future;
+          break;
+        }
       if (!kept)
       {
         kept_.emplace_back(text, promise.get_future().share());

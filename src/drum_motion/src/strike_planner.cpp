@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <functional>
 #include <map>
-#include <mutex>
 #include <tuple>
 
 namespace drum_motion
@@ -158,9 +157,9 @@ struct StrikePlanner::Impl
   // Poses that above() lifted, kept for the planner's life: a dataset's tabs change between the same drums again
   // and again, and each lift is tens of inverse-kinematics steps (most of the planning time of a drum change).
   // A lift is a function of the arm, the pose and the height, so a kept one is the one that would be worked out.
+  // No lock: a planner is for one thread at a time (StrikePlanner::plan).
   using LiftKey = std::tuple<std::string, std::vector<double>, double>;  // side, pose, height of the tip
   static constexpr std::size_t kMaxLifts = 20000;                        // about 5 MB
-  mutable std::mutex lifts_mutex;
   mutable std::map<LiftKey, KDL::JntArray> lifted;
 
   Impl(std::shared_ptr<const DrummerModel> m, MotionPrimitives p, const PlannerParams& pp)
@@ -418,18 +417,13 @@ struct StrikePlanner::Impl
     if (z >= top)
       return q;
     LiftKey key{ arm.side(), std::vector<double>(q.data.data(), q.data.data() + q.rows()), top };
-    {
-      const std::lock_guard<std::mutex> lock(lifts_mutex);
-      const auto kept = lifted.find(key);
-      if (kept != lifted.end())
-        return kept->second;
-    }
-    KDL::JntArray out = MotionPrimitives::alongLine(arm, q, KDL::Vector(0.0, 0.0, 1.0), top - z);
-    const std::lock_guard<std::mutex> lock(lifts_mutex);
+    const auto kept = lifted.find(key);
+    if (kept != lifted.end())
+      return kept->second;
     if (lifted.size() >= kMaxLifts)
       lifted.clear();
-    lifted.emplace(std::move(key), out);
-    return out;
+    return lifted.emplace(std::move(key), MotionPrimitives::alongLine(arm, q, KDL::Vector(0.0, 0.0, 1.0), top - z))
+        .first->second;
   }
 
   // Poses above `from_pose` and `to_pose` (each only when its tip is lower) at the height of the highest of
