@@ -11,9 +11,9 @@ catkin_package(
   LIBRARIES ${PROJECT_NAME} trial_recorder_nodelet
   CATKIN_DEPENDS rosbag topic_tools nodelet)
 
-# One trial's bag (rosbag's C++ API, no master): written as messages come, latched topics re-written, coverage
-# of the sim-time streams tracked.
-add_library(${PROJECT_NAME} src/trial_bag.cpp)
+# One trial's bag (no master): written as messages come (BagWriter: rosbag's bytes, a chunk at a time), latched
+# topics re-written, coverage of the sim-time streams tracked.
+add_library(${PROJECT_NAME} src/bag_writer.cpp src/trial_bag.cpp)
 target_include_directories(${PROJECT_NAME} PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(${PROJECT_NAME} PUBLIC ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME} ${catkin_EXPORTED_TARGETS})
@@ -46,4 +46,6 @@ install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_trial_bag test/test_trial_bag.cpp)
   target_link_libraries(test_trial_bag ${PROJECT_NAME} GTest::gtest_main)
+  catkin_add_gtest(test_bag_writer test/test_bag_writer.cpp)
+  target_link_libraries(test_bag_writer ${PROJECT_NAME} GTest::gtest_main)
 endif()

@@ -3,7 +3,8 @@
   <name>drum_recording</name>
   <version>0.1.0</version>
   <description>Recording of trials: TrialBag (one trial's bag from a long-lived recorder: any topic as it comes,
-    latched topics re-written at the start of every bag, the coverage of the sim-time streams tracked; no master)
+    latched topics re-written at the start of every bag, the coverage of the sim-time streams tracked; no master;
+    written by BagWriter, rosbag's bytes a chunk at a time)
     and trial_recorder, the node whose start and stop services the dataset workers call (its glue class is also
     the nodelet drum_recording/TrialRecorderNodelet); trial_pipeline runs the recorder, the synth, the simulator
     and the planner as nodelets of one process.</description>

@@ -10,7 +10,7 @@ namespace drum_recording
 {
 namespace
 {
-// rosbag refuses receipt times before TIME_MIN (a recorder may get a message before its first /clock).
+// A bag refuses receipt times before TIME_MIN (a recorder may get a message before its first /clock).
 ros::Time bagTime(const ros::Time& t)
 {
   return std::max(t, ros::TIME_MIN);
@@ -62,16 +62,38 @@ TrialBag::TrialBag(std::set<std::string> latched_topics, bool trial_done)
 
 void TrialBag::open(const std::string& path, const ros::Time& now)
 {
-  close();
-  auto bag = std::make_unique<rosbag::Bag>();
-  bag->open(path, rosbag::bagmode::Write);
-  bag_ = std::move(bag);
+  if (open_)
+  {
+    try
+    {
+      close();
+    }
+    catch (const BagWriteError&)
+    {
+    }
+  }
+  bag_ = std::make_unique<BagWriter>(path);
+  open_ = true;
   path_ = path;
+  error_.clear();
   written_ = 0;
   for (const auto& [topic, msg] : latched_)
+    append(topic, now, *msg);
+}
+
+void TrialBag::append(const std::string& topic, const ros::Time& receipt, const topic_tools::ShapeShifter& msg)
+{
+  if (!bag_)
+    return;
+  try
   {
-    bag_->write(topic, bagTime(now), msg);
+    bag_->write(topic, bagTime(receipt), msg);
     ++written_;
+  }
+  catch (const BagWriteError& e)
+  {
+    error_ = e.what();
+    bag_.reset();
   }
 }
 
@@ -80,19 +102,19 @@ void TrialBag::write(const std::string& topic, const ros::Time& receipt, const t
   if (latched_topics_.count(topic))
     latched_[topic] = msg;
   track(topic, *msg);
-  if (!bag_)
-    return;
-  bag_->write(topic, bagTime(receipt), msg);
-  ++written_;
+  append(topic, receipt, *msg);
 }
 
 std::uint64_t TrialBag::close()
 {
   const std::uint64_t written = written_;
-  if (bag_)
-    bag_->close();
-  bag_.reset();
+  const std::unique_ptr<BagWriter> bag = std::move(bag_);
+  open_ = false;
   written_ = 0;
+  if (bag)
+    bag->close();
+  if (!error_.empty())
+    throw BagWriteError(error_);
   return written;
 }
 

@@ -124,7 +124,15 @@ private:
                           " s (hits), " + std::to_string(bag_.audioCoverage().toSec()) + " s (audio) and " +
                           std::to_string(bag_.stampCoverage().toSec()) + " s (joint states, images) of " +
                           std::to_string(req.until.toSec()) + " s";
-          res.messages = bag_.close();
+          try
+          {
+            res.messages = bag_.close();
+          }
+          catch (const BagWriteError& e)
+          {
+            res.ok = false;
+            res.message = e.what();
+          }
           return true;
         }
       }

@@ -11,8 +11,10 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
 #include <unistd.h>
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 
 using drum_recording::TrialBag;
@@ -162,6 +164,37 @@ TEST(TrialBag, WithTrialDoneATrialIsCoveredOnlyOnceItsTrialDoneHasCome)
 TEST(TrialBag, UnwritablePathThrows)
 {
   TrialBag bag({});
-  EXPECT_THROW(bag.open("/nonexistent/dir/x.bag", ros::Time(1)), rosbag::BagException);
+  EXPECT_THROW(bag.open("/nonexistent/dir/x.bag", ros::Time(1)), drum_recording::BagWriteError);
   EXPECT_FALSE(bag.isOpen());
+}
+
+TEST(TrialBag, ABagThatCannotBeWrittenWholeFailsItsCloseNamingIt)
+{
+  // A file size limit stands for a full disk: the header fits, the trial's chunk does not.
+  rlimit before{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &before), 0);
+  const auto previous_handler = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit limit = before;
+  limit.rlim_cur = 8192;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &limit), 0);
+  const std::string path = tempPath("full");
+  TrialBag bag({});
+  bag.open(path, ros::Time(1));
+  sensor_msgs::Image image;
+  image.data.assign(4096, 7);
+  for (int i = 0; i < 4; ++i)
+    bag.write("/head_camera/image_raw", ros::Time(1 + i), shapeShift(image));
+  try
+  {
+    bag.close();
+    ADD_FAILURE() << "close() did not throw";
+  }
+  catch (const drum_recording::BagWriteError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(bag.isOpen());
+  setrlimit(RLIMIT_FSIZE, &before);
+  std::signal(SIGXFSZ, previous_handler);
+  std::remove(path.c_str());
 }

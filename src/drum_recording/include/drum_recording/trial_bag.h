@@ -4,8 +4,9 @@
 // recorder knows when everything up to a trial's end has arrived. Needs no ROS master.
 #pragma once
 
+#include "drum_recording/bag_writer.h"
+
 #include <ros/time.h>
-#include <rosbag/bag.h>
 #include <topic_tools/shape_shifter.h>
 
 #include <cstdint>
@@ -25,14 +26,16 @@ public:
   // every other message of the trial, so a recorder in its process then has them all (in the order they were sent).
   explicit TrialBag(std::set<std::string> latched_topics, bool trial_done = false);
 
-  // Opens a new bag and writes the cached latched messages to it; throws rosbag::BagException.
+  // Opens a new bag and writes the cached latched messages to it; throws BagWriteError.
   void open(const std::string& path, const ros::Time& now);
-  // Writes when a bag is open; always updates the latched cache and the coverage.
+  // Writes when a bag is open; always updates the latched cache and the coverage. A bag that cannot be written
+  // (a full disk) takes no more messages, and close() reports why.
   void write(const std::string& topic, const ros::Time& receipt, const topic_tools::ShapeShifter::ConstPtr& msg);
-  // Closes the bag; returns the number of messages written to it.
+  // Closes the bag; returns the number of messages written to it, or throws BagWriteError when the bag could not be
+  // written whole.
   std::uint64_t close();
 
-  bool isOpen() const { return bag_ != nullptr; }
+  bool isOpen() const { return open_; }
   const std::string& path() const { return path_; }
   // Sim time up to which every DrumHits window and every audio sample has been received.
   ros::Time hitsCoverage() const { return hits_end_; }
@@ -49,11 +52,13 @@ public:
 
 private:
   void track(const std::string& topic, const topic_tools::ShapeShifter& msg);
+  void append(const std::string& topic, const ros::Time& receipt, const topic_tools::ShapeShifter& msg);
 
   std::set<std::string> latched_topics_;
   std::map<std::string, topic_tools::ShapeShifter::ConstPtr> latched_;
-  std::unique_ptr<rosbag::Bag> bag_;
-  std::string path_;
+  std::unique_ptr<BagWriter> bag_;
+  bool open_ = false;
+  std::string path_, error_;
   std::uint64_t written_ = 0;
   ros::Time hits_end_;
   bool wait_for_trial_done_ = false;
