@@ -4,7 +4,8 @@ project(drum_recording)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag topic_tools drum_msgs sensor_msgs tf2_msgs nodelet pluginlib)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag topic_tools drum_msgs rosgraph_msgs sensor_msgs tf2_msgs nodelet
+  pluginlib)
 
 catkin_package(
   INCLUDE_DIRS include

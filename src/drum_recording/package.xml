@@ -22,6 +22,8 @@
   <exec_depend>drum_motion</exec_depend>
   <build_depend>drum_msgs</build_depend>
   <exec_depend>drum_msgs</exec_depend>
+  <build_depend>rosgraph_msgs</build_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <build_depend>sensor_msgs</build_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <build_depend>tf2_msgs</build_depend>

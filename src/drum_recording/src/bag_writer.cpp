@@ -102,8 +102,8 @@ void BagWriter::fail(const std::string& what) const
   throw BagWriteError(path_ + ": " + what + ": " + std::strerror(errno));
 }
 
-std::uint8_t* BagWriter::reserveMessage(const std::string& topic, const ros::Time& time, const std::string& datatype,
-                                        const std::string& md5sum, const std::string& definition, std::uint32_t size)
+std::uint8_t* BagWriter::reserveMessage(const std::string& topic, const ros::Time& time, std::string_view datatype,
+                                        std::string_view md5sum, std::string_view definition, std::uint32_t size)
 {
   if (fd_ < 0)
     throw BagWriteError(path_ + ": the bag is closed");
@@ -118,7 +118,7 @@ std::uint8_t* BagWriter::reserveMessage(const std::string& topic, const ros::Tim
   if (found == connection_of_topic_.end())
   {
     found = connection_of_topic_.emplace(topic, static_cast<std::uint32_t>(connections_.size())).first;
-    connections_.push_back(Connection{ topic, datatype, md5sum, definition });
+    connections_.push_back(Connection{ topic, std::string(datatype), std::string(md5sum), std::string(definition) });
     appendConnection(chunk_, found->second);
   }
   const std::uint32_t id = found->second;
@@ -138,6 +138,14 @@ std::uint8_t* BagWriter::reserveMessage(const std::string& topic, const ros::Tim
   const std::size_t start = chunk_.size();
   chunk_.resize(start + size);
   return chunk_.data() + start;
+}
+
+void BagWriter::writeSerialised(const std::string& topic, const ros::Time& time, std::string_view datatype,
+                                std::string_view md5sum, std::string_view definition, const std::uint8_t* data,
+                                std::uint32_t size)
+{
+  std::memcpy(reserveMessage(topic, time, datatype, md5sum, definition, size), data, size);
+  endMessage();
 }
 
 void BagWriter::endMessage()

@@ -78,16 +78,18 @@ void TrialBag::open(const std::string& path, const ros::Time& now)
   error_.clear();
   written_ = 0;
   for (const auto& [topic, msg] : latched_)
-    append(topic, now, *msg);
+    append(topic, now, MessageType{ msg.datatype, msg.md5sum, msg.definition }, msg.bytes);
 }
 
-void TrialBag::append(const std::string& topic, const ros::Time& receipt, const topic_tools::ShapeShifter& msg)
+void TrialBag::append(const std::string& topic, const ros::Time& receipt, const MessageType& type,
+                      const std::vector<std::uint8_t>& bytes)
 {
   if (!bag_)
     return;
   try
   {
-    bag_->write(topic, bagTime(receipt), msg);
+    bag_->writeSerialised(topic, bagTime(receipt), type.datatype, type.md5sum, type.definition, bytes.data(),
+                          static_cast<std::uint32_t>(bytes.size()));
     ++written_;
   }
   catch (const BagWriteError& e)
@@ -97,12 +99,13 @@ void TrialBag::append(const std::string& topic, const ros::Time& receipt, const 
   }
 }
 
-void TrialBag::write(const std::string& topic, const ros::Time& receipt, const topic_tools::ShapeShifter::ConstPtr& msg)
+void TrialBag::writeSerialised(const std::string& topic, const ros::Time& receipt, const MessageType& type)
 {
   if (latched_topics_.count(topic))
-    latched_[topic] = msg;
-  track(topic, *msg);
-  append(topic, receipt, *msg);
+    latched_[topic] =
+        Serialised{ std::string(type.datatype), std::string(type.md5sum), std::string(type.definition), bytes_ };
+  track(topic, type.datatype);
+  append(topic, receipt, type, bytes_);
 }
 
 std::uint64_t TrialBag::close()
@@ -137,18 +140,14 @@ ros::Time TrialBag::stampCoverage() const
   return lowest;
 }
 
-void TrialBag::track(const std::string& topic, const topic_tools::ShapeShifter& msg)
+void TrialBag::track(const std::string& topic, std::string_view datatype)
 {
-  const std::string& datatype = msg.getDataType();
   const bool stamped = datatype == "sensor_msgs/JointState" || datatype == "sensor_msgs/Image";
   const bool tf = datatype == "tf2_msgs/TFMessage" && !latched_topics_.count(topic);
   const bool hits = datatype == "drum_msgs/DrumHits", audio = datatype == "drum_msgs/AudioChunk";
   const bool done = datatype == "drum_msgs/TrialDone";
   if (!stamped && !tf && !hits && !audio && !done)
     return;
-  bytes_.resize(msg.size());
-  ros::serialization::OStream out(bytes_.data(), static_cast<std::uint32_t>(bytes_.size()));
-  msg.write(out);
   const SerialisedFields fields(bytes_);
   if (stamped)  // header.stamp
   {

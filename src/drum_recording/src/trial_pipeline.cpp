@@ -44,12 +44,14 @@
 namespace
 {
 
-// The nodelets in the order they are loaded: whoever subscribes first, so that the simulator finds its subscribers
-// connected, and the planner last, so that its service stands for a pipeline that is complete.
+// The nodelets in the order they are loaded: the recorder after the synth and the simulator, so that it finds their
+// topics published in this process and takes them in their own types (no serialisation on the way to it); the
+// planner last, so that its service stands for a pipeline that is complete. The simulator starts no trial before its
+// subscribers are connected (drum_sim's ~wait_for_subscribers).
 const std::vector<std::pair<std::string, std::string>> kNodelets = {
-  { "trial_recorder", "drum_recording/TrialRecorderNodelet" },
   { "drum_synth", "drum_audio/SynthNodelet" },
   { "drum_sim", "drum_sim_ode/SimNodelet" },
+  { "trial_recorder", "drum_recording/TrialRecorderNodelet" },
   { "drum_planner", "drum_motion/PlannerNodelet" },
 };
 

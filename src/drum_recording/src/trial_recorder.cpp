@@ -5,19 +5,33 @@
 
 #include "drum_recording/trial_bag.h"
 
+#include <drum_msgs/AudioChunk.h>
+#include <drum_msgs/DrumHits.h>
 #include <drum_msgs/StartRecording.h>
 #include <drum_msgs/StopRecording.h>
+#include <drum_msgs/TrialDone.h>
 #include <ros/callback_queue.h>
+#include <ros/publication.h>
 #include <ros/ros.h>
+#include <ros/topic_manager.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+#include <tf2_msgs/TFMessage.h>
+#include <topic_tools/shape_shifter.h>
 
 #include <pthread.h>
 
 #include <atomic>
 #include <chrono>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace drum_recording
@@ -38,13 +52,18 @@ public:
     // waits for).
     nh.setCallbackQueue(&messages_);
     pnh.setCallbackQueue(&services_);
-    // queue_size 0: unbounded, so that a simulator far faster than real time never loses a message here.
+    // A topic that a nodelet of this process already publishes, in a type the recorder knows, is taken in that type:
+    // roscpp then hands the message over as it is. Taken as a ShapeShifter (any type), it would be serialised in the
+    // publisher's thread and wake roscpp's network thread, for every message.
     for (const std::string& topic : topics_)
-      subscribers_.push_back(nh.subscribe<topic_tools::ShapeShifter>(
-          topic, 0, [this, topic](const ros::MessageEvent<topic_tools::ShapeShifter const>& event) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            bag_.write(topic, ros::Time::now(), event.getConstMessage());
-          }));
+    {
+      const ros::PublicationPtr own = ros::TopicManager::instance()->lookupPublication(nh.resolveName(topic));
+      const auto typed = own ? kTypes.find(own->getDataType()) : kTypes.end();
+      const bool as_typed = typed != kTypes.end() && typed->second.md5sum == own->getMD5Sum();
+      subscribers_.push_back(as_typed ? (this->*typed->second.subscribe)(nh, topic, own->getSequence())
+                                      : subscribe<topic_tools::ShapeShifter>(nh, topic, 0));
+      ROS_DEBUG("trial_recorder: %s taken as %s", topic.c_str(), as_typed ? own->getDataType().c_str() : "any type");
+    }
     start_ = pnh.advertiseService("start", &Impl::start, this);
     stop_ = pnh.advertiseService("stop", &Impl::stop, this);
     // The messages are taken in batches, a millisecond apart: woken for each one, as the queue's wait would, the
@@ -72,6 +91,41 @@ public:
   }
 
 private:
+  // A message handed over in its own type has no header seq: roscpp numbers a publication's messages as it serialises
+  // them. The recorder numbers them the same way, from the publication's count when it subscribes (no trial runs
+  // before the pipeline is loaded) and one up for each message, all of which it takes; so the bag is the one
+  // a recorder in another process would write.
+  template <typename M>
+  ros::Subscriber subscribe(ros::NodeHandle& nh, const std::string& topic, std::uint32_t first_seq)
+  {
+    const auto next_seq = std::make_shared<std::uint32_t>(first_seq);
+    // queue_size 0: unbounded, so that a simulator far faster than real time never loses a message here.
+    return nh.subscribe<M>(topic, 0, [this, topic, next_seq](const boost::shared_ptr<M const>& msg) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if constexpr (std::is_same_v<M, topic_tools::ShapeShifter>)
+        bag_.write(topic, ros::Time::now(), *msg);
+      else
+        bag_.write(topic, ros::Time::now(), *msg, (*next_seq)++);
+    });
+  }
+
+  struct KnownType
+  {
+    std::string md5sum;
+    ros::Subscriber (Impl::*subscribe)(ros::NodeHandle&, const std::string&, std::uint32_t);
+  };
+  template <typename M>
+  static std::pair<const std::string, KnownType> known()
+  {
+    return { ros::message_traits::datatype<M>(), KnownType{ ros::message_traits::md5sum<M>(), &Impl::subscribe<M> } };
+  }
+  // The types of the topics a trial pipeline publishes, by name.
+  inline static const std::map<std::string, KnownType> kTypes = {
+    known<rosgraph_msgs::Clock>(),    known<sensor_msgs::JointState>(), known<sensor_msgs::Image>(),
+    known<sensor_msgs::CameraInfo>(), known<tf2_msgs::TFMessage>(),     known<drum_msgs::DrumHits>(),
+    known<drum_msgs::AudioChunk>(),   known<drum_msgs::TrialDone>(),
+  };
+
   static std::set<std::string> readTopics(const ros::NodeHandle& pnh, const std::string& name, bool required)
   {
     std::vector<std::string> topics;

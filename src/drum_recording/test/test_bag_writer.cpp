@@ -1,4 +1,5 @@
 #include "drum_recording/bag_writer.h"
+#include "shape_shift.h"
 
 #include <rosbag/bag.h>
 #include <sensor_msgs/Image.h>
@@ -29,21 +30,6 @@ std::string contents(const std::string& path)
 {
   std::ifstream in(path, std::ios::binary);
   return { std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>() };
-}
-
-template <typename M>
-topic_tools::ShapeShifter shapeShift(const M& message)
-{
-  const uint32_t size = ros::serialization::serializationLength(message);
-  std::vector<uint8_t> buffer(size);
-  ros::serialization::OStream out(buffer.data(), size);
-  ros::serialization::serialize(out, message);
-  topic_tools::ShapeShifter shifter;
-  shifter.morph(ros::message_traits::md5sum<M>(), ros::message_traits::datatype<M>(),
-                ros::message_traits::definition<M>(), "");
-  ros::serialization::IStream in(buffer.data(), size);
-  shifter.read(in);
-  return shifter;
 }
 
 // Writes the same messages to any writer with a write(topic, time, message): joint states, images large enough to

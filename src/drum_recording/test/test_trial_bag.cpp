@@ -1,4 +1,5 @@
 #include "drum_recording/trial_bag.h"
+#include "shape_shift.h"
 
 #include <drum_msgs/AudioChunk.h>
 #include <drum_msgs/DrumHits.h>
@@ -16,26 +17,13 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 
 using drum_recording::TrialBag;
 
 namespace
 {
-template <typename M>
-topic_tools::ShapeShifter::ConstPtr shapeShift(const M& message)
-{
-  const uint32_t size = ros::serialization::serializationLength(message);
-  std::vector<uint8_t> buffer(size);
-  ros::serialization::OStream out(buffer.data(), size);
-  ros::serialization::serialize(out, message);
-  auto shifter = boost::make_shared<topic_tools::ShapeShifter>();
-  shifter->morph(ros::message_traits::md5sum<M>(), ros::message_traits::datatype<M>(),
-                 ros::message_traits::definition<M>(), "");
-  ros::serialization::IStream in(buffer.data(), size);
-  shifter->read(in);
-  return shifter;
-}
-
 drum_msgs::DrumHits window(double start)
 {
   drum_msgs::DrumHits w;
@@ -89,6 +77,72 @@ TEST(TrialBag, WritesOnlyWhileOpenAndRewritesLatchedTopics)
   EXPECT_EQ(topicsIn(second), (std::vector<std::string>{ "/tf_static" }));
   std::remove(first.c_str());
   std::remove(second.c_str());
+}
+
+// One trial's messages, typed (as a recorder in their publishers' process takes them) or as ShapeShifters.
+template <typename AsReceived>
+void recordTrial(TrialBag& bag, const std::string& path, AsReceived received)
+{
+  tf2_msgs::TFMessage fixed;
+  fixed.transforms.resize(1);
+  fixed.transforms[0].child_frame_id = "drum_SD";
+  bag.write("/tf_static", ros::Time(0), received(fixed));
+  bag.open(path, ros::Time(1));
+  sensor_msgs::JointState state;
+  state.name = { "left_s0" };
+  state.position = { 0.5 };
+  for (int i = 0; i < 3; ++i)
+  {
+    state.header.stamp = ros::Time(1 + 0.01 * i);
+    bag.write("/joint_states", state.header.stamp, received(state));
+    bag.write("/drum/hits", state.header.stamp, received(window(1 + 0.01 * i)));
+    bag.write("/drum/audio", state.header.stamp, received(chunk(44100 + 441 * i, 441)));
+  }
+}
+
+TEST(TrialBag, ATypedMessageIsWrittenAndTrackedAsItsShapeShifterIs)
+{
+  const std::string typed = tempPath("typed"), shifted = tempPath("shifted");
+  TrialBag as_typed({ "/tf_static" }), as_shifted({ "/tf_static" });
+  recordTrial(as_typed, typed, [](const auto& msg) { return msg; });
+  recordTrial(as_shifted, shifted, [](const auto& msg) { return shapeShift(msg); });
+  EXPECT_EQ(as_typed.hitsCoverage(), ros::Time(1.03));
+  EXPECT_EQ(as_typed.audioCoverage(), as_shifted.audioCoverage());
+  EXPECT_EQ(as_typed.stampCoverage(), ros::Time(1.02));
+  EXPECT_EQ(as_typed.stampCoverage(), as_shifted.stampCoverage());
+  EXPECT_EQ(as_typed.close(), 10u);
+  EXPECT_EQ(as_shifted.close(), 10u);
+  std::ifstream a(typed, std::ios::binary), b(shifted, std::ios::binary);
+  const std::string bytes_a{ std::istreambuf_iterator<char>(a), {} }, bytes_b{ std::istreambuf_iterator<char>(b), {} };
+  EXPECT_GT(bytes_a.size(), 4117u);
+  EXPECT_TRUE(bytes_a == bytes_b);
+  std::remove(typed.c_str());
+  std::remove(shifted.c_str());
+}
+
+TEST(TrialBag, AHeaderSeqIsWrittenAsRoscppWouldHaveWrittenIt)
+{
+  const std::string path = tempPath("seq");
+  TrialBag bag({});
+  bag.open(path, ros::Time(1));
+  sensor_msgs::JointState state;
+  state.header.seq = 3;
+  bag.write("/joint_states", ros::Time(1), state, 7u);
+  bag.write("/joint_states", ros::Time(2), state);  // no seq given: the message's own
+  tf2_msgs::TFMessage tf;
+  tf.transforms.resize(1);
+  tf.transforms[0].header.seq = 5;
+  bag.write("/tf", ros::Time(3), tf, 9u);  // a TFMessage has no header of its own: nothing to number
+  bag.close();
+  rosbag::Bag read(path, rosbag::bagmode::Read);
+  std::vector<uint32_t> seqs;
+  for (const auto& m : rosbag::View(read))
+    if (const auto s = m.instantiate<sensor_msgs::JointState>())
+      seqs.push_back(s->header.seq);
+    else if (const auto t = m.instantiate<tf2_msgs::TFMessage>())
+      seqs.push_back(t->transforms.at(0).header.seq);
+  EXPECT_EQ(seqs, (std::vector<uint32_t>{ 7, 3, 5 }));
+  std::remove(path.c_str());
 }
 
 TEST(TrialBag, CoverageFollowsHitsWindowsAndAudioSamples)

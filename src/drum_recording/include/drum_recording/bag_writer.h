@@ -13,6 +13,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace drum_recording
@@ -50,6 +51,11 @@ public:
     endMessage();
   }
 
+  // Adds a message already serialised (ROS 1), of the type named by datatype, md5sum and definition.
+  void writeSerialised(const std::string& topic, const ros::Time& time, std::string_view datatype,
+                       std::string_view md5sum, std::string_view definition, const std::uint8_t* data,
+                       std::uint32_t size);
+
   // Writes what is left, the index and the header; throws BagWriteError. Later calls do nothing.
   void close();
 
@@ -74,8 +80,8 @@ private:
 
   // Starts a message's record (and its chunk, and its connection's record when new) and returns where its `size`
   // serialised bytes go.
-  std::uint8_t* reserveMessage(const std::string& topic, const ros::Time& time, const std::string& datatype,
-                               const std::string& md5sum, const std::string& definition, std::uint32_t size);
+  std::uint8_t* reserveMessage(const std::string& topic, const ros::Time& time, std::string_view datatype,
+                               std::string_view md5sum, std::string_view definition, std::uint32_t size);
   void endMessage();
   void writeChunk();
   void appendConnection(std::vector<std::uint8_t>& out, std::uint32_t id) const;

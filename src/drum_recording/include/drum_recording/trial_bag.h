@@ -1,19 +1,23 @@
-// One trial's bag for a long-lived recorder: topics of any type (ShapeShifter) are written as they come,
-// the last message of each latched topic is re-written at the start of every bag (a latched publisher
-// sends it only once per connection), and the coverage of the sim-time streams is tracked so the
-// recorder knows when everything up to a trial's end has arrived. Needs no ROS master.
+// One trial's bag for a long-lived recorder: topics of any type (typed messages, or ShapeShifter) are written as they
+// come, the last message of each latched topic is re-written at the start of every bag (a latched publisher sends it
+// only once per connection), and the coverage of the sim-time streams is tracked so the recorder knows when everything
+// up to a trial's end has arrived. Needs no ROS master.
 #pragma once
 
 #include "drum_recording/bag_writer.h"
 
+#include <ros/message_traits.h>
+#include <ros/serialization.h>
 #include <ros/time.h>
-#include <topic_tools/shape_shifter.h>
 
 #include <cstdint>
+#include <cstring>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace drum_recording
@@ -28,9 +32,25 @@ public:
 
   // Opens a new bag and writes the cached latched messages to it; throws BagWriteError.
   void open(const std::string& path, const ros::Time& now);
-  // Writes when a bag is open; always updates the latched cache and the coverage. A bag that cannot be written
-  // (a full disk) takes no more messages, and close() reports why.
-  void write(const std::string& topic, const ros::Time& receipt, const topic_tools::ShapeShifter::ConstPtr& msg);
+  // Writes when a bag is open; always updates the latched cache and the coverage. M: any message type with ROS 1
+  // traits, topic_tools::ShapeShifter included. A bag that cannot be written (a full disk) takes no more messages,
+  // and close() reports why. header_seq, for a message with a std_msgs/Header first: the seq to write in it, as
+  // roscpp's serialisation numbers each message of a publication (a message handed over without serialisation has
+  // none).
+  template <typename M>
+  void write(const std::string& topic, const ros::Time& receipt, const M& msg,
+             std::optional<std::uint32_t> header_seq = std::nullopt)
+  {
+    bytes_.resize(ros::serialization::serializationLength(msg));
+    ros::serialization::OStream out(bytes_.data(), static_cast<std::uint32_t>(bytes_.size()));
+    ros::serialization::serialize(out, msg);
+    if constexpr (ros::message_traits::HasHeader<M>::value)
+      if (header_seq)
+        std::memcpy(bytes_.data(), &*header_seq, sizeof(std::uint32_t));
+    writeSerialised(topic, receipt,
+                    MessageType{ ros::message_traits::datatype(msg), ros::message_traits::md5sum(msg),
+                                 ros::message_traits::definition(msg) });
+  }
   // Closes the bag; returns the number of messages written to it, or throws BagWriteError when the bag could not be
   // written whole.
   std::uint64_t close();
@@ -51,11 +71,25 @@ public:
   }
 
 private:
-  void track(const std::string& topic, const topic_tools::ShapeShifter& msg);
-  void append(const std::string& topic, const ros::Time& receipt, const topic_tools::ShapeShifter& msg);
+  // Views of what the message's traits return, for the time of one write.
+  struct MessageType
+  {
+    std::string_view datatype, md5sum, definition;
+  };
+  struct Serialised  // a latched topic's last message
+  {
+    std::string datatype, md5sum, definition;
+    std::vector<std::uint8_t> bytes;
+  };
+
+  // bytes_ holds the message.
+  void writeSerialised(const std::string& topic, const ros::Time& receipt, const MessageType& type);
+  void track(const std::string& topic, std::string_view datatype);
+  void append(const std::string& topic, const ros::Time& receipt, const MessageType& type,
+              const std::vector<std::uint8_t>& bytes);
 
   std::set<std::string> latched_topics_;
-  std::map<std::string, topic_tools::ShapeShifter::ConstPtr> latched_;
+  std::map<std::string, Serialised> latched_;
   std::unique_ptr<BagWriter> bag_;
   bool open_ = false;
   std::string path_, error_;
@@ -66,7 +100,7 @@ private:
   std::uint64_t audio_end_sample_ = 0;
   std::uint32_t sample_rate_ = 0;
   std::map<std::string, ros::Time> stamped_;  // topic -> latest header stamp
-  std::vector<std::uint8_t> bytes_;           // the message being tracked, serialised
+  std::vector<std::uint8_t> bytes_;           // the message being written, serialised
 };
 
 }  // namespace drum_recording
