@@ -153,3 +153,59 @@ def test_a_cut_joint_state_names_the_bag(tmp_path: Path) -> None:
     bag = _append_messages(make_bag(tmp_path / "cut.bag"), [("/joint_states", cut)])
     with pytest.raises(BagError, match=r"cut\.bag: .*JointState of \d+ bytes"):
         bagreader.read_bag(bag)
+
+
+def _per_topic(pairs) -> dict[str, list[bytes]]:
+    out: dict[str, list[bytes]] = {}
+    for conn, data in pairs:
+        out.setdefault(conn.topic, []).append(bytes(data))
+    return out
+
+
+def test_messages_read_by_chunk_are_rosbags_messages(tmp_path: Path) -> None:
+    """Each topic's messages in rosbags' order over many chunks, a topic from two publishers (connections) included,
+    its ties in time kept in the connections' order; rosbags' writer lays its headers out unlike rosbag's."""
+    from rosbags.rosbag1 import Reader, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS1_NOETIC)
+    path = tmp_path / "two.bag"
+    with Writer(path) as writer:
+        writer.chunk_threshold = 200
+        x_a = writer.add_connection("/x", "std_msgs/msg/String", typestore=store, callerid="/a")
+        y = writer.add_connection("/y", "std_msgs/msg/String", typestore=store, callerid="/a")
+        x_b = writer.add_connection("/x", "std_msgs/msg/String", typestore=store, callerid="/b")
+        for i in range(30):
+            for conn in (x_b, y, x_a):
+                text = f"{conn.ext.callerid} {conn.topic} {i}".encode()
+                writer.write(conn, 10**9 + (i // 2) * 10**6, len(text).to_bytes(4, "little") + text)
+    with Reader(path) as reader:
+        assert len(reader.chunk_infos) > 10
+        expected = _per_topic((c, d) for c, _, d in reader.messages())
+        read = _per_topic(bagreader._messages_by_connection(reader, reader.connections))
+    assert read == expected and len(read["/x"]) == 60 and len(read["/y"]) == 30
+
+
+def _record(fields: list[tuple[bytes, bytes]], data: bytes) -> bytes:
+    header = b"".join(len(k + b"=" + v).to_bytes(4, "little") + k + b"=" + v for k, v in fields)
+    return len(header).to_bytes(4, "little") + header + len(data).to_bytes(4, "little") + data
+
+
+def test_a_message_is_found_under_any_header_layout() -> None:
+    """rosbag's own layout (the fast look), fields in another order, and a connection record before the message."""
+    conn, time = (3).to_bytes(4, "little"), bytes(range(8))
+    rosbags_layout = _record([(b"conn", conn), (b"op", b"\x02"), (b"time", time)], b"payload")
+    assert bagreader._message_at(b"xx" + rosbags_layout, 2) == b"payload"
+    other_order = _record([(b"op", b"\x02"), (b"time", time), (b"conn", conn)], b"second")
+    connection = _record([(b"conn", conn), (b"op", b"\x07"), (b"topic", b"/x")], b"a connection header")
+    assert bagreader._message_at(other_order, 0) == b"second"
+    assert bagreader._message_at(connection + other_order, 0) == b"second"
+    one_field_more = _record([(b"conn", conn), (b"op", b"\x02"), (b"time", time), (b"x", b"1")], b"third")
+    assert bagreader._message_at(one_field_more, 0) == b"third"
+
+
+@pytest.mark.parametrize("cut", [1, 10])
+def test_a_cut_message_record_is_an_error(cut: int) -> None:
+    record = _record([(b"conn", bytes(4)), (b"op", b"\x02"), (b"time", bytes(8))], b"payload")
+    with pytest.raises(Exception, match="whole message record|unpack"):
+        bagreader._message_at(record[:-cut], 0)

@@ -16,9 +16,10 @@ times.
 
 from __future__ import annotations
 
+import heapq
 import math
 import struct
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -262,7 +263,7 @@ def _read_messages(path: Path) -> dict[str, Any]:
             store = _typestore(wanted)
             joint_state = _JointStateDecoder()
             last_camera_info = None  # the trial uses the latest; the others are counted, not decoded
-            for conn, _, data in reader.messages(connections=wanted):
+            for conn, data in _messages_by_connection(reader, wanted):
                 if conn.topic == TOPIC_CAMERA_INFO:
                     last_camera_info = (conn, data)
                     continue
@@ -278,6 +279,63 @@ def _read_messages(path: Path) -> dict[str, Any]:
                 conn, data = last_camera_info
                 messages[TOPIC_CAMERA_INFO].append(store.deserialize_ros1(data, conn.msgtype))
     return {"topics": counts, "messages": messages}
+
+
+_OP_MSG_DATA, _OP_CONNECTION = 2, 7  # record types of the ROS 1 bag format 2.0
+# How rosbag::Bag (and drum_recording's BagWriter) lays out a message record's header: 38 bytes of conn=<uint32>,
+# op=<2>, time=<8 bytes>, each after its length; op's field starts at its 18th byte.
+_ROSBAG_MSG_HEADER = struct.pack("<2I", 38, 9) + b"conn="
+_ROSBAG_MSG_HEADER_AT_OP = struct.pack("<I", 4) + b"op=\x02" + struct.pack("<I", 13) + b"time="
+
+
+def _messages_by_connection(reader: Any, connections: Sequence[Any]) -> Iterator[tuple[Any, bytes]]:
+    """(connection, serialised message) of every message of these connections: a topic's in the order rosbags'
+    reader.messages yields them (by time), topic after topic. rosbags' own iteration parses every record's header
+    into a dict, which cost more than all the decoding; here each chunk is read once and a message is found at the
+    offset its index entry gives, under a header of a few fields."""
+    by_topic: dict[str, list[Any]] = {}
+    for conn in connections:
+        by_topic.setdefault(conn.topic, []).append(conn)
+    chunks: dict[int, bytes] = {}
+    for conns in by_topic.values():
+        if len(conns) == 1:
+            entries: Iterable[tuple[Any, Any]] = ((e, conns[0]) for e in reader.indexes[conns[0].id])
+        else:  # a topic from several publishers: by time, a tie in the connections' order (as rosbags merges)
+            entries = heapq.merge(*[[(e, c) for e in reader.indexes[c.id]] for c in conns], key=lambda ec: ec[0].time)
+        for entry, conn in entries:
+            chunk = chunks.get(entry.chunk_pos)
+            if chunk is None:
+                info = reader.chunks[entry.chunk_pos]
+                reader.bio.seek(info.datapos)
+                raw = reader.bio.read(info.datasize)
+                if len(raw) != info.datasize:
+                    raise ValueError(f"the chunk at byte {info.datapos} is cut short")
+                chunk = chunks[entry.chunk_pos] = info.decompressor(raw)
+            yield conn, _message_at(chunk, entry.offset)
+
+
+def _message_at(chunk: bytes, at: int) -> bytes:
+    """The data of the message record at `at` in a chunk, past any connection records before it."""
+    if chunk.startswith(_ROSBAG_MSG_HEADER, at) and chunk.startswith(_ROSBAG_MSG_HEADER_AT_OP, at + 17):
+        (data_size,) = _U32.unpack_from(chunk, at + 42)
+        if at + 46 + data_size <= len(chunk):
+            return chunk[at + 46 : at + 46 + data_size]
+    while True:
+        (header_size,) = _U32.unpack_from(chunk, at)
+        op, end = None, at + 4 + header_size
+        field = at + 4
+        while field < end:
+            (size,) = _U32.unpack_from(chunk, field)
+            if chunk.startswith(b"op=", field + 4):
+                op = chunk[field + 7]
+            field += 4 + size
+        (data_size,) = _U32.unpack_from(chunk, end)
+        if op != _OP_CONNECTION:
+            break
+        at = end + 4 + data_size
+    if op != _OP_MSG_DATA or end + 4 + data_size > len(chunk):
+        raise ValueError(f"no whole message record at byte {at} of a chunk")
+    return chunk[end + 4 : end + 4 + data_size]
 
 
 # The two messages that rosbags' generic deserialiser is slow on, decoded from their ROS 1 serialisation
