@@ -66,6 +66,25 @@ Arm::Arm(const std::string& urdf_xml, const std::string& side, const std::string
     ready_(i) = ready->second;
   }
   tip_radius_ = tipSphereRadius(urdf_xml, side, source);
+  // A revolute joint turns its segment's tip about a point `origin` of the segment's base frame; every segment after
+  // it moves its own tip at most |tip - origin| + |origin| from its base. Summed from the tip back.
+  const KDL::Chain& kdl = chain_.chain();
+  double beyond = 0.0;  // the most the chain's tip can be from the tip of the segment being looked at
+  for (int k = static_cast<int>(kdl.getNrOfSegments()) - 1; k >= 0; --k)
+  {
+    const KDL::Segment& segment = kdl.getSegment(static_cast<unsigned int>(k));
+    const KDL::Vector origin =
+        segment.getJoint().getType() == KDL::Joint::None ? KDL::Vector::Zero() : segment.getJoint().JointOrigin();
+    const double to_tip = (segment.getFrameToTip().p - origin).Norm();
+    if (segment.getJoint().getType() != KDL::Joint::None)
+    {
+      if (segment.getJoint().getType() > KDL::Joint::RotZ)  // RotAxis, RotX, RotY, RotZ come first
+        throw ModelError(source + ": joint '" + segment.getJoint().getName() + "' of the " + side +
+                         " arm is not revolute");
+      lever_arms_.insert(lever_arms_.begin(), to_tip + beyond);
+    }
+    beyond += to_tip + origin.Norm();
+  }
 }
 
 KDL::Jacobian Arm::jacobian(const KDL::JntArray& q) const

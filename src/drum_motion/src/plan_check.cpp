@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <limits>
 #include <map>
 
 namespace drum_motion
@@ -30,6 +31,19 @@ std::uint32_t DrumContacts::touching(const KDL::Vector& tip) const
       mask |= 1u << k;
   }
   return mask;
+}
+
+double DrumContacts::clearance(const KDL::Vector& tip) const
+{
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Solid& drum : drums_)
+  {
+    const KDL::Vector local = drum.to_drum * tip;
+    const double above = std::max(0.0, local.z() - tip_radius_);
+    const double outside = std::max(0.0, std::hypot(local.x(), local.y()) - (drum.radius + tip_radius_));
+    nearest = std::min(nearest, std::hypot(above, outside));
+  }
+  return nearest;
 }
 
 double DrumContacts::height(std::size_t k, const KDL::Vector& tip) const
@@ -61,7 +75,20 @@ std::string line(const char* fmt, ...)
 
 }  // namespace
 
-PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, double time_step, double tolerance)
+double tipSpeedBound(const Arm& arm, const StickTrajectory& stick)
+{
+  std::vector<double> top(arm.size(), 0.0);
+  for (const auto& segment : stick.segments())
+    for (unsigned int j = 0; j < segment.size(); ++j)
+      top[j] = std::max(top[j], segment[j].maxAbsVelocity());
+  double speed = 0.0;
+  for (unsigned int j = 0; j < arm.size(); ++j)
+    speed += top[j] * arm.leverArms()[j];
+  return speed;
+}
+
+PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, double time_step, double tolerance,
+                          bool skip_clear_steps)
 {
   PlanCheckResult r;
   r.beats = plan.beats.size();
@@ -102,11 +129,18 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
     std::uint32_t previous = drums.touching(tipAt(0.0));
     if (previous)
       r.problems.push_back(line("the %s tip starts inside a drum", stick->side().c_str()));
+    const double tip_speed = tipSpeedBound(arm, *stick);
     const long n = static_cast<long>(std::ceil(plan.duration / time_step));
     double t_prev = 0.0;
+    double clear_until = -1.0;  // no drum can be touched before then
     for (long i = 1; i <= n; ++i)
     {
       const double t = std::min(plan.duration, i * time_step);
+      if (t < clear_until)
+      {
+        t_prev = t;  // previous stays 0: the step is known to touch nothing
+        continue;
+      }
       const KDL::Vector tip = tipAt(t);
       const std::uint32_t now = drums.touching(tip);
       for (std::size_t k = 0; k < drums.size(); ++k)
@@ -141,6 +175,9 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
           hit.time_inside = t - hit.time;
         }
       }
+      // 1 um short of the clearance, for the rounding of the transforms.
+      if (skip_clear_steps && !now)
+        clear_until = t + (drums.clearance(tip) - 1e-6) / tip_speed;
       previous = now;
       t_prev = t;
     }

@@ -370,11 +370,21 @@ struct StrikePlanner::Impl
     const std::uint32_t from_bit = from_drum < drums.size() ? (1u << from_drum) : 0u;
     std::uint32_t previous = 0;
     const int n = std::max(2, static_cast<int>(std::ceil((t1 - t0) / step)));
+    // Samples at which the tip cannot yet reach a drum would find nothing: they are not computed.
+    const double tip_speed = tipSpeedBound(arm, motion);
+    double clear_until = -INFINITY;
     for (int i = 0; i <= n; ++i)
     {
       const double t = i == 0 ? t0 + kEdge : i == n ? t1 - kEdge : t0 + (t1 - t0) * i / n;
+      if (t < clear_until)
+      {
+        previous = 0;
+        continue;
+      }
       const KDL::Vector tip = arm.tipFrame(motion.position(t)).p;
       const std::uint32_t now = drums.touching(tip);
+      if (!now)
+        clear_until = t + (drums.clearance(tip) - 1e-6) / tip_speed;  // 1 um short, for the transforms' rounding
       // A stick that drives on into the drum it struck would stay on it (a cymbal's is only a plate).
       if ((now & from_bit) && drums.height(from_drum, tip) < arm.tipRadius() - max_dip)
       {

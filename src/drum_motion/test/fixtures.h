@@ -2,7 +2,10 @@
 #pragma once
 
 #include "drum_description/description.h"
+#include "drum_motion/plan_check.h"
 #include "drum_motion/strike_planner.h"
+
+#include <gtest/gtest.h>
 
 #include <memory>
 #include <string>
@@ -53,6 +56,24 @@ inline const drum_motion::StrikePlanner& planner()
 inline drum_tabs::Tab tab(const std::string& text, const std::string& source = "test.tab")
 {
   return drum_tabs::parseTab(text, source, model()->kit());
+}
+
+// checkPlan of a plan, after checking that it finds what a check of every step finds (it skips the steps at which
+// the tip cannot yet reach a drum).
+inline drum_motion::PlanCheckResult checkEveryWay(const drum_motion::StrikePlan& plan)
+{
+  const drum_motion::PlanCheckResult skipping = drum_motion::checkPlan(*model(), plan);
+  const drum_motion::PlanCheckResult every = drum_motion::checkPlan(*model(), plan, 5e-4, 5e-4, false);
+  EXPECT_EQ(skipping.problems, every.problems);
+  EXPECT_EQ(skipping.hits.size(), every.hits.size());
+  for (std::size_t i = 0; i < std::min(skipping.hits.size(), every.hits.size()); ++i)
+  {
+    const drum_motion::DetectedHit &a = skipping.hits[i], &b = every.hits[i];
+    EXPECT_TRUE(a.time == b.time && a.drum == b.drum && a.stick == b.stick && a.speed == b.speed &&
+                a.depth == b.depth && a.time_inside == b.time_inside && a.through_surface == b.through_surface)
+        << "hit " << i << ": " << a.drum << " at " << a.time << " s, every step: " << b.drum << " at " << b.time;
+  }
+  return skipping;
 }
 
 }  // namespace test_fixtures

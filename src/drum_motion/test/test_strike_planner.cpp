@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <regex>
 
 using namespace drum_motion;
@@ -44,7 +46,7 @@ TEST(StrikePlanner, HitsEveryBeatOnceOnTimeInsideTheLimits)
 {
   const drum_tabs::Tab t = tab(kGroove);
   const StrikePlan plan = planner().plan(t);
-  const PlanCheckResult fk = checkPlan(*model(), plan);
+  const PlanCheckResult fk = test_fixtures::checkEveryWay(plan);
   for (const std::string& problem : fk.problems)
     ADD_FAILURE() << problem;
   EXPECT_EQ(fk.beats, t.beats.size());
@@ -235,7 +237,7 @@ TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
       {
         continue;
       }
-      if (checkPlan(*model(), plan).ok())
+      if (test_fixtures::checkEveryWay(plan).ok())
         continue;
       ++grazing;
       try
@@ -254,6 +256,35 @@ TEST(StrikePlanner, APlanThatGrazesADrumIsNotSent)
   RecordProperty("grazing_plans_found", grazing);
   EXPECT_GT(grazing, 0) << "the scan found no grazing plan: it tested nothing";
   EXPECT_NO_THROW(checkedPlan(touching, tab(kGroove)));
+}
+
+TEST(DrummerModel, TheLeverArmsBoundTheTipSpeed)
+{
+  for (const char* side : { "left", "right" })
+  {
+    const Arm& arm = model()->arm(side);
+    ASSERT_EQ(arm.leverArms().size(), arm.size());
+    std::srand(7);
+    const auto uniform = [] { return std::rand() / static_cast<double>(RAND_MAX); };
+    double tightest = 0.0;  // the largest share of its bound a tip speed reached
+    for (int trial = 0; trial < 500; ++trial)
+    {
+      KDL::JntArray q(arm.size());
+      Eigen::VectorXd qd(arm.size());
+      double bound = 0.0;
+      for (unsigned int j = 0; j < arm.size(); ++j)
+      {
+        const JointLimits& l = arm.limits()[j];
+        q(j) = l.lower + uniform() * (l.upper - l.lower);
+        qd(j) = (2.0 * uniform() - 1.0) * l.velocity;
+        bound += std::abs(qd(j)) * arm.leverArms()[j];
+      }
+      const double speed = (arm.jacobian(q).data.topRows(3) * qd).norm();
+      EXPECT_LE(speed, bound + 1e-12) << side << " trial " << trial;
+      tightest = std::max(tightest, speed / bound);
+    }
+    EXPECT_GT(tightest, 0.5) << side << ": the bound is far looser than it need be";
+  }
 }
 
 TEST(StrikePlanner, ABeatBeforeTheStickCanGetThereIsNamed)

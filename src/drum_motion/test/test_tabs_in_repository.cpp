@@ -60,7 +60,7 @@ TEST_P(TabInRepository, PlaysOnTimeInsideTheLimits)
   const std::string& path = GetParam();
   const StrikePlanner& planner = test_fixtures::planner();
   const drum_tabs::Tab tab = drum_tabs::parseTabFile(path, planner.model().kit());
-  const PlanCheckResult fk = checkPlan(planner.model(), planner.plan(tab));
+  const PlanCheckResult fk = test_fixtures::checkEveryWay(planner.plan(tab));
   for (const std::string& problem : fk.problems)
     ADD_FAILURE() << problem;
   EXPECT_EQ(fk.matched, tab.beats.size());

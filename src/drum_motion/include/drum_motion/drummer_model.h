@@ -52,6 +52,9 @@ public:
   const std::vector<JointLimits>& limits() const { return limits_; }
   const KDL::JntArray& ready() const { return ready_; }
   double tipRadius() const { return tip_radius_; }
+  // For each joint, the farthest the tip can be from its axis in any configuration (m): the tip moves at most
+  // sum_j |q̇_j| * leverArms()[j].
+  const std::vector<double>& leverArms() const { return lever_arms_; }
 
   KDL::Frame tipFrame(const KDL::JntArray& q) const { return chain_.forward(q); }
   // 6 x n Jacobian of the tip (base frame, reference point at the tip).
@@ -65,6 +68,7 @@ private:
   std::vector<JointLimits> limits_;
   KDL::JntArray ready_;
   double tip_radius_ = 0.0;
+  std::vector<double> lever_arms_;
 };
 
 class DrummerModel

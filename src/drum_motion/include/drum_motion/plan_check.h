@@ -15,6 +15,7 @@ namespace drum_motion
 {
 
 struct StrikePlan;
+class StickTrajectory;
 
 // The drums as solids the tip sphere can touch: each playing surface with its shell below it, a cylinder
 // of the drum's radius from the surface down to shell_depth, grown by the tip radius.
@@ -25,6 +26,9 @@ public:
 
   // Bit k is set when the tip sphere centred at `tip` (base frame) touches drum k (kit order).
   std::uint32_t touching(const KDL::Vector& tip) const;
+  // Distance from the tip centre to the nearest drum solid (0 when touching one): the tip cannot touch a drum
+  // before it has moved that far.
+  double clearance(const KDL::Vector& tip) const;
   // Height of the tip centre above drum k's surface plane, in that drum's frame.
   double height(std::size_t k, const KDL::Vector& tip) const;
   std::size_t size() const { return drums_.size(); }
@@ -43,6 +47,10 @@ private:
   std::vector<Solid> drums_;
   double tip_radius_ = 0.0;
 };
+
+// The fastest the tip of `stick` can move along it (m/s): its joints' top speeds over the arm's lever arms. A tip
+// `clearance` away from every drum touches none for clearance / this long.
+double tipSpeedBound(const Arm& arm, const StickTrajectory& stick);
 
 // One contact of a tip with a drum found along a plan.
 struct DetectedHit
@@ -77,9 +85,12 @@ struct PlanCheckResult
 
 // Scans both sticks every `time_step` seconds (refining each contact by bisection to well under a
 // microsecond) and compares the contacts with the plan's beats; a beat's hit must lie within `tolerance`
-// of its planned contact time. Joint extremes come from the quintic segments exactly.
+// of its planned contact time. Joint extremes come from the quintic segments exactly. Steps at which the tip
+// cannot yet reach a drum (its clearance over the fastest it can move, from the plan's joint speeds and the
+// arm's lever arms) are not computed: they would find nothing. skip_clear_steps false computes every step,
+// the reference the tests hold the skipping to.
 PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, double time_step = 5e-4,
-                          double tolerance = 5e-4);
+                          double tolerance = 5e-4, bool skip_clear_steps = true);
 
 class StrikePlanner;
 
