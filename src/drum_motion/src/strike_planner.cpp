@@ -240,7 +240,7 @@ struct StrikePlanner::Impl
     const Waypoint start = restAt(0.0, prim.startPose(mark));
     double best_down = INFINITY, best_up = INFINITY;
     bool down_found = false, up_found = false;
-    for (double T = 0.04; T <= 1.0 + 1e-9; T += 0.0025)
+    for (double T = 0.04; T <= 1.0 + 1e-9 && !(down_found && up_found); T += 0.0025)
     {
       Waypoint c = s.contact;
       c.t = T;
