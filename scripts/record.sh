@@ -39,6 +39,9 @@ libexec() {  # libexec PKG EXE: the workspace's build of it (rosrun's own look-u
   echo "$path"
 }
 
+# The parameter upload and the bag check do no linear algebra: OpenBLAS's thread pool, which numpy starts, would cost
+# them more CPU than their work.
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 logs=$(mktemp -d "${TMPDIR:-/tmp}/drumsim_record.XXXXXX")
 port=$(python -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI="http://127.0.0.1:$port" ROS_IP=127.0.0.1 ROS_LOG_DIR="$logs/ros"

@@ -251,6 +251,8 @@ def write_manifest(out: Path, specs: Sequence[TrialSpec], name: str) -> tuple[Pa
 
 def generate(out: Path, specs: list[TrialSpec], jobs: int, overrides: dict, seed: int) -> tuple[int, list[str]]:
     """Runs the trials on `jobs` workers (round-robin, in index order); restarts a worker that dies."""
+    # The workers do no linear algebra: OpenBLAS's thread pool, which numpy starts in each, cost more CPU than a check.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     ctx = mp.get_context("spawn")
     results: mp.Queue = ctx.Queue()
     assigned = {w: specs[w::jobs] for w in range(jobs)}
