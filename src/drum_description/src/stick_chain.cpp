@@ -2,7 +2,6 @@
 
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
-#include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainiksolverpos_lma.hpp>
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
@@ -58,9 +57,15 @@ StickChain::StickChain(const std::string& urdf_xml, const std::string& side, con
 
 KDL::Frame StickChain::forward(const KDL::JntArray& q) const
 {
-  KDL::ChainFkSolverPos_recursive fk(chain_);
-  KDL::Frame frame;
-  fk.JntToCart(q, frame);
+  // ChainFkSolverPos_recursive::JntToCart's product, without the copy of the chain its constructor makes: the
+  // planner's forward kinematics spent more time allocating and freeing those copies than multiplying.
+  if (q.rows() != chain_.getNrOfJoints())
+    throw ChainError("forward kinematics of " + std::to_string(q.rows()) + " joint values for a chain of " +
+                     std::to_string(chain_.getNrOfJoints()) + " joints");
+  KDL::Frame frame = KDL::Frame::Identity();
+  unsigned int j = 0;
+  for (const KDL::Segment& segment : chain_.segments)
+    frame = frame * segment.pose(segment.getJoint().getType() != KDL::Joint::None ? q(j++) : 0.0);
   return frame;
 }
 

@@ -5,6 +5,7 @@
 #include "drum_description/stick_chain.h"
 
 #include <gtest/gtest.h>
+#include <kdl/chainfksolverpos_recursive.hpp>
 
 using drum_description::Kit;
 using drum_description::StickChain;
@@ -64,6 +65,22 @@ TEST(StickChain, ForwardOfInverseReturnsTheTarget)
   EXPECT_LT(error.rot.Norm(), 1e-3);
   // The stick (tip frame x) points down by the tilt.
   EXPECT_NEAR(chain.forward(*q).M.UnitX().z(), -std::sin(0.5), 1e-3);
+}
+
+TEST(StickChain, ForwardKinematicsIsKdlsSolver)
+{
+  const StickChain chain(readFile(kDir + "/urdf/drummer.urdf"), "left");
+  KDL::ChainFkSolverPos_recursive solver(chain.chain());
+  KDL::JntArray q = chain.midRange();
+  for (int i = 0; i < 20; ++i)
+  {
+    q(i % 7) += 0.13 * i;
+    KDL::Frame expected;
+    solver.JntToCart(q, expected);
+    const KDL::Frame frame = chain.forward(q);
+    EXPECT_TRUE(frame.p == expected.p && frame.M == expected.M) << "configuration " << i;  // the same products
+  }
+  EXPECT_THROW(chain.forward(KDL::JntArray(3)), drum_description::ChainError);
 }
 
 TEST(StickChain, BrokenUrdfIsReportedByName)

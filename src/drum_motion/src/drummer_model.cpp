@@ -46,6 +46,7 @@ Arm::Arm(const std::string& urdf_xml, const std::string& side, const std::string
          const std::map<std::string, double>& ready_pose, const std::map<std::string, double>& max_acceleration)
   : side_(side)
   , chain_(urdf_xml, side, source)
+  , jacobian_solver_(chain_.chain())
 {
   ready_.resize(chain_.size());
   for (unsigned int i = 0; i < chain_.size(); ++i)
@@ -89,9 +90,8 @@ Arm::Arm(const std::string& urdf_xml, const std::string& side, const std::string
 
 KDL::Jacobian Arm::jacobian(const KDL::JntArray& q) const
 {
-  KDL::ChainJntToJacSolver solver(chain_.chain());
   KDL::Jacobian jac(size());
-  solver.JntToJac(q, jac);
+  jacobian_solver_.JntToJac(q, jac);
   return jac;
 }
 

@@ -7,6 +7,8 @@
 #include "drum_description/kit.h"
 #include "drum_description/stick_chain.h"
 
+#include <kdl/chainjnttojacsolver.hpp>
+
 #include <kdl/frames.hpp>
 #include <kdl/jacobian.hpp>
 #include <kdl/jntarray.hpp>
@@ -69,6 +71,9 @@ private:
   KDL::JntArray ready_;
   double tip_radius_ = 0.0;
   std::vector<double> lever_arms_;
+  // Built once: a solver copies the chain. Not for two threads at once, as KDL's joints are not (they cache their
+  // last pose).
+  mutable KDL::ChainJntToJacSolver jacobian_solver_;
 };
 
 class DrummerModel
