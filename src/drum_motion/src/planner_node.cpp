@@ -200,26 +200,30 @@ private:
 
   // The sim time now: with /use_sim_time, the next /clock (the simulator holds it still while it waits
   // for a trajectory, and may sit at 0, which ros::Time::isValid would not accept). The wait is in wall
-  // time: ros::topic::waitForMessage counts its timeout in sim time, which stands still.
+  // time: ros::topic::waitForMessage counts its timeout in sim time, which stands still. The subscription lasts:
+  // one per call cost two calls to the master and a new connection a trial.
   ros::Time currentTime()
   {
     if (!ros::Time::isSimTime())
       return ros::Time::now();
-    ros::CallbackQueue queue;
-    ros::NodeHandle handle(node_);
-    handle.setCallbackQueue(&queue);
-    rosgraph_msgs::ClockConstPtr clock;
-    ros::Subscriber sub =
-        handle.subscribe<rosgraph_msgs::Clock>("/clock", 1, [&](const rosgraph_msgs::ClockConstPtr& c) { clock = c; });
+    if (!clock_sub_)
+    {
+      ros::NodeHandle handle(node_);
+      handle.setCallbackQueue(&clock_queue_);
+      clock_sub_ = handle.subscribe<rosgraph_msgs::Clock>(
+          "/clock", 1, [this](const rosgraph_msgs::ClockConstPtr& c) { clock_ = c; });
+    }
+    clock_queue_.callAvailable();  // the ticks from before this call: the simulator may have moved on since
+    clock_.reset();
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wait_timeout_);
-    while (!clock)
+    while (!clock_)
     {
       if (!ros::ok() || ros::WallTime::now() > deadline)
         throw std::runtime_error("no /clock within " + std::to_string(wait_timeout_) +
                                  " s of wall time (is drum_sim running?)");
-      queue.callAvailable(ros::WallDuration(0.01));
+      clock_queue_.callAvailable(ros::WallDuration(0.01));
     }
-    return clock->clock;
+    return clock_->clock;
   }
 
   static drum_msgs::Score scoreOf(const Tab& tab, const ros::Time& start)
@@ -261,6 +265,9 @@ private:
   ros::Publisher score_pub_, trajectory_pub_;
   ros::ServiceServer service_, prepare_service_;
   double wait_timeout_ = 30.0;
+  ros::CallbackQueue clock_queue_;  // before the subscription, which it outlives
+  ros::Subscriber clock_sub_;
+  rosgraph_msgs::ClockConstPtr clock_;
   std::mutex publishing_;
   std::mutex kept_mutex_, planning_;
   std::deque<std::pair<std::string, PlanFuture>> kept_;  // tab text -> its plan, the latest last
