@@ -209,3 +209,37 @@ def test_a_cut_message_record_is_an_error(cut: int) -> None:
     record = _record([(b"conn", bytes(4)), (b"op", b"\x02"), (b"time", bytes(8))], b"payload")
     with pytest.raises(Exception, match="whole message record|unpack"):
         bagreader._message_at(record[:-cut], 0)
+
+
+def test_joint_states_decoded_together_are_rosbags_joint_states(default_bag: Path) -> None:
+    """The joint states of one layout, decoded as the rows of one array, are what rosbags' deserialiser gives
+    message by message (efforts the bag leaves out are NaN in both)."""
+    from rosbags.rosbag1 import Reader
+
+    with Reader(default_bag) as reader:
+        conns = [c for c in reader.connections if c.topic == bagreader.TOPIC_JOINT_STATES]
+        datas = [d for _, d in bagreader._messages_by_connection(reader, conns)]
+        store = bagreader._typestore(conns)
+        decoded = [store.deserialize_ros1(d, conns[0].msgtype) for d in datas]
+    together, one_by_one = bagreader._uniform_joint_states(datas), bagreader._joint_states(decoded)
+    assert together is not None and together.names == one_by_one.names == tuple(JOINTS)
+    np.testing.assert_array_equal(together.stamp_ns, one_by_one.stamp_ns)
+    for kind in ("position", "velocity", "effort"):
+        np.testing.assert_array_equal(getattr(together, kind), getattr(one_by_one, kind))
+    assert bagreader._uniform_joint_states(datas[:3] + [datas[3][:-8]]) is None  # one message of another size
+
+
+def test_joint_states_without_velocities_decoded_together_have_nan_velocities() -> None:
+    from io import BytesIO
+
+    def serialised(msg) -> bytes:
+        buffer = BytesIO()
+        msg.serialize(buffer)
+        return buffer.getvalue()
+
+    datas = [serialised(_joint_state(s, ["a", "b"], [s, -s], [])) for s in (2, 1)]
+    js = bagreader._uniform_joint_states(datas)
+    assert js is not None and js.names == ("a", "b") and js.stamp_ns.tolist() == [10**9, 2 * 10**9]
+    np.testing.assert_array_equal(js.position, [[1.0, -1.0], [2.0, -2.0]])
+    assert np.isnan(js.velocity).all() and np.isnan(js.effort).all()
+    assert bagreader._uniform_joint_states(datas + [serialised(_joint_state(3, ["a", "c"], [0, 0], []))]) is None

@@ -261,15 +261,14 @@ def _read_messages(path: Path) -> dict[str, Any]:
         wanted = [c for c in reader.connections if c.topic in messages]
         if wanted:
             store = _typestore(wanted)
-            joint_state = _JointStateDecoder()
             last_camera_info = None  # the trial uses the latest; the others are counted, not decoded
             for conn, data in _messages_by_connection(reader, wanted):
                 if conn.topic == TOPIC_CAMERA_INFO:
                     last_camera_info = (conn, data)
                     continue
-                decoded = None
+                decoded: Any = None
                 if conn.msgtype == "sensor_msgs/msg/JointState" and conn.digest == _JOINT_STATE_MD5:
-                    decoded = joint_state(data)
+                    decoded = data  # decoded with the others of its topic, by _joint_states
                 elif conn.msgtype == "trajectory_msgs/msg/JointTrajectory" and conn.digest == _JOINT_TRAJECTORY_MD5:
                     decoded = _uniform_trajectory(data)
                 messages[conn.topic].append(
@@ -469,7 +468,13 @@ def _assemble(path: Path, raw: dict[str, Any]) -> TrialStreams:
 
 
 def _joint_states(msgs: list[Any]) -> JointStates:
-    rows = [m if isinstance(m, _JointStateRow) else _joint_state_row(m) for m in msgs]
+    """msgs: sensor_msgs/JointState as their bytes (the standard definition) or as rosbags decoded them."""
+    if msgs and all(isinstance(m, bytes) for m in msgs):
+        uniform = _uniform_joint_states(msgs)
+        if uniform is not None:
+            return uniform
+    decode = _JointStateDecoder()
+    rows = [decode(m) if isinstance(m, bytes) else _joint_state_row(m) for m in msgs]
     names: list[str] = []
     for listed in dict.fromkeys(r.name for r in rows):  # the union of names, first-seen order (publishers may
         names += [n for n in listed if n not in names]  # not always send every joint)
@@ -488,6 +493,42 @@ def _joint_states(msgs: list[Any]) -> JointStates:
     stamps = np.array([r.stamp_ns for r in rows], dtype=np.int64)
     order = np.argsort(stamps, kind="stable")
     return JointStates(tuple(names), stamps[order], position[order], velocity[order], effort[order])
+
+
+def _uniform_joint_states(datas: list[bytes]) -> JointStates | None:
+    """sensor_msgs/JointStates that share one layout, decoded together as the rows of one array: the usual case, a
+    publisher that repeats its frame_id, its joints and its arrays' sizes (and what _joint_states makes of them one by
+    one, at a fraction of the time). None when they do not."""
+    first, count = datas[0], len(datas)
+    try:
+        _, _, frame_id = _STAMP_AND_FRAME_ID.unpack_from(first, 4)
+        names, at = _strings(first, 16 + frame_id)
+        arrays = []  # (offset, length) of position, velocity, effort
+        for _ in range(3):
+            (size,) = _U32.unpack_from(first, at)
+            arrays.append((at + 4, size))
+            at += 4 + 8 * size
+    except (struct.error, ValueError, UnicodeDecodeError):
+        return None
+    if at != len(first) or len(set(names)) != len(names) or any(len(d) != len(first) for d in datas):
+        return None
+    rows = np.frombuffer(b"".join(datas), np.uint8).reshape(count, len(first))
+    same = np.ones(len(first), dtype=bool)  # every byte but seq, the stamp and the values
+    same[:12] = False
+    for offset, size in arrays:
+        same[offset : offset + 8 * size] = False
+    if not (rows[:, same] == rows[0, same]).all():
+        return None
+    stamp = rows[:, 4:12].copy().view("<u4")
+    stamp_ns = stamp[:, 0].astype(np.int64) * NS + stamp[:, 1]
+    values = [
+        rows[:, offset : offset + 8 * size].copy().view("<f8")
+        if size == len(names)
+        else np.full((count, len(names)), np.nan)
+        for offset, size in arrays
+    ]
+    order = np.argsort(stamp_ns, kind="stable")
+    return JointStates(tuple(names), stamp_ns[order], *(v[order] for v in values))
 
 
 _CHANNELS = {"rgb8": 3, "bgr8": 3, "rgba8": 4, "bgra8": 4, "mono8": 1}
