@@ -211,22 +211,46 @@ def test_a_cut_message_record_is_an_error(cut: int) -> None:
         bagreader._message_at(record[:-cut], 0)
 
 
-def test_joint_states_decoded_together_are_rosbags_joint_states(default_bag: Path) -> None:
-    """The joint states of one layout, decoded as the rows of one array, are what rosbags' deserialiser gives
-    message by message (efforts the bag leaves out are NaN in both)."""
+@pytest.mark.parametrize(
+    "topic, together, one_by_one",
+    [
+        (bagreader.TOPIC_JOINT_STATES, bagreader._uniform_joint_states, bagreader._joint_states),
+        (
+            bagreader.TOPIC_IMAGE,
+            lambda d: bagreader._uniform_images(Path("x.bag"), d),
+            lambda m: bagreader._images(Path("x.bag"), m),
+        ),
+        (bagreader.TOPIC_AUDIO, bagreader._uniform_audio, bagreader._audio),
+    ],
+)
+def test_a_stream_decoded_together_is_what_rosbags_gives_one_by_one(default_bag: Path, topic, together, one_by_one):
+    """Messages of one layout, decoded as the rows of one array, against rosbags' deserialiser message by message."""
+    import dataclasses
+
     from rosbags.rosbag1 import Reader
 
     with Reader(default_bag) as reader:
-        conns = [c for c in reader.connections if c.topic == bagreader.TOPIC_JOINT_STATES]
+        conns = [c for c in reader.connections if c.topic == topic]
+        assert bagreader._DECODED_TOGETHER[topic] == (conns[0].msgtype, conns[0].digest)
         datas = [d for _, d in bagreader._messages_by_connection(reader, conns)]
         store = bagreader._typestore(conns)
         decoded = [store.deserialize_ros1(d, conns[0].msgtype) for d in datas]
-    together, one_by_one = bagreader._uniform_joint_states(datas), bagreader._joint_states(decoded)
-    assert together is not None and together.names == one_by_one.names == tuple(JOINTS)
-    np.testing.assert_array_equal(together.stamp_ns, one_by_one.stamp_ns)
-    for kind in ("position", "velocity", "effort"):
-        np.testing.assert_array_equal(getattr(together, kind), getattr(one_by_one, kind))
-    assert bagreader._uniform_joint_states(datas[:3] + [datas[3][:-8]]) is None  # one message of another size
+    fast, reference = together(datas), one_by_one(decoded)
+    assert fast is not None and len(datas) > 10
+    for f in dataclasses.fields(reference):
+        a, b = getattr(fast, f.name), getattr(reference, f.name)
+        if isinstance(b, np.ndarray):
+            assert a.dtype == b.dtype
+            np.testing.assert_array_equal(a, b, err_msg=f.name)
+        else:
+            assert a == b, f.name
+    assert together(datas[:3] + [datas[3][:-8]]) is None  # one message of another size
+
+
+def test_the_audio_chunk_definition_read_from_its_bytes_is_drum_msgs() -> None:
+    from drum_msgs.msg import AudioChunk
+
+    assert bagreader._DECODED_TOGETHER[bagreader.TOPIC_AUDIO] == ("drum_msgs/msg/AudioChunk", AudioChunk._md5sum)
 
 
 def test_joint_states_without_velocities_decoded_together_have_nan_velocities() -> None:

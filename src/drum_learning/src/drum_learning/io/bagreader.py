@@ -21,6 +21,7 @@ import math
 import struct
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -267,8 +268,8 @@ def _read_messages(path: Path) -> dict[str, Any]:
                     last_camera_info = (conn, data)
                     continue
                 decoded: Any = None
-                if conn.msgtype == "sensor_msgs/msg/JointState" and conn.digest == _JOINT_STATE_MD5:
-                    decoded = data  # decoded with the others of its topic, by _joint_states
+                if _DECODED_TOGETHER.get(conn.topic) == (conn.msgtype, conn.digest):
+                    decoded = data  # decoded with the others of its topic
                 elif conn.msgtype == "trajectory_msgs/msg/JointTrajectory" and conn.digest == _JOINT_TRAJECTORY_MD5:
                     decoded = _uniform_trajectory(data)
                 messages[conn.topic].append(
@@ -277,6 +278,14 @@ def _read_messages(path: Path) -> dict[str, Any]:
             if last_camera_info is not None:
                 conn, data = last_camera_info
                 messages[TOPIC_CAMERA_INFO].append(store.deserialize_ros1(data, conn.msgtype))
+            for topic, together in ((TOPIC_IMAGE, partial(_uniform_images, path)), (TOPIC_AUDIO, _uniform_audio)):
+                msgs = messages[topic]
+                stream = together(msgs) if msgs and all(isinstance(m, bytes) for m in msgs) else None
+                if stream is not None:
+                    messages[topic] = stream
+                else:  # another layout, or another publisher's definition beside it: one by one
+                    kind = _DECODED_TOGETHER[topic][0]
+                    messages[topic] = [store.deserialize_ros1(m, kind) if isinstance(m, bytes) else m for m in msgs]
     return {"topics": counts, "messages": messages}
 
 
@@ -343,6 +352,15 @@ def _message_at(chunk: bytes, at: int) -> bytes:
 # points per sim second; rosbags took longer over them than over every other message of the trial.
 _JOINT_STATE_MD5 = "3066dcd76a6cfaef579bd0f34173e9fd"  # sensor_msgs/JointState
 _JOINT_TRAJECTORY_MD5 = "65b4f94a94d1ed67169da35a02f33d3f"  # trajectory_msgs/JointTrajectory
+_IMAGE_MD5 = "060021388200f6f0f447d0fcd9c64743"  # sensor_msgs/Image
+_AUDIO_CHUNK_MD5 = "e2a45af8343c824d936ca9fdb4669f87"  # drum_msgs/AudioChunk (test_bagreader checks it is drum_msgs')
+# The streams whose messages, in these definitions, are read from their bytes all together (as the rows of one array
+# when they share one layout, as a publisher's do), not one by one.
+_DECODED_TOGETHER = {
+    TOPIC_JOINT_STATES: ("sensor_msgs/msg/JointState", _JOINT_STATE_MD5),
+    TOPIC_IMAGE: ("sensor_msgs/msg/Image", _IMAGE_MD5),
+    TOPIC_AUDIO: ("drum_msgs/msg/AudioChunk", _AUDIO_CHUNK_MD5),
+}
 _U32 = struct.Struct("<I")
 _STAMP_AND_FRAME_ID = struct.Struct("<3I")  # header.stamp (sec, nsec), the length of header.frame_id
 
@@ -457,9 +475,9 @@ def _assemble(path: Path, raw: dict[str, Any]) -> TrialStreams:
         path=path,
         topics=raw["topics"],
         joint_states=_joint_states(m[TOPIC_JOINT_STATES]),
-        images=_images(path, m[TOPIC_IMAGE]),
+        images=m[TOPIC_IMAGE] if isinstance(m[TOPIC_IMAGE], ImageStream) else _images(path, m[TOPIC_IMAGE]),
         hits=_hit_windows(m[TOPIC_HITS]),
-        audio=_audio(m[TOPIC_AUDIO]),
+        audio=m[TOPIC_AUDIO] if isinstance(m[TOPIC_AUDIO], AudioStream) else _audio(m[TOPIC_AUDIO]),
         score=_score(path, m[TOPIC_SCORE]) if m[TOPIC_SCORE] else _no_score(trial_done[0] if trial_done else None),
         trial_done=trial_done[0] if trial_done else None,
         camera_info=_camera_info(m[TOPIC_CAMERA_INFO][0]) if m[TOPIC_CAMERA_INFO] else None,
@@ -495,6 +513,75 @@ def _joint_states(msgs: list[Any]) -> JointStates:
     return JointStates(tuple(names), stamps[order], position[order], velocity[order], effort[order])
 
 
+def _same_layout(datas: list[bytes], varying: list[tuple[int, int]]) -> np.ndarray | None:
+    """The messages as the rows of one uint8 array, when each is as long as the first and the same as it outside the
+    byte ranges `varying` (a header's seq and stamp, the values); None otherwise."""
+    first = datas[0]
+    if any(len(d) != len(first) for d in datas):
+        return None
+    rows = np.frombuffer(b"".join(datas), np.uint8).reshape(len(datas), len(first))
+    same = np.ones(len(first), dtype=bool)
+    for start, stop in varying:
+        same[start:stop] = False
+    return rows if (rows[:, same] == rows[0, same]).all() else None
+
+
+def _header_stamps(rows: np.ndarray) -> np.ndarray:
+    """header.stamp in ns of messages that start with a std_msgs/Header, as rows of their bytes."""
+    stamp = rows[:, 4:12].copy().view("<u4")
+    return stamp[:, 0].astype(np.int64) * NS + stamp[:, 1]
+
+
+def _uniform_images(path: Path, datas: list[bytes]) -> ImageStream | None:
+    """sensor_msgs/Images of one size and encoding (a camera's), decoded together; None otherwise."""
+    first = datas[0]
+    try:
+        _, _, frame_id = _STAMP_AND_FRAME_ID.unpack_from(first, 4)
+        at = 16 + frame_id
+        height, width, encoding_size = struct.unpack_from("<3I", first, at)
+        encoding = first[at + 12 : at + 12 + encoding_size].decode()
+        at += 12 + encoding_size + 1  # is_bigendian: one byte
+        step, size = struct.unpack_from("<2I", first, at)
+        at += 8
+    except (struct.error, UnicodeDecodeError):
+        return None
+    if at + size != len(first):
+        return None
+    rows = _same_layout(datas, [(0, 12), (at, at + size)])
+    if rows is None:
+        return None
+    stamp_ns = _header_stamps(rows)
+    order = np.argsort(stamp_ns, kind="stable")
+    return ImageStream(stamp_ns[order], _rgb(path, rows[order, at:], encoding, height, width, step), encoding)
+
+
+def _uniform_audio(datas: list[bytes]) -> AudioStream | None:
+    """drum_msgs/AudioChunks of one rate and length (the synth's), decoded together; None otherwise."""
+    first = datas[0]
+    try:
+        _, _, frame_id = _STAMP_AND_FRAME_ID.unpack_from(first, 4)
+        at = 16 + frame_id
+        rate, _, count = struct.unpack_from("<IQI", first, at)
+    except struct.error:
+        return None
+    samples_at = at + 16
+    if samples_at + 4 * count != len(first):
+        return None
+    rows = _same_layout(datas, [(0, 12), (at + 4, at + 12), (samples_at, len(first))])
+    if rows is None:
+        return None
+    first_sample = rows[:, at + 4 : at + 12].copy().view("<u8")[:, 0].astype(np.int64)
+    order = np.argsort(first_sample, kind="stable")
+    return AudioStream(
+        sample_rate=int(rate),
+        stamp_ns=_header_stamps(rows)[order],
+        first_sample=first_sample[order],
+        length=np.full(len(datas), count, dtype=np.int64),
+        samples=rows[order, samples_at:].copy().view("<f4").reshape(-1),
+        sample_rates=np.full(len(datas), rate, dtype=np.int64),
+    )
+
+
 def _uniform_joint_states(datas: list[bytes]) -> JointStates | None:
     """sensor_msgs/JointStates that share one layout, decoded together as the rows of one array: the usual case, a
     publisher that repeats its frame_id, its joints and its arrays' sizes (and what _joint_states makes of them one by
@@ -510,17 +597,12 @@ def _uniform_joint_states(datas: list[bytes]) -> JointStates | None:
             at += 4 + 8 * size
     except (struct.error, ValueError, UnicodeDecodeError):
         return None
-    if at != len(first) or len(set(names)) != len(names) or any(len(d) != len(first) for d in datas):
+    if at != len(first) or len(set(names)) != len(names):
         return None
-    rows = np.frombuffer(b"".join(datas), np.uint8).reshape(count, len(first))
-    same = np.ones(len(first), dtype=bool)  # every byte but seq, the stamp and the values
-    same[:12] = False
-    for offset, size in arrays:
-        same[offset : offset + 8 * size] = False
-    if not (rows[:, same] == rows[0, same]).all():
+    rows = _same_layout(datas, [(0, 12)] + [(offset, offset + 8 * size) for offset, size in arrays])
+    if rows is None:
         return None
-    stamp = rows[:, 4:12].copy().view("<u4")
-    stamp_ns = stamp[:, 0].astype(np.int64) * NS + stamp[:, 1]
+    stamp_ns = _header_stamps(rows)
     values = [
         rows[:, offset : offset + 8 * size].copy().view("<f8")
         if size == len(names)
@@ -534,22 +616,27 @@ def _uniform_joint_states(datas: list[bytes]) -> JointStates | None:
 _CHANNELS = {"rgb8": 3, "bgr8": 3, "rgba8": 4, "bgra8": 4, "mono8": 1}
 
 
-def _image_rgb(path: Path, msg: Any) -> np.ndarray:
-    enc = msg.encoding.lower()
+def _rgb(path: Path, data: np.ndarray, encoding: str, h: int, w: int, step: int) -> np.ndarray:
+    """(N, h, w, 3) RGB frames from N images' data (N, bytes) in one encoding and size."""
+    enc = encoding.lower()
     if enc not in _CHANNELS:
-        raise BagError(path, f"{TOPIC_IMAGE}: unsupported encoding {msg.encoding!r} (want rgb8)")
-    ch, h, w, step = _CHANNELS[enc], int(msg.height), int(msg.width), int(msg.step)
-    data = np.asarray(msg.data, dtype=np.uint8)
-    if step < w * ch or data.size != h * step:
+        raise BagError(path, f"{TOPIC_IMAGE}: unsupported encoding {encoding!r} (want rgb8)")
+    ch = _CHANNELS[enc]
+    if step < w * ch or data.shape[1] != h * step:
         raise BagError(
-            path, f"{TOPIC_IMAGE}: image data of {data.size} bytes does not match {w}x{h} {enc} with step {step}"
+            path, f"{TOPIC_IMAGE}: image data of {data.shape[1]} bytes does not match {w}x{h} {enc} with step {step}"
         )
-    img = data.reshape(h, step)[:, : w * ch].reshape(h, w, ch)
+    img = data.reshape(-1, h, step)[:, :, : w * ch].reshape(-1, h, w, ch)
     if enc.startswith("bgr"):
         img = img[..., [2, 1, 0]]
     elif enc == "mono8":
-        img = np.repeat(img, 3, axis=2)
+        img = np.repeat(img, 3, axis=3)
     return img[..., :3]
+
+
+def _image_rgb(path: Path, msg: Any) -> np.ndarray:
+    data = np.asarray(msg.data, dtype=np.uint8)
+    return _rgb(path, data.reshape(1, -1), msg.encoding, int(msg.height), int(msg.width), int(msg.step))[0]
 
 
 def _images(path: Path, msgs: list[Any]) -> ImageStream:
