@@ -15,6 +15,7 @@
 
 #include "drum_audio/drum_synth.h"
 #include "drum_audio/timebase.h"
+#include "drum_description/ros_connections.h"
 
 #include <drum_msgs/AudioChunk.h>
 #include <drum_msgs/DrumHits.h>
@@ -24,6 +25,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace
 {
@@ -59,16 +61,39 @@ public:
     const auto config = readConfig();
     synth_ = std::make_unique<drum_audio::DrumSynth>(kit, config);
     pub_ = nh_.advertise<drum_msgs::AudioChunk>("drum/audio", 1000);
-    // A deep queue: the simulator runs much faster than real time, and a dropped window would be a gap.
-    sub_ = nh_.subscribe("drum/hits", 10000, &Impl::onHits, this, ros::TransportHints().tcpNoDelay());
-    // Each trial's audio starts afresh (silence, noise from its own origin), so that it depends on the trial
-    // alone and not on the trials a long-lived simulator ran before it.
-    done_sub_ = nh_.subscribe("drum_sim/trial_done", 100, &Impl::onTrialDone, this);
+    std::vector<std::string> wait_for_nodes;
+    pnh_.param("wait_for_nodes", wait_for_nodes, wait_for_nodes);
+    for (const std::string& node : wait_for_nodes)
+      wait_for_nodes_.push_back(ros::names::resolve(node));
+    // The simulator waits for this node to subscribe before it lets time run: subscribed only once the nodes that
+    // record its audio are connected, the synth then loses none of the first chunks.
+    if (wait_for_nodes_.empty())
+      subscribeToSimulator();
+    else
+      connection_check_ = nh_.createWallTimer(ros::WallDuration(0.02), [this](const ros::WallTimerEvent&) {
+        if (!drum_description::everySubscriberConnected({ &pub_ }, wait_for_nodes_))
+        {
+          ROS_INFO_THROTTLE(5.0, "drum_synth: waiting for %s to be connected to %s",
+                            pnh_.resolveName("wait_for_nodes").c_str(), pub_.getTopic().c_str());
+          return;
+        }
+        connection_check_.stop();
+        subscribeToSimulator();
+      });
     ROS_INFO("drum_synth: %zu drums at %u Hz, noise floor %g RMS, seed %llu", synth_->drumCount(), synth_->sampleRate(),
              config.noise_level, static_cast<unsigned long long>(config.seed));
   }
 
 private:
+  void subscribeToSimulator()
+  {
+    // A deep queue: the simulator runs much faster than real time, and a dropped window would be a gap.
+    sub_ = nh_.subscribe("drum/hits", 10000, &Impl::onHits, this, ros::TransportHints().tcpNoDelay());
+    // Each trial's audio starts afresh (silence, noise from its own origin), so that it depends on the trial
+    // alone and not on the trials a long-lived simulator ran before it.
+    done_sub_ = nh_.subscribe("drum_sim/trial_done", 100, &Impl::onTrialDone, this);
+  }
+
   drum_audio::SynthConfig readConfig()
   {
     drum_audio::SynthConfig c;
@@ -185,6 +210,8 @@ private:
   std::unique_ptr<drum_audio::DrumSynth> synth_;
   ros::Publisher pub_;
   ros::Subscriber sub_, done_sub_;
+  std::vector<std::string> wait_for_nodes_;
+  ros::WallTimer connection_check_;
   std::optional<std::uint64_t> next_trial_sample_;  // where the next trial's audio starts afresh
   bool started_ = false;
   std::uint64_t last_end_ns_ = 0;

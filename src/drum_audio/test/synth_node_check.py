@@ -151,6 +151,24 @@ class SynthNode(unittest.TestCase):
         self.check_chunk(chunks[53], 300_000_000, 310_000_000)
         self.check_chunk(chunks[54], 310_000_000, 320_000_000)
 
+    def test_a_synth_waiting_for_its_recorder_subscribes_to_the_hits_once_the_recorder_is_connected(self) -> None:
+        pub = rospy.Publisher("/waiting/drum/hits", DrumHits, queue_size=None)
+        time.sleep(1.0)
+        self.assertEqual(pub.get_num_connections(), 0, "the synth subscribed before its audio had its recorder")
+        chunks = []
+        rospy.Subscriber("/waiting/drum/audio", AudioChunk, chunks.append, queue_size=None)
+        deadline = time.monotonic() + 30.0
+        while pub.get_num_connections() == 0 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        self.assertGreater(pub.get_num_connections(), 0, "the synth never subscribed to the hits")
+        time.sleep(0.2)
+        msg = DrumHits(window_start=stamp(0), window_end=stamp(WINDOW_NS))
+        msg.header.stamp = msg.window_end
+        pub.publish(msg)
+        while not chunks and time.monotonic() < deadline:
+            time.sleep(0.02)
+        self.assertEqual([c.first_sample for c in chunks], [0], "the first chunk did not reach the recorder")
+
 
 if __name__ == "__main__":
     rospy.init_node("synth_node_check")

@@ -2,7 +2,8 @@
   <!-- One trial to a rosbag, for roslaunch users; the same wiring as scripts/record.sh:
          roslaunch drum_sim_ode record.launch tab:=$(pwd)/tabs/rock_basic.tab bag:=/tmp/rock.bag
        drum_sim, drum_synth, drum_planner and `rosbag record` of every topic of docs/contract.md on sim time; the simulator
-       holds time until the recorder and the synth are connected, plays the tab's trajectory and exits, which
+       holds time until the recorder and the synth are connected (the synth subscribes once the recorder is connected to
+       its audio), plays the tab's trajectory and exits, which
        ends the launch. Unlike record.sh this neither checks the bag nor writes it under a temporary name
        first: check it with scripts/check_bag.sh BAG. Give absolute paths (roslaunch runs nodes in ~/.ros). -->
   <arg name="tab"/>
@@ -18,6 +19,7 @@
   </include>
   <include file="$(find drum_audio)/launch/synth.launch">
     <arg name="seed" value="$(arg seed)"/>
+    <arg name="wait_for_nodes" value="[/recorder]"/>
   </include>
   <include file="$(find drum_motion)/launch/planner.launch">
     <arg name="tab" value="$(arg tab)"/>

@@ -4,6 +4,7 @@
 // protocol lives in the library. Parameters are documented in config/sim.yaml.
 #include "drum_sim_ode/sim_node.h"
 #include "drum_description/description.h"
+#include "drum_description/ros_connections.h"
 #include "drum_description/ros_parameters.h"
 #include "drum_sim_ode/head_camera_renderer.h"
 #include "drum_sim_ode/sim_node_params.h"
@@ -13,7 +14,6 @@
 #include <drum_msgs/DrumHits.h>
 #include <drum_msgs/TrialDone.h>
 #include <ros/callback_queue.h>
-#include <ros/master.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -223,47 +223,6 @@ private:
   sensor_msgs::CameraInfo info_msg_;
 };
 
-// The nodes the master lists as subscribers of each topic; empty where the master cannot be asked.
-std::map<std::string, std::set<std::string>> masterSubscribers()
-{
-  XmlRpc::XmlRpcValue args, result, payload;
-  args[0] = ros::this_node::getName();
-  std::map<std::string, std::set<std::string>> subscribers;
-  if (!ros::master::execute("getSystemState", args, result, payload, false) || payload.size() < 2)
-    return subscribers;
-  XmlRpc::XmlRpcValue& subscribed = payload[1];
-  for (int i = 0; i < subscribed.size(); ++i)
-    for (int k = 0; k < subscribed[i][1].size(); ++k)
-      subscribers[static_cast<std::string>(subscribed[i][0])].insert(static_cast<std::string>(subscribed[i][1][k]));
-  return subscribers;
-}
-
-// True once each publisher has a subscriber and is connected to every subscriber the master lists (a
-// recorder that is connected does not stand for a synth that is not yet: it would miss the first hits),
-// and every node of `nodes` subscribes to one of them (when all start at once, as in a launch file).
-bool everySubscriberConnected(const std::vector<const ros::Publisher*>& publishers,
-                              const std::vector<std::string>& nodes)
-{
-  if (publishers.empty())
-    return true;
-  for (const ros::Publisher* p : publishers)
-    if (p->getNumSubscribers() == 0)
-      return false;
-  const auto listed = masterSubscribers();
-  std::set<std::string> subscribed;
-  for (const ros::Publisher* p : publishers)
-  {
-    const auto it = listed.find(p->getTopic());
-    if (it == listed.end() || p->getNumSubscribers() < it->second.size())
-      return false;
-    subscribed.insert(it->second.begin(), it->second.end());
-  }
-  for (const std::string& node : nodes)
-    if (!subscribed.count(node))
-      return false;
-  return true;
-}
-
 drum_sim_ode::JointTrajectory fromMessage(const trajectory_msgs::JointTrajectory& msg)
 {
   drum_sim_ode::JointTrajectory t;
@@ -369,7 +328,7 @@ struct SimNode::Impl
       if (wall - last_connection_check_ >= ros::WallDuration(0.02))  // each check asks the master
       {
         last_connection_check_ = wall;
-        if (everySubscriberConnected(waited_, wait_for_nodes_))
+        if (drum_description::everySubscriberConnected(waited_, wait_for_nodes_))
         {
           runner_->start();
           run_wall_start_ = ros::WallTime::now();
