@@ -175,9 +175,8 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
           hit.time_inside = t - hit.time;
         }
       }
-      // 1 um short of the clearance, for the rounding of the transforms.
       if (skip_clear_steps && !now)
-        clear_until = t + (drums.clearance(tip) - 1e-6) / tip_speed;
+        clear_until = drums.clearUntil(tip, t, tip_speed);
       previous = now;
       t_prev = t;
     }

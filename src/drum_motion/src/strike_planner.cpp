@@ -384,7 +384,7 @@ struct StrikePlanner::Impl
       const KDL::Vector tip = arm.tipFrame(motion.position(t)).p;
       const std::uint32_t now = drums.touching(tip);
       if (!now)
-        clear_until = t + (drums.clearance(tip) - 1e-6) / tip_speed;  // 1 um short, for the transforms' rounding
+        clear_until = drums.clearUntil(tip, t, tip_speed);
       // A stick that drives on into the drum it struck would stay on it (a cymbal's is only a plate).
       if ((now & from_bit) && drums.height(from_drum, tip) < arm.tipRadius() - max_dip)
       {

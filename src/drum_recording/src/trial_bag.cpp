@@ -70,6 +70,7 @@ void TrialBag::open(const std::string& path, const ros::Time& now)
     }
     catch (const BagWriteError&)
     {
+      // The bag before was never stopped: nobody is left to hear why it could not be written whole.
     }
   }
   bag_ = std::make_unique<BagWriter>(path);

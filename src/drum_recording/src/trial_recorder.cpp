@@ -31,7 +31,6 @@
 #include <optional>
 #include <stdexcept>
 #include <thread>
-#include <type_traits>
 #include <vector>
 
 namespace drum_recording
@@ -102,10 +101,7 @@ private:
     // queue_size 0: unbounded, so that a simulator far faster than real time never loses a message here.
     return nh.subscribe<M>(topic, 0, [this, topic, next_seq](const boost::shared_ptr<M const>& msg) {
       std::lock_guard<std::mutex> lock(mutex_);
-      if constexpr (std::is_same_v<M, topic_tools::ShapeShifter>)
-        bag_.write(topic, ros::Time::now(), *msg);
-      else
-        bag_.write(topic, ros::Time::now(), *msg, (*next_seq)++);
+      bag_.write(topic, ros::Time::now(), *msg, (*next_seq)++);  // a ShapeShifter's bytes keep their own seq
     });
   }
 

@@ -100,6 +100,31 @@ std::string firstDifference(const std::string& a, const std::string& b)
   return "sizes " + std::to_string(a.size()) + " and " + std::to_string(b.size()) + ", first difference at byte " +
          std::to_string(i);
 }
+
+// rosbag's file and ours, byte for byte; both removed. Returns rosbag's size.
+std::size_t expectTheSameFile(const std::string& theirs, const std::string& ours)
+{
+  const std::string expected = contents(theirs), written = contents(ours);
+  EXPECT_TRUE(expected == written) << firstDifference(expected, written);
+  std::remove(theirs.c_str());
+  std::remove(ours.c_str());
+  return expected.size();
+}
+
+// What BagWriter throws when it opens `path`; empty when it does not.
+std::string openingError(const std::string& path)
+{
+  try
+  {
+    BagWriter bag(path);
+  }
+  catch (const BagWriteError& e)
+  {
+    return e.what();
+  }
+  ADD_FAILURE() << path << ": no error";
+  return "";
+}
 }  // namespace
 
 TEST(BagWriter, WritesTheBytesRosbagWritesOverSeveralChunks)
@@ -115,11 +140,7 @@ TEST(BagWriter, WritesTheBytesRosbagWritesOverSeveralChunks)
     writeMessages(Ours{ bag });
     bag.close();
   }
-  const std::string expected = contents(theirs), written = contents(ours);
-  EXPECT_GT(expected.size(), 4 * 30000u);
-  EXPECT_TRUE(expected == written) << firstDifference(expected, written);
-  std::remove(theirs.c_str());
-  std::remove(ours.c_str());
+  EXPECT_GT(expectTheSameFile(theirs, ours), 4 * 30000u);
 }
 
 TEST(BagWriter, WritesTheBytesRosbagWritesInOneChunk)
@@ -133,10 +154,7 @@ TEST(BagWriter, WritesTheBytesRosbagWritesInOneChunk)
     BagWriter bag(ours);
     writeMessages(Ours{ bag });
   }  // closed by its destructor
-  const std::string expected = contents(theirs), written = contents(ours);
-  EXPECT_TRUE(expected == written) << firstDifference(expected, written);
-  std::remove(theirs.c_str());
-  std::remove(ours.c_str());
+  expectTheSameFile(theirs, ours);
 }
 
 TEST(BagWriter, AnEmptyBagIsRosbagsEmptyBag)
@@ -146,38 +164,18 @@ TEST(BagWriter, AnEmptyBagIsRosbagsEmptyBag)
     rosbag::Bag bag(theirs, rosbag::bagmode::Write);
   }
   BagWriter(ours).close();
-  const std::string expected = contents(theirs), written = contents(ours);
-  EXPECT_TRUE(expected == written) << firstDifference(expected, written);
-  std::remove(theirs.c_str());
-  std::remove(ours.c_str());
+  expectTheSameFile(theirs, ours);
 }
 
 TEST(BagWriter, APathThatCannotBeCreatedIsNamed)
 {
-  try
-  {
-    BagWriter bag("/nonexistent/dir/x.bag");
-    ADD_FAILURE() << "no error";
-  }
-  catch (const BagWriteError& e)
-  {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.bag: cannot create it: No such file"), std::string::npos)
-        << e.what();
-  }
+  EXPECT_NE(openingError("/nonexistent/dir/x.bag").find("/nonexistent/dir/x.bag: cannot create it: No such file"),
+            std::string::npos);
 }
 
 TEST(BagWriter, AFullDeviceIsNamed)
 {
-  try
-  {
-    BagWriter bag("/dev/full");
-    ADD_FAILURE() << "no error";
-  }
-  catch (const BagWriteError& e)
-  {
-    EXPECT_NE(std::string(e.what()).find("/dev/full: cannot write its header: No space"), std::string::npos)
-        << e.what();
-  }
+  EXPECT_NE(openingError("/dev/full").find("/dev/full: cannot write its header: No space"), std::string::npos);
 }
 
 TEST(BagWriter, AMessageBeforeTheBagsFirstTimeIsRefused)

@@ -29,6 +29,12 @@ public:
   // Distance from the tip centre to the nearest drum solid (0 when touching one): the tip cannot touch a drum
   // before it has moved that far.
   double clearance(const KDL::Vector& tip) const;
+  // The time before which a tip at `tip` at time t, moving at most tip_speed, touches no drum (1 um short of its
+  // clearance, for the rounding of the transforms).
+  double clearUntil(const KDL::Vector& tip, double t, double tip_speed) const
+  {
+    return t + (clearance(tip) - 1e-6) / tip_speed;
+  }
   // Height of the tip centre above drum k's surface plane, in that drum's frame.
   double height(std::size_t k, const KDL::Vector& tip) const;
   std::size_t size() const { return drums_.size(); }

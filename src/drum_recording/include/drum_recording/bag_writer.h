@@ -59,8 +59,6 @@ public:
   // Writes what is left, the index and the header; throws BagWriteError. Later calls do nothing.
   void close();
 
-  const std::string& path() const { return path_; }
-
 private:
   struct Connection
   {

@@ -278,12 +278,17 @@ def _read_messages(path: Path) -> dict[str, Any]:
             if last_camera_info is not None:
                 conn, data = last_camera_info
                 messages[TOPIC_CAMERA_INFO].append(store.deserialize_ros1(data, conn.msgtype))
-            for topic, together in ((TOPIC_IMAGE, partial(_uniform_images, path)), (TOPIC_AUDIO, _uniform_audio)):
+            together = {
+                TOPIC_JOINT_STATES: _uniform_joint_states,
+                TOPIC_IMAGE: partial(_uniform_images, path),
+                TOPIC_AUDIO: _uniform_audio,
+            }
+            for topic, decode in together.items():
                 msgs = messages[topic]
-                stream = together(msgs) if msgs and all(isinstance(m, bytes) for m in msgs) else None
+                stream = decode(msgs) if msgs and all(isinstance(m, bytes) for m in msgs) else None
                 if stream is not None:
                     messages[topic] = stream
-                else:  # another layout, or another publisher's definition beside it: one by one
+                elif topic != TOPIC_JOINT_STATES:  # one by one (joint states: _joint_states decodes their bytes)
                     kind = _DECODED_TOGETHER[topic][0]
                     messages[topic] = [store.deserialize_ros1(m, kind) if isinstance(m, bytes) else m for m in msgs]
     return {"topics": counts, "messages": messages}
@@ -346,10 +351,10 @@ def _message_at(chunk: bytes, at: int) -> bytes:
     return chunk[end + 4 : end + 4 + data_size]
 
 
-# The two messages that rosbags' generic deserialiser is slow on, decoded from their ROS 1 serialisation
-# (little-endian; a string or an array is its uint32 length, then its items) where their definitions are the standard
-# ones. A trial holds about 180 joint states per sim second, each with 14 names, and one trajectory of about 150
-# points per sim second; rosbags took longer over them than over every other message of the trial.
+# The messages decoded here from their ROS 1 serialisation (little-endian; a string or an array is its uint32 length,
+# then its items) where their definitions are the standard ones: the streams of a trial with the most messages
+# (about 200 joint states, 50 images and 100 audio chunks per sim second), and the trajectory (about 150 points per
+# sim second). rosbags' generic deserialiser took longer over them than over every other message of the trial.
 _JOINT_STATE_MD5 = "3066dcd76a6cfaef579bd0f34173e9fd"  # sensor_msgs/JointState
 _JOINT_TRAJECTORY_MD5 = "65b4f94a94d1ed67169da35a02f33d3f"  # trajectory_msgs/JointTrajectory
 _IMAGE_MD5 = "060021388200f6f0f447d0fcd9c64743"  # sensor_msgs/Image
@@ -474,7 +479,7 @@ def _assemble(path: Path, raw: dict[str, Any]) -> TrialStreams:
     return TrialStreams(
         path=path,
         topics=raw["topics"],
-        joint_states=_joint_states(m[TOPIC_JOINT_STATES]),
+        joint_states=js if isinstance(js := m[TOPIC_JOINT_STATES], JointStates) else _joint_states(js),
         images=m[TOPIC_IMAGE] if isinstance(m[TOPIC_IMAGE], ImageStream) else _images(path, m[TOPIC_IMAGE]),
         hits=_hit_windows(m[TOPIC_HITS]),
         audio=m[TOPIC_AUDIO] if isinstance(m[TOPIC_AUDIO], AudioStream) else _audio(m[TOPIC_AUDIO]),
@@ -487,10 +492,6 @@ def _assemble(path: Path, raw: dict[str, Any]) -> TrialStreams:
 
 def _joint_states(msgs: list[Any]) -> JointStates:
     """msgs: sensor_msgs/JointState as their bytes (the standard definition) or as rosbags decoded them."""
-    if msgs and all(isinstance(m, bytes) for m in msgs):
-        uniform = _uniform_joint_states(msgs)
-        if uniform is not None:
-            return uniform
     decode = _JointStateDecoder()
     rows = [decode(m) if isinstance(m, bytes) else _joint_state_row(m) for m in msgs]
     names: list[str] = []
