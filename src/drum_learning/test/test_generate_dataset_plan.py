@@ -105,3 +105,29 @@ def test_a_shard_environment_that_is_incomplete_or_out_of_range_is_named() -> No
             assert expected in str(err) and "--shard env" in str(err), str(err)
         else:
             raise AssertionError(f"{env} accepted")
+
+
+def test_a_generated_trial_is_the_tab_random_tab_writes_for_its_scheme_and_seed(tmp_path: Path) -> None:
+    from drum_learning.data.random_tabs import SCHEMES, generator, random_tab
+
+    for kind, options in SCHEMES.items():
+        for seed in (0, 7, 123457):
+            out = tmp_path / f"{kind}_{seed}.tab"
+            assert generator().main([str(out), "--seed", str(seed), "--no-check", *options]) == 0
+            assert random_tab(kind, seed) == out.read_text(), (kind, seed)
+    assert random_tab("paper", 1) != random_tab("paper", 2)
+
+
+def test_the_pipeline_is_found_in_the_devel_space_and_a_missing_package_is_named() -> None:
+    from drum_learning.ros import rosworker
+
+    path = rosworker.find_executable("drum_recording", "trial_pipeline")
+    assert path is not None and path.parent.name == "drum_recording" and path.parent.parent.name == "lib"
+    assert rosworker.find_executable("drum_recording", "no_such_program") is None
+    assert rosworker.package_path("drum_description").joinpath("urdf", "drummer.urdf").is_file()
+    try:
+        rosworker.package_path("no_such_package")
+    except rosworker.WorkerError as e:
+        assert "no_such_package" in str(e) and "ROS_PACKAGE_PATH" in str(e)
+    else:
+        raise AssertionError("a missing package was not named")

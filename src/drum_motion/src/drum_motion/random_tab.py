@@ -180,7 +180,7 @@ def plays(text: str, command: Sequence[str]) -> tuple[bool, str]:
         os.unlink(f.name)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def argument_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="random_tab", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -205,53 +205,63 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--limits", type=Path, default=DEFAULT_LIMITS, help="stroke limits (default: drum_motion's)")
     parser.add_argument("--no-check", action="store_true", help="do not plan the draw with drum_tab check")
     parser.add_argument("--tries", type=int, default=50, help="draws before giving up (default 50)")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def generate(args: argparse.Namespace) -> tuple[str, int]:
+    """The first draw that plays (every draw with --no-check) and its number; GenerationError when none does."""
+    if not (
+        args.tempo > 0
+        and 1 <= args.grid <= 32
+        and args.lead_in >= 0
+        and args.duration > args.lead_in
+        and 0 < args.min_interval <= args.max_interval
+        and args.tries >= 1
+    ):
+        raise GenerationError(
+            "need tempo > 0, grid 1..32, 0 <= lead-in < duration, 0 < min-interval <= max-interval, tries >= 1"
+        )
+    kit = read_kit(args.kit)
+    drums = [d.strip() for d in args.drums.split(",")] if args.drums else None
+    unknown = [d for d in drums or [] if d not in dict(kit)]
+    if unknown:
+        raise GenerationError(f"--drums: unknown {' '.join(unknown)} (the kit has {' '.join(c for c, _ in kit)})")
+    limits = read_limits(args.limits)
+    command = None if args.no_check else drum_tab_command()
+    if not args.no_check and command is None:
+        raise GenerationError("drum_tab not found to check the draw (source the workspace, or --no-check)")
+    rng = random.Random(args.seed)
+    sticks = ["left", "right"] if args.sticks == "both" else [args.sticks]
+    last = ""
+    for attempt in range(args.tries):
+        text = draw(
+            rng,
+            kit=kit,
+            limits=limits,
+            sticks=sticks,
+            drums=drums,
+            tempo=args.tempo,
+            grid=args.grid,
+            lead_in=args.lead_in,
+            duration=args.duration,
+            min_interval=args.min_interval,
+            max_interval=args.max_interval,
+            marks=args.marks,
+            title=args.title or f"random tab, seed {args.seed}",
+        )
+        ok, last = (True, "") if command is None else plays(text, command)
+        if ok:
+            return text, attempt + 1
+    raise GenerationError(f"no playable draw in {args.tries} tries; the last: {last}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = argument_parser().parse_args(argv)
     try:
-        if not (
-            args.tempo > 0
-            and 1 <= args.grid <= 32
-            and args.lead_in >= 0
-            and args.duration > args.lead_in
-            and 0 < args.min_interval <= args.max_interval
-            and args.tries >= 1
-        ):
-            raise GenerationError(
-                "need tempo > 0, grid 1..32, 0 <= lead-in < duration, 0 < min-interval <= max-interval, tries >= 1"
-            )
-        kit = read_kit(args.kit)
-        drums = [d.strip() for d in args.drums.split(",")] if args.drums else None
-        unknown = [d for d in drums or [] if d not in dict(kit)]
-        if unknown:
-            raise GenerationError(f"--drums: unknown {' '.join(unknown)} (the kit has {' '.join(c for c, _ in kit)})")
-        limits = read_limits(args.limits)
-        command = None if args.no_check else drum_tab_command()
-        if not args.no_check and command is None:
-            raise GenerationError("drum_tab not found to check the draw (source the workspace, or --no-check)")
-        rng = random.Random(args.seed)
-        sticks = ["left", "right"] if args.sticks == "both" else [args.sticks]
-        last = ""
-        for attempt in range(args.tries):
-            text = draw(
-                rng,
-                kit=kit,
-                limits=limits,
-                sticks=sticks,
-                drums=drums,
-                tempo=args.tempo,
-                grid=args.grid,
-                lead_in=args.lead_in,
-                duration=args.duration,
-                min_interval=args.min_interval,
-                max_interval=args.max_interval,
-                marks=args.marks,
-                title=args.title or f"random tab, seed {args.seed}",
-            )
-            ok, last = (True, "") if command is None else plays(text, command)
-            if ok:
-                write_atomically(args.out, text)
-                print(f"wrote {args.out} (seed {args.seed}, draw {attempt + 1})")
-                return 0
-        raise GenerationError(f"no playable draw in {args.tries} tries; the last: {last}")
+        text, draws = generate(args)
+        write_atomically(args.out, text)
+        print(f"wrote {args.out} (seed {args.seed}, draw {draws})")
+        return 0
     except TabFileError as e:
         print(f"random_tab: {e}", file=sys.stderr)
         return 1

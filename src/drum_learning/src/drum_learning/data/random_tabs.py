@@ -3,10 +3,8 @@ in this process (a dataset draws hundreds; a process and a planner start per dra
 
 from __future__ import annotations
 
-import contextlib
-import io
-import tempfile
-from pathlib import Path
+import argparse
+import functools
 from types import ModuleType
 
 SCHEMES = {  # dataset kind -> random_tab options
@@ -28,16 +26,21 @@ def generator() -> ModuleType:
     return module
 
 
+@functools.cache
+def scheme_options(kind: str) -> argparse.Namespace:
+    """random_tab's options for a dataset kind, parsed once (a dataset draws hundreds of tabs of each kind)."""
+    return generator().argument_parser().parse_args(["-", "--seed", "0", "--no-check", *SCHEMES[kind]])
+
+
 def random_tab(kind: str, seed: int) -> str:
     """The tab random_tab draws for this kind and seed (deterministic). It keeps within the planner's stroke
     limits but is not planned here: the worker's planner has the last word."""
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "random.tab"
-        with contextlib.redirect_stdout(io.StringIO()):  # its "wrote FILE" line would break the progress bar
-            status = generator().main([str(out), "--seed", str(seed), "--no-check", *SCHEMES[kind]])
-        if status != 0:
-            raise RuntimeError(f"random_tab --seed {seed} ({kind}) failed")
-        return out.read_text()
+    gen = generator()
+    try:
+        text, _ = gen.generate(argparse.Namespace(**{**vars(scheme_options(kind)), "seed": seed}))
+    except gen.GenerationError as e:
+        raise RuntimeError(f"random_tab --seed {seed} ({kind}) failed: {e}") from e
+    return text
 
 
 def stroke_limits():

@@ -73,23 +73,41 @@ def free_port() -> int:
 
 
 @functools.cache
+def _rospack() -> Any:
+    import rospkg
+
+    return rospkg.RosPack()  # it crawls ROS_PACKAGE_PATH once, then answers from its cache
+
+
+@functools.cache
 def package_path(package: str) -> Path:
-    return Path(subprocess.run(["rospack", "find", package], check=True, capture_output=True, text=True).stdout.strip())
+    """A package's folder, as `rospack find` gives it. Looked up in this process: a dataset worker started a
+    `rospack` per package and a `catkin_find`, and those cost it more CPU than its first trial's check."""
+    import rospkg
+
+    try:
+        return Path(_rospack().get_path(package))
+    except rospkg.ResourceNotFound:
+        raise WorkerError(
+            f"no ROS package {package} on ROS_PACKAGE_PATH ({os.environ.get('ROS_PACKAGE_PATH', '')}): "
+            "source the workspace (scripts/setup.sh builds it)"
+        ) from None
 
 
 @functools.cache
 def find_executable(package: str, executable: str) -> Path | None:
-    """Where rosrun would find it (the devel space's libexec, then the package folder), or None; looked up once per
-    process. The workers run nodes by path: rosrun's catkin_find costs more CPU than a trial's bag check."""
-    for argv in (["catkin_find", "--without-underlays", "--libexec", package], ["rospack", "find", package]):
-        try:
-            out = subprocess.run(argv, capture_output=True, text=True, timeout=30)
-        except (OSError, subprocess.TimeoutExpired):
-            continue
-        for line in out.stdout.splitlines() if out.returncode == 0 else []:
-            path = Path(line.strip()) / executable
-            if line.strip() and path.is_file() and os.access(path, os.X_OK):
-                return path
+    """Where rosrun would find it, or None: lib/PACKAGE of each workspace on CMAKE_PREFIX_PATH (catkin_find
+    --libexec), then the package's folder."""
+    prefixes = [p for p in os.environ.get("CMAKE_PREFIX_PATH", "").split(os.pathsep) if p]
+    folders = [Path(p) / "lib" / package for p in prefixes]
+    try:
+        folders.append(package_path(package))
+    except WorkerError:
+        pass
+    for folder in folders:
+        path = folder / executable
+        if path.is_file() and os.access(path, os.X_OK):
+            return path
     return None
 
 
@@ -395,20 +413,23 @@ def drum_parameters(seed: int, overrides: Mapping[str, Any]) -> dict[str, Any]:
 
 def upload_parameters(master_uri: str, params: Mapping[str, Any], timeout_s: float = 0.0) -> None:
     """Sets every parameter on the master, waiting up to timeout_s for it to answer first."""
-    import rosgraph
+    from xmlrpc.client import Error, ServerProxy  # the master's own API: rosgraph's import cost more than the calls
 
-    master = rosgraph.Master("/drumsim_params", master_uri=master_uri)
+    caller = "/drumsim_params"
+    master = ServerProxy(master_uri)
     deadline = time.monotonic() + timeout_s
     while True:
         try:
-            master.getPid()
+            master.getPid(caller)
             break
-        except Exception:
+        except (OSError, Error):
             if time.monotonic() > deadline:
                 raise WorkerError(f"no ROS master answers at {master_uri}") from None
             time.sleep(0.05)
     for key, value in params.items():
-        master.setParam("/" + key, value)
+        code, message, _ = master.setParam(caller, "/" + key, value)
+        if code != 1:
+            raise WorkerError(f"the master at {master_uri} refused /{key}: {message}")
 
 
 def parse_overrides(items: list[str]) -> dict[str, Any]:
