@@ -58,9 +58,12 @@ add_executable(drum_sim src/drum_sim_node.cpp)
 target_link_libraries(drum_sim drum_sim_nodelet)
 
 # Benchmark driver (bench/sim runs it): physics, physics + camera, and the node seen by a subscriber.
+# Its replay of a recorded node (bag and ShapeShifter) is the only use of rosbag here, so only it links them.
+find_package(rosbag REQUIRED)
+find_package(topic_tools REQUIRED)
 add_executable(sim_bench src/sim_bench.cpp)
-target_include_directories(sim_bench PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(sim_bench drum_sim_ode_demo ${catkin_LIBRARIES})
+target_include_directories(sim_bench PRIVATE ${catkin_INCLUDE_DIRS} ${rosbag_INCLUDE_DIRS} ${topic_tools_INCLUDE_DIRS})
+target_link_libraries(sim_bench drum_sim_ode_demo ${catkin_LIBRARIES} ${rosbag_LIBRARIES} ${topic_tools_LIBRARIES})
 add_dependencies(sim_bench ${catkin_EXPORTED_TARGETS})
 
 # Saves one head-camera frame as a PNG (docs/head_camera_64.png).

@@ -22,7 +22,8 @@
   <build_depend>trajectory_msgs</build_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <depend>tf2_msgs</depend>
-  <exec_depend>rosbag</exec_depend>  <!-- record.launch runs rosbag record -->
+  <depend>rosbag</depend>  <!-- record.launch runs rosbag record; sim_bench replays a recorded node -->
+  <build_depend>topic_tools</build_depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
   <depend>drum_msgs</depend>

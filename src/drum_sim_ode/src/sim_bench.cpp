@@ -2,10 +2,15 @@
 //
 //   sim_bench physics URDF KIT READY_POSE [--seconds S] [--render] [--size N]
 //       Simulation (and HeadCameraRenderer at 50 Hz with --render) on the bench groove; prints one JSON line.
-//   sim_bench node [--seconds S] [--timeout S]
+//   sim_bench node [--seconds S] [--timeout S] [--save BAG]
 //       A ROS node: reads the descriptions from the parameter server, subscribes to every topic drum_sim
 //       publishes, sends it the bench groove, waits for /drum_sim/trial_done; prints one JSON line with the
-//       real-time factor seen by the subscriber and what arrived.
+//       real-time factor seen by the subscriber and what arrived. --save: every message that arrived, in the
+//       order it arrived, to BAG.
+//   sim_bench replay BAG [--timeout S]
+//       A ROS node that publishes, from memory, the messages of drum_sim's topics in BAG (what node --save
+//       kept), as fast as roscpp takes them, once a subscriber's trajectory arrives: what publishing alone
+//       costs, with no simulation. Prints one JSON line with its CPU time.
 //   sim_bench trajectory URDF KIT READY_POSE DRUM:TIME...
 //       Prints a demo trajectory (makeDemoTrajectory) as JSON.
 #include "drum_description/description.h"
@@ -17,11 +22,14 @@
 #include <drum_msgs/DrumHits.h>
 #include <drum_msgs/TrialDone.h>
 #include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <tf2_msgs/TFMessage.h>
+#include <topic_tools/shape_shifter.h>
 #include <trajectory_msgs/JointTrajectory.h>
 
 #include <algorithm>
@@ -29,6 +37,8 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <functional>
+#include <map>
 
 namespace
 {
@@ -55,6 +65,14 @@ double option(int argc, char** argv, const char* name, double fallback)
     if (std::strcmp(argv[i], name) == 0)
       return std::stod(argv[i + 1]);
   return fallback;
+}
+
+std::string textOption(int argc, char** argv, const char* name)
+{
+  for (int i = 0; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], name) == 0)
+      return argv[i + 1];
+  return "";
 }
 
 bool flag(int argc, char** argv, const char* name)
@@ -157,23 +175,45 @@ int node(int argc, char** argv)
       drum_description::readParameters(nh, { "robot_description", "kit_description", "ready_pose" }), false);
   const JointTrajectory t = makeDemoTrajectory(d.urdf, d.kit, d.ready_pose, benchGroove(seconds));
 
+  const std::string save = textOption(argc, argv, "--save");
+  std::vector<std::function<void(rosbag::Bag&)>> arrived;  // with --save: each message's write, in arrival order
+  const auto keep = [&](const std::string& topic, const auto& message) {
+    if (!save.empty())
+      arrived.emplace_back([topic, message, at = arrived.size()](rosbag::Bag& bag) {
+        bag.write(topic, ros::Time(1, 0) + ros::Duration(0, static_cast<int32_t>(at)), *message);
+      });
+  };
   std::size_t clocks = 0, states = 0, images = 0, infos = 0, tfs = 0, windows = 0, hits = 0;
   int64_t first_window_start = -1, last_window_end = -1;
   bool tiled = true;
   drum_msgs::TrialDone done;
   bool finished = false;
-  ros::Subscriber s1 =
-      nh.subscribe<rosgraph_msgs::Clock>("/clock", 0, [&](const rosgraph_msgs::Clock::ConstPtr&) { ++clocks; });
-  ros::Subscriber s2 = nh.subscribe<sensor_msgs::JointState>(
-      "/joint_states", 0, [&](const sensor_msgs::JointState::ConstPtr&) { ++states; });
-  ros::Subscriber s3 = nh.subscribe<sensor_msgs::Image>("/head_camera/image_raw", 0,
-                                                        [&](const sensor_msgs::Image::ConstPtr&) { ++images; });
-  ros::Subscriber s4 = nh.subscribe<sensor_msgs::CameraInfo>(
-      "/head_camera/camera_info", 0, [&](const sensor_msgs::CameraInfo::ConstPtr&) { ++infos; });
-  ros::Subscriber s5 =
-      nh.subscribe<tf2_msgs::TFMessage>("/tf", 0, [&](const tf2_msgs::TFMessage::ConstPtr&) { ++tfs; });
+  ros::Subscriber s1 = nh.subscribe<rosgraph_msgs::Clock>("/clock", 0, [&](const rosgraph_msgs::Clock::ConstPtr& m) {
+    ++clocks;
+    keep("/clock", m);
+  });
+  ros::Subscriber s2 =
+      nh.subscribe<sensor_msgs::JointState>("/joint_states", 0, [&](const sensor_msgs::JointState::ConstPtr& m) {
+        ++states;
+        keep("/joint_states", m);
+      });
+  ros::Subscriber s3 =
+      nh.subscribe<sensor_msgs::Image>("/head_camera/image_raw", 0, [&](const sensor_msgs::Image::ConstPtr& m) {
+        ++images;
+        keep("/head_camera/image_raw", m);
+      });
+  ros::Subscriber s4 = nh.subscribe<sensor_msgs::CameraInfo>("/head_camera/camera_info", 0,
+                                                             [&](const sensor_msgs::CameraInfo::ConstPtr& m) {
+                                                               ++infos;
+                                                               keep("/head_camera/camera_info", m);
+                                                             });
+  ros::Subscriber s5 = nh.subscribe<tf2_msgs::TFMessage>("/tf", 0, [&](const tf2_msgs::TFMessage::ConstPtr& m) {
+    ++tfs;
+    keep("/tf", m);
+  });
   ros::Subscriber s6 = nh.subscribe<drum_msgs::DrumHits>("/drum/hits", 0, [&](const drum_msgs::DrumHits::ConstPtr& m) {
     ++windows;
+    keep("/drum/hits", m);
     hits += m->hits.size();
     if (first_window_start < 0)
       first_window_start = static_cast<int64_t>(m->window_start.toNSec());
@@ -184,6 +224,7 @@ int node(int argc, char** argv)
   ros::Subscriber s7 =
       nh.subscribe<drum_msgs::TrialDone>("/drum_sim/trial_done", 10, [&](const drum_msgs::TrialDone::ConstPtr& m) {
         done = *m;
+        keep("/drum_sim/trial_done", m);
         finished = true;
       });
   ros::Publisher pub = nh.advertise<trajectory_msgs::JointTrajectory>("/drum_sim/joint_trajectory", 1, true);
@@ -214,6 +255,12 @@ int node(int argc, char** argv)
   spinner.stop();
   if (!finished)
     throw std::runtime_error("no trial_done before the timeout");
+  if (!save.empty())
+  {
+    rosbag::Bag bag(save, rosbag::bagmode::Write);
+    for (const auto& write : arrived)
+      write(bag);
+  }
   const double sim_s = (done.end - done.start).toSec();  // the trial started when it was sent (stamp 0)
   std::printf(
       "{\"sim_s\": %.3f, \"wall_s\": %.4f, \"rtf\": %.2f, \"trial_ok\": %s, \"hits\": %u, "
@@ -226,6 +273,65 @@ int node(int argc, char** argv)
           ? "true"
           : "false");
   return done.ok ? 0 : 1;
+}
+
+// The topics drum_sim publishes while a trial runs (/tf_static is latched once, before).
+const std::vector<std::string> kNodeTopics{
+  "/clock", "/joint_states", "/head_camera/image_raw", "/head_camera/camera_info",
+  "/tf",    "/drum/hits",    "/drum_sim/trial_done"
+};
+
+int replay(int argc, char** argv)
+{
+  ros::init(argc, argv, "sim_bench_replay", ros::init_options::AnonymousName);
+  ros::NodeHandle nh;
+  const double timeout = option(argc, argv, "--timeout", 120.0);
+  std::map<std::string, ros::Publisher> publishers;
+  std::vector<std::pair<ros::Publisher*, topic_tools::ShapeShifter::ConstPtr>> messages;
+  {
+    rosbag::Bag bag(argv[2]);
+    ros::Time last_clock;
+    for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(kNodeTopics)))
+    {
+      if (const auto clock = m.instantiate<rosgraph_msgs::Clock>())
+      {
+        if (clock->clock <= last_clock)
+          continue;  // the paused node repeating its time (in wall time) before or after the trial
+        last_clock = clock->clock;
+      }
+      auto message = m.instantiate<topic_tools::ShapeShifter>();
+      auto found = publishers.find(m.getTopic());
+      if (found == publishers.end())  // queue 0: none dropped, however far the network thread falls behind
+        found = publishers.emplace(m.getTopic(), message->advertise(nh, m.getTopic(), 0)).first;
+      messages.emplace_back(&found->second, message);
+    }
+  }
+  if (publishers.size() != kNodeTopics.size())
+    throw std::runtime_error(std::string(argv[2]) + ": not every topic of drum_sim is in the bag");
+  bool asked = false;
+  ros::Subscriber start = nh.subscribe<trajectory_msgs::JointTrajectory>(
+      "/drum_sim/joint_trajectory", 1, [&](const trajectory_msgs::JointTrajectory::ConstPtr&) { asked = true; });
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(timeout);
+  const auto connected = [&] {
+    return std::all_of(publishers.begin(), publishers.end(),
+                       [](const auto& p) { return p.second.getNumSubscribers() > 0; });
+  };
+  while (ros::ok() && !(asked && connected()) && ros::WallTime::now() < give_up)
+    ros::WallDuration(0.001).sleep();
+  if (!asked || !connected())
+    throw std::runtime_error("no subscriber on every topic, and no trajectory, before the timeout");
+  const auto start_wall = std::chrono::steady_clock::now();
+  const double cpu_start = cpuSeconds();
+  for (const auto& [publisher, message] : messages)
+    publisher->publish(message);
+  const double publish_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count();
+  ros::WallDuration(0.5).sleep();  // roscpp's network thread sends what is queued
+  const double cpu = cpuSeconds() - cpu_start;
+  spinner.stop();
+  std::printf("{\"messages\": %zu, \"publish_wall_s\": %.4f, \"cpu_s\": %.4f}\n", messages.size(), publish_wall, cpu);
+  return 0;
 }
 
 }  // namespace
@@ -241,8 +347,11 @@ int main(int argc, char** argv)
       return trajectory(argc, argv);
     if (mode == "node")
       return node(argc, argv);
+    if (mode == "replay" && argc >= 3)
+      return replay(argc, argv);
     std::fprintf(stderr,
-                 "usage: sim_bench physics|trajectory URDF KIT READY_POSE ... | sim_bench node [--seconds S]\n");
+                 "usage: sim_bench physics|trajectory URDF KIT READY_POSE ... | sim_bench node [--seconds S] | "
+                 "sim_bench replay BAG\n");
     return 2;
   }
   catch (const std::exception& e)
