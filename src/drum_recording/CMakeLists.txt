@@ -31,8 +31,10 @@ add_executable(trial_recorder src/trial_recorder_node.cpp)
 target_link_libraries(trial_recorder trial_recorder_nodelet)
 
 # The whole pipeline in one process: the four nodelets of one manager and the trial protocol around them.
+# Of drum_description it takes only a header (batch_scheduling.h, as drum_sim's main does).
+find_package(drum_description REQUIRED)
 add_executable(trial_pipeline src/trial_pipeline.cpp)
-target_include_directories(trial_pipeline PRIVATE ${catkin_INCLUDE_DIRS})
+target_include_directories(trial_pipeline PRIVATE ${catkin_INCLUDE_DIRS} ${drum_description_INCLUDE_DIRS})
 target_link_libraries(trial_pipeline ${catkin_LIBRARIES})
 add_dependencies(trial_pipeline ${catkin_EXPORTED_TARGETS})
 target_compile_options(trial_pipeline PRIVATE -Wall -Wextra)

@@ -240,6 +240,37 @@ def test_a_killed_worker_trial_is_redone(tmp_path: Path) -> None:
         assert check_bag.check(read_bag(out / r["bag"]), check_bag.SYNC_TOLERANCE).ok
 
 
+def test_a_dataset_worker_its_master_and_every_thread_of_its_pipeline_run_as_batch_jobs(tmp_path: Path) -> None:
+    proc = subprocess.Popen(
+        ["scripts/generate_dataset.sh", "--out", str(tmp_path / "d"), "--trials", "4", "-j", "1", "--seed", "5"],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    policies: dict[str, set[int]] = {}
+    deadline = time.monotonic() + 120
+    try:
+        while time.monotonic() < deadline and not policies:
+            pipelines = [int(line.split()[0]) for line in ros_processes() if "trial_pipeline --serve" in line]
+            try:
+                for pid in pipelines:  # the worker started the master, then the pipeline
+                    worker = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+                    master = [int(c) for c in Path(f"/proc/{worker}/task/{worker}/children").read_text().split()]
+                    policies["pipeline"] = {
+                        os.sched_getscheduler(int(t.name)) for t in Path(f"/proc/{pid}/task").iterdir()
+                    }
+                    policies["worker"] = {os.sched_getscheduler(worker)}
+                    policies["master"] = {os.sched_getscheduler(c) for c in master if c != pid}
+            except (OSError, IndexError):  # a process that ended between the listing and the look
+                policies.clear()
+            time.sleep(0.05)
+    finally:
+        output = proc.communicate(timeout=300)[0]
+    assert proc.returncode == 0, output
+    assert policies == {"pipeline": {os.SCHED_BATCH}, "worker": {os.SCHED_BATCH}, "master": {os.SCHED_BATCH}}, output
+
+
 def test_noise_free_recording_has_every_onset_at_its_sample(tmp_path: Path) -> None:
     bag = tmp_path / "quiet.bag"
     result = run("scripts/record.sh", str(FIXTURES / "short.tab"), str(bag), "--param", "drum_synth/noise_level=0")

@@ -17,6 +17,8 @@
 // that it is planned while the simulator runs the trial before it; requests are read as they come, and PLAYs
 // wait their turn.
 // --timeout: wall seconds a trial may take once its trajectory is published (default 120).
+#include "drum_description/batch_scheduling.h"
+
 #include <console_bridge/console.h>
 #include <drum_msgs/PlayTab.h>
 #include <drum_msgs/StartRecording.h>
@@ -297,6 +299,7 @@ int usage()
 
 int main(int argc, char** argv)
 {
+  drum_description::scheduleAsBatchJob("trial_pipeline");
   ros::init(argc, argv, "drum_pipeline");
   std::string tab, bag;
   bool serving = false;

@@ -13,6 +13,7 @@
 //       costs, with no simulation. Prints one JSON line with its CPU time.
 //   sim_bench trajectory URDF KIT READY_POSE DRUM:TIME...
 //       Prints a demo trajectory (makeDemoTrajectory) as JSON.
+#include "drum_description/batch_scheduling.h"
 #include "drum_description/description.h"
 #include "drum_description/ros_parameters.h"
 #include "drum_sim_ode/demo_trajectory.h"
@@ -283,6 +284,7 @@ const std::vector<std::string> kNodeTopics{
 
 int replay(int argc, char** argv)
 {
+  drum_description::scheduleAsBatchJob("sim_bench");  // as drum_sim runs
   ros::init(argc, argv, "sim_bench_replay", ros::init_options::AnonymousName);
   ros::NodeHandle nh;
   const double timeout = option(argc, argv, "--timeout", 120.0);

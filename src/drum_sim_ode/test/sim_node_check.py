@@ -149,6 +149,17 @@ class SimNode(unittest.TestCase):
         self.assertEqual(len(done), 3, "no trial_done for both trials")
         return done[1], done[2]
 
+    def test_every_thread_of_the_node_runs_as_a_batch_job(self):
+        import xmlrpc.client
+
+        import rosgraph
+
+        uri = rosgraph.Master("/sim_check").lookupNode("/drum_sim")
+        pid = xmlrpc.client.ServerProxy(uri).getPid("/sim_check")[2]
+        threads = [int(t) for t in os.listdir(f"/proc/{pid}/task")]
+        self.assertGreater(len(threads), 2, "roscpp's threads are missing")
+        self.assertEqual({os.sched_getscheduler(t) for t in threads}, {os.SCHED_BATCH})
+
     def test_paused_at_zero_clock_repeats_and_nothing_moves(self):
         clocks = self.scenario.paused["/clock"]
         self.assertGreaterEqual(len(clocks), 3, "/clock is not repeated while paused")

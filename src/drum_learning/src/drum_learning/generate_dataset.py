@@ -20,6 +20,7 @@ or DRUMSIM_SHARD_INDEX (from 0) and DRUMSIM_SHARD_COUNT for any other (deploy/ h
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import glob
 import hashlib
@@ -185,6 +186,12 @@ def worker_main(
 
     from drum_learning.ros.rosworker import DrumWorker, TabRejected, WorkerError
 
+    # A batch job for the scheduler, as trial_pipeline makes itself (drum_description's batch_scheduling.h), and so
+    # are the master and the pipeline this process starts: the threads woken for each message wait for a time slice
+    # to end instead of preempting the simulator (72-trial -j2 datasets, A/B in 3 rounds: with the pipeline a batch
+    # job, 4-16% less CPU than with none; with the whole worker, 8-13% less again).
+    with contextlib.suppress(OSError):  # refused (a seccomp profile): it runs as it is
+        os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
     out_dir = Path(out)
     worker = DrumWorker(out_dir / "logs" / f"worker{worker_id}", overrides, seed=seed)
     checked: Future | None = None
