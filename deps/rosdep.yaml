@@ -65,5 +65,6 @@ python3-soundfile: {debian: [python3-soundfile]}
 python3-mido: {debian: [python3-mido]}
 python3-pytest: {debian: [python3-pytest]}
 python3-catkin-pkg: {debian: [python3-catkin-pkg]}
+python3-rospkg: {debian: [python3-rospkg]}
 # not in Debian: pip installs it into the workspace's venv (made with Debian's python3 and its site packages)
 python3-rosbags-pip: {debian: {pip: {packages: [rosbags==0.11.9]}}}

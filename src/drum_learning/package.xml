@@ -21,6 +21,7 @@
   <exec_depend>drum_description</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-catkin-pkg</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>  <!-- rosworker finds packages in its own process -->
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>rosgraph</exec_depend>

@@ -23,6 +23,7 @@
   <build_depend>yaml-cpp</build_depend>
   <exec_depend>python3-mido</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>  <!-- tab_files finds drum_description -->
   <test_depend>gtest</test_depend>
   <test_depend>rospy</test_depend>
   <test_depend>python3-pytest</test_depend>
