@@ -34,6 +34,7 @@
 #include <trajectory_msgs/JointTrajectory.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -310,7 +311,7 @@ int replay(int argc, char** argv)
   }
   if (publishers.size() != kNodeTopics.size())
     throw std::runtime_error(std::string(argv[2]) + ": not every topic of drum_sim is in the bag");
-  bool asked = false;
+  std::atomic<bool> asked(false);  // set on the spinner's thread
   ros::Subscriber start = nh.subscribe<trajectory_msgs::JointTrajectory>(
       "/drum_sim/joint_trajectory", 1, [&](const trajectory_msgs::JointTrajectory::ConstPtr&) { asked = true; });
   ros::AsyncSpinner spinner(1);
