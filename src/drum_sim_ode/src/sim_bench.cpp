@@ -61,20 +61,19 @@ double cpuSeconds()
   return t.tv_sec + t.tv_nsec * 1e-9;
 }
 
-double option(int argc, char** argv, const char* name, double fallback)
-{
-  for (int i = 0; i + 1 < argc; ++i)
-    if (std::strcmp(argv[i], name) == 0)
-      return std::stod(argv[i + 1]);
-  return fallback;
-}
-
+// The value after `name` on the command line; empty when it is not there.
 std::string textOption(int argc, char** argv, const char* name)
 {
   for (int i = 0; i + 1 < argc; ++i)
     if (std::strcmp(argv[i], name) == 0)
       return argv[i + 1];
   return "";
+}
+
+double option(int argc, char** argv, const char* name, double fallback)
+{
+  const std::string value = textOption(argc, argv, name);
+  return value.empty() ? fallback : std::stod(value);
 }
 
 bool flag(int argc, char** argv, const char* name)
