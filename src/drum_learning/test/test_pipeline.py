@@ -4,7 +4,8 @@ record.sh (the nodelets of trial_pipeline) on a short tab gives a bag that check
 infeasible tab fail with their message and leave no bag and no process; a 4-trial dataset with -j2 is complete and
 deterministic; a killed worker's trial is redone; check_bag fails on a bag with a removed audio chunk and on a
 truncated bag; replaying a bag's /drum/hits into a fresh drum_synth reproduces its audio exactly; record.launch (the
-stand-alone nodes and rosbag record) gives a bag that check_bag passes, with the same payloads as record.sh's.
+stand-alone nodes and rosbag record) gives a bag that check_bag passes, with the same payloads as record.sh's; a
+worker's master logs to its file alone, loading neither rospy nor numpy.
 """
 
 from __future__ import annotations
@@ -269,6 +270,18 @@ def test_a_dataset_worker_its_master_and_every_thread_of_its_pipeline_run_as_bat
         output = proc.communicate(timeout=300)[0]
     assert proc.returncode == 0, output
     assert policies == {"pipeline": {os.SCHED_BATCH}, "worker": {os.SCHED_BATCH}, "master": {os.SCHED_BATCH}}, output
+
+
+def test_a_workers_master_logs_to_its_file_without_loading_rospy(tmp_path: Path) -> None:
+    from drum_learning.ros.rosworker import DrumWorker
+
+    with DrumWorker(tmp_path) as worker:
+        master = worker.processes[0]
+        assert master.name == "rosmaster"
+        maps = Path(f"/proc/{master.proc.pid}/maps").read_text()
+    # ROS's default logging configuration loads rospy for its screen handler, and numpy with it
+    assert "_multiarray_umath" not in maps
+    assert "Master initialized" in (tmp_path / "ros" / "master.log").read_text()
 
 
 def test_noise_free_recording_has_every_onset_at_its_sample(tmp_path: Path) -> None:

@@ -260,7 +260,9 @@ def generate(out: Path, specs: list[TrialSpec], jobs: int, overrides: dict, seed
     """Runs the trials on `jobs` workers (round-robin, in index order); restarts a worker that dies."""
     # The workers do no linear algebra: OpenBLAS's thread pool, which numpy starts in each, cost more CPU than a check.
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    ctx = mp.get_context("spawn")
+    # Forked: a spawned worker started a Python and imported this module again before its first step (0.15 s of CPU
+    # each, with every worker's start on the dataset's wall clock). This process holds no ROS state to inherit.
+    ctx = mp.get_context("fork")
     results: mp.Queue = ctx.Queue()
     assigned = {w: specs[w::jobs] for w in range(jobs)}
     procs = {

@@ -111,6 +111,11 @@ def find_executable(package: str, executable: str) -> Path | None:
     return None
 
 
+def master_logging() -> Path:
+    """The private master's Python logging configuration (drum_learning's config/rosmaster_logging.conf)."""
+    return package_path("drum_learning") / "config" / "rosmaster_logging.conf"
+
+
 def load_yaml(path: Path) -> Any:
     with open(path) as f:
         return yaml.safe_load(f) or {}
@@ -206,9 +211,11 @@ class DrumWorker:
         self.stop()
 
     def start(self, timeout_s: float = 30.0) -> None:
-        # A bare master: roscore would add roslaunch and rosout, which nothing here reads.
+        # A bare master: roscore would add roslaunch and rosout, which nothing here reads. It logs to its file alone
+        # (drum_learning's config/rosmaster_logging.conf says why).
+        master_env = dict(self.env, ROS_PYTHON_LOG_CONFIG_FILE=str(master_logging()))
         self.processes.append(
-            ManagedProcess("rosmaster", ["rosmaster", "--core", "-p", str(self.port)], self.env, self.log_dir)
+            ManagedProcess("rosmaster", ["rosmaster", "--core", "-p", str(self.port)], master_env, self.log_dir)
         )
         try:
             upload_parameters(self.env["ROS_MASTER_URI"], drum_parameters(self.seed, self.overrides), timeout_s)
