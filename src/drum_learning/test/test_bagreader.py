@@ -221,6 +221,7 @@ def test_a_cut_message_record_is_an_error(cut: int) -> None:
             lambda m: bagreader._images(Path("x.bag"), m),
         ),
         (bagreader.TOPIC_AUDIO, bagreader._uniform_audio, bagreader._audio),
+        (bagreader.TOPIC_HITS, bagreader._hit_windows_from_bytes, bagreader._hit_windows),
     ],
 )
 def test_a_stream_decoded_together_is_what_rosbags_gives_one_by_one(default_bag: Path, topic, together, one_by_one):
@@ -251,6 +252,12 @@ def test_the_audio_chunk_definition_read_from_its_bytes_is_drum_msgs() -> None:
     from drum_msgs.msg import AudioChunk
 
     assert bagreader._DECODED_TOGETHER[bagreader.TOPIC_AUDIO] == ("drum_msgs/msg/AudioChunk", AudioChunk._md5sum)
+
+
+def test_the_drum_hits_definition_read_from_its_bytes_is_drum_msgs() -> None:
+    from drum_msgs.msg import DrumHits
+
+    assert bagreader._DECODED_TOGETHER[bagreader.TOPIC_HITS] == ("drum_msgs/msg/DrumHits", DrumHits._md5sum)
 
 
 def test_joint_states_without_velocities_decoded_together_have_nan_velocities() -> None:

@@ -68,6 +68,43 @@ def test_no_onset_found_is_none() -> None:
     assert check_bag.onset_lag(audio(np.zeros(44100)), NS // 2) is None
 
 
+def test_median_floors_lie_at_or_below_every_windows_median() -> None:
+    rng = np.random.default_rng(4)
+    for width in (48, 7):
+        values = np.abs(rng.standard_normal(300))  # the steps of white noise
+        count = values.size - width + 1
+        medians = np.median(np.lib.stride_tricks.sliding_window_view(values, width), axis=1)
+        floors = check_bag.median_floors(values, width, count)
+        assert floors.shape == (count,) and (floors <= medians).all()
+        # and near them, or it would prune nothing: about half of them (the quartile of twice the values)
+        assert np.median(floors / medians) > 0.3
+
+
+def first_attack_by_every_median(x: np.ndarray, context: int, search: int) -> int | None:
+    """attack_step's rule with the median of every window computed."""
+    step = np.abs(np.diff(x))
+    medians = np.median(np.lib.stride_tricks.sliding_window_view(step[:-1], context)[: 2 * search], axis=1)
+    for c in np.flatnonzero(step[context : context + 2 * search] > 5.0 * medians + 1e-6):
+        n = c + context + 1
+        if np.sqrt(np.mean(x[n : n + context // 2] ** 2)) > 2.5 * np.sqrt(np.mean(x[n - context : n] ** 2)) + 1e-6:
+            return int(n)
+    return None
+
+
+def test_attack_step_finds_the_attack_that_every_median_finds() -> None:
+    rng = np.random.default_rng(5)
+    context, search = 48, 441
+    found = 0
+    for _ in range(200):
+        x = 1e-3 * rng.standard_normal(2 * search + 2 * context + 1)
+        start = int(rng.integers(context + 1, x.size))
+        x[start:] += rng.uniform(0.0, 0.05) * rng.standard_normal(x.size - start)  # a burst, or nothing to find
+        expected = first_attack_by_every_median(x, context, search)
+        assert check_bag.attack_step(x, context, search) == expected
+        found += expected is not None
+    assert 0 < found < 200
+
+
 def report_with_lags(lags) -> check_bag.BagReport:
     perfect = check_bag.score_class(np.array([1.0]), np.array([1.0]))
     return check_bag.BagReport(

@@ -165,13 +165,29 @@ def attack_step(x: np.ndarray, context: int, search: int) -> int | None:
     before it (five times their median) and the signal from there on is louder than just before it (not a noise
     spike, nor a drum still ringing)."""
     step = np.abs(np.diff(x))
+    tested = step[context : context + 2 * search]
     windows = np.lib.stride_tricks.sliding_window_view(step[:-1], context)[: 2 * search]
-    for c in np.flatnonzero(step[context : context + 2 * search] > 5.0 * np.median(windows, axis=1) + 1e-6):
+    # The medians only of the windows whose step stands out of a bound below them: over a hit's whole search range,
+    # they cost a dataset's check most of its time.
+    maybe = np.flatnonzero(tested > 5.0 * median_floors(step[:-1], context, tested.size) + 1e-6)
+    for c in maybe[tested[maybe] > 5.0 * np.median(windows[maybe], axis=1) + 1e-6]:
         n = c + context + 1
         before, after = x[n - context : n], x[n : n + context // 2]
         if np.sqrt(np.mean(after**2)) > 2.5 * np.sqrt(np.mean(before**2)) + 1e-6:
             return int(n)
     return None
+
+
+def median_floors(values: np.ndarray, width: int, count: int) -> np.ndarray:
+    """For each window values[c : c + width], c < count, a number no larger than its median: the median, by the same
+    ranks, of the two aligned blocks of `width` values that hold the window (a subset's k-th smallest value is at
+    least the k-th smallest of the whole)."""
+    lo, hi = (width - 1) // 2, width // 2  # the ranks np.median averages
+    floors = np.empty((count - 1) // width + 1)
+    for k in range(floors.size):
+        block = np.partition(values[k * width : (k + 2) * width], (lo, hi))
+        floors[k] = (block[lo] + block[hi]) / 2
+    return np.repeat(floors, width)[:count]
 
 
 def attack_ramp(x: np.ndarray, context: int, search: int) -> int | None:

@@ -282,6 +282,7 @@ def _read_messages(path: Path) -> dict[str, Any]:
                 TOPIC_JOINT_STATES: _uniform_joint_states,
                 TOPIC_IMAGE: partial(_uniform_images, path),
                 TOPIC_AUDIO: _uniform_audio,
+                TOPIC_HITS: _hit_windows_from_bytes,
             }
             for topic, decode in together.items():
                 msgs = messages[topic]
@@ -359,12 +360,14 @@ _JOINT_STATE_MD5 = "3066dcd76a6cfaef579bd0f34173e9fd"  # sensor_msgs/JointState
 _JOINT_TRAJECTORY_MD5 = "65b4f94a94d1ed67169da35a02f33d3f"  # trajectory_msgs/JointTrajectory
 _IMAGE_MD5 = "060021388200f6f0f447d0fcd9c64743"  # sensor_msgs/Image
 _AUDIO_CHUNK_MD5 = "e2a45af8343c824d936ca9fdb4669f87"  # drum_msgs/AudioChunk (test_bagreader checks it is drum_msgs')
+_DRUM_HITS_MD5 = "ed64a6489287960da84eb5628ecfddb0"  # drum_msgs/DrumHits (test_bagreader checks it is drum_msgs')
 # The streams whose messages, in these definitions, are read from their bytes all together (as the rows of one array
 # when they share one layout, as a publisher's do), not one by one.
 _DECODED_TOGETHER = {
     TOPIC_JOINT_STATES: ("sensor_msgs/msg/JointState", _JOINT_STATE_MD5),
     TOPIC_IMAGE: ("sensor_msgs/msg/Image", _IMAGE_MD5),
     TOPIC_AUDIO: ("drum_msgs/msg/AudioChunk", _AUDIO_CHUNK_MD5),
+    TOPIC_HITS: ("drum_msgs/msg/DrumHits", _DRUM_HITS_MD5),
 }
 _U32 = struct.Struct("<I")
 _STAMP_AND_FRAME_ID = struct.Struct("<3I")  # header.stamp (sec, nsec), the length of header.frame_id
@@ -411,17 +414,22 @@ class _JointStateDecoder:
         return _JointStateRow(sec * NS + nsec, self._names, *arrays)
 
 
+def _string(data: bytes, at: int) -> tuple[str, int]:
+    """A string at `at`, and the offset after it."""
+    (size,) = _U32.unpack_from(data, at)
+    if at + 4 + size > len(data):
+        raise ValueError("a string runs past the end")
+    return bytes(data[at + 4 : at + 4 + size]).decode(), at + 4 + size
+
+
 def _strings(data: bytes, at: int) -> tuple[list[str], int]:
     """A string[] at `at`: its items and the offset after it."""
     (count,) = _U32.unpack_from(data, at)
     at += 4
     items = []
     for _ in range(count):
-        (size,) = _U32.unpack_from(data, at)
-        items.append(bytes(data[at + 4 : at + 4 + size]).decode())
-        at += 4 + size
-    if at > len(data):
-        raise ValueError("a string runs past the end")
+        item, at = _string(data, at)
+        items.append(item)
     return items, at
 
 
@@ -481,7 +489,7 @@ def _assemble(path: Path, raw: dict[str, Any]) -> TrialStreams:
         topics=raw["topics"],
         joint_states=js if isinstance(js := m[TOPIC_JOINT_STATES], JointStates) else _joint_states(js),
         images=m[TOPIC_IMAGE] if isinstance(m[TOPIC_IMAGE], ImageStream) else _images(path, m[TOPIC_IMAGE]),
-        hits=_hit_windows(m[TOPIC_HITS]),
+        hits=m[TOPIC_HITS] if isinstance(m[TOPIC_HITS], HitWindows) else _hit_windows(m[TOPIC_HITS]),
         audio=m[TOPIC_AUDIO] if isinstance(m[TOPIC_AUDIO], AudioStream) else _audio(m[TOPIC_AUDIO]),
         score=_score(path, m[TOPIC_SCORE]) if m[TOPIC_SCORE] else _no_score(trial_done[0] if trial_done else None),
         trial_done=trial_done[0] if trial_done else None,
@@ -662,6 +670,50 @@ def _hit_windows(msgs: list[Any]) -> HitWindows:
     return HitWindows(
         start_ns=starts[order],
         end_ns=np.array([stamp_to_ns(m.window_end) for m in msgs], dtype=np.int64),
+        hit_stamp_ns=np.array([r[0] for r in rows], dtype=np.int64),
+        hit_drum=np.array([r[1] for r in rows], dtype=str),
+        hit_stick=np.array([r[2] for r in rows], dtype=str),
+        hit_speed=np.array([r[3] for r in rows], dtype=np.float64),
+        hit_position=np.array([r[4] for r in rows], dtype=np.float64).reshape(-1, 3),
+        hit_window=np.array([r[5] for r in rows], dtype=np.int64),
+    )
+
+
+_WINDOW = struct.Struct("<4I")  # window_start, window_end: (sec, nsec) each
+_HIT_STAMP = struct.Struct("<2I")
+_HIT_SPEED_AND_POSITION = struct.Struct("<4d")
+
+
+def _hit_windows_from_bytes(datas: list[bytes]) -> HitWindows | None:
+    """drum_msgs/DrumHits read from their bytes: what _hit_windows makes of them one by one (most windows carry no
+    hit, and rosbags' deserialiser cost each one more than the rest of its reading). None when one does not parse to
+    its end."""
+    windows = []  # (start_ns, end_ns, the offset of its hits, how many)
+    try:
+        for data in datas:
+            _, _, frame_id = _STAMP_AND_FRAME_ID.unpack_from(data, 4)
+            at = 16 + frame_id
+            start_s, start_ns, end_s, end_ns = _WINDOW.unpack_from(data, at)
+            (count,) = _U32.unpack_from(data, at + 16)
+            windows.append((start_s * NS + start_ns, end_s * NS + end_ns, at + 20, count))
+        order = sorted(range(len(datas)), key=lambda i: windows[i][0])  # stable, as _hit_windows sorts
+        rows = []
+        for w, i in enumerate(order):
+            data, (_, _, at, count) = datas[i], windows[i]
+            for _ in range(count):
+                sec, nsec = _HIT_STAMP.unpack_from(data, at)
+                drum, at = _string(data, at + 8)
+                stick, at = _string(data, at)
+                speed, *position = _HIT_SPEED_AND_POSITION.unpack_from(data, at)
+                at += _HIT_SPEED_AND_POSITION.size
+                rows.append((sec * NS + nsec, drum, stick, speed, position, w))
+            if at != len(data):
+                return None
+    except (struct.error, ValueError, UnicodeDecodeError):
+        return None
+    return HitWindows(
+        start_ns=np.array([windows[i][0] for i in order], dtype=np.int64),
+        end_ns=np.array([windows[i][1] for i in order], dtype=np.int64),
         hit_stamp_ns=np.array([r[0] for r in rows], dtype=np.int64),
         hit_drum=np.array([r[1] for r in rows], dtype=str),
         hit_stick=np.array([r[2] for r in rows], dtype=str),
