@@ -18,6 +18,18 @@ def test_plan_is_deterministic_and_mixes_kinds(tmp_path: Path) -> None:
     assert all(s.kind != "tab" for s in gd.plan_trials(4, 3, []))
 
 
+def test_every_worker_gets_its_share_of_each_kind_in_index_order() -> None:
+    specs = gd.plan_trials(72, 11, [], ("paper", "groove"))
+    for jobs in (2, 3, 5):
+        assigned = gd.assign_trials(specs, jobs)
+        assert sorted(s.index for w in assigned.values() for s in w) == list(range(72))
+        for trials in assigned.values():
+            assert [s.index for s in trials] == sorted(s.index for s in trials)
+            for kind in ("paper", "groove"):  # 36 of each kind: as even a share as there can be
+                assert 36 // jobs <= sum(s.kind == kind for s in trials) <= -(-36 // jobs)
+    assert gd.assign_trials(specs, 2) == gd.assign_trials(list(specs), 2)
+
+
 def test_schemes_are_selectable(tmp_path: Path) -> None:
     plan = gd.plan_trials(6, 3, [tmp_path / "a.tab"], ("paper", "human"))
     assert [s.kind for s in plan] == ["tab", "paper", "human"] * 2

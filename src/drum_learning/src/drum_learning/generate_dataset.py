@@ -30,6 +30,7 @@ import os
 import queue
 import sys
 import time
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -256,15 +257,29 @@ def write_manifest(out: Path, specs: Sequence[TrialSpec], name: str) -> tuple[Pa
     return path, len(rows)
 
 
+def assign_trials(specs: Sequence[TrialSpec], jobs: int) -> dict[int, list[TrialSpec]]:
+    """The trials of each worker, in index order: each trial to the worker with the fewest of its kind so far (then
+    the fewest in all, then the lowest number). The kinds differ in cost (a groove has more beats to plan, strike and
+    check than a paper trial): round-robin gave each of two kinds in turn to one worker of two, and the dataset waited
+    for the one with the grooves (0.57 s of a 5.6 s -j2 run). Fixed by the specs alone, as the trials' data must be."""
+    assigned: dict[int, list[TrialSpec]] = {w: [] for w in range(jobs)}
+    of_kind: Counter[tuple[int, str]] = Counter()
+    for spec in specs:
+        w = min(assigned, key=lambda w: (of_kind[w, spec.kind], len(assigned[w]), w))
+        assigned[w].append(spec)
+        of_kind[w, spec.kind] += 1
+    return assigned
+
+
 def generate(out: Path, specs: list[TrialSpec], jobs: int, overrides: dict, seed: int) -> tuple[int, list[str]]:
-    """Runs the trials on `jobs` workers (round-robin, in index order); restarts a worker that dies."""
+    """Runs the trials on `jobs` workers (assign_trials); restarts a worker that dies."""
     # The workers do no linear algebra: OpenBLAS's thread pool, which numpy starts in each, cost more CPU than a check.
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     # Forked: a spawned worker started a Python and imported this module again before its first step (0.15 s of CPU
     # each, with every worker's start on the dataset's wall clock). This process holds no ROS state to inherit.
     ctx = mp.get_context("fork")
     results: mp.Queue = ctx.Queue()
-    assigned = {w: specs[w::jobs] for w in range(jobs)}
+    assigned = assign_trials(specs, jobs)
     procs = {
         w: ctx.Process(target=worker_main, args=(w, assigned[w], str(out), overrides, seed, results), daemon=True)
         for w in range(jobs)
