@@ -53,6 +53,13 @@ StickChain::StickChain(const std::string& urdf_xml, const std::string& side, con
     limits_.push_back({ urdf_joint->limits->lower, urdf_joint->limits->upper, urdf_joint->limits->velocity,
                         urdf_joint->limits->effort });
   }
+  // The poses of the fixed segments, and the product up to the first joint, as forward() would work them out at
+  // every call (the same operations in the same order: the same values).
+  for (const KDL::Segment& segment : chain_.segments)
+    fixed_poses_.push_back(segment.pose(0.0));
+  while (first_joint_segment_ < chain_.segments.size() &&
+         chain_.segments[first_joint_segment_].getJoint().getType() == KDL::Joint::None)
+    base_to_first_joint_ = base_to_first_joint_ * fixed_poses_[first_joint_segment_++];
 }
 
 KDL::Frame StickChain::forward(const KDL::JntArray& q) const
@@ -62,10 +69,15 @@ KDL::Frame StickChain::forward(const KDL::JntArray& q) const
   if (q.rows() != chain_.getNrOfJoints())
     throw ChainError("forward kinematics of " + std::to_string(q.rows()) + " joint values for a chain of " +
                      std::to_string(chain_.getNrOfJoints()) + " joints");
-  KDL::Frame frame = KDL::Frame::Identity();
+  // Of a fixed segment, the pose kept from the constructor: the chain's six fixed segments cost a fifth of the
+  // planner's forward kinematics.
+  KDL::Frame frame = base_to_first_joint_;
   unsigned int j = 0;
-  for (const KDL::Segment& segment : chain_.segments)
-    frame = frame * segment.pose(segment.getJoint().getType() != KDL::Joint::None ? q(j++) : 0.0);
+  for (std::size_t i = first_joint_segment_; i < chain_.segments.size(); ++i)
+  {
+    const KDL::Segment& segment = chain_.segments[i];
+    frame = frame * (segment.getJoint().getType() != KDL::Joint::None ? segment.pose(q(j++)) : fixed_poses_[i]);
+  }
   return frame;
 }
 

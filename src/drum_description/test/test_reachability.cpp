@@ -78,7 +78,12 @@ TEST(StickChain, ForwardKinematicsIsKdlsSolver)
     KDL::Frame expected;
     solver.JntToCart(q, expected);
     const KDL::Frame frame = chain.forward(q);
-    EXPECT_TRUE(frame.p == expected.p && frame.M == expected.M) << "configuration " << i;  // the same products
+    // The same products, to the last bit (KDL's == allows an epsilon): the fixed segments' poses kept aside change
+    // no plan.
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(frame.p(k), expected.p(k)) << "configuration " << i;
+    for (int k = 0; k < 9; ++k)
+      EXPECT_EQ(frame.M.data[k], expected.M.data[k]) << "configuration " << i;
   }
   EXPECT_THROW(chain.forward(KDL::JntArray(3)), drum_description::ChainError);
 }

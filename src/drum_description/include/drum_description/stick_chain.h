@@ -67,6 +67,9 @@ private:
   KDL::Chain chain_;
   std::vector<std::string> joint_names_;
   std::vector<JointLimit> limits_;
+  std::vector<KDL::Frame> fixed_poses_;  // per segment: its pose, for the fixed ones (joint None)
+  std::size_t first_joint_segment_ = 0;
+  KDL::Frame base_to_first_joint_ = KDL::Frame::Identity();  // the fixed segments before it
 };
 
 // A way to put the stick tip on a point with the stick pointing down, and the joint angles that do it.
