@@ -32,6 +32,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <fstream>
 #include <iostream>
@@ -337,13 +338,15 @@ int main(int argc, char** argv)
   ros::AsyncSpinner spinner(1);  // the driver's trial_done and service replies
   spinner.start();
   nodelet::Loader loader(false);
-  // Unloaded before ROS shuts down, the simulator's thread first: left to the destructors, the nodelets would go
-  // after ROS's own singletons and abort the exit.
-  const auto finish = [&](int code) {
+  // The nodelets unloaded, the simulator's thread first (their bags are closed by then), the process ends at once.
+  // ros::shutdown() would unregister the node at its master, which is the worker's (or record.sh's) own and stops
+  // right after; it waits out the 0.1 s timeouts of roscpp's threads (its XML-RPC server holds its lock through one),
+  // 0.15-0.3 s at every exit, with every worker's exit on the dataset's wall clock. Left to the destructors, the
+  // nodelets would go after ROS's own singletons and abort the exit.
+  const auto finish = [&](int code) -> int {
     loader.clear();
-    spinner.stop();
-    ros::shutdown();
-    return code;
+    std::fflush(nullptr);
+    std::_Exit(code);
   };
   for (const auto& [name, type] : kNodelets)
     if (!loader.load(ros::names::resolve(name), type, {}, {}))
