@@ -75,16 +75,37 @@ std::string line(const char* fmt, ...)
 
 }  // namespace
 
-double tipSpeedBound(const Arm& arm, const StickTrajectory& stick)
+TipReach::TipReach(const Arm& arm, const StickTrajectory& stick)
 {
-  std::vector<double> top(arm.size(), 0.0);
-  for (const auto& segment : stick.segments())
-    for (unsigned int j = 0; j < segment.size(); ++j)
-      top[j] = std::max(top[j], segment[j].maxAbsVelocity());
-  double speed = 0.0;
-  for (unsigned int j = 0; j < arm.size(); ++j)
-    speed += top[j] * arm.leverArms()[j];
-  return speed;
+  const auto& waypoints = stick.waypoints();
+  for (std::size_t k = 0; k < stick.segments().size(); ++k)
+  {
+    double speed = 0.0;
+    for (unsigned int j = 0; j < arm.size(); ++j)
+      speed += stick.segments()[k][j].maxAbsVelocity() * arm.leverArms()[j];
+    start_.push_back(waypoints[k].t);
+    speed_.push_back(speed);
+  }
+  start_.push_back(stick.endTime());
+}
+
+double TipReach::clearUntil(double t, double clearance) const
+{
+  double budget = clearance - 1e-6;
+  if (budget <= 0.0)
+    return t;
+  // The segment that holds t, then on along the segments until the tip could have moved `budget`.
+  std::size_t k = std::upper_bound(start_.begin(), start_.end() - 1, t) - start_.begin();
+  k = k == 0 ? 0 : k - 1;
+  for (double now = t; k < speed_.size(); ++k)
+  {
+    const double span = start_[k + 1] - now;
+    if (speed_[k] * span >= budget)
+      return now + budget / speed_[k];
+    budget -= speed_[k] * span;
+    now = start_[k + 1];
+  }
+  return std::numeric_limits<double>::infinity();
 }
 
 PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, double time_step, double tolerance,
@@ -129,7 +150,7 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
     std::uint32_t previous = drums.touching(tipAt(0.0));
     if (previous)
       r.problems.push_back(line("the %s tip starts inside a drum", stick->side().c_str()));
-    const double tip_speed = tipSpeedBound(arm, *stick);
+    const TipReach reach(arm, *stick);
     const long n = static_cast<long>(std::ceil(plan.duration / time_step));
     double t_prev = 0.0;
     double clear_until = -1.0;  // no drum can be touched before then
@@ -176,7 +197,7 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
         }
       }
       if (skip_clear_steps && !now)
-        clear_until = drums.clearUntil(tip, t, tip_speed);
+        clear_until = reach.clearUntil(t, drums.clearance(tip));
       previous = now;
       t_prev = t;
     }

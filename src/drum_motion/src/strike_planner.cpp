@@ -371,7 +371,7 @@ struct StrikePlanner::Impl
     std::uint32_t previous = 0;
     const int n = std::max(2, static_cast<int>(std::ceil((t1 - t0) / step)));
     // Samples at which the tip cannot yet reach a drum would find nothing: they are not computed.
-    const double tip_speed = tipSpeedBound(arm, motion);
+    const TipReach reach(arm, motion);
     double clear_until = -INFINITY;
     for (int i = 0; i <= n; ++i)
     {
@@ -384,7 +384,7 @@ struct StrikePlanner::Impl
       const KDL::Vector tip = arm.tipFrame(motion.position(t)).p;
       const std::uint32_t now = drums.touching(tip);
       if (!now)
-        clear_until = drums.clearUntil(tip, t, tip_speed);
+        clear_until = reach.clearUntil(t, drums.clearance(tip));
       // A stick that drives on into the drum it struck would stay on it (a cymbal's is only a plate).
       if ((now & from_bit) && drums.height(from_drum, tip) < arm.tipRadius() - max_dip)
       {

@@ -287,6 +287,38 @@ TEST(DrummerModel, TheLeverArmsBoundTheTipSpeed)
   }
 }
 
+TEST(TipReach, TheTipMovesLessThanTheClearanceBeforeItsTime)
+{
+  const StrikePlan plan = planner().plan(tab(kGroove));
+  for (const StickTrajectory* stick : { &plan.left, &plan.right })
+  {
+    const Arm& arm = model()->arm(stick->side());
+    const TipReach reach(arm, *stick);
+    double fastest = 0.0;  // one bound for the whole trajectory: what the per-segment bounds improve on
+    for (const auto& segment : stick->segments())
+    {
+      double speed = 0.0;
+      for (unsigned int j = 0; j < arm.size(); ++j)
+        speed += segment[j].maxAbsVelocity() * arm.leverArms()[j];
+      fastest = std::max(fastest, speed);
+    }
+    const double step = 2e-3;
+    std::vector<KDL::Vector> tips;
+    for (double t = 0.0; t <= stick->endTime(); t += step)
+      tips.push_back(arm.tipFrame(stick->position(t)).p);
+    int longer = 0;  // times the per-segment bounds reach past the single one
+    for (std::size_t i = 0; i < tips.size(); i += 5)
+      for (double clearance : { 0.005, 0.03, 0.2 })
+      {
+        const double t = i * step, until = reach.clearUntil(t, clearance);
+        for (std::size_t k = i; k < tips.size() && k * step < until; ++k)
+          ASSERT_LT((tips[k] - tips[i]).Norm(), clearance) << stick->side() << " from " << t << " s at " << k * step;
+        longer += until > t + (clearance - 1e-6) / fastest + step;
+      }
+    EXPECT_GT(longer, 0) << stick->side() << ": the bounds per segment skip no more than one bound would";
+  }
+}
+
 TEST(StrikePlanner, ABeatBeforeTheStickCanGetThereIsNamed)
 {
   const std::string error = planError("title: early\ntempo: 60\ngrid: 1\nlead_in: 0.1\nSD|x|\n");

@@ -29,12 +29,6 @@ public:
   // Distance from the tip centre to the nearest drum solid (0 when touching one): the tip cannot touch a drum
   // before it has moved that far.
   double clearance(const KDL::Vector& tip) const;
-  // The time before which a tip at `tip` at time t, moving at most tip_speed, touches no drum (1 um short of its
-  // clearance, for the rounding of the transforms).
-  double clearUntil(const KDL::Vector& tip, double t, double tip_speed) const
-  {
-    return t + (clearance(tip) - 1e-6) / tip_speed;
-  }
   // Height of the tip centre above drum k's surface plane, in that drum's frame.
   double height(std::size_t k, const KDL::Vector& tip) const;
   std::size_t size() const { return drums_.size(); }
@@ -54,9 +48,22 @@ private:
   double tip_radius_ = 0.0;
 };
 
-// The fastest the tip of `stick` can move along it (m/s): its joints' top speeds over the arm's lever arms. A tip
-// `clearance` away from every drum touches none for clearance / this long.
-double tipSpeedBound(const Arm& arm, const StickTrajectory& stick);
+// How fast the tip of a stick can move along its trajectory, segment by segment (m/s): each segment's top joint
+// speeds over the arm's lever arms. A tip some clearance away from every drum touches none before it can have moved
+// that far: the samples before then need no forward kinematics. Bounds per segment, not one for the whole motion,
+// let the slow stretches away from the drums go by in a few steps.
+class TipReach
+{
+public:
+  TipReach(const Arm& arm, const StickTrajectory& stick);
+  // The time before which a tip `clearance` from every drum at time t touches none (1 um short of the clearance, for
+  // the rounding of the transforms); infinity when it cannot get there before the trajectory ends, at rest.
+  double clearUntil(double t, double clearance) const;
+
+private:
+  std::vector<double> start_;  // per segment: its start time, then the trajectory's end
+  std::vector<double> speed_;  // per segment: the bound
+};
 
 // One contact of a tip with a drum found along a plan.
 struct DetectedHit
@@ -92,8 +99,8 @@ struct PlanCheckResult
 // Scans both sticks every `time_step` seconds (refining each contact by bisection to well under a
 // microsecond) and compares the contacts with the plan's beats; a beat's hit must lie within `tolerance`
 // of its planned contact time. Joint extremes come from the quintic segments exactly. Steps at which the tip
-// cannot yet reach a drum (its clearance over the fastest it can move, from the plan's joint speeds and the
-// arm's lever arms) are not computed: they would find nothing. skip_clear_steps false computes every step,
+// cannot yet reach a drum (TipReach: its clearance against how fast it can move, segment by segment) are not
+// computed: they would find nothing. skip_clear_steps false computes every step,
 // the reference the tests hold the skipping to.
 PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, double time_step = 5e-4,
                           double tolerance = 5e-4, bool skip_clear_steps = true);
