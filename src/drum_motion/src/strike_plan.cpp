@@ -72,8 +72,19 @@ void StickTrajectory::state(double t, KDL::JntArray& q, KDL::JntArray& qd, KDL::
 
 KDL::JntArray StickTrajectory::position(double t) const
 {
-  KDL::JntArray q, qd, qdd;
-  state(t, q, qd, qdd);
+  // As state() has it, without the velocities and accelerations: the contact checks ask for positions alone, at
+  // every sample, and those cost them a quarter of their time.
+  if (t <= waypoints_.front().t)
+    return waypoints_.front().q;
+  if (t >= waypoints_.back().t)
+    return waypoints_.back().q;
+  const auto it = std::upper_bound(waypoints_.begin(), waypoints_.end(), t,
+                                   [](double time, const Waypoint& w) { return time < w.t; });
+  const std::size_t k = static_cast<std::size_t>(it - waypoints_.begin()) - 1;
+  const double tau = t - waypoints_[k].t;
+  KDL::JntArray q(waypoints_[k].q.rows());
+  for (unsigned int j = 0; j < q.rows(); ++j)
+    q(j) = segments_[k][j].position(tau);
   return q;
 }
 
