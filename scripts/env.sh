@@ -5,7 +5,10 @@ DRUMSIM_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 DRUMSIM_VENV="$DRUMSIM_ROOT/.venv"
 export PATH="$DRUMSIM_VENV/bin:/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
 export PYTHONUNBUFFERED=1
-export PYTHONDONTWRITEBYTECODE=1   # no __pycache__ among the sources
+# Compiled bytecode goes under build/, none among the sources; without it every Python process compiled the modules
+# it imported anew (0.04 s of CPU in each dataset worker).
+unset PYTHONDONTWRITEBYTECODE
+export PYTHONPYCACHEPREFIX="$DRUMSIM_ROOT/build/pycache"
 export ROS_IP=127.0.0.1
 export ROS_HOSTNAME=127.0.0.1
 export ROS_HOME="${ROS_HOME:-$DRUMSIM_ROOT/build/ros_home}"
