@@ -76,7 +76,7 @@ KDL::Frame StickChain::forward(const KDL::JntArray& q) const
   for (std::size_t i = first_joint_segment_; i < chain_.segments.size(); ++i)
   {
     const KDL::Segment& segment = chain_.segments[i];
-    frame = frame * (segment.getJoint().getType() != KDL::Joint::None ? segment.pose(q(j++)) : fixed_poses_[i]);
+    frame = frame * (segment.getJoint().getType() != KDL::Joint::None ? segment.pose(q.data(j++)) : fixed_poses_[i]);
   }
   return frame;
 }

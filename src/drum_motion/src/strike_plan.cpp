@@ -7,7 +7,6 @@
 namespace drum_motion
 {
 
-using drum_description::JointState1;
 using drum_description::QuinticSegment;
 
 StickTrajectory::StickTrajectory(std::string side, std::vector<std::string> joints, const Waypoint& first)
@@ -25,8 +24,7 @@ void StickTrajectory::append(const Waypoint& to)
     throw std::logic_error("StickTrajectory::append: waypoints must follow one another in time");
   std::vector<QuinticSegment> segment;
   for (unsigned int j = 0; j < from.q.rows(); ++j)
-    segment.emplace_back(T, JointState1{ from.q(j), from.qd(j), from.qdd(j) },
-                         JointState1{ to.q(j), to.qd(j), to.qdd(j) });
+    segment.emplace_back(T, jointState(from, j), jointState(to, j));
   segments_.push_back(std::move(segment));
   waypoints_.push_back(to);
 }
@@ -84,7 +82,7 @@ KDL::JntArray StickTrajectory::position(double t) const
   const double tau = t - waypoints_[k].t;
   KDL::JntArray q(waypoints_[k].q.rows());
   for (unsigned int j = 0; j < q.rows(); ++j)
-    q(j) = segments_[k][j].position(tau);
+    q.data(j) = segments_[k][j].position(tau);
   return q;
 }
 

@@ -113,7 +113,7 @@ std::vector<Waypoint> through(const Arm& arm, const Waypoint& from, const std::v
   {
     double w = 0.05;
     for (unsigned int j = 0; j < arm.size(); ++j)
-      w = std::max(w, std::sqrt(std::abs((*chain[k])(j) - (*chain[k - 1])(j)) / arm.limits()[j].acceleration));
+      w = std::max(w, std::sqrt(std::abs(chain[k]->data(j) - chain[k - 1]->data(j)) / arm.limits()[j].acceleration));
     if (shares)
       w = (*shares)[k - 1];
     weight.push_back(w);
@@ -128,14 +128,15 @@ std::vector<Waypoint> through(const Arm& arm, const Waypoint& from, const std::v
     Waypoint w = restAt(times[k], *chain[k]);
     for (unsigned int j = 0; j < arm.size(); ++j)
     {
-      const double s1 = ((*chain[k])(j) - (*chain[k - 1])(j)) / (times[k] - times[k - 1]);
-      const double s2 = ((*chain[k + 1])(j) - (*chain[k])(j)) / (times[k + 1] - times[k]);
+      const double s1 = (chain[k]->data(j) - chain[k - 1]->data(j)) / (times[k] - times[k - 1]);
+      const double s2 = (chain[k + 1]->data(j) - chain[k]->data(j)) / (times[k + 1] - times[k]);
       if (s1 * s2 > 0.0)
-        w.qd(j) = pace * 2.0 * s1 * s2 / (s1 + s2);
+        w.qd.data(j) = pace * 2.0 * s1 * s2 / (s1 + s2);
       else
       {
         const double span = times[k + 1] - times[k - 1];
-        w.qdd(j) = -gamma * 8.0 * ((*chain[k])(j)-0.5 * ((*chain[k - 1])(j) + (*chain[k + 1])(j))) / (span * span);
+        w.qdd.data(j) =
+            -gamma * 8.0 * (chain[k]->data(j) - 0.5 * (chain[k - 1]->data(j) + chain[k + 1]->data(j))) / (span * span);
       }
     }
     out.push_back(w);
@@ -280,9 +281,10 @@ struct StrikePlanner::Impl
         return 0.0;
       for (unsigned int j = 0; j < arm.size(); ++j)
       {
-        const QuinticSegment s(T, { a->q(j), a->qd(j), a->qdd(j) }, { b.q(j), b.qd(j), b.qdd(j) });
-        const double v = std::max({ std::abs(a->qd(j)), std::abs(b.qd(j)), std::abs(s.velocity(0.5 * T)) });
-        const double acc = std::max({ std::abs(a->qdd(j)), std::abs(b.qdd(j)), std::abs(s.acceleration(0.5 * T)) });
+        const QuinticSegment s(T, jointState(*a, j), jointState(b, j));
+        const double v = std::max({ std::abs(a->qd.data(j)), std::abs(b.qd.data(j)), std::abs(s.velocity(0.5 * T)) });
+        const double acc =
+            std::max({ std::abs(a->qdd.data(j)), std::abs(b.qdd.data(j)), std::abs(s.acceleration(0.5 * T)) });
         bound = std::max({ bound, v / velocityLimit(arm, j), acc / accelerationLimit(arm, j) });
       }
       a = &b;
@@ -308,7 +310,7 @@ struct StrikePlanner::Impl
       }
       for (unsigned int j = 0; j < arm.size(); ++j)
       {
-        const QuinticSegment s(T, { a->q(j), a->qd(j), a->qdd(j) }, { b.q(j), b.qd(j), b.qdd(j) });
+        const QuinticSegment s(T, jointState(*a, j), jointState(b, j));
         const std::string& name = arm.limits()[j].name;
         const double vl = velocityLimit(arm, j), al = accelerationLimit(arm, j);
         const double lo = arm.limits()[j].lower + params.position_margin;

@@ -64,6 +64,13 @@ struct Waypoint
   KDL::JntArray q, qd, qdd;
 };
 
+// Joint j of a waypoint. Through Eigen's inline access: KDL's JntArray::operator() is a call into its library, and
+// the planner's loops over the joints of its candidate motions made a fifteenth of its instructions of those calls.
+inline drum_description::JointState1 jointState(const Waypoint& w, unsigned int j)
+{
+  return { w.q.data(j), w.qd.data(j), w.qdd.data(j) };
+}
+
 // One stick's joint trajectory: quintic segments between consecutive waypoints, at rest before the first
 // and after the last.
 class StickTrajectory
