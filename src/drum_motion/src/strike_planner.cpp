@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <tuple>
 
@@ -493,9 +494,11 @@ struct Candidate
   Load load;
 };
 
-std::vector<Waypoint> joined(std::vector<Waypoint> a, const std::vector<Waypoint>& b)
+// a, then b (moved: the waypoints of a candidate's way through its poses are made for it alone).
+std::vector<Waypoint> joined(std::vector<Waypoint> a, std::vector<Waypoint>&& b)
 {
-  a.insert(a.end(), b.begin(), b.end());
+  a.reserve(a.size() + b.size() + 1);  // and the contact that follows
+  a.insert(a.end(), std::make_move_iterator(b.begin()), std::make_move_iterator(b.end()));
   return a;
 }
 }  // namespace
@@ -794,7 +797,7 @@ StrikePlan StrikePlanner::plan(const drum_tabs::Tab& tab) const
           c.path = { bottom, top };
           const Waypoint ready = restAt(top.t + move, arm.ready());
           if (via)
-            c.path = joined(c.path, through(arm, top, lifted, ready));
+            c.path = joined(std::move(c.path), through(arm, top, lifted, ready));
           c.path.push_back(ready);
           candidates.push_back(std::move(c));
         }

@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <regex>
+#include <type_traits>
+#include <vector>
 
 using namespace drum_motion;
 using drum_description::QuinticSegment;
@@ -285,6 +287,34 @@ TEST(DrummerModel, TheLeverArmsBoundTheTipSpeed)
     }
     EXPECT_GT(tightest, 0.5) << side << ": the bound is far looser than it need be";
   }
+}
+
+TEST(Waypoint, AMoveHandsTheJointValuesOverAndAVectorThatGrowsMovesThem)
+{
+  static_assert(std::is_nothrow_move_constructible_v<Waypoint>, "a growing vector would copy its waypoints");
+  Waypoint w;
+  w.t = 1.5;
+  w.q.resize(7);
+  w.qd.resize(7);
+  w.qdd.resize(7);
+  for (unsigned int j = 0; j < 7; ++j)
+  {
+    w.q(j) = j;
+    w.qd(j) = 10.0 + j;
+    w.qdd(j) = 20.0 + j;
+  }
+  const Waypoint copy = w;
+  const double* values = w.q.data.data();
+  std::vector<Waypoint> path;
+  path.push_back(std::move(w));
+  EXPECT_EQ(path.back().q.data.data(), values);  // handed over, not copied
+  for (int i = 0; i < 100; ++i)
+    path.push_back(copy);
+  EXPECT_EQ(path.front().q.data.data(), values);  // moved with the vector's storage
+  EXPECT_EQ(path.front().t, 1.5);
+  EXPECT_EQ(path.front().q.data, copy.q.data);
+  EXPECT_EQ(path.front().qd.data, copy.qd.data);
+  EXPECT_EQ(path.front().qdd.data, copy.qdd.data);
 }
 
 TEST(TipReach, TheTipMovesLessThanTheClearanceBeforeItsTime)

@@ -62,6 +62,28 @@ struct Waypoint
 {
   double t = 0.0;
   KDL::JntArray q, qd, qdd;
+
+  Waypoint() = default;
+  Waypoint(const Waypoint&) = default;
+  Waypoint& operator=(const Waypoint&) = default;
+  // Moves hand the joint values over. KDL::JntArray declares a copy constructor and no move, so a Waypoint moved
+  // (into a candidate motion, or by a vector that grows) copied its three arrays: a sixth of the planner's
+  // instructions were those copies and their frees.
+  Waypoint(Waypoint&& other) noexcept : t(other.t) { swapValues(other); }
+  Waypoint& operator=(Waypoint&& other) noexcept
+  {
+    t = other.t;
+    swapValues(other);
+    return *this;
+  }
+
+private:
+  void swapValues(Waypoint& other) noexcept
+  {
+    q.data.swap(other.q.data);
+    qd.data.swap(other.qd.data);
+    qdd.data.swap(other.qdd.data);
+  }
 };
 
 // Joint j of a waypoint. Through Eigen's inline access: KDL's JntArray::operator() is a call into its library, and
