@@ -183,11 +183,15 @@ def median_floors(values: np.ndarray, width: int, count: int) -> np.ndarray:
     ranks, of the two aligned blocks of `width` values that hold the window (a subset's k-th smallest value is at
     least the k-th smallest of the whole)."""
     lo, hi = (width - 1) // 2, width // 2  # the ranks np.median averages
-    floors = np.empty((count - 1) // width + 1)
-    for k in range(floors.size):
-        block = np.partition(values[k * width : (k + 2) * width], (lo, hi))
-        floors[k] = (block[lo] + block[hi]) / 2
-    return np.repeat(floors, width)[:count]
+    n = (count - 1) // width + 1
+    # Block k is values[k * width : (k + 2) * width]; those cut short by the end are padded with +inf, which leaves
+    # their lowest `width` values, and so the ranks taken, as they are.
+    padded = np.full((n + 1) * width, np.inf)
+    kept = min(values.size, padded.size)
+    padded[:kept] = values[:kept]
+    blocks = np.lib.stride_tricks.as_strided(padded, (n, 2 * width), (width * padded.itemsize, padded.itemsize))
+    ranked = np.partition(blocks, (lo, hi), axis=1)
+    return np.repeat((ranked[:, lo] + ranked[:, hi]) / 2, width)[:count]
 
 
 def attack_ramp(x: np.ndarray, context: int, search: int) -> int | None:
