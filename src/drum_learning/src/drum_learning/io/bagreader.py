@@ -667,9 +667,14 @@ def _hit_windows(msgs: list[Any]) -> HitWindows:
         for w, m in enumerate(msgs)
         for h in m.hits
     ]
+    return _hit_windows_of(starts[order], [stamp_to_ns(m.window_end) for m in msgs], rows)
+
+
+def _hit_windows_of(start_ns: Sequence[int], end_ns: Sequence[int], rows: list[tuple]) -> HitWindows:
+    """The windows in start order, and their hits as rows (stamp_ns, drum, stick, speed, position, window)."""
     return HitWindows(
-        start_ns=starts[order],
-        end_ns=np.array([stamp_to_ns(m.window_end) for m in msgs], dtype=np.int64),
+        start_ns=np.asarray(start_ns, dtype=np.int64),
+        end_ns=np.asarray(end_ns, dtype=np.int64),
         hit_stamp_ns=np.array([r[0] for r in rows], dtype=np.int64),
         hit_drum=np.array([r[1] for r in rows], dtype=str),
         hit_stick=np.array([r[2] for r in rows], dtype=str),
@@ -711,16 +716,7 @@ def _hit_windows_from_bytes(datas: list[bytes]) -> HitWindows | None:
                 return None
     except (struct.error, ValueError, UnicodeDecodeError):
         return None
-    return HitWindows(
-        start_ns=np.array([windows[i][0] for i in order], dtype=np.int64),
-        end_ns=np.array([windows[i][1] for i in order], dtype=np.int64),
-        hit_stamp_ns=np.array([r[0] for r in rows], dtype=np.int64),
-        hit_drum=np.array([r[1] for r in rows], dtype=str),
-        hit_stick=np.array([r[2] for r in rows], dtype=str),
-        hit_speed=np.array([r[3] for r in rows], dtype=np.float64),
-        hit_position=np.array([r[4] for r in rows], dtype=np.float64).reshape(-1, 3),
-        hit_window=np.array([r[5] for r in rows], dtype=np.int64),
-    )
+    return _hit_windows_of([windows[i][0] for i in order], [windows[i][1] for i in order], rows)
 
 
 def _audio(msgs: list[Any]) -> AudioStream:
