@@ -104,11 +104,14 @@ std::vector<Waypoint> through(const Arm& arm, const Waypoint& from, const std::v
                               const Waypoint& to, double gamma = 0.0, const std::vector<double>* shares = nullptr,
                               double pace = 1.0)
 {
-  std::vector<const KDL::JntArray*> chain{ &from.q };
+  std::vector<const KDL::JntArray*> chain;
+  chain.reserve(poses.size() + 2);  // the vectors of this function are sized up front: it runs for every candidate
+  chain.push_back(&from.q);
   for (const KDL::JntArray& p : poses)
     chain.push_back(&p);
   chain.push_back(&to.q);
   std::vector<double> weight;
+  weight.reserve(chain.size());
   double total = 0.0;
   for (std::size_t k = 1; k < chain.size(); ++k)
   {
@@ -120,10 +123,13 @@ std::vector<Waypoint> through(const Arm& arm, const Waypoint& from, const std::v
     weight.push_back(w);
     total += w;
   }
-  std::vector<double> times{ from.t };
+  std::vector<double> times;
+  times.reserve(chain.size());
+  times.push_back(from.t);
   for (double w : weight)
     times.push_back(times.back() + (to.t - from.t) * w / total);
   std::vector<Waypoint> out;
+  out.reserve(chain.size());
   for (std::size_t k = 1; k + 1 < chain.size(); ++k)
   {
     Waypoint w = restAt(times[k], *chain[k]);
