@@ -126,15 +126,16 @@ std::vector<TrajectorySample> StrikePlan::sample(double period) const
   {
     TrajectorySample s;
     s.t = t;
+    const std::size_t joints = left.jointNames().size() + right.jointNames().size();
+    s.q.reserve(joints);
+    s.qd.reserve(joints);
+    s.qdd.reserve(joints);
     for (const StickTrajectory* stick : { &left, &right })
     {
       stick->state(t, q, qd, qdd);
-      for (unsigned int j = 0; j < q.rows(); ++j)
-      {
-        s.q.push_back(q(j));
-        s.qd.push_back(qd(j));
-        s.qdd.push_back(qdd(j));
-      }
+      s.q.insert(s.q.end(), q.data.data(), q.data.data() + q.rows());
+      s.qd.insert(s.qd.end(), qd.data.data(), qd.data.data() + qd.rows());
+      s.qdd.insert(s.qdd.end(), qdd.data.data(), qdd.data.data() + qdd.rows());
     }
     samples.push_back(std::move(s));
   }
