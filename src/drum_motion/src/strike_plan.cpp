@@ -40,31 +40,38 @@ void StickTrajectory::hold(double until)
   append(rest);
 }
 
-void StickTrajectory::state(double t, KDL::JntArray& q, KDL::JntArray& qd, KDL::JntArray& qdd) const
+StickTrajectory::Place StickTrajectory::placeOf(double t) const
 {
-  const auto at_rest = [&](const Waypoint& w) {
-    q = w.q;
-    qd = w.qd;
-    qdd = w.qdd;
-  };
   if (t <= waypoints_.front().t)
-    return at_rest(waypoints_.front());
+    return { &waypoints_.front() };
   if (t >= waypoints_.back().t)
-    return at_rest(waypoints_.back());
+    return { &waypoints_.back() };
   const auto it = std::upper_bound(waypoints_.begin(), waypoints_.end(), t,
                                    [](double time, const Waypoint& w) { return time < w.t; });
   const std::size_t k = static_cast<std::size_t>(it - waypoints_.begin()) - 1;
-  const double tau = t - waypoints_[k].t;
-  const unsigned int n = waypoints_[k].q.rows();
+  return { nullptr, k, t - waypoints_[k].t };
+}
+
+void StickTrajectory::state(double t, KDL::JntArray& q, KDL::JntArray& qd, KDL::JntArray& qdd) const
+{
+  const Place at = placeOf(t);
+  if (at.rest)
+  {
+    q = at.rest->q;
+    qd = at.rest->qd;
+    qdd = at.rest->qdd;
+    return;
+  }
+  const unsigned int n = waypoints_[at.k].q.rows();
   q.resize(n);
   qd.resize(n);
   qdd.resize(n);
   for (unsigned int j = 0; j < n; ++j)
   {
-    const QuinticSegment& s = segments_[k][j];
-    q(j) = s.position(tau);
-    qd(j) = s.velocity(tau);
-    qdd(j) = s.acceleration(tau);
+    const QuinticSegment& s = segments_[at.k][j];
+    q(j) = s.position(at.tau);
+    qd(j) = s.velocity(at.tau);
+    qdd(j) = s.acceleration(at.tau);
   }
 }
 
@@ -72,17 +79,12 @@ KDL::JntArray StickTrajectory::position(double t) const
 {
   // As state() has it, without the velocities and accelerations: the contact checks ask for positions alone, at
   // every sample, and those cost them a quarter of their time.
-  if (t <= waypoints_.front().t)
-    return waypoints_.front().q;
-  if (t >= waypoints_.back().t)
-    return waypoints_.back().q;
-  const auto it = std::upper_bound(waypoints_.begin(), waypoints_.end(), t,
-                                   [](double time, const Waypoint& w) { return time < w.t; });
-  const std::size_t k = static_cast<std::size_t>(it - waypoints_.begin()) - 1;
-  const double tau = t - waypoints_[k].t;
-  KDL::JntArray q(waypoints_[k].q.rows());
+  const Place at = placeOf(t);
+  if (at.rest)
+    return at.rest->q;
+  KDL::JntArray q(waypoints_[at.k].q.rows());
   for (unsigned int j = 0; j < q.rows(); ++j)
-    q.data(j) = segments_[k][j].position(tau);
+    q.data(j) = segments_[at.k][j].position(at.tau);
   return q;
 }
 

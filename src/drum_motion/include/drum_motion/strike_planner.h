@@ -115,6 +115,15 @@ public:
   KDL::JntArray position(double t) const;
 
 private:
+  // Where t falls: at rest at the first or last waypoint (`rest`), else `tau` into segment `k`.
+  struct Place
+  {
+    const Waypoint* rest = nullptr;
+    std::size_t k = 0;
+    double tau = 0.0;
+  };
+  Place placeOf(double t) const;
+
   std::string side_;
   std::vector<std::string> joints_;
   std::vector<Waypoint> waypoints_;
