@@ -81,6 +81,37 @@ KDL::Frame StickChain::forward(const KDL::JntArray& q) const
   return frame;
 }
 
+Eigen::Matrix3Xd StickChain::tipJacobian(const KDL::JntArray& q, KDL::Frame* tip) const
+{
+  // ChainJntToJacSolver::JntToJac's operations in its order, less what leaves the linear rows alone: it moves the
+  // reference point of all n columns at every segment, the ones still zero too, and works out the fixed segments'
+  // poses again. That was a fifth of the planner's instructions, through MotionPrimitives::alongLine.
+  if (q.rows() != chain_.getNrOfJoints())
+    throw ChainError("Jacobian of " + std::to_string(q.rows()) + " joint values for a chain of " +
+                     std::to_string(chain_.getNrOfJoints()) + " joints");
+  std::vector<KDL::Twist> columns;
+  columns.reserve(size());
+  KDL::Frame frame = base_to_first_joint_;  // before the first joint no column is there to move
+  for (std::size_t i = first_joint_segment_; i < chain_.segments.size(); ++i)
+  {
+    const KDL::Segment& segment = chain_.segments[i];
+    const bool moves = segment.getJoint().getType() != KDL::Joint::None;
+    const KDL::Frame total = frame * (moves ? segment.pose(q.data(columns.size())) : fixed_poses_[i]);
+    const KDL::Vector shift = total.p - frame.p;
+    for (KDL::Twist& column : columns)
+      column = column.RefPoint(shift);
+    if (moves)
+      columns.push_back(frame.M * segment.twist(q.data(columns.size()), 1.0));
+    frame = total;
+  }
+  if (tip)
+    *tip = frame;
+  Eigen::Matrix3Xd jacobian(3, columns.size());
+  for (std::size_t j = 0; j < columns.size(); ++j)
+    jacobian.col(j) << columns[j].vel.x(), columns[j].vel.y(), columns[j].vel.z();
+  return jacobian;
+}
+
 KDL::JntArray StickChain::midRange() const
 {
   KDL::JntArray q(size());

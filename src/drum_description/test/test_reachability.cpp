@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
 
 using drum_description::Kit;
 using drum_description::StickChain;
@@ -86,6 +87,33 @@ TEST(StickChain, ForwardKinematicsIsKdlsSolver)
       EXPECT_EQ(frame.M.data[k], expected.M.data[k]) << "configuration " << i;
   }
   EXPECT_THROW(chain.forward(KDL::JntArray(3)), drum_description::ChainError);
+}
+
+TEST(StickChain, TipJacobianIsKdlsSolversLinearRows)
+{
+  const StickChain chain(readFile(kDir + "/urdf/drummer.urdf"), "right");
+  KDL::ChainJntToJacSolver solver(chain.chain());
+  KDL::JntArray q = chain.midRange();
+  for (int i = 0; i < 20; ++i)
+  {
+    q(i % 7) -= 0.11 * i;
+    KDL::Jacobian expected(chain.size());
+    solver.JntToJac(q, expected);
+    KDL::Frame tip;
+    const Eigen::Matrix3Xd jacobian = chain.tipJacobian(q, &tip);
+    ASSERT_EQ(jacobian.cols(), 7);
+    // To the last bit, like forward(): the planner's inverse kinematics take the same steps as with KDL's solver.
+    for (int row = 0; row < 3; ++row)
+      for (int col = 0; col < 7; ++col)
+        EXPECT_EQ(jacobian(row, col), expected(row, col))
+            << "configuration " << i << ", (" << row << ", " << col << ")";
+    const KDL::Frame frame = chain.forward(q);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(tip.p(k), frame.p(k)) << "configuration " << i;
+    for (int k = 0; k < 9; ++k)
+      EXPECT_EQ(tip.M.data[k], frame.M.data[k]) << "configuration " << i;
+  }
+  EXPECT_THROW(chain.tipJacobian(KDL::JntArray(3)), drum_description::ChainError);
 }
 
 TEST(StickChain, BrokenUrdfIsReportedByName)

@@ -5,7 +5,6 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 #include <kdl/chainjnttojacdotsolver.hpp>
-#include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/jntarrayvel.hpp>
 
 #include <cmath>
@@ -46,7 +45,6 @@ Arm::Arm(const std::string& urdf_xml, const std::string& side, const std::string
          const std::map<std::string, double>& ready_pose, const std::map<std::string, double>& max_acceleration)
   : side_(side)
   , chain_(urdf_xml, side, source)
-  , jacobian_solver_(chain_.chain())
 {
   ready_.resize(chain_.size());
   for (unsigned int i = 0; i < chain_.size(); ++i)
@@ -86,13 +84,6 @@ Arm::Arm(const std::string& urdf_xml, const std::string& side, const std::string
     }
     beyond += to_tip + origin.Norm();
   }
-}
-
-KDL::Jacobian Arm::jacobian(const KDL::JntArray& q) const
-{
-  KDL::Jacobian jac(size());
-  jacobian_solver_.JntToJac(q, jac);
-  return jac;
 }
 
 KDL::Vector Arm::biasAcceleration(const KDL::JntArray& q, const KDL::JntArray& qd) const

@@ -13,13 +13,14 @@
 namespace drum_motion
 {
 
-KDL::JntArray weightedTipInverse(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& tip_linear, double exponent)
+namespace
 {
-  const KDL::Jacobian jac = arm.jacobian(q);
-  const Eigen::MatrixXd J = jac.data.topRows(3);
-  // A joint's weight: how far it can turn within a fast stroke (kStrokeTime, rest to rest), set by its
-  // acceleration limit or, for the very light w2, by its velocity limit (else w2 would take a whole
-  // stroke alone and run past its velocity limit).
+
+// W of weightedTipInverse: a joint's weight is how far it can turn within a fast stroke (kStrokeTime, rest to
+// rest), set by its acceleration limit or, for the very light w2, by its velocity limit (else w2 would take a
+// whole stroke alone and run past its velocity limit).
+Eigen::VectorXd strokeWeights(const Arm& arm, double exponent)
+{
   constexpr double kStrokeTime = 0.06;
   Eigen::VectorXd w(arm.size());
   for (unsigned int i = 0; i < arm.size(); ++i)
@@ -29,13 +30,24 @@ KDL::JntArray weightedTipInverse(const Arm& arm, const KDL::JntArray& q, const K
         std::min(l.acceleration * kStrokeTime * kStrokeTime / 5.7735, l.velocity * kStrokeTime / 1.875);
     w(i) = std::pow(reach, exponent);
   }
+  return w;
+}
+
+KDL::JntArray weightedInverse(const Eigen::MatrixXd& J, const Eigen::VectorXd& w, const KDL::Vector& tip_linear)
+{
   const Eigen::MatrixXd JW = J * w.asDiagonal();
   const Eigen::Matrix3d JWJt = JW * J.transpose();
   const Eigen::Vector3d v(tip_linear.x(), tip_linear.y(), tip_linear.z());
-  const Eigen::VectorXd qd = JW.transpose() * JWJt.ldlt().solve(v);
-  KDL::JntArray out(arm.size());
-  out.data = qd;
+  KDL::JntArray out(J.cols());
+  out.data = JW.transpose() * JWJt.ldlt().solve(v);
   return out;
+}
+
+}  // namespace
+
+KDL::JntArray weightedTipInverse(const Arm& arm, const KDL::JntArray& q, const KDL::Vector& tip_linear, double exponent)
+{
+  return weightedInverse(arm.tipJacobian(q), strokeWeights(arm, exponent), tip_linear);
 }
 
 KDL::JntArray MotionPrimitives::alongLine(const Arm& arm, const KDL::JntArray& q0, const KDL::Vector& direction,
@@ -45,6 +57,7 @@ KDL::JntArray MotionPrimitives::alongLine(const Arm& arm, const KDL::JntArray& q
   const double size = length(direction);
   const KDL::Vector unit = size > 0.0 ? direction / size : KDL::Vector::Zero();
   const KDL::Vector p0 = arm.tipFrame(q0).p;
+  const Eigen::VectorXd weights = strokeWeights(arm, 2.0);
   KDL::JntArray q = q0;
   const int steps = std::max(1, static_cast<int>(std::ceil(std::abs(distance) / 0.002)));
   for (int k = 1; k <= steps; ++k)
@@ -52,10 +65,12 @@ KDL::JntArray MotionPrimitives::alongLine(const Arm& arm, const KDL::JntArray& q
     const KDL::Vector target = p0 + unit * (distance * k / steps);
     for (int it = 0; it < 30; ++it)  // Newton steps back onto the line: the path never strays from it
     {
-      const KDL::Vector error = target - arm.tipFrame(q).p;
+      KDL::Frame tip;
+      const Eigen::MatrixXd jacobian = arm.tipJacobian(q, &tip);
+      const KDL::Vector error = target - tip.p;
       if (length(error) < 1e-10)
         break;
-      const KDL::JntArray step = weightedTipInverse(arm, q, error);
+      const KDL::JntArray step = weightedInverse(jacobian, weights, error);
       for (unsigned int i = 0; i < arm.size(); ++i)
         q(i) += step(i);
     }

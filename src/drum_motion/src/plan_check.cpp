@@ -182,8 +182,8 @@ PlanCheckResult checkPlan(const DrummerModel& model, const StrikePlan& plan, dou
           hit.through_surface = drums.height(k, tipAt(hi)) > arm.tipRadius() - 1e-4;
           KDL::JntArray q, qd, qdd;
           stick->state(hi, q, qd, qdd);
-          const KDL::Jacobian jac = arm.jacobian(q);
-          const KDL::Vector v(jac.data.row(0).dot(qd.data), jac.data.row(1).dot(qd.data), jac.data.row(2).dot(qd.data));
+          const Eigen::Matrix3Xd jac = arm.tipJacobian(q);
+          const KDL::Vector v(jac.row(0).dot(qd.data), jac.row(1).dot(qd.data), jac.row(2).dot(qd.data));
           const drum_description::Drum* drum = model.kit().find(hit.drum);
           hit.speed = -KDL::dot(model.drumFrame(*drum).M.UnitZ(), v);
           open[k] = r.hits.size();

@@ -73,9 +73,9 @@ TEST(StrikePlanner, ContactMovesTheTipDownAtTheImpactSpeedAndTurnsItUp)
     {
       const auto& stroke = planner().stroke(drum.code, mark);
       const Arm& arm = model()->arm(drum.stick);
-      const KDL::Jacobian J = arm.jacobian(stroke.contact.q);
-      const Eigen::Vector3d v = J.data.topRows(3) * stroke.contact.qd.data;
-      const Eigen::Vector3d a = J.data.topRows(3) * stroke.contact.qdd.data;
+      const Eigen::Matrix3Xd J = arm.tipJacobian(stroke.contact.q);
+      const Eigen::Vector3d v = J * stroke.contact.qd.data;
+      const Eigen::Vector3d a = J * stroke.contact.qdd.data;
       const KDL::Vector bias = arm.biasAcceleration(stroke.contact.q, stroke.contact.qd);
       EXPECT_NEAR(stroke.speed, drum_tabs::impactSpeedOf(drum_tabs::velocityOf(mark)), 1e-12);
       EXPECT_NEAR(v.x(), 0.0, 1e-9) << drum.code;
@@ -281,7 +281,7 @@ TEST(DrummerModel, TheLeverArmsBoundTheTipSpeed)
         qd(j) = (2.0 * uniform() - 1.0) * l.velocity;
         bound += std::abs(qd(j)) * arm.leverArms()[j];
       }
-      const double speed = (arm.jacobian(q).data.topRows(3) * qd).norm();
+      const double speed = (arm.tipJacobian(q) * qd).norm();
       EXPECT_LE(speed, bound + 1e-12) << side << " trial " << trial;
       tightest = std::max(tightest, speed / bound);
     }

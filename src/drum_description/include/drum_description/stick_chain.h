@@ -8,6 +8,8 @@
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
 
+#include <Eigen/Core>
+
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -50,7 +52,12 @@ public:
   const std::vector<JointLimit>& limits() const { return limits_; }
   unsigned int size() const { return chain_.getNrOfJoints(); }
 
+  // forward and tipJacobian: not for two threads at once, as KDL's joints are not (they keep their last pose).
   KDL::Frame forward(const KDL::JntArray& q) const;
+  // The tip's linear velocity per unit rate of each joint (3 x n; base frame, reference point at the tip): the top
+  // rows of KDL::ChainJntToJacSolver's Jacobian, to the last bit. `tip`, when given, gets forward(q), worked out on
+  // the way.
+  Eigen::Matrix3Xd tipJacobian(const KDL::JntArray& q, KDL::Frame* tip = nullptr) const;
 
   // Inverse kinematics for a full tip frame. Tries `seed` first, then deterministic pseudo-random seeds
   // inside the limits; returns the solution closest to `seed` whose joints are all at least `margin` rad

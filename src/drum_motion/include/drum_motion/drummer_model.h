@@ -7,10 +7,7 @@
 #include "drum_description/kit.h"
 #include "drum_description/stick_chain.h"
 
-#include <kdl/chainjnttojacsolver.hpp>
-
 #include <kdl/frames.hpp>
-#include <kdl/jacobian.hpp>
 #include <kdl/jntarray.hpp>
 
 #include <cmath>
@@ -59,8 +56,11 @@ public:
   const std::vector<double>& leverArms() const { return lever_arms_; }
 
   KDL::Frame tipFrame(const KDL::JntArray& q) const { return chain_.forward(q); }
-  // 6 x n Jacobian of the tip (base frame, reference point at the tip).
-  KDL::Jacobian jacobian(const KDL::JntArray& q) const;
+  // 3 x n: the tip's linear velocity per unit rate of each joint (StickChain::tipJacobian).
+  Eigen::Matrix3Xd tipJacobian(const KDL::JntArray& q, KDL::Frame* tip = nullptr) const
+  {
+    return chain_.tipJacobian(q, tip);
+  }
   // The tip's linear acceleration not caused by q̈: J̇(q, q̇) q̇.
   KDL::Vector biasAcceleration(const KDL::JntArray& q, const KDL::JntArray& qd) const;
 
@@ -71,9 +71,6 @@ private:
   KDL::JntArray ready_;
   double tip_radius_ = 0.0;
   std::vector<double> lever_arms_;
-  // Built once: a solver copies the chain. Not for two threads at once, as KDL's joints are not (they cache their
-  // last pose).
-  mutable KDL::ChainJntToJacSolver jacobian_solver_;
 };
 
 class DrummerModel
