@@ -274,3 +274,15 @@ def test_joint_states_without_velocities_decoded_together_have_nan_velocities() 
     np.testing.assert_array_equal(js.position, [[1.0, -1.0], [2.0, -2.0]])
     assert np.isnan(js.velocity).all() and np.isnan(js.effort).all()
     assert bagreader._uniform_joint_states(datas + [serialised(_joint_state(3, ["a", "c"], [0, 0], []))]) is None
+
+
+def test_a_process_that_reads_bag_after_bag_reuses_its_pages(default_bag: Path) -> None:
+    """After the first read, reading the bag again faults (almost) no page in: glibc keeps what each read freed (517
+    faults a read of this bag without _keep_freed_memory)."""
+    import resource
+
+    bagreader.read_bag(default_bag)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    for _ in range(5):
+        bagreader.read_bag(default_bag)
+    assert (resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before) / 5 < 50

@@ -12,10 +12,13 @@ times.
   a missing trial_done, streams that do not cover the trial) as `StreamProblem`s, so a checker can report
   them all.
 - `read_trial_bag(path)` does both and raises `BagError` listing every problem: what the dataset uses.
+
+A process's first read has glibc keep the memory it frees (`_keep_freed_memory`): a process reads bag after bag.
 """
 
 from __future__ import annotations
 
+import ctypes
 import heapq
 import math
 import struct
@@ -194,8 +197,30 @@ def stamp_to_ns(t: Any) -> int:
     return int(t.sec) * NS + int(t.nanosec)
 
 
+_FREED_MEMORY_KEPT = False
+
+
+def _keep_freed_memory() -> None:
+    """From now on in this process, buffers under 32 MB come from the heap and up to 64 MB of freed heap is kept
+    (glibc's mallopt; nothing elsewhere). A trial's chunks and streams, a few MB, had pages of their own that went back
+    at every free: about 1200 page faults a bag, and a read and check of 15 ms instead of 11 (40 dataset bags, 3
+    rounds)."""
+    global _FREED_MEMORY_KEPT
+    if _FREED_MEMORY_KEPT:
+        return
+    _FREED_MEMORY_KEPT = True
+    try:
+        mallopt = ctypes.CDLL("libc.so.6").mallopt
+    except (OSError, AttributeError):
+        return
+    m_trim_threshold, m_mmap_threshold = -1, -3  # malloc.h
+    mallopt(m_mmap_threshold, 32 << 20)  # glibc's largest
+    mallopt(m_trim_threshold, 64 << 20)
+
+
 def read_bag(path: Path | str, required: Iterable[str] = REQUIRED_TOPICS) -> TrialStreams:
     """All known streams of a bag; BagError when it cannot be read or lacks a required topic."""
+    _keep_freed_memory()
     path = Path(path)
     if not path.is_file():
         raise BagError(path, "no such file")
