@@ -22,6 +22,14 @@ std::string readFile(const std::string& path)
   return drum_description::readTextFile(path, "file");
 }
 
+void expectSameBits(const KDL::Frame& frame, const KDL::Frame& expected, int configuration)
+{
+  for (int k = 0; k < 3; ++k)
+    EXPECT_EQ(frame.p(k), expected.p(k)) << "configuration " << configuration;
+  for (int k = 0; k < 9; ++k)
+    EXPECT_EQ(frame.M.data[k], expected.M.data[k]) << "configuration " << configuration;
+}
+
 }  // namespace
 
 TEST(Reachability, EveryDrumCentreIsReachableStickDown)
@@ -78,13 +86,9 @@ TEST(StickChain, ForwardKinematicsIsKdlsSolver)
     q(i % 7) += 0.13 * i;
     KDL::Frame expected;
     solver.JntToCart(q, expected);
-    const KDL::Frame frame = chain.forward(q);
     // The same products, to the last bit (KDL's == allows an epsilon): the fixed segments' poses kept aside change
     // no plan.
-    for (int k = 0; k < 3; ++k)
-      EXPECT_EQ(frame.p(k), expected.p(k)) << "configuration " << i;
-    for (int k = 0; k < 9; ++k)
-      EXPECT_EQ(frame.M.data[k], expected.M.data[k]) << "configuration " << i;
+    expectSameBits(chain.forward(q), expected, i);
   }
   EXPECT_THROW(chain.forward(KDL::JntArray(3)), drum_description::ChainError);
 }
@@ -107,11 +111,7 @@ TEST(StickChain, TipJacobianIsKdlsSolversLinearRows)
       for (int col = 0; col < 7; ++col)
         EXPECT_EQ(jacobian(row, col), expected(row, col))
             << "configuration " << i << ", (" << row << ", " << col << ")";
-    const KDL::Frame frame = chain.forward(q);
-    for (int k = 0; k < 3; ++k)
-      EXPECT_EQ(tip.p(k), frame.p(k)) << "configuration " << i;
-    for (int k = 0; k < 9; ++k)
-      EXPECT_EQ(tip.M.data[k], frame.M.data[k]) << "configuration " << i;
+    expectSameBits(tip, chain.forward(q), i);
   }
   EXPECT_THROW(chain.tipJacobian(KDL::JntArray(3)), drum_description::ChainError);
 }
