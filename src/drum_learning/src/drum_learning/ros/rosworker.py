@@ -432,7 +432,7 @@ def upload_parameters(master_uri: str, params: Mapping[str, Any], timeout_s: flo
         except (OSError, Error):
             if time.monotonic() > deadline:
                 raise WorkerError(f"no ROS master answers at {master_uri}") from None
-            time.sleep(0.05)
+            time.sleep(0.005)  # a refused connection costs little; the master answers about 0.11 s after its start
     for key, value in params.items():
         code, message, _ = master.setParam(caller, "/" + key, value)
         if code != 1:
