@@ -62,22 +62,30 @@ StickChain::StickChain(const std::string& urdf_xml, const std::string& side, con
     base_to_first_joint_ = base_to_first_joint_ * fixed_poses_[first_joint_segment_++];
 }
 
+void StickChain::requireJoints(const KDL::JntArray& q, const char* what) const
+{
+  if (q.rows() != chain_.getNrOfJoints())
+    throw ChainError(std::string(what) + " of " + std::to_string(q.rows()) + " joint values for a chain of " +
+                     std::to_string(chain_.getNrOfJoints()) + " joints");
+}
+
+inline KDL::Frame StickChain::segmentPose(std::size_t i, const KDL::JntArray& q, unsigned int& j) const
+{
+  // Of a fixed segment, the pose kept from the constructor: the chain's six fixed segments cost a fifth of the
+  // planner's forward kinematics.
+  const KDL::Segment& segment = chain_.segments[i];
+  return segment.getJoint().getType() != KDL::Joint::None ? segment.pose(q.data(j++)) : fixed_poses_[i];
+}
+
 KDL::Frame StickChain::forward(const KDL::JntArray& q) const
 {
   // ChainFkSolverPos_recursive::JntToCart's product, without the copy of the chain its constructor makes: the
   // planner's forward kinematics spent more time allocating and freeing those copies than multiplying.
-  if (q.rows() != chain_.getNrOfJoints())
-    throw ChainError("forward kinematics of " + std::to_string(q.rows()) + " joint values for a chain of " +
-                     std::to_string(chain_.getNrOfJoints()) + " joints");
-  // Of a fixed segment, the pose kept from the constructor: the chain's six fixed segments cost a fifth of the
-  // planner's forward kinematics.
+  requireJoints(q, "forward kinematics");
   KDL::Frame frame = base_to_first_joint_;
   unsigned int j = 0;
   for (std::size_t i = first_joint_segment_; i < chain_.segments.size(); ++i)
-  {
-    const KDL::Segment& segment = chain_.segments[i];
-    frame = frame * (segment.getJoint().getType() != KDL::Joint::None ? segment.pose(q.data(j++)) : fixed_poses_[i]);
-  }
+    frame = frame * segmentPose(i, q, j);
   return frame;
 }
 
@@ -86,22 +94,20 @@ Eigen::Matrix3Xd StickChain::tipJacobian(const KDL::JntArray& q, KDL::Frame* tip
   // ChainJntToJacSolver::JntToJac's operations in its order, less what leaves the linear rows alone: it moves the
   // reference point of all n columns at every segment, the ones still zero too, and works out the fixed segments'
   // poses again. That was a fifth of the planner's instructions, through MotionPrimitives::alongLine.
-  if (q.rows() != chain_.getNrOfJoints())
-    throw ChainError("Jacobian of " + std::to_string(q.rows()) + " joint values for a chain of " +
-                     std::to_string(chain_.getNrOfJoints()) + " joints");
+  requireJoints(q, "Jacobian");
   std::vector<KDL::Twist> columns;
   columns.reserve(size());
   KDL::Frame frame = base_to_first_joint_;  // before the first joint no column is there to move
+  unsigned int j = 0;
   for (std::size_t i = first_joint_segment_; i < chain_.segments.size(); ++i)
   {
-    const KDL::Segment& segment = chain_.segments[i];
-    const bool moves = segment.getJoint().getType() != KDL::Joint::None;
-    const KDL::Frame total = frame * (moves ? segment.pose(q.data(columns.size())) : fixed_poses_[i]);
+    const unsigned int joint = j;  // the segment's joint, if it has one (segmentPose moves j past it)
+    const KDL::Frame total = frame * segmentPose(i, q, j);
     const KDL::Vector shift = total.p - frame.p;
     for (KDL::Twist& column : columns)
       column = column.RefPoint(shift);
-    if (moves)
-      columns.push_back(frame.M * segment.twist(q.data(columns.size()), 1.0));
+    if (j != joint)
+      columns.push_back(frame.M * chain_.segments[i].twist(q.data(joint), 1.0));
     frame = total;
   }
   if (tip)

@@ -71,6 +71,10 @@ public:
   double limitClearance(const KDL::JntArray& q) const;
 
 private:
+  void requireJoints(const KDL::JntArray& q, const char* what) const;  // ChainError unless one value per joint
+  // Segment i's pose, at the value of joint j when it has one (then j moves on to the next joint).
+  KDL::Frame segmentPose(std::size_t i, const KDL::JntArray& q, unsigned int& j) const;
+
   KDL::Chain chain_;
   std::vector<std::string> joint_names_;
   std::vector<JointLimit> limits_;
