@@ -33,9 +33,9 @@ Eigen::VectorXd strokeWeights(const Arm& arm, double exponent)
   return w;
 }
 
-KDL::JntArray weightedInverse(const Eigen::MatrixXd& J, const Eigen::VectorXd& w, const KDL::Vector& tip_linear)
+KDL::JntArray weightedInverse(const Eigen::Matrix3Xd& J, const Eigen::VectorXd& w, const KDL::Vector& tip_linear)
 {
-  const Eigen::MatrixXd JW = J * w.asDiagonal();
+  const Eigen::Matrix3Xd JW = J * w.asDiagonal();
   const Eigen::Matrix3d JWJt = JW * J.transpose();
   const Eigen::Vector3d v(tip_linear.x(), tip_linear.y(), tip_linear.z());
   KDL::JntArray out(J.cols());
@@ -66,7 +66,7 @@ KDL::JntArray MotionPrimitives::alongLine(const Arm& arm, const KDL::JntArray& q
     for (int it = 0; it < 30; ++it)  // Newton steps back onto the line: the path never strays from it
     {
       KDL::Frame tip;
-      const Eigen::MatrixXd jacobian = arm.tipJacobian(q, &tip);
+      const Eigen::Matrix3Xd jacobian = arm.tipJacobian(q, &tip);
       const KDL::Vector error = target - tip.p;
       if (length(error) < 1e-10)
         break;
