@@ -30,12 +30,17 @@ target_compile_options(trial_recorder_nodelet PRIVATE -Wall -Wextra)
 add_executable(trial_recorder src/trial_recorder_node.cpp)
 target_link_libraries(trial_recorder trial_recorder_nodelet)
 
-# The whole pipeline in one process: the four nodelets of one manager and the trial protocol around them.
-# Of drum_description it takes only a header (batch_scheduling.h, as drum_sim's main does).
+# The whole pipeline in one process: the four nodelets of one manager, linked and made by it, and the trial protocol
+# around them. Of drum_description it takes only a header (batch_scheduling.h, as drum_sim's main does).
 find_package(drum_description REQUIRED)
+find_package(drum_audio REQUIRED)
+find_package(drum_motion REQUIRED)
+find_package(drum_sim_ode REQUIRED)
 add_executable(trial_pipeline src/trial_pipeline.cpp)
-target_include_directories(trial_pipeline PRIVATE ${catkin_INCLUDE_DIRS} ${drum_description_INCLUDE_DIRS})
-target_link_libraries(trial_pipeline ${catkin_LIBRARIES})
+target_include_directories(trial_pipeline PRIVATE ${catkin_INCLUDE_DIRS} ${drum_description_INCLUDE_DIRS}
+  ${drum_audio_INCLUDE_DIRS} ${drum_motion_INCLUDE_DIRS} ${drum_sim_ode_INCLUDE_DIRS})
+target_link_libraries(trial_pipeline trial_recorder_nodelet ${drum_audio_LIBRARIES} ${drum_motion_LIBRARIES}
+  ${drum_sim_ode_LIBRARIES} ${catkin_LIBRARIES})
 add_dependencies(trial_pipeline ${catkin_EXPORTED_TARGETS})
 target_compile_options(trial_pipeline PRIVATE -Wall -Wextra)
 
@@ -51,4 +56,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_trial_bag ${PROJECT_NAME} GTest::gtest_main)
   catkin_add_gtest(test_bag_writer test/test_bag_writer.cpp)
   target_link_libraries(test_bag_writer ${PROJECT_NAME} GTest::gtest_main)
+  catkin_add_gtest(test_nodelet_plugins test/test_nodelet_plugins.cpp)
+  target_include_directories(test_nodelet_plugins PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_nodelet_plugins ${catkin_LIBRARIES} GTest::gtest_main)
 endif()

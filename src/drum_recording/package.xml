@@ -17,9 +17,9 @@
   <depend>topic_tools</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
-  <exec_depend>drum_audio</exec_depend>  <!-- trial_pipeline loads their nodelets -->
-  <exec_depend>drum_sim_ode</exec_depend>
-  <exec_depend>drum_motion</exec_depend>
+  <depend>drum_audio</depend>  <!-- trial_pipeline links their nodelets -->
+  <depend>drum_sim_ode</depend>
+  <depend>drum_motion</depend>
   <build_depend>drum_description</build_depend>  <!-- trial_pipeline runs as drum_sim does (batch_scheduling.h) -->
   <build_depend>drum_msgs</build_depend>
   <exec_depend>drum_msgs</exec_depend>

@@ -3,6 +3,8 @@
 // drum_sim_ode/SimNodelet, drum_motion/PlannerNodelet, named /trial_recorder, /drum_synth, /drum_sim and
 // /drum_planner, so their parameters and services are those of the stand-alone nodes), so every message passes
 // between them as a shared pointer and only the bag serialises it. The parameters must be on the master first.
+// It links the four nodelet classes and makes them itself: pluginlib would find them by reading every package's
+// manifest under ROS_PACKAGE_PATH first (30-45 ms of CPU at each start, most of it in the kernel).
 //
 //   trial_pipeline --tab FILE --bag OUT [--timeout S]   one trial of FILE recorded to OUT, then exit
 //                                                       (0 recorded, 1 failed, 3 the planner refused the tab)
@@ -19,6 +21,11 @@
 // --timeout: wall seconds a trial may take once its trajectory is published (default 120).
 #include "drum_description/batch_scheduling.h"
 
+#include <drum_audio/synth_nodelet.h>
+#include <drum_motion/planner_nodelet.h>
+#include <drum_recording/trial_recorder_nodelet.h>
+#include <drum_sim_ode/sim_nodelet.h>
+
 #include <console_bridge/console.h>
 #include <drum_msgs/PlayTab.h>
 #include <drum_msgs/StartRecording.h>
@@ -26,6 +33,7 @@
 #include <drum_msgs/TrialDone.h>
 #include <nodelet/loader.h>
 #include <ros/ros.h>
+#include <boost/make_shared.hpp>
 
 #include <unistd.h>
 
@@ -51,12 +59,32 @@ namespace
 // topics published in this process and takes them in their own types (no serialisation on the way to it); the
 // planner last, so that its service stands for a pipeline that is complete. The simulator starts no trial before its
 // subscribers are connected (drum_sim's ~wait_for_subscribers).
-const std::vector<std::pair<std::string, std::string>> kNodelets = {
-  { "drum_synth", "drum_audio/SynthNodelet" },
-  { "drum_sim", "drum_sim_ode/SimNodelet" },
-  { "trial_recorder", "drum_recording/TrialRecorderNodelet" },
-  { "drum_planner", "drum_motion/PlannerNodelet" },
+struct PipelineNodelet
+{
+  std::string name, type;  // type: its name in nodelet_plugins.xml
+  boost::shared_ptr<nodelet::Nodelet> (*make)();
 };
+
+template <class T>
+boost::shared_ptr<nodelet::Nodelet> make()
+{
+  return boost::make_shared<T>();
+}
+
+const std::vector<PipelineNodelet> kNodelets = {
+  { "drum_synth", "drum_audio/SynthNodelet", &make<drum_audio::SynthNodelet> },
+  { "drum_sim", "drum_sim_ode/SimNodelet", &make<drum_sim_ode::SimNodelet> },
+  { "trial_recorder", "drum_recording/TrialRecorderNodelet", &make<drum_recording::TrialRecorderNodelet> },
+  { "drum_planner", "drum_motion/PlannerNodelet", &make<drum_motion::PlannerNodelet> },
+};
+
+boost::shared_ptr<nodelet::Nodelet> makeNodelet(const std::string& type)
+{
+  for (const PipelineNodelet& n : kNodelets)
+    if (n.type == type)
+      return n.make();
+  throw std::invalid_argument("trial_pipeline holds no nodelet " + type);
+}
 
 class TrialFailed : public std::runtime_error
 {
@@ -337,7 +365,8 @@ int main(int argc, char** argv)
   ros::NodeHandle nh;
   ros::AsyncSpinner spinner(1);  // the driver's trial_done and service replies
   spinner.start();
-  nodelet::Loader loader(false);
+  // No ROS API of its own, as with Loader(false).
+  nodelet::Loader loader{ boost::function<boost::shared_ptr<nodelet::Nodelet>(const std::string&)>(&makeNodelet) };
   // The nodelets unloaded, the simulator's thread first (their bags are closed by then), the process ends at once.
   // ros::shutdown() would unregister the node at its master, which is the worker's (or record.sh's) own and stops
   // right after; it waits out the 0.1 s timeouts of roscpp's threads (its XML-RPC server holds its lock through one),
@@ -348,10 +377,10 @@ int main(int argc, char** argv)
     std::fflush(nullptr);
     std::_Exit(code);
   };
-  for (const auto& [name, type] : kNodelets)
-    if (!loader.load(ros::names::resolve(name), type, {}, {}))
+  for (const PipelineNodelet& n : kNodelets)
+    if (!loader.load(ros::names::resolve(n.name), n.type, {}, {}))
     {
-      ROS_FATAL("trial_pipeline: the nodelet %s (%s) did not load; its error is above", name.c_str(), type.c_str());
+      ROS_FATAL("trial_pipeline: the nodelet %s (%s) did not load; its error is above", n.name.c_str(), n.type.c_str());
       return finish(1);
     }
   int code = 0;

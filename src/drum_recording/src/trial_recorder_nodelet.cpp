@@ -1,33 +1,27 @@
-// drum_recording/TrialRecorderNodelet: the recorder as a nodelet, the same TrialRecorder as the stand-alone
-// trial_recorder (on threads of its own). From the nodelets of its manager it takes every message serialised once,
-// straight into the bag.
+#include "drum_recording/trial_recorder_nodelet.h"
+
 #include "drum_recording/trial_recorder.h"
 
-#include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
-
-#include <memory>
 
 namespace drum_recording
 {
 
-class TrialRecorderNodelet : public nodelet::Nodelet
-{
-  void onInit() override
-  {
-    try
-    {
-      node_ = std::make_unique<TrialRecorder>(getNodeHandle(), getPrivateNodeHandle());
-    }
-    catch (const std::exception& e)
-    {
-      NODELET_FATAL("%s", e.what());
-      throw;
-    }
-  }
+TrialRecorderNodelet::TrialRecorderNodelet() = default;
+TrialRecorderNodelet::~TrialRecorderNodelet() = default;
 
-  std::unique_ptr<TrialRecorder> node_;
-};
+void TrialRecorderNodelet::onInit()
+{
+  try
+  {
+    node_ = std::make_unique<TrialRecorder>(getNodeHandle(), getPrivateNodeHandle());
+  }
+  catch (const std::exception& e)
+  {
+    NODELET_FATAL("%s", e.what());
+    throw;
+  }
+}
 
 }  // namespace drum_recording
 
