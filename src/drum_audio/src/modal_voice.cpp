@@ -1,6 +1,7 @@
 #include "drum_audio/modal_voice.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -10,25 +11,44 @@ namespace drum_audio
 namespace
 {
 
-// The first `count` zeros of J_m: each sign change bracketed on a fine grid, then bisected. One scan for them all;
-// a scan per zero, from the start each time, evaluated J_m some 120000 times for the synth's modes (20 ms of each
-// pipeline's load).
+// The first `count` zeros of J_m: each sign change bracketed on a fine grid (x += 0.05 from max(0.5, m)), then
+// bisected until the bracket cannot shrink. J_m is evaluated only every kCoarse grid points: consecutive zeros of J_m
+// lie more than 3 apart, so a stretch of kCoarse points (1.0) holds at most one, and its ends differ in sign exactly
+// when it does; only such a stretch has its grid points evaluated. The zeros are those a scan of every grid point
+// finds, to the last bit, from a third of the evaluations (membraneModes(16): 8 ms of each pipeline's load before).
 std::vector<double> besselZeros(int m, int count)
 {
+  constexpr double kStep = 0.05;
+  constexpr int kCoarse = 20;
   std::vector<double> zeros;
-  const double step = 0.05;
   double x = std::max(0.5, static_cast<double>(m));
   double fx = std::cyl_bessel_j(m, x);
   while (static_cast<int>(zeros.size()) < count)
   {
-    const double x2 = x + step;
-    const double f2 = std::cyl_bessel_j(m, x2);
-    if ((fx < 0.0) != (f2 < 0.0))
+    std::array<double, kCoarse + 1> grid;  // the grid points of the stretch, as the scan accumulates them
+    grid[0] = x;
+    for (int i = 1; i <= kCoarse; ++i)
+      grid[i] = grid[i - 1] + kStep;
+    const double f_end = std::cyl_bessel_j(m, grid[kCoarse]);
+    if ((fx < 0.0) != (f_end < 0.0))
     {
-      double lo = x, hi = x2, flo = fx;
+      double lo = grid[0], hi = grid[1], flo = fx;
+      for (int i = 1; i <= kCoarse; ++i)
+      {
+        const double f = i == kCoarse ? f_end : std::cyl_bessel_j(m, grid[i]);
+        if ((flo < 0.0) != (f < 0.0))
+        {
+          lo = grid[i - 1];
+          hi = grid[i];
+          break;
+        }
+        flo = f;
+      }
       for (int i = 0; i < 60; ++i)
       {
         const double mid = 0.5 * (lo + hi);
+        if (mid == lo || mid == hi)
+          break;  // no double between them: every further step would leave the bracket as it is
         const double fm = std::cyl_bessel_j(m, mid);
         if ((fm < 0.0) == (flo < 0.0))
         {
@@ -42,8 +62,8 @@ std::vector<double> besselZeros(int m, int count)
       }
       zeros.push_back(0.5 * (lo + hi));
     }
-    x = x2;
-    fx = f2;
+    x = grid[kCoarse];
+    fx = f_end;
   }
   return zeros;
 }

@@ -1,6 +1,7 @@
 #include "drum_audio/noise_bank.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -109,53 +110,74 @@ std::size_t NoiseBank::addLane(double centre_hz, double bandwidth_hz, double dec
 
 std::shared_ptr<const NoiseBank::Table> NoiseBank::makeTable(std::size_t group) const
 {
-  auto table = std::make_shared<Table>(kPeriod, Row{ splat(0.0f) });
-  std::vector<double> x(kPeriod), y(kPeriod);
-  for (std::size_t lane = 0; lane < kLanes; ++lane)
+  // Each lane: its white noise over one period, from its own seed, through y = a1 y1 - a2 y2 + x - x1 (white lanes
+  // take x as it is), scaled to an RMS of 1. The filter starts from the state the end of the period leaves (a warm-up
+  // over its last stretch, long enough for it to forget where it began): the table is the filter's periodic steady
+  // state and loops without a seam. The lanes run side by side, one sample of each at a time: one lane's filter
+  // waits on its own last output at every sample, so lane after lane took 14 ms of each pipeline's load, most of it
+  // waiting. Two passes over the period (its energy, then the table) keep no buffer of the outputs.
+  struct Filter
   {
-    const std::size_t index = group * kLanes + lane;
-    if (index >= lanes_spec_.size())
-      break;
-    const Lane& spec = lanes_spec_[index];
-    // The lane's white noise over one period, from its own seed.
-    const auto key = static_cast<std::uint32_t>(splitmix64(seed_ * 0x100000001b3ull + 1 + index));
-    for (std::size_t i = 0; i < kPeriod; ++i)
-      x[i] = static_cast<std::int32_t>(lowbias32(key + static_cast<std::uint32_t>(i) * 0x9e3779b1u)) *
+    std::uint32_t key = 0;
+    // y = a1 y1 - a2 y2 + x - c x1; a white lane's a1 = a2 = c = 0 gives x to the last bit (products with 0 are 0,
+    // and 1 * x1 is x1).
+    double a1 = 0.0, a2 = 0.0, c = 0.0, y1 = 0.0, y2 = 0.0;
+    double x(std::size_t i) const
+    {
+      return static_cast<std::int32_t>(lowbias32(key + static_cast<std::uint32_t>(i) * 0x9e3779b1u)) *
              (1.0 / 2147483648.0);
+    }
+    double step(double x, double x1)
+    {
+      const double v = a1 * y1 - a2 * y2 + x - c * x1;
+      y2 = y1;
+      y1 = v;
+      return v;
+    }
+  };
+  const std::size_t first = group * kLanes;
+  const std::size_t lanes = std::min<std::size_t>(kLanes, lanes_spec_.size() - first);
+  std::array<Filter, kLanes> filters{};
+  for (std::size_t lane = 0; lane < lanes; ++lane)
+  {
+    const Lane& spec = lanes_spec_[first + lane];
+    Filter& f = filters[lane];
+    f.key = static_cast<std::uint32_t>(splitmix64(seed_ * 0x100000001b3ull + 1 + first + lane));
     if (!(spec.centre_hz > 0.0))
-    {
-      y = x;
-    }
-    else
-    {
-      const double nyquist = 0.5 * spec.sample_rate;
-      const double fc = std::clamp(spec.centre_hz, 20.0, 0.95 * nyquist);
-      const double r = std::exp(-M_PI * std::clamp(spec.bandwidth_hz, 10.0, nyquist) / spec.sample_rate);
-      const double w = 2.0 * M_PI * fc / spec.sample_rate;
-      const double a1 = 2.0 * r * std::cos(w), a2 = r * r;
-      // y = a1 y1 - a2 y2 + x - x1 over the period, started from the state the end of the period leaves (a
-      // warm-up over its last stretch, long enough for the filter to forget where it began): the table is
-      // the filter's periodic steady state and loops without a seam.
-      const std::size_t warm = std::min<std::size_t>(kPeriod, static_cast<std::size_t>(std::ceil(40.0 / -std::log(r))));
-      double y1 = 0.0, y2 = 0.0;
-      auto step = [&](std::size_t i) {
-        const double v = a1 * y1 - a2 * y2 + x[i] - x[(i + kPeriod - 1) & (kPeriod - 1)];
-        y2 = y1;
-        y1 = v;
-        return v;
-      };
-      for (std::size_t i = kPeriod - warm; i < kPeriod; ++i)
-        step(i);
-      for (std::size_t i = 0; i < kPeriod; ++i)
-        y[i] = step(i);
-    }
-    double energy = 0.0;
-    for (double v : y)
-      energy += v * v;
-    const double gain = 1.0 / std::sqrt(energy / kPeriod);
-    for (std::size_t i = 0; i < kPeriod; ++i)
-      (*table)[i].v[lane] = static_cast<float>(y[i] * gain);
+      continue;
+    const double nyquist = 0.5 * spec.sample_rate;
+    const double fc = std::clamp(spec.centre_hz, 20.0, 0.95 * nyquist);
+    const double r = std::exp(-M_PI * std::clamp(spec.bandwidth_hz, 10.0, nyquist) / spec.sample_rate);
+    const double w = 2.0 * M_PI * fc / spec.sample_rate;
+    f.a1 = 2.0 * r * std::cos(w);
+    f.a2 = r * r;
+    f.c = 1.0;
+    const std::size_t warm = std::min<std::size_t>(kPeriod, static_cast<std::size_t>(std::ceil(40.0 / -std::log(r))));
+    for (std::size_t i = kPeriod - warm; i < kPeriod; ++i)
+      f.step(f.x(i), f.x((i + kPeriod - 1) & (kPeriod - 1)));
   }
+  const std::array<Filter, kLanes> warmed = filters;
+  // x1: each lane's noise one sample before; at sample 0, the period's last.
+  const auto run = [&](const auto& take) {
+    std::array<Filter, kLanes> f = warmed;
+    std::array<double, kLanes> x1;
+    for (std::size_t lane = 0; lane < lanes; ++lane)
+      x1[lane] = f[lane].x(kPeriod - 1);
+    for (std::size_t i = 0; i < kPeriod; ++i)
+      for (std::size_t lane = 0; lane < lanes; ++lane)
+      {
+        const double x = f[lane].x(i);
+        take(i, lane, f[lane].step(x, x1[lane]));
+        x1[lane] = x;
+      }
+  };
+  std::array<double, kLanes> energy{};
+  run([&](std::size_t, std::size_t lane, double y) { energy[lane] += y * y; });
+  std::array<double, kLanes> gain{};
+  for (std::size_t lane = 0; lane < lanes; ++lane)
+    gain[lane] = 1.0 / std::sqrt(energy[lane] / kPeriod);
+  auto table = std::make_shared<Table>(kPeriod, Row{ splat(0.0f) });  // a group's unused lanes stay silent
+  run([&](std::size_t i, std::size_t lane, double y) { (*table)[i].v[lane] = static_cast<float>(y * gain[lane]); });
   return table;
 }
 
