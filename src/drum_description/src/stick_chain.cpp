@@ -8,11 +8,51 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 
 namespace drum_description
 {
+
+namespace
+{
+
+// KDL's Rotation::Rot2 and its Rotation and Frame products as its sources write them (frames.cpp, frames.inl): the
+// same operations in the same order, so the same bits, but inline. Out of line, with a Frame returned by value at
+// each segment, they took more of the planner's forward kinematics than their arithmetic.
+inline KDL::Rotation rot2(const KDL::Vector& v, double angle)
+{
+  const double ct = std::cos(angle), st = std::sin(angle), vt = 1 - ct;
+  const double m_vt_0 = vt * v(0), m_vt_1 = vt * v(1), m_vt_2 = vt * v(2);
+  const double m_st_0 = v(0) * st, m_st_1 = v(1) * st, m_st_2 = v(2) * st;
+  const double m_vt_0_1 = m_vt_0 * v(1), m_vt_0_2 = m_vt_0 * v(2), m_vt_1_2 = m_vt_1 * v(2);
+  return KDL::Rotation(ct + m_vt_0 * v(0), -m_st_2 + m_vt_0_1, m_st_1 + m_vt_0_2, m_st_2 + m_vt_0_1, ct + m_vt_1 * v(1),
+                       -m_st_0 + m_vt_1_2, -m_st_1 + m_vt_0_2, m_st_0 + m_vt_1_2, ct + m_vt_2 * v(2));
+}
+
+inline KDL::Rotation times(const KDL::Rotation& a, const KDL::Rotation& b)
+{
+  const double* l = a.data;
+  const double* r = b.data;
+  return KDL::Rotation(l[0] * r[0] + l[1] * r[3] + l[2] * r[6], l[0] * r[1] + l[1] * r[4] + l[2] * r[7],
+                       l[0] * r[2] + l[1] * r[5] + l[2] * r[8], l[3] * r[0] + l[4] * r[3] + l[5] * r[6],
+                       l[3] * r[1] + l[4] * r[4] + l[5] * r[7], l[3] * r[2] + l[4] * r[5] + l[5] * r[8],
+                       l[6] * r[0] + l[7] * r[3] + l[8] * r[6], l[6] * r[1] + l[7] * r[4] + l[8] * r[7],
+                       l[6] * r[2] + l[7] * r[5] + l[8] * r[8]);
+}
+
+inline KDL::Frame times(const KDL::Frame& a, const KDL::Frame& b)
+{
+  return KDL::Frame(times(a.M, b.M), a.M * b.p + a.p);
+}
+
+bool sameBits(const KDL::Frame& a, const KDL::Frame& b)
+{
+  return std::memcmp(a.M.data, b.M.data, sizeof a.M.data) == 0 && std::memcmp(a.p.data, b.p.data, sizeof a.p.data) == 0;
+}
+
+}  // namespace
 
 KDL::Frame stickFrame(const KDL::Vector& tip, const StickAttitude& a)
 {
@@ -57,6 +97,30 @@ StickChain::StickChain(const std::string& urdf_xml, const std::string& side, con
   // every call (the same operations in the same order: the same values).
   for (const KDL::Segment& segment : chain_.segments)
     fixed_poses_.push_back(segment.pose(0.0));
+  // kdl_parser makes a revolute joint RotAxis at its origin's position, with its axis in the parent's frame, scale 1
+  // and offset 0, and the segment's frame to the tip from the same origin. KDL keeps the last two to itself: they are
+  // taken from the URDF as kdl_parser converts them, and used only where they give KDL's poses to the last bit.
+  for (const KDL::Segment& segment : chain_.segments)
+  {
+    Revolute r;
+    const KDL::Joint& joint = segment.getJoint();
+    const urdf::JointConstSharedPtr urdf_joint = model->getJoint(joint.getName());
+    if (joint.getType() == KDL::Joint::RotAxis && urdf_joint)
+    {
+      const urdf::Pose& origin = urdf_joint->parent_to_joint_origin_transform;
+      r.axis = joint.JointAxis();
+      r.origin = joint.JointOrigin();
+      // As KDL::Segment's constructor keeps it: the joint's pose at 0, undone, times the frame it was given.
+      r.tip = joint.pose(0.0).Inverse() *
+              KDL::Frame(
+                  KDL::Rotation::Quaternion(origin.rotation.x, origin.rotation.y, origin.rotation.z, origin.rotation.w),
+                  KDL::Vector(origin.position.x, origin.position.y, origin.position.z));
+      r.same = true;
+      for (double q : { 0.0, -0.0, 0.7, -1.3, 2.9, 1e-9 })
+        r.same = r.same && sameBits(revolutePose(r, q), segment.pose(q));
+    }
+    revolute_.push_back(r);
+  }
   while (first_joint_segment_ < chain_.segments.size() &&
          chain_.segments[first_joint_segment_].getJoint().getType() == KDL::Joint::None)
     base_to_first_joint_ = base_to_first_joint_ * fixed_poses_[first_joint_segment_++];
@@ -69,12 +133,20 @@ void StickChain::requireJoints(const KDL::JntArray& q, const char* what) const
                      std::to_string(chain_.getNrOfJoints()) + " joints");
 }
 
+inline KDL::Frame StickChain::revolutePose(const Revolute& r, double q) const
+{
+  return times(KDL::Frame(rot2(r.axis, 1.0 * q + 0.0), r.origin), r.tip);  // Joint::pose's scale * q + offset
+}
+
 inline KDL::Frame StickChain::segmentPose(std::size_t i, const KDL::JntArray& q, unsigned int& j) const
 {
   // Of a fixed segment, the pose kept from the constructor: the chain's six fixed segments cost a fifth of the
   // planner's forward kinematics.
   const KDL::Segment& segment = chain_.segments[i];
-  return segment.getJoint().getType() != KDL::Joint::None ? segment.pose(q.data(j++)) : fixed_poses_[i];
+  if (segment.getJoint().getType() == KDL::Joint::None)
+    return fixed_poses_[i];
+  const double value = q.data(j++);
+  return revolute_[i].same ? revolutePose(revolute_[i], value) : segment.pose(value);
 }
 
 KDL::Frame StickChain::forward(const KDL::JntArray& q) const
@@ -85,7 +157,7 @@ KDL::Frame StickChain::forward(const KDL::JntArray& q) const
   KDL::Frame frame = base_to_first_joint_;
   unsigned int j = 0;
   for (std::size_t i = first_joint_segment_; i < chain_.segments.size(); ++i)
-    frame = frame * segmentPose(i, q, j);
+    frame = times(frame, segmentPose(i, q, j));
   return frame;
 }
 
@@ -102,7 +174,7 @@ Eigen::Matrix3Xd StickChain::tipJacobian(const KDL::JntArray& q, KDL::Frame* tip
   for (std::size_t i = first_joint_segment_; i < chain_.segments.size(); ++i)
   {
     const unsigned int joint = j;  // the segment's joint, if it has one (segmentPose moves j past it)
-    const KDL::Frame total = frame * segmentPose(i, q, j);
+    const KDL::Frame total = times(frame, segmentPose(i, q, j));
     const KDL::Vector shift = total.p - frame.p;
     for (KDL::Twist& column : columns)
       column = column.RefPoint(shift);

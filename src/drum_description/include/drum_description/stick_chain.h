@@ -75,10 +75,21 @@ private:
   // Segment i's pose, at the value of joint j when it has one (then j moves on to the next joint).
   KDL::Frame segmentPose(std::size_t i, const KDL::JntArray& q, unsigned int& j) const;
 
+  // A revolute segment's pose, KDL's Joint::pose then Segment::pose written out: Rot2(axis, q) at `origin`, times the
+  // joint-to-tip frame kdl_parser gave it.
+  struct Revolute
+  {
+    KDL::Vector axis, origin;
+    KDL::Frame tip;
+    bool same = false;  // its poses are KDL's to the last bit (checked in the constructor); else KDL's own are used
+  };
+  KDL::Frame revolutePose(const Revolute& r, double q) const;
+
   KDL::Chain chain_;
   std::vector<std::string> joint_names_;
   std::vector<JointLimit> limits_;
   std::vector<KDL::Frame> fixed_poses_;  // per segment: its pose, for the fixed ones (joint None)
+  std::vector<Revolute> revolute_;       // per segment
   std::size_t first_joint_segment_ = 0;
   KDL::Frame base_to_first_joint_ = KDL::Frame::Identity();  // the fixed segments before it
 };
