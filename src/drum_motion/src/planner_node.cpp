@@ -12,7 +12,9 @@
 // subscribers does not help: rosbag record subscribes to the trajectory too).
 //   ~tab FILE   (the stand-alone node) play that tab once at start-up, as soon as the simulator's /clock
 //               arrives; a bad or infeasible tab is printed and the node exits 1 before publishing anything.
-//   ~play       drum_msgs/PlayTab service: plan and publish a tab given as text (trial after trial).
+//   ~play       drum_msgs/PlayTab service: plan and publish a tab given as text (trial after trial), stamped at the
+//               request's start when it is set (the trial pipeline knows the time the simulator paused at: waiting
+//               for its next paused /clock, at 100 Hz of wall time, took 6 ms a trial).
 //   ~prepare    drum_msgs/PlayTab service: plan a tab ahead of its ~play (the trial pipeline's next trial, while the
 //               simulator runs this one) and keep the plan; its answer's start is unset. The last few plans (and
 //               refusals) are kept by tab text, so a ~play of a tab being prepared waits for that plan.
@@ -84,22 +86,32 @@ public:
     prepare_service_ = private_.advertiseService("prepare", &Impl::prepare, this);
   }
 
-  // Plans (or takes the kept plan), then publishes at the simulator's paused time; throws what the parser or
-  // planner says.
-  std::pair<ros::Time, double> playText(const std::string& text, const std::string& source)
+  // Plans (or takes the kept plan), then publishes at the simulator's paused time: `start` when it is given, else
+  // the next /clock's. Throws what the parser or planner says.
+  std::pair<ros::Time, double> playText(const std::string& text, const std::string& source, const ros::Time& given)
   {
     const ros::WallTime began = ros::WallTime::now();
     const auto [planned, fresh] = planOf(text, source);
     const std::string how = fresh ? planned->how : "planned ahead";
     const double planned_ms = (ros::WallTime::now() - began).toSec() * 1e3;
     std::lock_guard<std::mutex> lock(publishing_);
-    const ros::Time start = currentTime();
+    const ros::Time start = given.isZero() ? currentTime() : given;
     score_pub_.publish(scoreOf(planned->tab, start));
     trajectory_pub_.publish(trajectoryOf(planned->plan, start));
     ROS_INFO("drum_planner: playing %s (%zu beats, %.3f s) from %.3f s; %s, published %.0f ms later", source.c_str(),
              planned->tab.beats.size(), planned->plan.duration, start.toSec(), how.c_str(),
              (ros::WallTime::now() - began).toSec() * 1e3 - planned_ms);
     return { start, planned->plan.duration };
+  }
+
+  // Plans ahead (~prepare); returns the plan's duration, or throws the refusal it keeps.
+  double prepareText(const std::string& text, const std::string& source)
+  {
+    const auto [planned, fresh] = planOf(text, source);
+    if (fresh)
+      ROS_INFO("drum_planner: %s (%zu beats, %.3f s) %s, ahead of its ~play", source.c_str(), planned->tab.beats.size(),
+               planned->plan.duration, planned->how.c_str());
+    return planned->plan.duration;
   }
 
 private:
@@ -162,7 +174,8 @@ private:
   {
     try
     {
-      const auto [start, duration] = playText(request.tab_text, request.source.empty() ? "tab" : request.source);
+      const auto [start, duration] =
+          playText(request.tab_text, request.source.empty() ? "tab" : request.source, request.start);
       response.ok = true;
       response.start = start;
       response.duration = duration;
@@ -182,13 +195,9 @@ private:
     const std::string source = request.source.empty() ? "tab" : request.source;
     try
     {
-      const auto [planned, fresh] = planOf(request.tab_text, source);
+      response.duration = prepareText(request.tab_text, source);
       response.ok = true;
-      response.duration = planned->plan.duration;
       response.message = "planned " + source;
-      if (fresh)
-        ROS_INFO("drum_planner: %s (%zu beats, %.3f s) %s, ahead of its ~play", source.c_str(),
-                 planned->tab.beats.size(), planned->plan.duration, planned->how.c_str());
     }
     catch (const std::exception& e)
     {
@@ -280,9 +289,15 @@ PlannerNode::PlannerNode(const ros::NodeHandle& node, const ros::NodeHandle& pri
 
 PlannerNode::~PlannerNode() = default;
 
-std::pair<ros::Time, double> PlannerNode::playText(const std::string& text, const std::string& source)
+std::pair<ros::Time, double> PlannerNode::playText(const std::string& text, const std::string& source,
+                                                   const ros::Time& start)
 {
-  return impl_->playText(text, source);
+  return impl_->playText(text, source, start);
+}
+
+double PlannerNode::prepareText(const std::string& text, const std::string& source)
+{
+  return impl_->prepareText(text, source);
 }
 
 }  // namespace drum_motion

@@ -27,11 +27,11 @@
 #include <drum_sim_ode/sim_nodelet.h>
 
 #include <console_bridge/console.h>
-#include <drum_msgs/PlayTab.h>
-#include <drum_msgs/StartRecording.h>
-#include <drum_msgs/StopRecording.h>
+#include <drum_motion/planner_node.h>
 #include <drum_msgs/TrialDone.h>
+#include <drum_recording/trial_recorder.h>
 #include <nodelet/loader.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <boost/make_shared.hpp>
 
@@ -44,6 +44,7 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -78,12 +79,26 @@ const std::vector<PipelineNodelet> kNodelets = {
   { "drum_planner", "drum_motion/PlannerNodelet", &make<drum_motion::PlannerNodelet> },
 };
 
+// The nodelets made, by type, for the driver to call the recorder and the planner; the loader owns them.
+std::map<std::string, boost::weak_ptr<nodelet::Nodelet>> made_nodelets;
+
 boost::shared_ptr<nodelet::Nodelet> makeNodelet(const std::string& type)
 {
   for (const PipelineNodelet& n : kNodelets)
     if (n.type == type)
-      return n.make();
+    {
+      const boost::shared_ptr<nodelet::Nodelet> made = n.make();
+      made_nodelets[type] = made;
+      return made;
+    }
   throw std::invalid_argument("trial_pipeline holds no nodelet " + type);
+}
+
+// A loaded nodelet, valid until the loader unloads it.
+template <class T>
+T& loadedNodelet(const std::string& type)
+{
+  return dynamic_cast<T&>(*made_nodelets.at(type).lock());
 }
 
 class TrialFailed : public std::runtime_error
@@ -99,67 +114,71 @@ struct TrialResult
   std::uint64_t messages = 0;
 };
 
-// Plays trials on the loaded nodelets through their own services: the recorder's ~start and ~stop around the
-// planner's ~play, waiting for the simulator's trial_done in between.
+// Plays trials on the loaded nodelets: the recorder's start and stop around the planner's play, waiting for the
+// simulator's trial_done in between. It calls the recorder and the planner directly, as their ~start, ~stop, ~play
+// and ~prepare services would: a service call within the process still went through TCP and roscpp's threads, four
+// thread wake-ups a call, three calls on the way from one trial to the next. The simulator's TrialDones come to a
+// queue of the driver's own, called only from play(): in this process the simulator hands each one over as it
+// publishes it, so at a play every trial before it (played from here or not) has told where the simulator paused,
+// and the planner is given that time.
 class TrialDriver
 {
 public:
-  TrialDriver(ros::NodeHandle& nh, double timeout_s) : timeout_s_(timeout_s)
+  TrialDriver(ros::NodeHandle& nh, drum_recording::TrialRecorder& recorder, drum_motion::PlannerNode& planner,
+              double timeout_s)
+    : recorder_(recorder)
+    , planner_(planner)
+    , timeout_s_(timeout_s)
   {
-    done_sub_ = nh.subscribe<drum_msgs::TrialDone>("/drum_sim/trial_done", 10, [this](const auto& msg) {
-      std::lock_guard<std::mutex> lock(mutex_);
+    ros::NodeHandle done_nh(nh);
+    done_nh.setCallbackQueue(&done_queue_);
+    done_sub_ = done_nh.subscribe<drum_msgs::TrialDone>("/drum_sim/trial_done", 10, [this](const auto& msg) {
       done_ = msg;
-      changed_.notify_all();
+      paused_at_ = msg->end;
     });
-    // Persistent: a call then costs no look-up at the master and no new connection (three calls a trial).
-    start_ = nh.serviceClient<drum_msgs::StartRecording>("/trial_recorder/start", true);
-    stop_ = nh.serviceClient<drum_msgs::StopRecording>("/trial_recorder/stop", true);
-    play_ = nh.serviceClient<drum_msgs::PlayTab>("/drum_planner/play", true);
-    prepare_ = nh.serviceClient<drum_msgs::PlayTab>("/drum_planner/prepare", true);
   }
 
   // Has the planner plan a tab before its turn (from a thread other than play's); a refusal comes again at its play.
   void prepare(const std::string& tab_text, const std::string& source)
   {
-    drum_msgs::PlayTab prepare;
-    prepare.request.tab_text = tab_text;
-    prepare.request.source = source;
-    if (!prepare_.call(prepare))
-      ROS_WARN("trial_pipeline: the planner's ~prepare failed for %s; it is planned at its turn", source.c_str());
+    try
+    {
+      planner_.prepareText(tab_text, source);
+    }
+    catch (const std::exception&)
+    {
+    }
   }
 
   TrialResult play(const std::string& bag, const std::string& tab_text, const std::string& source)
   {
-    drum_msgs::StartRecording start;
-    start.request.path = bag;
-    if (!start_.call(start) || !start.response.ok)
-      throw TrialFailed(start.response.message.empty() ? "the recorder's ~start failed" : start.response.message,
-                        false);
+    done_queue_.callAvailable();  // every TrialDone so far
+    const drum_msgs::StartRecording::Response started = recorder_.start(bag);
+    if (!started.ok)
+      throw TrialFailed(started.message, false);
+    done_.reset();
+    try
     {
-      std::lock_guard<std::mutex> lock(mutex_);
-      done_.reset();
+      planner_.playText(tab_text, source, paused_at_);  // unset before the first trial: the next /clock's time
     }
-    drum_msgs::PlayTab play;
-    play.request.tab_text = tab_text;
-    play.request.source = source;
-    const bool called = play_.call(play);
-    if (!called || !play.response.ok)
+    catch (const std::exception& e)
     {
+      ROS_WARN("drum_planner: %s", e.what());
       closeBag(ros::Time(0), 0.0);
-      throw TrialFailed(called ? play.response.message : "the planner's ~play service failed", called);
+      throw TrialFailed(e.what(), true);
     }
-    drum_msgs::TrialDone::ConstPtr done;
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout_s_);
+    while (!done_)
     {
-      std::unique_lock<std::mutex> lock(mutex_);
-      if (!changed_.wait_for(lock, std::chrono::duration<double>(timeout_s_), [this] { return done_ != nullptr; }))
+      if (!ros::ok() || ros::WallTime::now() > deadline)
       {
-        lock.unlock();
         closeBag(ros::Time(0), 0.0);
         throw TrialFailed(
             source + ": the trial did not finish within " + std::to_string(timeout_s_) + " s of wall time", false);
       }
-      done = done_;
+      done_queue_.callAvailable(ros::WallDuration(0.1));
     }
+    const drum_msgs::TrialDone::ConstPtr done = done_;
     if (!done->ok)
     {
       closeBag(ros::Time(0), 0.0);
@@ -175,22 +194,19 @@ public:
 private:
   std::uint64_t closeBag(const ros::Time& until, double timeout_s)
   {
-    drum_msgs::StopRecording stop;
-    stop.request.until = until;
-    stop.request.timeout = timeout_s;
-    if (!stop_.call(stop))
-      throw TrialFailed("the recorder's ~stop failed", false);
-    if (!stop.response.ok && until != ros::Time(0))
-      throw TrialFailed(stop.response.message, false);
-    return stop.response.messages;
+    const drum_msgs::StopRecording::Response stopped = recorder_.stop(until, timeout_s);
+    if (!stopped.ok && until != ros::Time(0))
+      throw TrialFailed(stopped.message, false);
+    return stopped.messages;
   }
 
+  drum_recording::TrialRecorder& recorder_;
+  drum_motion::PlannerNode& planner_;
   double timeout_s_;
+  ros::CallbackQueue done_queue_;  // before the subscription, which it outlives
   ros::Subscriber done_sub_;
-  ros::ServiceClient start_, stop_, play_, prepare_;
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  drum_msgs::TrialDone::ConstPtr done_;
+  drum_msgs::TrialDone::ConstPtr done_;  // the last TrialDone since this trial's start
+  ros::Time paused_at_;                  // the last TrialDone's end: the simulator waits there for the next trial
 };
 
 std::string readFile(const std::string& path)
@@ -363,8 +379,6 @@ int main(int argc, char** argv)
 
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_WARN);  // class_loader's debug lines at unload
   ros::NodeHandle nh;
-  ros::AsyncSpinner spinner(1);  // the driver's trial_done and service replies
-  spinner.start();
   // No ROS API of its own, as with Loader(false).
   nodelet::Loader loader{ boost::function<boost::shared_ptr<nodelet::Nodelet>(const std::string&)>(&makeNodelet) };
   // The nodelets unloaded, the simulator's thread first (their bags are closed by then), the process ends at once.
@@ -385,7 +399,9 @@ int main(int argc, char** argv)
     }
   int code = 0;
   {
-    TrialDriver driver(nh, timeout_s);
+    TrialDriver driver(
+        nh, loadedNodelet<drum_recording::TrialRecorderNodelet>("drum_recording/TrialRecorderNodelet").node(),
+        loadedNodelet<drum_motion::PlannerNodelet>("drum_motion/PlannerNodelet").node(), timeout_s);
     if (serving)
       code = serve(driver, answers);
     else

@@ -132,23 +132,38 @@ private:
 
   bool start(drum_msgs::StartRecording::Request& req, drum_msgs::StartRecording::Response& res)
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    try
-    {
-      bag_.open(req.path, ros::Time::now());
-      res.ok = true;
-    }
-    catch (const std::exception& e)
-    {
-      res.ok = false;
-      res.message = req.path + ": cannot open the bag: " + e.what();
-    }
+    res = open(req.path);
     return true;
   }
 
   bool stop(drum_msgs::StopRecording::Request& req, drum_msgs::StopRecording::Response& res)
   {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(req.timeout);
+    res = close(req.until, req.timeout);
+    return true;
+  }
+
+public:
+  drum_msgs::StartRecording::Response open(const std::string& path)
+  {
+    drum_msgs::StartRecording::Response res;
+    std::lock_guard<std::mutex> lock(mutex_);
+    try
+    {
+      bag_.open(path, ros::Time::now());
+      res.ok = true;
+    }
+    catch (const std::exception& e)
+    {
+      res.ok = false;
+      res.message = path + ": cannot open the bag: " + e.what();
+    }
+    return res;
+  }
+
+  drum_msgs::StopRecording::Response close(const ros::Time& until, double timeout_s)
+  {
+    drum_msgs::StopRecording::Response res;
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout_s);
     // Every tracked stream (hits, audio, joint states, images) reaches the trial's end and every message received is
     // written; the grace (config/trial_recorder.yaml) then lets the rest (tf, camera_info, clock), sent before them,
     // arrive over their own connections.
@@ -161,9 +176,9 @@ private:
         {
           res.ok = false;
           res.message = "no bag is open";
-          return true;
+          return res;
         }
-        const bool covered = bag_.covers(req.until) && messages_.isEmpty();
+        const bool covered = bag_.covers(until) && messages_.isEmpty();
         if (covered && !grace_end)
           grace_end = ros::WallTime::now() + ros::WallDuration(grace_s_);
         if ((covered && ros::WallTime::now() >= *grace_end) || (!covered && ros::WallTime::now() > deadline))
@@ -173,7 +188,7 @@ private:
             res.message = bag_.path() + ": the streams reached only " + std::to_string(bag_.hitsCoverage().toSec()) +
                           " s (hits), " + std::to_string(bag_.audioCoverage().toSec()) + " s (audio) and " +
                           std::to_string(bag_.stampCoverage().toSec()) + " s (joint states, images) of " +
-                          std::to_string(req.until.toSec()) + " s";
+                          std::to_string(until.toSec()) + " s";
           try
           {
             res.messages = bag_.close();
@@ -183,13 +198,14 @@ private:
             res.ok = false;
             res.message = e.what();
           }
-          return true;
+          return res;
         }
       }
       std::this_thread::sleep_for(std::chrono::microseconds(500));
     }
   }
 
+private:
   ros::CallbackQueue messages_, services_;  // first, so that they outlive the subscriptions and services on them
   std::mutex mutex_;
   const std::set<std::string> topics_;
@@ -207,5 +223,15 @@ TrialRecorder::TrialRecorder(const ros::NodeHandle& node, const ros::NodeHandle&
 }
 
 TrialRecorder::~TrialRecorder() = default;
+
+drum_msgs::StartRecording::Response TrialRecorder::start(const std::string& path)
+{
+  return impl_->open(path);
+}
+
+drum_msgs::StopRecording::Response TrialRecorder::stop(const ros::Time& until, double timeout_s)
+{
+  return impl_->close(until, timeout_s);
+}
 
 }  // namespace drum_recording

@@ -321,7 +321,6 @@ struct SimNode::Impl
   // Paused: takes trajectories, starts a submitted trial once its subscribers are connected, keeps /clock going.
   void waitForTrial()
   {
-    queue_.callAvailable();
     if (runner_->state() == drum_sim_ode::TrialRunner::State::Ready)
     {
       const ros::WallTime wall = ros::WallTime::now();
@@ -345,7 +344,9 @@ struct SimNode::Impl
       outputs_->publishClock(runner_->now());  // late joiners learn the time
       last_paused_clock_ = now;
     }
-    ros::WallDuration(0.001).sleep();
+    // A trajectory is taken as it comes; a sleep of 1 ms before each look kept each trial waiting 2 ms (the median
+    // in 72-trial datasets, from the planner's publish to the trajectory's acceptance).
+    queue_.callAvailable(ros::WallDuration(0.001));
   }
 
   // One physics step of the running trial, paced by real_time_factor; true when it ended the trial.

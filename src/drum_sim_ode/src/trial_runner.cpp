@@ -87,6 +87,8 @@ void TrialRunner::start()
   trial_hits_ = 0;
   if (published_until_ns_ < sim_.timeNs())
     publishDue(sim_.timeNs());
+  else  // the streams of this instant went out as the last trial ended; its time, again, starts this one's recording
+    outputs_.publishClock(sim_.timeNs());
 }
 
 bool TrialRunner::step()

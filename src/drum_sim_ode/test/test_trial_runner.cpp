@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 using namespace drum_sim_ode;
 using drum_sim_ode_test::description;
 
@@ -161,7 +163,13 @@ TEST_F(TwoTrials, EveryStreamRunsOnWithoutGapOrRepeat)
   expectEvenlySpaced(run().out.joint_states, p.joint_state_period_ns, "joint states");
   expectEvenlySpaced(run().out.tf, p.tf_period_ns, "tf");
   expectEvenlySpaced(run().out.camera, p.camera_period_ns, "camera");
-  expectEvenlySpaced(run().out.clock, p.clock_period_ns, "clock");
+  // The clock says the time once more as the second trial starts: that trial's recording begins with it.
+  std::vector<int64_t> clock = run().out.clock;
+  const auto again = std::adjacent_find(clock.begin(), clock.end());
+  ASSERT_NE(again, clock.end()) << "no /clock as the second trial starts";
+  EXPECT_EQ(*again, first().end_ns);
+  clock.erase(again);
+  expectEvenlySpaced(clock, p.clock_period_ns, "clock");
   EXPECT_EQ(run().out.joint_states.back(), second().end_ns);
 }
 

@@ -22,10 +22,15 @@ public:
   PlannerNode(const ros::NodeHandle& node, const ros::NodeHandle& private_node);
   ~PlannerNode();
 
-  // Parses and plans `text` (named `source` in errors), or takes its kept plan, then publishes it at the sim time
-  // now (waiting for the next /clock); returns that start and the plan's duration. Throws what the parser or the
-  // planner says, before anything is published.
-  std::pair<ros::Time, double> playText(const std::string& text, const std::string& source);
+  // Parses and plans `text` (named `source` in errors), or takes its kept plan, then publishes it at `start`, the
+  // simulator's paused time where the caller knows it, else at the sim time now (waiting for the next /clock);
+  // returns that start and the plan's duration. Throws what the parser or the planner says, before anything is
+  // published. What ~play does; a program that holds the node (trial_pipeline) calls it directly.
+  std::pair<ros::Time, double> playText(const std::string& text, const std::string& source,
+                                        const ros::Time& start = ros::Time());
+  // Plans `text` ahead of its playText and keeps the plan (a refusal too, which its playText then throws); returns the
+  // plan's duration or throws the refusal. What ~prepare does.
+  double prepareText(const std::string& text, const std::string& source);
 
 private:
   class Impl;

@@ -18,6 +18,8 @@ class PlannerNodelet : public nodelet::Nodelet
 public:
   PlannerNodelet();  // out of line, as the destructor: the node's class is complete only there
   ~PlannerNodelet() override;
+  // The node, once loaded: for a program that holds the nodelet and calls it directly (trial_pipeline).
+  PlannerNode& node() { return *node_; }
 
 private:
   void onInit() override;

@@ -5,9 +5,12 @@
 // its own, because ~stop waits while messages keep arriving.
 #pragma once
 
+#include <drum_msgs/StartRecording.h>
+#include <drum_msgs/StopRecording.h>
 #include <ros/node_handle.h>
 
 #include <memory>
+#include <string>
 
 namespace drum_recording
 {
@@ -18,6 +21,11 @@ public:
   // Throws std::invalid_argument when ~topics is missing.
   TrialRecorder(const ros::NodeHandle& node, const ros::NodeHandle& private_node);
   ~TrialRecorder();
+
+  // What ~start and ~stop answer; a program that holds the recorder (trial_pipeline) calls them directly, from any
+  // thread.
+  drum_msgs::StartRecording::Response start(const std::string& path);
+  drum_msgs::StopRecording::Response stop(const ros::Time& until, double timeout_s);
 
 private:
   class Impl;

@@ -18,6 +18,8 @@ class TrialRecorderNodelet : public nodelet::Nodelet
 public:
   TrialRecorderNodelet();  // out of line, as the destructor: the node's class is complete only there
   ~TrialRecorderNodelet() override;
+  // The recorder, once loaded: for a program that holds the nodelet and calls it directly (trial_pipeline).
+  TrialRecorder& node() { return *node_; }
 
 private:
   void onInit() override;
