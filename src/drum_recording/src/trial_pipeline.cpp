@@ -381,13 +381,13 @@ int main(int argc, char** argv)
   ros::NodeHandle nh;
   // No ROS API of its own, as with Loader(false).
   nodelet::Loader loader{ boost::function<boost::shared_ptr<nodelet::Nodelet>(const std::string&)>(&makeNodelet) };
-  // The nodelets unloaded, the simulator's thread first (their bags are closed by then), the process ends at once.
-  // ros::shutdown() would unregister the node at its master, which is the worker's (or record.sh's) own and stops
-  // right after; it waits out the 0.1 s timeouts of roscpp's threads (its XML-RPC server holds its lock through one),
-  // 0.15-0.3 s at every exit, with every worker's exit on the dataset's wall clock. Left to the destructors, the
-  // nodelets would go after ROS's own singletons and abort the exit.
-  const auto finish = [&](int code) -> int {
-    loader.clear();
+  // The process ends at once, its nodelets as they are: no bag is open by then, as the driver closes every trial's,
+  // a failed one's too. Unloading them first, to join their threads, took 12-16 ms at every exit. ros::shutdown()
+  // would unregister the node at its master, which is the worker's (or record.sh's) own and stops right after; it
+  // waits out the 0.1 s timeouts of roscpp's threads (its XML-RPC server holds its lock through one), 0.15-0.3 s at
+  // every exit, with every worker's exit on the dataset's wall clock. Left to the destructors, the nodelets would go
+  // after ROS's own singletons and abort the exit.
+  const auto finish = [](int code) -> int {
     std::fflush(nullptr);
     std::_Exit(code);
   };

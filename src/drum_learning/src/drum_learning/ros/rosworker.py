@@ -154,9 +154,16 @@ class ManagedProcess:
     def stop(self, grace_s: float = 5.0) -> None:
         if self.proc.stdin and not self.proc.stdin.closed:
             try:
-                self.proc.stdin.close()  # a serving pipeline's end of requests: it unloads and exits
-                self.proc.wait(grace_s)
-            except (OSError, subprocess.TimeoutExpired):
+                self.proc.stdin.close()  # a serving pipeline's end of requests: it exits
+                # Its stdout ends as it exits: Popen.wait's polling, from 0.5 ms up to 50 ms apart, took 30 ms.
+                deadline = time.monotonic() + grace_s
+                out = self.proc.stdout
+                while out and (left := deadline - time.monotonic()) > 0:
+                    readable = select.select([out], [], [], left)[0]
+                    if readable and not os.read(out.fileno(), 65536):
+                        break  # its end: the pipeline has exited
+                self.proc.wait(max(0.0, deadline - time.monotonic()))
+            except (OSError, ValueError, subprocess.TimeoutExpired):
                 pass
         if self.alive():
             try:
