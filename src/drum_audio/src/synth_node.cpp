@@ -12,6 +12,7 @@
 // - a window that starts before the previous one ended (time went back: a restarted simulator, a looped
 //   bag): the stream restarts at the new window, silent, as a fresh node would start there.
 #include "drum_audio/synth_node.h"
+#include "drum_description/ros_parameters.h"
 
 #include "drum_audio/drum_synth.h"
 #include "drum_audio/timebase.h"
@@ -22,6 +23,8 @@
 #include <drum_msgs/TrialDone.h>
 #include <ros/ros.h>
 
+#include <climits>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -58,12 +61,12 @@ public:
     if (!pnh_.searchParam("kit_description", kit_key) || !pnh_.getParam(kit_key, kit_text))
       throw drum_audio::SynthError("the parameter kit_description is not set (description.launch loads it)");
     const auto kit = drum_description::Kit::fromString(kit_text, "kit_description");
-    const auto config = readConfig();
+    // Every private parameter in one call to the master: one call each, and a check that each is set, made 26.
+    const drum_description::Parameters own = drum_description::readAllParameters(pnh_);
+    const auto config = readConfig(own);
     synth_ = std::make_unique<drum_audio::DrumSynth>(kit, config);
     pub_ = nh_.advertise<drum_msgs::AudioChunk>("drum/audio", 1000);
-    std::vector<std::string> wait_for_nodes;
-    pnh_.param("wait_for_nodes", wait_for_nodes, wait_for_nodes);
-    for (const std::string& node : wait_for_nodes)
+    for (const std::string& node : own.texts("wait_for_nodes"))
       wait_for_nodes_.push_back(ros::names::resolve(node));
     // The simulator waits for this node to subscribe before it lets time run: subscribed only once the nodes that
     // record its audio are connected, the synth then loses none of the first chunks.
@@ -94,26 +97,22 @@ private:
     done_sub_ = nh_.subscribe("drum_sim/trial_done", 100, &Impl::onTrialDone, this);
   }
 
-  drum_audio::SynthConfig readConfig()
+  static drum_audio::SynthConfig readConfig(const drum_description::Parameters& own)
   {
     drum_audio::SynthConfig c;
-    int rate = static_cast<int>(c.sample_rate), seed = static_cast<int>(c.seed);
-    pnh_.param("sample_rate", rate, rate);
-    pnh_.param("seed", seed, seed);
-    if (rate <= 0 || seed < 0)
-      throw drum_audio::SynthError("~sample_rate must be positive and ~seed not negative");
-    c.sample_rate = static_cast<std::uint32_t>(rate);
-    c.seed = static_cast<std::uint64_t>(seed);
-    pnh_.param("noise_level", c.noise_level, c.noise_level);
-    pnh_.param("reference_speed", c.reference_speed, c.reference_speed);
-    pnh_.param("loudness_exponent", c.loudness_exponent, c.loudness_exponent);
-    pnh_.param("max_level", c.max_level, c.max_level);
-    pnh_.param("master_gain", c.master_gain, c.master_gain);
-    pnh_.param("limiter_threshold", c.limiter_threshold, c.limiter_threshold);
-    pnh_.param("limiter_release_s", c.limiter_release_s, c.limiter_release_s);
-    pnh_.param("strike_radius", c.strike_radius, c.strike_radius);
-    pnh_.param("silence_db", c.silence_db, c.silence_db);
-    pnh_.param("sample_dir", c.sample_dir, c.sample_dir);
+    c.sample_rate = static_cast<std::uint32_t>(own.integer("sample_rate", static_cast<int>(c.sample_rate), 1, INT_MAX));
+    c.seed = static_cast<std::uint64_t>(own.integer("seed", static_cast<int>(c.seed), 0, INT_MAX));
+    const auto number = [&](const char* name, double& value) { value = own.number(name, value, -INFINITY, INFINITY); };
+    number("noise_level", c.noise_level);
+    number("reference_speed", c.reference_speed);
+    number("loudness_exponent", c.loudness_exponent);
+    number("max_level", c.max_level);
+    number("master_gain", c.master_gain);
+    number("limiter_threshold", c.limiter_threshold);
+    number("limiter_release_s", c.limiter_release_s);
+    number("strike_radius", c.strike_radius);
+    number("silence_db", c.silence_db);
+    c.sample_dir = own.text("sample_dir", c.sample_dir);
     c.validate("drum_synth private parameters");
     return c;
   }
