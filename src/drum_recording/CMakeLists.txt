@@ -7,6 +7,9 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 find_package(catkin REQUIRED COMPONENTS roscpp rosbag topic_tools drum_msgs rosgraph_msgs sensor_msgs tf2_msgs nodelet
   pluginlib)
 
+# Of drum_description, the recorder and the pipeline take only headers (ros_batched_queue.h, batch_scheduling.h).
+find_package(drum_description REQUIRED)
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME} trial_recorder_nodelet
@@ -23,6 +26,7 @@ target_compile_options(${PROJECT_NAME} PRIVATE -Wall -Wextra)
 # The ROS glue (TrialRecorder: the start and stop services around the library) and the nodelet that holds it, in
 # the plugin library that nodelet_plugins.xml names; the stand-alone node links the same library.
 add_library(trial_recorder_nodelet src/trial_recorder.cpp src/trial_recorder_nodelet.cpp)
+target_include_directories(trial_recorder_nodelet PRIVATE ${drum_description_INCLUDE_DIRS})
 target_link_libraries(trial_recorder_nodelet PUBLIC ${PROJECT_NAME} ${catkin_LIBRARIES})
 add_dependencies(trial_recorder_nodelet ${catkin_EXPORTED_TARGETS})
 target_compile_options(trial_recorder_nodelet PRIVATE -Wall -Wextra)
@@ -31,8 +35,7 @@ add_executable(trial_recorder src/trial_recorder_node.cpp)
 target_link_libraries(trial_recorder trial_recorder_nodelet)
 
 # The whole pipeline in one process: the four nodelets of one manager, linked and made by it, and the trial protocol
-# around them. Of drum_description it takes only a header (batch_scheduling.h, as drum_sim's main does).
-find_package(drum_description REQUIRED)
+# around them.
 find_package(drum_audio REQUIRED)
 find_package(drum_motion REQUIRED)
 find_package(drum_sim_ode REQUIRED)

@@ -20,7 +20,7 @@
   <depend>drum_audio</depend>  <!-- trial_pipeline links their nodelets -->
   <depend>drum_sim_ode</depend>
   <depend>drum_motion</depend>
-  <build_depend>drum_description</build_depend>  <!-- trial_pipeline runs as drum_sim does (batch_scheduling.h) -->
+  <build_depend>drum_description</build_depend>  <!-- headers: batch_scheduling.h, ros_batched_queue.h -->
   <build_depend>drum_msgs</build_depend>
   <exec_depend>drum_msgs</exec_depend>
   <build_depend>rosgraph_msgs</build_depend>

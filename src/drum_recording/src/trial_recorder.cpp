@@ -5,6 +5,8 @@
 
 #include "drum_recording/trial_bag.h"
 
+#include <drum_description/ros_batched_queue.h>
+
 #include <drum_msgs/AudioChunk.h>
 #include <drum_msgs/DrumHits.h>
 #include <drum_msgs/StartRecording.h>
@@ -49,7 +51,7 @@ public:
     // Queues and threads of its own, one for the messages and one for the services: ~stop waits while messages keep
     // arriving, and on a shared thread it would hold them up (in a nodelet manager, the synth's too, whose audio it
     // waits for).
-    nh.setCallbackQueue(&messages_);
+    nh.setCallbackQueue(messages_.queue());
     pnh.setCallbackQueue(&services_);
     // A topic that a nodelet of this process already publishes, in a type the recorder knows, is taken in that type:
     // roscpp then hands the message over as it is. Taken as a ShapeShifter (any type), it would be serialised in the
@@ -65,18 +67,8 @@ public:
     }
     start_ = pnh.advertiseService("start", &Impl::start, this);
     stop_ = pnh.advertiseService("stop", &Impl::stop, this);
-    // The messages are taken in batches, a millisecond apart: woken for each one, as the queue's wait would, the
-    // thread cost the simulator's process a context switch per message (thirty thousand a second).
-    threads_.emplace_back([this] {
+    services_thread_ = std::thread([this] {
       pthread_setname_np(pthread_self(), "trial_recorder");  // what a per-thread cost table calls them
-      while (running_)
-      {
-        messages_.callAvailable();
-        std::this_thread::sleep_for(std::chrono::milliseconds(1));
-      }
-    });
-    threads_.emplace_back([this] {
-      pthread_setname_np(pthread_self(), "trial_recorder");
       while (running_)
         services_.callAvailable(ros::WallDuration(0.01));
     });
@@ -85,8 +77,8 @@ public:
   ~Impl()
   {
     running_ = false;
-    for (std::thread& t : threads_)
-      t.join();
+    services_thread_.join();
+    messages_.stop();
   }
 
 private:
@@ -206,7 +198,10 @@ public:
   }
 
 private:
-  ros::CallbackQueue messages_, services_;  // first, so that they outlive the subscriptions and services on them
+  // First, so that they outlive the subscriptions and services on them. The messages are taken in batches, a
+  // millisecond apart.
+  drum_description::BatchedQueue messages_{ "trial_recorder" };
+  ros::CallbackQueue services_;
   std::mutex mutex_;
   const std::set<std::string> topics_;
   drum_recording::TrialBag bag_;
@@ -214,7 +209,7 @@ private:
   ros::ServiceServer start_, stop_;
   double grace_s_ = 0.02;
   std::atomic<bool> running_{ true };
-  std::vector<std::thread> threads_;
+  std::thread services_thread_;
 };
 
 TrialRecorder::TrialRecorder(const ros::NodeHandle& node, const ros::NodeHandle& private_node)

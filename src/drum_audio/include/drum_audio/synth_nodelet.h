@@ -1,28 +1,38 @@
 // drum_audio/SynthNodelet: the synth as a nodelet, the same SynthNode as the stand-alone drum_synth. Its callbacks
-// run on the nodelet's single-threaded queue; the simulator's hits arrive as shared pointers. Loaded by name through
+// run on a queue and thread of its own; the simulator's hits arrive as shared pointers. Loaded by name through
 // pluginlib (nodelet_plugins.xml), or made directly by a program that composes the nodelets it links
 // (trial_pipeline).
 #pragma once
 
-#include <nodelet/nodelet.h>
+#include "drum_audio/synth_node.h"
 
-#include <memory>
+#include <drum_description/ros_batched_queue.h>
+#include <drum_description/ros_nodelet.h>
 
 namespace drum_audio
 {
 
-class SynthNode;
-
-class SynthNodelet : public nodelet::Nodelet
+class SynthNodelet : public drum_description::NodeNodelet<SynthNode>
 {
 public:
-  SynthNodelet();  // out of line, as the destructor: the node's class is complete only there
-  ~SynthNodelet() override;
+  ~SynthNodelet() override
+  {
+    queue_.stop();
+    releaseNode();  // before the queue its subscriptions are on
+  }
 
 private:
-  void onInit() override;
+  ros::NodeHandle nodeHandle() override { return onQueue(getNodeHandle()); }
+  ros::NodeHandle privateHandle() override { return onQueue(getPrivateNodeHandle()); }
+  ros::NodeHandle onQueue(ros::NodeHandle handle)
+  {
+    handle.setCallbackQueue(queue_.queue());
+    return handle;
+  }
 
-  std::unique_ptr<SynthNode> node_;
+  // Its callbacks taken in batches: on the manager's queue, each of the simulator's hits windows (one per 10 ms of sim
+  // time) woke two of the manager's threads, 640 context switches a trial.
+  drum_description::BatchedQueue queue_{ "drum_synth" };
 };
 
 }  // namespace drum_audio

@@ -1,30 +1,20 @@
 // drum_motion/PlannerNodelet: the strike planner as a nodelet, the same PlannerNode as the stand-alone
-// drum_planner. Its ~play service runs on the nodelet's multi-threaded queue, so that a call waiting for the
-// simulator's /clock holds no other callback up. Loaded by name through pluginlib (nodelet_plugins.xml), or made
-// directly by a program that composes the nodelets it links (trial_pipeline).
+// drum_planner. Its callbacks run on the nodelet's multi-threaded queue, so that one waiting for the simulator's
+// /clock holds no other up. Loaded by name through pluginlib (nodelet_plugins.xml), or made directly by a program
+// that composes the nodelets it links (trial_pipeline).
 #pragma once
 
-#include <nodelet/nodelet.h>
+#include "drum_motion/planner_node.h"
 
-#include <memory>
+#include <drum_description/ros_nodelet.h>
 
 namespace drum_motion
 {
 
-class PlannerNode;
-
-class PlannerNodelet : public nodelet::Nodelet
+class PlannerNodelet : public drum_description::NodeNodelet<PlannerNode>
 {
-public:
-  PlannerNodelet();  // out of line, as the destructor: the node's class is complete only there
-  ~PlannerNodelet() override;
-  // The node, once loaded: for a program that holds the nodelet and calls it directly (trial_pipeline).
-  PlannerNode& node() { return *node_; }
-
-private:
-  void onInit() override;
-
-  std::unique_ptr<PlannerNode> node_;
+  ros::NodeHandle nodeHandle() override { return getMTNodeHandle(); }
+  ros::NodeHandle privateHandle() override { return getMTPrivateNodeHandle(); }
 };
 
 }  // namespace drum_motion

@@ -4,27 +4,15 @@
 // composes the nodelets it links (trial_pipeline).
 #pragma once
 
-#include <nodelet/nodelet.h>
+#include "drum_recording/trial_recorder.h"
 
-#include <memory>
+#include <drum_description/ros_nodelet.h>
 
 namespace drum_recording
 {
 
-class TrialRecorder;
-
-class TrialRecorderNodelet : public nodelet::Nodelet
+class TrialRecorderNodelet : public drum_description::NodeNodelet<TrialRecorder>
 {
-public:
-  TrialRecorderNodelet();  // out of line, as the destructor: the node's class is complete only there
-  ~TrialRecorderNodelet() override;
-  // The recorder, once loaded: for a program that holds the nodelet and calls it directly (trial_pipeline).
-  TrialRecorder& node() { return *node_; }
-
-private:
-  void onInit() override;
-
-  std::unique_ptr<TrialRecorder> node_;
 };
 
 }  // namespace drum_recording
