@@ -44,62 +44,17 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 namespace
 {
-
-// The nodelets in the order they are loaded: the recorder after the synth and the simulator, so that it finds their
-// topics published in this process and takes them in their own types (no serialisation on the way to it); the
-// planner last, so that its service stands for a pipeline that is complete. The simulator starts no trial before its
-// subscribers are connected (drum_sim's ~wait_for_subscribers).
-struct PipelineNodelet
-{
-  std::string name, type;  // type: its name in nodelet_plugins.xml
-  boost::shared_ptr<nodelet::Nodelet> (*make)();
-};
-
-template <class T>
-boost::shared_ptr<nodelet::Nodelet> make()
-{
-  return boost::make_shared<T>();
-}
-
-const std::vector<PipelineNodelet> kNodelets = {
-  { "drum_synth", "drum_audio/SynthNodelet", &make<drum_audio::SynthNodelet> },
-  { "drum_sim", "drum_sim_ode/SimNodelet", &make<drum_sim_ode::SimNodelet> },
-  { "trial_recorder", "drum_recording/TrialRecorderNodelet", &make<drum_recording::TrialRecorderNodelet> },
-  { "drum_planner", "drum_motion/PlannerNodelet", &make<drum_motion::PlannerNodelet> },
-};
-
-// The nodelets made, by type, for the driver to call the recorder and the planner; the loader owns them.
-std::map<std::string, boost::weak_ptr<nodelet::Nodelet>> made_nodelets;
-
-boost::shared_ptr<nodelet::Nodelet> makeNodelet(const std::string& type)
-{
-  for (const PipelineNodelet& n : kNodelets)
-    if (n.type == type)
-    {
-      const boost::shared_ptr<nodelet::Nodelet> made = n.make();
-      made_nodelets[type] = made;
-      return made;
-    }
-  throw std::invalid_argument("trial_pipeline holds no nodelet " + type);
-}
-
-// A loaded nodelet, valid until the loader unloads it.
-template <class T>
-T& loadedNodelet(const std::string& type)
-{
-  return dynamic_cast<T&>(*made_nodelets.at(type).lock());
-}
 
 class TrialFailed : public std::runtime_error
 {
@@ -377,10 +332,31 @@ int main(int argc, char** argv)
     dup2(STDERR_FILENO, STDOUT_FILENO);
   }
 
-  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_WARN);  // class_loader's debug lines at unload
+  // class_loader's debug lines, as the linked nodelet libraries register their classes.
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_WARN);
   ros::NodeHandle nh;
-  // No ROS API of its own, as with Loader(false).
-  nodelet::Loader loader{ boost::function<boost::shared_ptr<nodelet::Nodelet>(const std::string&)>(&makeNodelet) };
+
+  // The nodelets in the order they are loaded: the recorder after the synth and the simulator, so that it finds
+  // their topics published in this process and takes them in their own types (no serialisation on the way to it);
+  // the planner last, so that its service stands for a pipeline that is complete. The simulator starts no trial
+  // before its subscribers are connected (drum_sim's ~wait_for_subscribers).
+  const auto recorder = boost::make_shared<drum_recording::TrialRecorderNodelet>();
+  const auto planner = boost::make_shared<drum_motion::PlannerNodelet>();
+  const std::vector<std::tuple<std::string, std::string, boost::shared_ptr<nodelet::Nodelet>>> nodelets = {
+    { "drum_synth", "drum_audio/SynthNodelet", boost::make_shared<drum_audio::SynthNodelet>() },
+    { "drum_sim", "drum_sim_ode/SimNodelet", boost::make_shared<drum_sim_ode::SimNodelet>() },
+    { "trial_recorder", "drum_recording/TrialRecorderNodelet", recorder },
+    { "drum_planner", "drum_motion/PlannerNodelet", planner },
+  };
+  // The loader makes each by its type (its name in nodelet_plugins.xml) from those; no ROS API of its own, as with
+  // Loader(false).
+  nodelet::Loader loader{ boost::function<boost::shared_ptr<nodelet::Nodelet>(const std::string&)>(
+      [&nodelets](const std::string& type) {
+        for (const auto& [name, made_type, nodelet] : nodelets)
+          if (made_type == type)
+            return nodelet;
+        throw std::invalid_argument("trial_pipeline holds no nodelet " + type);
+      }) };
   // The process ends at once, its nodelets as they are: no bag is open by then, as the driver closes every trial's,
   // a failed one's too. Unloading them first, to join their threads, took 12-16 ms at every exit. ros::shutdown()
   // would unregister the node at its master, which is the worker's (or record.sh's) own and stops right after; it
@@ -391,17 +367,15 @@ int main(int argc, char** argv)
     std::fflush(nullptr);
     std::_Exit(code);
   };
-  for (const PipelineNodelet& n : kNodelets)
-    if (!loader.load(ros::names::resolve(n.name), n.type, {}, {}))
+  for (const auto& [name, type, nodelet] : nodelets)
+    if (!loader.load(ros::names::resolve(name), type, {}, {}))
     {
-      ROS_FATAL("trial_pipeline: the nodelet %s (%s) did not load; its error is above", n.name.c_str(), n.type.c_str());
+      ROS_FATAL("trial_pipeline: the nodelet %s (%s) did not load; its error is above", name.c_str(), type.c_str());
       return finish(1);
     }
   int code = 0;
   {
-    TrialDriver driver(
-        nh, loadedNodelet<drum_recording::TrialRecorderNodelet>("drum_recording/TrialRecorderNodelet").node(),
-        loadedNodelet<drum_motion::PlannerNodelet>("drum_motion/PlannerNodelet").node(), timeout_s);
+    TrialDriver driver(nh, recorder->node(), planner->node(), timeout_s);
     if (serving)
       code = serve(driver, answers);
     else

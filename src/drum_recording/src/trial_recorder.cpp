@@ -81,60 +81,7 @@ public:
     messages_.stop();
   }
 
-private:
-  // A message handed over in its own type has no header seq: roscpp numbers a publication's messages as it serialises
-  // them. The recorder numbers them the same way, from the publication's count when it subscribes (no trial runs
-  // before the pipeline is loaded) and one up for each message, all of which it takes; so the bag is the one
-  // a recorder in another process would write.
-  template <typename M>
-  ros::Subscriber subscribe(ros::NodeHandle& nh, const std::string& topic, std::uint32_t first_seq)
-  {
-    const auto next_seq = std::make_shared<std::uint32_t>(first_seq);
-    // queue_size 0: unbounded, so that a simulator far faster than real time never loses a message here.
-    return nh.subscribe<M>(topic, 0, [this, topic, next_seq](const boost::shared_ptr<M const>& msg) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      bag_.write(topic, ros::Time::now(), *msg, (*next_seq)++);  // a ShapeShifter's bytes keep their own seq
-    });
-  }
-
-  struct KnownType
-  {
-    std::string md5sum;
-    ros::Subscriber (Impl::*subscribe)(ros::NodeHandle&, const std::string&, std::uint32_t);
-  };
-  template <typename M>
-  static std::pair<const std::string, KnownType> known()
-  {
-    return { ros::message_traits::datatype<M>(), KnownType{ ros::message_traits::md5sum<M>(), &Impl::subscribe<M> } };
-  }
-  // The types of the topics a trial pipeline publishes, by name.
-  inline static const std::map<std::string, KnownType> kTypes = {
-    known<rosgraph_msgs::Clock>(),    known<sensor_msgs::JointState>(), known<sensor_msgs::Image>(),
-    known<sensor_msgs::CameraInfo>(), known<tf2_msgs::TFMessage>(),     known<drum_msgs::DrumHits>(),
-    known<drum_msgs::AudioChunk>(),   known<drum_msgs::TrialDone>(),
-  };
-
-  static std::set<std::string> readTopics(const ros::NodeHandle& pnh, const std::string& name, bool required)
-  {
-    std::vector<std::string> topics;
-    if (!pnh.getParam(name, topics) && required)
-      throw std::invalid_argument("the parameter " + pnh.resolveName(name) + " (a list of topic names) is missing");
-    return { topics.begin(), topics.end() };
-  }
-
-  bool start(drum_msgs::StartRecording::Request& req, drum_msgs::StartRecording::Response& res)
-  {
-    res = open(req.path);
-    return true;
-  }
-
-  bool stop(drum_msgs::StopRecording::Request& req, drum_msgs::StopRecording::Response& res)
-  {
-    res = close(req.until, req.timeout);
-    return true;
-  }
-
-public:
+  // What ~start and ~stop answer, from any thread.
   drum_msgs::StartRecording::Response open(const std::string& path)
   {
     drum_msgs::StartRecording::Response res;
@@ -198,6 +145,58 @@ public:
   }
 
 private:
+  // A message handed over in its own type has no header seq: roscpp numbers a publication's messages as it serialises
+  // them. The recorder numbers them the same way, from the publication's count when it subscribes (no trial runs
+  // before the pipeline is loaded) and one up for each message, all of which it takes; so the bag is the one
+  // a recorder in another process would write.
+  template <typename M>
+  ros::Subscriber subscribe(ros::NodeHandle& nh, const std::string& topic, std::uint32_t first_seq)
+  {
+    const auto next_seq = std::make_shared<std::uint32_t>(first_seq);
+    // queue_size 0: unbounded, so that a simulator far faster than real time never loses a message here.
+    return nh.subscribe<M>(topic, 0, [this, topic, next_seq](const boost::shared_ptr<M const>& msg) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      bag_.write(topic, ros::Time::now(), *msg, (*next_seq)++);  // a ShapeShifter's bytes keep their own seq
+    });
+  }
+
+  struct KnownType
+  {
+    std::string md5sum;
+    ros::Subscriber (Impl::*subscribe)(ros::NodeHandle&, const std::string&, std::uint32_t);
+  };
+  template <typename M>
+  static std::pair<const std::string, KnownType> known()
+  {
+    return { ros::message_traits::datatype<M>(), KnownType{ ros::message_traits::md5sum<M>(), &Impl::subscribe<M> } };
+  }
+  // The types of the topics a trial pipeline publishes, by name.
+  inline static const std::map<std::string, KnownType> kTypes = {
+    known<rosgraph_msgs::Clock>(),    known<sensor_msgs::JointState>(), known<sensor_msgs::Image>(),
+    known<sensor_msgs::CameraInfo>(), known<tf2_msgs::TFMessage>(),     known<drum_msgs::DrumHits>(),
+    known<drum_msgs::AudioChunk>(),   known<drum_msgs::TrialDone>(),
+  };
+
+  static std::set<std::string> readTopics(const ros::NodeHandle& pnh, const std::string& name, bool required)
+  {
+    std::vector<std::string> topics;
+    if (!pnh.getParam(name, topics) && required)
+      throw std::invalid_argument("the parameter " + pnh.resolveName(name) + " (a list of topic names) is missing");
+    return { topics.begin(), topics.end() };
+  }
+
+  bool start(drum_msgs::StartRecording::Request& req, drum_msgs::StartRecording::Response& res)
+  {
+    res = open(req.path);
+    return true;
+  }
+
+  bool stop(drum_msgs::StopRecording::Request& req, drum_msgs::StopRecording::Response& res)
+  {
+    res = close(req.until, req.timeout);
+    return true;
+  }
+
   // First, so that they outlive the subscriptions and services on them. The messages are taken in batches, a
   // millisecond apart.
   drum_description::BatchedQueue messages_{ "trial_recorder" };
