@@ -12,6 +12,7 @@ drumsim-workspace-pip: {debian: {pip: {packages: [ruff==0.17.7]}}}
 catkin: {debian: [catkin, ros-cmake-modules]}
 # ROS core
 roscpp: {debian: [libroscpp-dev, librosconsole-dev]}
+xmlrpcpp: {debian: [libxmlrpcpp-dev]}
 roslib: {debian: [libroslib-dev, python3-rospkg]}
 rospy: {debian: [python3-rospy]}
 rosbag: {debian: [librosbag-dev, python3-rosbag]}

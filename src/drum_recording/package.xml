@@ -17,6 +17,7 @@
   <depend>topic_tools</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
+  <depend>xmlrpcpp</depend>  <!-- trial_pipeline's own master -->
   <depend>drum_audio</depend>  <!-- trial_pipeline links their nodelets -->
   <depend>drum_sim_ode</depend>
   <depend>drum_motion</depend>

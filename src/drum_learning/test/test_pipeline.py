@@ -241,7 +241,8 @@ def test_a_killed_worker_trial_is_redone(tmp_path: Path) -> None:
         assert check_bag.check(read_bag(out / r["bag"]), check_bag.SYNC_TOLERANCE).ok
 
 
-def test_a_dataset_worker_its_master_and_every_thread_of_its_pipeline_run_as_batch_jobs(tmp_path: Path) -> None:
+def test_a_dataset_worker_and_every_thread_of_its_pipeline_run_as_batch_jobs(tmp_path: Path) -> None:
+    """The pipeline's threads include its master's."""
     proc = subprocess.Popen(
         ["scripts/generate_dataset.sh", "--out", str(tmp_path / "d"), "--trials", "4", "-j", "1", "--seed", "5"],
         cwd=ROOT,
@@ -255,33 +256,36 @@ def test_a_dataset_worker_its_master_and_every_thread_of_its_pipeline_run_as_bat
         while time.monotonic() < deadline and not policies:
             pipelines = [int(line.split()[0]) for line in ros_processes() if "trial_pipeline --serve" in line]
             try:
-                for pid in pipelines:  # the worker started the master, then the pipeline
+                for pid in pipelines:
                     worker = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
-                    master = [int(c) for c in Path(f"/proc/{worker}/task/{worker}/children").read_text().split()]
                     policies["pipeline"] = {
                         os.sched_getscheduler(int(t.name)) for t in Path(f"/proc/{pid}/task").iterdir()
                     }
                     policies["worker"] = {os.sched_getscheduler(worker)}
-                    policies["master"] = {os.sched_getscheduler(c) for c in master if c != pid}
             except (OSError, IndexError):  # a process that ended between the listing and the look
                 policies.clear()
             time.sleep(0.05)
     finally:
         output = proc.communicate(timeout=300)[0]
     assert proc.returncode == 0, output
-    assert policies == {"pipeline": {os.SCHED_BATCH}, "worker": {os.SCHED_BATCH}, "master": {os.SCHED_BATCH}}, output
+    assert policies == {"pipeline": {os.SCHED_BATCH}, "worker": {os.SCHED_BATCH}}, output
 
 
-def test_a_workers_master_logs_to_its_file_without_loading_rospy(tmp_path: Path) -> None:
+def test_a_workers_master_is_its_pipeline_and_ros_tools_use_it(tmp_path: Path) -> None:
+    """trial_pipeline --master: no rosmaster process, and rosparam and rostopic see the parameters and the nodelets'
+    topics on the pipeline's own master."""
     from drum_learning.ros.rosworker import DrumWorker
 
-    with DrumWorker(tmp_path) as worker:
-        master = worker.processes[0]
-        assert master.name == "rosmaster"
-        maps = Path(f"/proc/{master.proc.pid}/maps").read_text()
-    # ROS's default logging configuration loads rospy for its screen handler, and numpy with it
-    assert "_multiarray_umath" not in maps
-    assert "Master initialized" in (tmp_path / "ros" / "master.log").read_text()
+    with DrumWorker(tmp_path, overrides={"drum_synth/seed": 5}) as worker:
+        assert [p.name for p in worker.processes] == ["trial_pipeline"]
+        env = dict(worker.env)
+        seed = run("rosparam", "get", "/drum_synth/seed", env=env)
+        topics = run("rostopic", "list", env=env)
+        info = run("rostopic", "info", "/drum/audio", env=env)
+    assert seed.returncode == 0 and seed.stdout.strip() == "5", seed.stderr
+    assert topics.returncode == 0, topics.stderr
+    assert {"/drum/audio", "/drum/hits", "/joint_states", "/head_camera/image_raw"} <= set(topics.stdout.split())
+    assert info.returncode == 0 and "drum_msgs/AudioChunk" in info.stdout and "/drum_pipeline" in info.stdout, info
 
 
 def test_noise_free_recording_has_every_onset_at_its_sample(tmp_path: Path) -> None:

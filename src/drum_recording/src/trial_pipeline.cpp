@@ -11,6 +11,9 @@
 //   trial_pipeline --serve [--timeout S]                trial after trial: says READY on stdout once loaded, then
 //                                                       reads requests from stdin and answers each on stdout
 //                                                       (ROS's own log lines go to stderr) until stdin ends
+//   trial_pipeline --serve --master [--timeout S]       the same, with a ROS master of its own at ROS_MASTER_URI
+//                                                       (127.0.0.1): says MASTER once it answers, and loads its
+//                                                       nodelets when a LOAD line comes (the parameters set first)
 //
 // A request is one line, `PLAY<TAB>BAG<TAB>TABFILE<TAB>SOURCE`; its answer one line:
 // `OK<TAB>START_NS<TAB>END_NS<TAB>MESSAGES`, `REJECTED<TAB>WHY` (the planner refused the tab; nothing was
@@ -29,6 +32,7 @@
 #include <console_bridge/console.h>
 #include <drum_motion/planner_node.h>
 #include <drum_msgs/TrialDone.h>
+#include <drum_recording/ros_master.h>
 #include <drum_recording/trial_recorder.h>
 #include <nodelet/loader.h>
 #include <ros/callback_queue.h>
@@ -44,6 +48,7 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -291,7 +296,7 @@ int serve(TrialDriver& driver, std::FILE* answers)
 
 int usage()
 {
-  std::cerr << "usage: trial_pipeline --tab FILE --bag OUT [--timeout S] | --serve [--timeout S]\n";
+  std::cerr << "usage: trial_pipeline --tab FILE --bag OUT [--timeout S] | --serve [--master] [--timeout S]\n";
   return 2;
 }
 
@@ -302,13 +307,15 @@ int main(int argc, char** argv)
   drum_description::scheduleAsBatchJob("trial_pipeline");
   ros::init(argc, argv, "drum_pipeline");
   std::string tab, bag;
-  bool serving = false;
+  bool serving = false, own_master = false;
   double timeout_s = 120.0;
   for (int i = 1; i < argc; ++i)
   {
     const std::string arg = argv[i];
     if (arg == "--serve")
       serving = true;
+    else if (arg == "--master")
+      own_master = true;
     else if ((arg == "--tab" || arg == "--bag" || arg == "--timeout") && i + 1 < argc)
     {
       const std::string value = argv[++i];
@@ -322,7 +329,8 @@ int main(int argc, char** argv)
     else
       return usage();
   }
-  if (serving == !(tab.empty() && bag.empty()) || (!serving && (tab.empty() || bag.empty())))
+  if (serving == !(tab.empty() && bag.empty()) || (!serving && (tab.empty() || bag.empty())) ||
+      (own_master && !serving))
     return usage();
   // The answers keep stdout to themselves: every log line goes to stderr.
   std::FILE* answers = nullptr;
@@ -330,6 +338,36 @@ int main(int argc, char** argv)
   {
     answers = fdopen(dup(STDOUT_FILENO), "w");
     dup2(STDERR_FILENO, STDOUT_FILENO);
+  }
+
+  // Its own master: up before the node handle below registers anything. It is never stopped; the process ends with
+  // it (finish below).
+  std::unique_ptr<drum_recording::MasterServer> master;
+  if (own_master)
+  {
+    if (ros::master::getHost() != "127.0.0.1" && ros::master::getHost() != "localhost")
+    {
+      std::cerr << "trial_pipeline: --master serves on 127.0.0.1 only, and ROS_MASTER_URI is " << ros::master::getURI()
+                << "\n";
+      return 2;
+    }
+    try
+    {
+      master = std::make_unique<drum_recording::MasterServer>(static_cast<int>(ros::master::getPort()));
+    }
+    catch (const std::runtime_error& e)
+    {
+      std::cerr << "trial_pipeline: " << e.what() << "\n";
+      return 1;
+    }
+    std::fprintf(answers, "MASTER\n");
+    std::fflush(answers);
+    std::string line;
+    if (!std::getline(std::cin, line) || line != "LOAD")
+    {
+      std::cerr << "trial_pipeline: expected LOAD on stdin once the parameters are set, not '" << line << "'\n";
+      return 2;
+    }
   }
 
   // class_loader's debug lines, as the linked nodelet libraries register their classes.

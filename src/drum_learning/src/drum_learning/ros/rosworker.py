@@ -1,8 +1,10 @@
 """A private ROS master with one long-lived drumming pipeline that plays trial after trial.
 
-`DrumWorker` starts a ROS master on a free port bound to 127.0.0.1, loads the description and every node's
-configuration, and starts drum_recording's `trial_pipeline --serve`: the recorder, the synth, the simulator (reset
-between trials) and the planner as nodelets of one process, so that messages pass between them as shared pointers.
+`DrumWorker` starts drum_recording's `trial_pipeline --serve --master` on a free port of 127.0.0.1: its own ROS master
+(the Master API in C++, where a Python rosmaster cost each worker 0.11 s of CPU before its first trial), then, once
+this process has set the description and every node's configuration on it, the recorder, the synth, the simulator
+(reset between trials) and the planner as nodelets of one process, so that messages pass between them as shared
+pointers.
 `play()` hands it a tab and records one trial to `BAG.partial` (one request line on its stdin, one answer line on its
 stdout); the caller checks the bag and renames it. `play_trajectory()` (a raw trajectory, no planner) talks to the
 nodelets over ROS itself, with rospy. Used by the dataset generator and the closed loop, so that no process starts
@@ -111,11 +113,6 @@ def find_executable(package: str, executable: str) -> Path | None:
     return None
 
 
-def master_logging() -> Path:
-    """The private master's Python logging configuration (drum_learning's config/rosmaster_logging.conf)."""
-    return package_path("drum_learning") / "config" / "rosmaster_logging.conf"
-
-
 def load_yaml(path: Path) -> Any:
     with open(path) as f:  # libyaml's parser where PyYAML has it: the same values, 8 times faster than PyYAML's own
         return yaml.load(f, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader)) or {}
@@ -132,8 +129,8 @@ def set_nested(params: dict[str, Any], dotted: str, value: Any) -> None:
 class ManagedProcess:
     """A child in its own process group, stopped by PID: SIGTERM, then SIGKILL. With pipes, its stdin and stdout are
     pipes to this process (its stderr alone goes to the log), and stop() first closes its stdin. Not SIGINT: a
-    program started from a shell's background job (`generate_dataset.sh ... &`) inherits SIGINT ignored, and Python
-    (rosmaster) keeps it so; each worker's stop then waited out its whole grace."""
+    program started from a shell's background job (`generate_dataset.sh ... &`) inherits SIGINT ignored, and a
+    Python child keeps it so; each worker's stop then waited out its whole grace."""
 
     def __init__(self, name: str, argv: list[str], env: Mapping[str, str], log_dir: Path, pipes: bool = False):
         self.name = name
@@ -187,7 +184,8 @@ class ManagedProcess:
 
 
 class DrumWorker:
-    """rosmaster + trial_pipeline (drum_sim, drum_synth, drum_planner and trial_recorder nodelets) on 127.0.0.1:PORT."""
+    """trial_pipeline, its own master on 127.0.0.1:PORT and the drum_sim, drum_synth, drum_planner and trial_recorder
+    nodelets."""
 
     def __init__(self, log_dir: Path, overrides: Mapping[str, Any] | None = None, seed: int = 0):
         self.log_dir = Path(log_dir)
@@ -218,21 +216,20 @@ class DrumWorker:
         self.stop()
 
     def start(self, timeout_s: float = 30.0) -> None:
-        # A bare master: roscore would add roslaunch and rosout, which nothing here reads. It logs to its file alone
-        # (drum_learning's config/rosmaster_logging.conf says why).
-        master_env = dict(self.env, ROS_PYTHON_LOG_CONFIG_FILE=str(master_logging()))
-        self.processes.append(
-            ManagedProcess("rosmaster", ["rosmaster", "--core", "-p", str(self.port)], master_env, self.log_dir)
-        )
-        try:
-            upload_parameters(self.env["ROS_MASTER_URI"], drum_parameters(self.seed, self.overrides), timeout_s)
-        except WorkerError:
-            raise WorkerError(f"no ROS master on port {self.port}:\n{self.processes[0].tail()}") from None
         path = find_executable("drum_recording", "trial_pipeline")
         if path is None:
             raise WorkerError("drum_recording/trial_pipeline is not built (scripts/setup.sh builds the workspace)")
-        self._pipeline = ManagedProcess("trial_pipeline", [str(path), "--serve"], self.env, self.log_dir, pipes=True)
+        self._pipeline = ManagedProcess(
+            "trial_pipeline", [str(path), "--serve", "--master"], self.env, self.log_dir, pipes=True
+        )
         self.processes.append(self._pipeline)
+        if self._answer(timeout_s, "trial_pipeline's master did not start") != ["MASTER"]:
+            raise WorkerError(
+                f"trial_pipeline did not say MASTER; its log ({self._pipeline.log_path}) ends:\n{self._pipeline.tail()}"
+            )
+        upload_parameters(self.env["ROS_MASTER_URI"], drum_parameters(self.seed, self.overrides), timeout_s)
+        self._pipeline.proc.stdin.write(b"LOAD\n")
+        self._pipeline.proc.stdin.flush()
         ready = self._answer(timeout_s, "trial_pipeline did not load its nodelets")
         if ready != ["READY"]:
             raise WorkerError(f"trial_pipeline said {ready!r} instead of READY")
