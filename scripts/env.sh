@@ -40,13 +40,47 @@ if [[ $- == *e* ]]; then
   trap 'drumsim_on_error $? $LINENO "$BASH_COMMAND"' ERR
 fi
 
-# The built workspace; setup.bash reads unset variables, so nounset is lifted around it.
+# The built workspace. catkin's setup.bash runs two Python programs (its _setup_util.py and a hook that builds
+# ROS_PACKAGE_PATH), 80-90 ms before any script's first step, each dataset's too; what it exports depends only on the
+# variables it reads and on the files of the devel space and the hooks, so the exports it made are kept in
+# build/workspace_env/ under a checksum of those variables and replayed while no such file is newer than them.
+# setup.bash reads unset variables, so nounset is lifted around it.
 drumsim_source_workspace() {
   [ -f "$DRUMSIM_ROOT/devel/setup.bash" ] || drumsim_die "the workspace is not built: run scripts/setup.sh"
-  local had_u=0
+  local had_u=0 name inputs cache sum
   case $- in *u*) had_u=1; set +u ;; esac
-  # shellcheck disable=SC1091
-  source "$DRUMSIM_ROOT/devel/setup.bash"
+  inputs="$PATH|$CMAKE_PREFIX_PATH|$LD_LIBRARY_PATH|$PKG_CONFIG_PATH|$PYTHONPATH|$ROS_PACKAGE_PATH|$ROS_MASTER_URI"
+  inputs+="|$ROS_DISTRO|$ROS_ETC_DIR|$ROS_VERSION|$ROS_PYTHON_VERSION|$CATKIN_SHELL|$_CATKIN_SETUP_DIR|$TMPDIR"
+  sum=$(cksum <<< "$inputs") && sum=${sum%% *}
+  cache="$DRUMSIM_ROOT/build/workspace_env/$sum.sh"
+  if [ -n "$sum" ] && drumsim_cache_is_fresh "$cache"; then
+    # shellcheck disable=SC1090
+    source "$cache"
+  else
+    local -A before=()
+    for name in $(compgen -e); do before[$name]=${!name}; done
+    # shellcheck disable=SC1091
+    source "$DRUMSIM_ROOT/devel/setup.bash"
+    if [ -n "$sum" ] && mkdir -p "${cache%/*}" 2> /dev/null; then
+      {
+        for name in $(compgen -e); do
+          [ "${before[$name]+set}" = set ] && [ "${before[$name]}" = "${!name}" ] || printf 'export %s=%q\n' "$name" "${!name}"
+        done
+      } > "$cache.$$" && mv -f "$cache.$$" "$cache" || rm -f "$cache.$$"
+    fi
+  fi
   [ "$had_u" = 1 ] && set -u
+  return 0
+}
+
+# The cache file exists and nothing setup.bash reads has changed since it was written: the devel space's setup files
+# and hooks (a rebuild rewrites them), and the hooks of the installed ROS packages.
+drumsim_cache_is_fresh() {
+  local f
+  [ -f "$1" ] || return 1
+  for f in "$DRUMSIM_ROOT"/devel/{setup.sh,setup.bash,_setup_util.py,.catkin,etc/catkin/profile.d} /etc/catkin/profile.d \
+    /etc/catkin/profile.d/*; do
+    [ -e "$f" ] && [ "$f" -nt "$1" ] && return 1
+  done
   return 0
 }

@@ -114,3 +114,24 @@ def test_the_summary_counts_a_skip_as_a_failure_after_a_full_build(tmp_path: Pat
     assert lenient.returncode == 0 and "1 passed, 0 failed, 1 skipped" in lenient.stdout
     assert strict.returncode == 1 and "SKIPPED (after a full build, a failure)" in strict.stdout
     assert f"{tmp_path.name}/pytest.xml: a.needs_nodes" in strict.stdout
+
+
+def workspace_env(tmp_path: Path, how: str) -> dict[str, str]:
+    """The environment a script has after sourcing the workspace `how` (a bash line), in a clean environment whose
+    TMPDIR (one of the variables setup.bash reads) is new to the cache."""
+    env = {"HOME": os.environ.get("HOME", "/root"), "PATH": "/usr/bin:/bin", "TMPDIR": str(tmp_path)}
+    script = f"set -euo pipefail\nsource {ROOT}/scripts/env.sh\n{how}\nenv -0\n"
+    done = subprocess.run(["bash", "-c", script], env=env, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    return dict(item.split("=", 1) for item in done.stdout.split("\0") if item and not item.startswith("_="))
+
+
+def test_the_cached_workspace_environment_is_the_one_setup_bash_makes(tmp_path: Path):
+    direct = workspace_env(tmp_path, f"set +u; source {ROOT}/devel/setup.bash; set -u")
+    before = set((ROOT / "build" / "workspace_env").glob("*.sh"))
+    first = workspace_env(tmp_path, "drumsim_source_workspace")  # sources setup.bash, keeps its exports
+    written = set((ROOT / "build" / "workspace_env").glob("*.sh")) - before
+    assert len(written) == 1
+    cached = workspace_env(tmp_path, "drumsim_source_workspace")  # replays them
+    assert first == direct and cached == direct
+    assert "ROS_PACKAGE_PATH" in cached and str(ROOT / "devel") in cached["CMAKE_PREFIX_PATH"]
