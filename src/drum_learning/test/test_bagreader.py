@@ -183,7 +183,62 @@ def test_messages_read_by_chunk_are_rosbags_messages(tmp_path: Path) -> None:
         assert len(reader.chunk_infos) > 10
         expected = _per_topic((c, d) for c, _, d in reader.messages())
         read = _per_topic(bagreader._messages_by_connection(reader, reader.connections))
+        rosbags_connections = [
+            (c.id, c.topic, c.msgtype, c.digest, c.msgdef.data, c.msgcount) for c in reader.connections
+        ]
     assert read == expected and len(read["/x"]) == 60 and len(read["/y"]) == 30
+    # The bag's own index gives the same connections and messages, in the same order.
+    plain = bagreader._PlainBag.read(path)
+    assert plain is not None
+    assert [(c.id, c.topic, c.msgtype, c.digest, c.msgdef.data, c.msgcount) for c in plain.connections] == (
+        rosbags_connections
+    )
+    by_topic: dict[str, list] = {}
+    for c in plain.connections:
+        by_topic.setdefault(c.topic, []).append(c)
+    runs = [(conn, data) for conns in by_topic.values() for conn, datas in plain.runs(conns) for data in datas]
+    assert _per_topic(runs) == expected
+
+
+def assert_same_streams(a, b, where: str = "streams") -> None:
+    """Two readings of a bag hold the same values, array for array."""
+    import dataclasses
+
+    if dataclasses.is_dataclass(a):
+        assert type(a) is type(b), where
+        for f in dataclasses.fields(a):
+            assert_same_streams(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    elif isinstance(a, np.ndarray):
+        assert a.dtype == b.dtype and a.shape == b.shape, where
+        np.testing.assert_array_equal(a, b, err_msg=where)
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_same_streams(x, y, f"{where}[{i}]")
+    elif isinstance(a, dict):
+        assert a.keys() == b.keys(), where
+        for k in a:
+            assert_same_streams(a[k], b[k], f"{where}[{k}]")
+    else:
+        assert a == b, where
+
+
+def test_a_bag_read_from_its_own_index_is_what_rosbags_reads(default_bag: Path, monkeypatch) -> None:
+    """rosbag's layout (the synthesised bags are rosbag's): read through _PlainBag; the same through rosbags' reader."""
+    assert bagreader._PlainBag.read(default_bag) is not None
+    plain = bagreader.read_bag(default_bag)
+    monkeypatch.setattr(bagreader._PlainBag, "read", classmethod(lambda cls, path: None))
+    assert_same_streams(plain, bagreader.read_bag(default_bag))
+
+
+@pytest.mark.parametrize("cut", [0.3, 0.7, 0.999])
+def test_a_cut_bag_is_read_by_rosbags_and_named(default_bag: Path, tmp_path: Path, cut: float) -> None:
+    data = default_bag.read_bytes()
+    bag = tmp_path / "cut.bag"
+    bag.write_bytes(data[: int(len(data) * cut)])
+    assert bagreader._PlainBag.read(bag) is None
+    with pytest.raises(BagError, match="cut.bag"):
+        bagreader.read_bag(bag)
 
 
 def _record(fields: list[tuple[bytes, bytes]], data: bytes) -> bytes:

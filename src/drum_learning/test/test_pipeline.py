@@ -99,6 +99,18 @@ def recorded(tmp_path_factory) -> Path:
     return bag
 
 
+def test_a_recorded_bag_is_read_from_its_own_index_as_rosbags_reads_it(recorded: Path, monkeypatch) -> None:
+    """drum_recording's BagWriter writes plain bags: read_bag takes the fast path, and gives what rosbags gives."""
+    from test_bagreader import assert_same_streams
+
+    from drum_learning.io import bagreader
+
+    assert bagreader._PlainBag.read(recorded) is not None
+    plain = read_bag(recorded)
+    monkeypatch.setattr(bagreader._PlainBag, "read", classmethod(lambda cls, path: None))
+    assert_same_streams(plain, read_bag(recorded))
+
+
 def test_record_gives_a_bag_that_passes_check_bag(recorded: Path) -> None:
     assert recorded.is_file() and not Path(str(recorded) + ".partial").exists()
     result = run("scripts/check_bag.sh", str(recorded), "--json")

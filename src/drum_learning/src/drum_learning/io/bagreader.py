@@ -1,4 +1,5 @@
-"""Every stream of one recorded drumming trial, read from a ROS 1 bag with rosbags (no ROS master).
+"""Every stream of one recorded drumming trial, read from a ROS 1 bag (no ROS master): a plain bag from its own index
+(`_PlainBag`), any other with rosbags' reader; messages rosbags decodes where no decoder here reads their bytes.
 
 This module only reads and checks; it knows nothing about frames or features (that is `data.trials`), so the bag
 checker can reuse it. Times are integer nanoseconds of sim time taken from message header stamps (or the
@@ -277,46 +278,76 @@ def _typestore(connections: Sequence[Any]) -> Any:
 
 
 def _read_messages(path: Path) -> dict[str, Any]:
+    """Each known topic's messages: from the bag's own index where it is a plain one (_PlainBag), through rosbags'
+    reader otherwise; decoded the same way."""
+    plain = _PlainBag.read(path)
+    if plain is not None:
+        return _decode_messages(path, plain.connections, plain.runs)
     from rosbags.rosbag1 import Reader  # imported here: the rest of drum_learning runs without it
 
-    messages: dict[str, list[Any]] = {t: [] for t in _KNOWN_TOPICS}
     with Reader(path) as reader:
-        counts: dict[str, tuple[str, int]] = {}
-        for conn in reader.connections:
-            counts[conn.topic] = (conn.msgtype, counts.get(conn.topic, ("", 0))[1] + int(conn.msgcount))
-        wanted = [c for c in reader.connections if c.topic in messages]
-        if wanted:
-            store = _typestore(wanted)
-            last_camera_info = None  # the trial uses the latest; the others are counted, not decoded
-            for conn, data in _messages_by_connection(reader, wanted):
-                if conn.topic == TOPIC_CAMERA_INFO:
-                    last_camera_info = (conn, data)
-                    continue
-                decoded: Any = None
-                if _DECODED_TOGETHER.get(conn.topic) == (conn.msgtype, conn.digest):
-                    decoded = data  # decoded with the others of its topic
-                elif conn.msgtype == "trajectory_msgs/msg/JointTrajectory" and conn.digest == _JOINT_TRAJECTORY_MD5:
+        return _decode_messages(path, reader.connections, lambda conns: _runs(_messages_by_connection(reader, conns)))
+
+
+def _runs(pairs: Iterable[tuple[Any, bytes]]) -> Iterator[tuple[Any, list[bytes]]]:
+    """(connection, its messages) of each run of consecutive messages from one connection."""
+    conn, datas = None, []
+    for c, data in pairs:
+        if c is not conn and datas:
+            yield conn, datas
+            datas = []
+        conn = c
+        datas.append(data)
+    if datas:
+        yield conn, datas
+
+
+def _decode_messages(path: Path, connections: Sequence[Any], runs: Any) -> dict[str, Any]:
+    """runs(connections of one topic): (connection, serialised messages) of each run of that topic's messages, in
+    rosbags' order (by time)."""
+    messages: dict[str, list[Any]] = {t: [] for t in _KNOWN_TOPICS}
+    counts: dict[str, tuple[str, int]] = {}
+    for conn in connections:
+        counts[conn.topic] = (conn.msgtype, counts.get(conn.topic, ("", 0))[1] + int(conn.msgcount))
+    wanted = [c for c in connections if c.topic in messages]
+    if not wanted:
+        return {"topics": counts, "messages": messages}
+    store = _typestore(wanted)
+    by_topic: dict[str, list[Any]] = {}
+    for conn in wanted:
+        by_topic.setdefault(conn.topic, []).append(conn)
+    for topic, conns in by_topic.items():
+        topic_runs = list(runs(conns))
+        if topic == TOPIC_CAMERA_INFO:  # the trial uses the latest; the others are counted, not decoded
+            if topic_runs:
+                conn, datas = topic_runs[-1]
+                messages[topic].append(store.deserialize_ros1(datas[-1], conn.msgtype))
+            continue
+        for conn, datas in topic_runs:
+            if _DECODED_TOGETHER.get(topic) == (conn.msgtype, conn.digest):
+                messages[topic] += datas  # decoded with the others of its topic
+            elif conn.msgtype == "trajectory_msgs/msg/JointTrajectory" and conn.digest == _JOINT_TRAJECTORY_MD5:
+                for data in datas:
                     decoded = _uniform_trajectory(data)
-                messages[conn.topic].append(
-                    decoded if decoded is not None else store.deserialize_ros1(data, conn.msgtype)
-                )
-            if last_camera_info is not None:
-                conn, data = last_camera_info
-                messages[TOPIC_CAMERA_INFO].append(store.deserialize_ros1(data, conn.msgtype))
-            together = {
-                TOPIC_JOINT_STATES: _uniform_joint_states,
-                TOPIC_IMAGE: partial(_uniform_images, path),
-                TOPIC_AUDIO: _uniform_audio,
-                TOPIC_HITS: _hit_windows_from_bytes,
-            }
-            for topic, decode in together.items():
-                msgs = messages[topic]
-                stream = decode(msgs) if msgs and all(isinstance(m, bytes) for m in msgs) else None
-                if stream is not None:
-                    messages[topic] = stream
-                elif topic != TOPIC_JOINT_STATES:  # one by one (joint states: _joint_states decodes their bytes)
-                    kind = _DECODED_TOGETHER[topic][0]
-                    messages[topic] = [store.deserialize_ros1(m, kind) if isinstance(m, bytes) else m for m in msgs]
+                    messages[topic].append(
+                        decoded if decoded is not None else store.deserialize_ros1(data, conn.msgtype)
+                    )
+            else:
+                messages[topic] += [store.deserialize_ros1(data, conn.msgtype) for data in datas]
+    together = {
+        TOPIC_JOINT_STATES: _uniform_joint_states,
+        TOPIC_IMAGE: partial(_uniform_images, path),
+        TOPIC_AUDIO: _uniform_audio,
+        TOPIC_HITS: _hit_windows_from_bytes,
+    }
+    for topic, decode in together.items():
+        msgs = messages[topic]
+        stream = decode(msgs) if msgs and all(isinstance(m, bytes) for m in msgs) else None
+        if stream is not None:
+            messages[topic] = stream
+        elif topic != TOPIC_JOINT_STATES:  # one by one (joint states: _joint_states decodes their bytes)
+            kind = _DECODED_TOGETHER[topic][0]
+            messages[topic] = [store.deserialize_ros1(m, kind) if isinstance(m, bytes) else m for m in msgs]
     return {"topics": counts, "messages": messages}
 
 
@@ -325,6 +356,176 @@ _OP_MSG_DATA, _OP_CONNECTION = 2, 7  # record types of the ROS 1 bag format 2.0
 # op=<2>, time=<8 bytes>, each after its length; op's field starts at its 18th byte.
 _ROSBAG_MSG_HEADER = struct.pack("<2I", 38, 9) + b"conn="
 _ROSBAG_MSG_HEADER_AT_OP = struct.pack("<I", 4) + b"op=\x02" + struct.pack("<I", 13) + b"time="
+
+
+_BAG_MAGIC = b"#ROSBAG V2.0\n"
+_OP_INDEX_DATA, _OP_BAG_HEADER, _OP_CHUNK, _OP_CHUNK_INFO = 4, 3, 5, 6
+_INDEX_ENTRY = np.dtype([("sec", "<u4"), ("nsec", "<u4"), ("offset", "<u4")])
+_U64 = struct.Struct("<Q")
+# The bytes of _ROSBAG_MSG_HEADER's and _ROSBAG_MSG_HEADER_AT_OP's look, as one pattern over a record's first 34.
+_HEADER_PATTERN = np.frombuffer(_ROSBAG_MSG_HEADER + bytes(4) + _ROSBAG_MSG_HEADER_AT_OP, np.uint8)
+_HEADER_COMPARED = np.flatnonzero(  # all but the connection's id
+    (np.arange(_HEADER_PATTERN.size) < len(_ROSBAG_MSG_HEADER))
+    | (np.arange(_HEADER_PATTERN.size) >= len(_ROSBAG_MSG_HEADER) + 4)
+)
+
+
+@dataclass(frozen=True)
+class _MessageDefinition:
+    data: str
+
+
+@dataclass(frozen=True)
+class _Connection:
+    """A bag's connection, with the fields of rosbags' that this module reads."""
+
+    id: int
+    topic: str
+    msgtype: str  # as rosbags names it: pkg/msg/Type
+    digest: str
+    msgdef: _MessageDefinition
+    msgcount: int
+
+
+def _fields(buf: bytes, at: int, end: int) -> dict[bytes, bytes]:
+    """A record header's fields (name=value, each after its length) from `at` to `end`."""
+    fields = {}
+    while at < end:
+        (size,) = _U32.unpack_from(buf, at)
+        name, sep, value = buf[at + 4 : at + 4 + size].partition(b"=")
+        if not sep or at + 4 + size > end:
+            raise ValueError(f"a malformed header field at byte {at}")
+        fields[name] = value
+        at += 4 + size
+    return fields
+
+
+def _record(buf: bytes, at: int, op: int) -> tuple[dict[bytes, bytes], int, int]:
+    """The record of type `op` at `at`: its header fields, where its data starts and where it ends."""
+    (header_size,) = _U32.unpack_from(buf, at)
+    fields = _fields(buf, at + 4, at + 4 + header_size)
+    if fields.get(b"op") != bytes([op]):
+        raise ValueError(f"no record of type {op} at byte {at}")
+    (data_size,) = _U32.unpack_from(buf, at + 4 + header_size)
+    data = at + 8 + header_size
+    if data + data_size > len(buf):
+        raise ValueError(f"the record at byte {at} is cut short")
+    return fields, data, data + data_size
+
+
+class _PlainBag:
+    """A bag as drum_recording's BagWriter and rosbag write them (format 2.0, indexed, chunks uncompressed), read whole
+    into memory, its index as arrays. rosbags' reader made an object of each index entry and sorted them one
+    comparison at a time in Python, and took each message out of its chunk one at a time: two thirds of a dataset
+    trial's read and check. The same messages in the same order (test_bagreader compares them with rosbags')."""
+
+    def __init__(self, buf: bytes) -> None:
+        self.buf = buf
+        header, _, after_header = _record(buf, len(_BAG_MAGIC), _OP_BAG_HEADER)
+        (index_pos,) = _U64.unpack(header[b"index_pos"])
+        (conn_count,) = _U32.unpack(header[b"conn_count"])
+        (chunk_count,) = _U32.unpack(header[b"chunk_count"])
+        if index_pos == 0 or chunk_count == 0 or header.get(b"encryptor"):
+            raise ValueError("not an indexed bag with chunks")
+        at = index_pos
+        described = []
+        for _ in range(conn_count):
+            fields, data, at = _record(buf, at, _OP_CONNECTION)
+            (conn_id,) = _U32.unpack(fields[b"conn"])
+            connection = _fields(buf, data, at)
+            topic = fields[b"topic"].decode()  # as rosbags normalises it: no empty name between slashes
+            described.append(
+                (conn_id, "/" * topic.startswith("/") + "/".join(p for p in topic.split("/") if p), connection)
+            )
+        chunks = []
+        for _ in range(chunk_count):
+            fields, data, at = _record(buf, at, _OP_CHUNK_INFO)
+            if _U32.unpack(fields[b"ver"])[0] != 1:
+                raise ValueError("a chunk info of another version")
+            chunks.append((_U64.unpack(fields[b"chunk_pos"])[0], _U32.unpack(fields[b"count"])[0]))
+        found: dict[int, list[tuple[np.ndarray, int, int, np.ndarray]]] = {c: [] for c, _, _ in described}
+        for chunk_pos, connections_in_chunk in chunks:
+            fields, start, end = _record(buf, chunk_pos, _OP_CHUNK)
+            if fields[b"compression"] != b"none":
+                raise ValueError("a compressed chunk")
+            at = end
+            for _ in range(connections_in_chunk):
+                fields, data, at = _record(buf, at, _OP_INDEX_DATA)
+                (conn_id,) = _U32.unpack(fields[b"conn"])
+                (count,) = _U32.unpack(fields[b"count"])
+                if _U32.unpack(fields[b"ver"])[0] != 1 or at - data != count * _INDEX_ENTRY.itemsize:
+                    raise ValueError("an index record of another version or size")
+                entries = np.frombuffer(buf, _INDEX_ENTRY, count, data)
+                found[conn_id].append((entries["sec"].astype(np.int64) * NS + entries["nsec"], start, end, entries))
+        self._index: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self.connections = []
+        for conn_id, topic, connection in described:
+            parts = found[conn_id]
+            times = np.concatenate([p[0] for p in parts]) if parts else np.zeros(0, np.int64)
+            starts = np.concatenate([p[1] + p[3]["offset"].astype(np.int64) for p in parts]) if parts else times
+            ends = np.concatenate([np.full(len(p[0]), p[2], np.int64) for p in parts]) if parts else times
+            order = np.argsort(times, kind="stable")  # as rosbags sorts them: by time, in the order found
+            self._index[conn_id] = (times[order], starts[order], ends[order])
+            msgtype = connection[b"type"].decode()
+            package, _, name = msgtype.rpartition("/")
+            self.connections.append(
+                _Connection(
+                    conn_id,
+                    topic,
+                    msgtype if package.endswith(("/msg", "/action")) else f"{package}/msg/{name}",
+                    connection[b"md5sum"].decode(),
+                    _MessageDefinition(connection.get(b"message_definition", b"").decode()),
+                    len(times),
+                )
+            )
+
+    @classmethod
+    def read(cls, path: Path) -> _PlainBag | None:
+        """The bag, or None when it is not a plain one (rosbags reads those, and names what is wrong with them)."""
+        buf = path.read_bytes()
+        if not buf.startswith(_BAG_MAGIC):
+            return None
+        try:
+            return cls(buf)
+        except (struct.error, ValueError, KeyError, IndexError, UnicodeDecodeError):
+            return None
+
+    def runs(self, connections: Sequence[_Connection]) -> Iterator[tuple[_Connection, list[bytes]]]:
+        """(connection, messages) of each run of one topic's messages from one connection, by time; a tie in the
+        connections' order (as rosbags merges them)."""
+        if len(connections) == 1:
+            yield connections[0], self._messages(*self._index[connections[0].id][1:])
+            return
+        indexes = [self._index[c.id] for c in connections]
+        times = np.concatenate([i[0] for i in indexes])
+        rank = np.concatenate([np.full(len(i[0]), k) for k, i in enumerate(indexes)])
+        order = np.lexsort((rank, times))
+        starts = np.concatenate([i[1] for i in indexes])[order]
+        ends = np.concatenate([i[2] for i in indexes])[order]
+        rank = rank[order]
+        cuts = np.flatnonzero(np.diff(rank)) + 1
+        for begin, stop in zip([0, *cuts.tolist()], [*cuts.tolist(), len(rank)]):
+            yield connections[int(rank[begin])], self._messages(starts[begin:stop], ends[begin:stop])
+
+    def _messages(self, starts: np.ndarray, ends: np.ndarray) -> list[bytes]:
+        """The data of the message records at `starts`, each in a chunk that ends at `ends`: those under rosbag's own
+        header found all at once, any other as _message_at finds it."""
+        buf = self.buf
+        if starts.size == 0:
+            return []
+        data = np.frombuffer(buf, np.uint8)
+        inside = starts + 46 <= ends
+        at = np.where(inside, starts, 0)
+        header = data[at[:, None] + np.arange(_HEADER_PATTERN.size)]
+        size = data[at[:, None] + np.arange(42, 46)].copy().view("<u4")[:, 0].astype(np.int64)
+        plain = inside & (header[:, _HEADER_COMPARED] == _HEADER_PATTERN[_HEADER_COMPARED]).all(axis=1)
+        plain &= starts + 46 + size <= ends
+        if plain.all():
+            return [buf[s : s + n] for s, n in zip((starts + 46).tolist(), size.tolist())]
+        return [
+            buf[s + 46 : s + 46 + n] if ok else _message_at(buf[:e], s)
+            for s, e, n, ok in zip(starts.tolist(), ends.tolist(), size.tolist(), plain.tolist())
+        ]
 
 
 def _messages_by_connection(reader: Any, connections: Sequence[Any]) -> Iterator[tuple[Any, bytes]]:
