@@ -341,3 +341,58 @@ def test_a_process_that_reads_bag_after_bag_reuses_its_pages(default_bag: Path) 
     for _ in range(5):
         bagreader.read_bag(default_bag)
     assert (resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before) / 5 < 50
+
+
+@pytest.mark.parametrize(
+    "topic, domain",
+    [
+        (bagreader.TOPIC_SCORE, lambda m: bagreader._score(Path("x.bag"), [m])),
+        (bagreader.TOPIC_TRIAL_DONE, bagreader._trial_done),
+        (bagreader.TOPIC_CAMERA_INFO, bagreader._camera_info),
+    ],
+)
+def test_a_message_read_from_its_bytes_is_what_rosbags_gives(default_bag: Path, topic, domain) -> None:
+    from rosbags.rosbag1 import Reader
+
+    with Reader(default_bag) as reader:
+        conns = [c for c in reader.connections if c.topic == topic]
+        decode = bagreader._FROM_BYTES[conns[0].msgtype, conns[0].digest]
+        datas = [d for _, d in bagreader._messages_by_connection(reader, conns)]
+        store = bagreader._typestore(conns)
+    assert datas
+    for data in datas:
+        ours = decode(data)
+        assert ours is not None
+        assert_same_streams(domain(ours), domain(store.deserialize_ros1(data, conns[0].msgtype)))
+        assert decode(data[:-1]) is None and decode(data + b"x") is None  # rosbags reads those, and says what is wrong
+
+
+def test_the_definitions_read_from_their_bytes_are_the_packages() -> None:
+    from sensor_msgs.msg import CameraInfo
+    from trajectory_msgs.msg import JointTrajectory
+
+    from drum_msgs.msg import Score, TrialDone
+
+    read = {msgtype: md5 for msgtype, md5 in bagreader._FROM_BYTES}
+    assert read == {
+        "drum_msgs/msg/Score": Score._md5sum,
+        "drum_msgs/msg/TrialDone": TrialDone._md5sum,
+        "sensor_msgs/msg/CameraInfo": CameraInfo._md5sum,
+        "trajectory_msgs/msg/JointTrajectory": JointTrajectory._md5sum,
+    }
+
+
+def test_a_plain_bag_is_read_and_checked_without_rosbags(default_bag: Path) -> None:
+    """Every message of a trial is read from its bytes: rosbags (its import and its type store, most of a dataset
+    worker's first check) is not loaded."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\nfrom drum_learning import check_bag\nfrom drum_learning.io.bagreader import read_bag\n"
+        f"check_bag.check(read_bag({str(default_bag)!r}), 8)\n"
+        "print(sorted(m for m in sys.modules if m.startswith('rosbags')))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"

@@ -20,6 +20,7 @@ A process's first read has glibc keep the memory it frees (`_keep_freed_memory`)
 from __future__ import annotations
 
 import ctypes
+import functools
 import heapq
 import math
 import struct
@@ -312,7 +313,15 @@ def _decode_messages(path: Path, connections: Sequence[Any], runs: Any) -> dict[
     wanted = [c for c in connections if c.topic in messages]
     if not wanted:
         return {"topics": counts, "messages": messages}
-    store = _typestore(wanted)
+    # rosbags' type store only for a message no decoder here reads: building it, 50 ms of CPU, was most of a dataset
+    # worker's first check.
+    store = functools.cache(partial(_typestore, wanted))
+
+    def decoded(conn: Any, data: bytes) -> Any:
+        decode = _FROM_BYTES.get((conn.msgtype, conn.digest))
+        msg = decode(data) if decode is not None else None
+        return msg if msg is not None else store().deserialize_ros1(data, conn.msgtype)
+
     by_topic: dict[str, list[Any]] = {}
     for conn in wanted:
         by_topic.setdefault(conn.topic, []).append(conn)
@@ -321,19 +330,13 @@ def _decode_messages(path: Path, connections: Sequence[Any], runs: Any) -> dict[
         if topic == TOPIC_CAMERA_INFO:  # the trial uses the latest; the others are counted, not decoded
             if topic_runs:
                 conn, datas = topic_runs[-1]
-                messages[topic].append(store.deserialize_ros1(datas[-1], conn.msgtype))
+                messages[topic].append(decoded(conn, datas[-1]))
             continue
         for conn, datas in topic_runs:
             if _DECODED_TOGETHER.get(topic) == (conn.msgtype, conn.digest):
                 messages[topic] += datas  # decoded with the others of its topic
-            elif conn.msgtype == "trajectory_msgs/msg/JointTrajectory" and conn.digest == _JOINT_TRAJECTORY_MD5:
-                for data in datas:
-                    decoded = _uniform_trajectory(data)
-                    messages[topic].append(
-                        decoded if decoded is not None else store.deserialize_ros1(data, conn.msgtype)
-                    )
             else:
-                messages[topic] += [store.deserialize_ros1(data, conn.msgtype) for data in datas]
+                messages[topic] += [decoded(conn, data) for data in datas]
     together = {
         TOPIC_JOINT_STATES: _uniform_joint_states,
         TOPIC_IMAGE: partial(_uniform_images, path),
@@ -347,7 +350,7 @@ def _decode_messages(path: Path, connections: Sequence[Any], runs: Any) -> dict[
             messages[topic] = stream
         elif topic != TOPIC_JOINT_STATES:  # one by one (joint states: _joint_states decodes their bytes)
             kind = _DECODED_TOGETHER[topic][0]
-            messages[topic] = [store.deserialize_ros1(m, kind) if isinstance(m, bytes) else m for m in msgs]
+            messages[topic] = [store().deserialize_ros1(m, kind) if isinstance(m, bytes) else m for m in msgs]
     return {"topics": counts, "messages": messages}
 
 
@@ -694,6 +697,127 @@ def _uniform_trajectory(data: bytes) -> TrajectoryCommand | None:
         velocities=matrix("velocities"),
         accelerations=matrix("accelerations"),
     )
+
+
+@dataclass(frozen=True)
+class _Stamp:
+    """A time as rosbags gives it."""
+
+    sec: int
+    nanosec: int
+
+
+@dataclass(frozen=True)
+class _Header:
+    stamp: _Stamp
+
+
+@dataclass(frozen=True)
+class _Beat:
+    stamp: _Stamp
+    drum: str
+    stick: str
+    velocity: float
+
+
+@dataclass(frozen=True)
+class _ScoreMessage:
+    header: _Header
+    title: str
+    beats: list[_Beat]
+
+
+@dataclass(frozen=True)
+class _TrialDoneMessage:
+    header: _Header
+    trial: int
+    start: _Stamp
+    end: _Stamp
+    hits: int
+    ok: bool
+    message: str
+
+
+@dataclass(frozen=True)
+class _CameraInfoMessage:
+    header: _Header
+    height: int
+    width: int
+    K: tuple[float, ...]
+
+
+_TIME = struct.Struct("<2I")
+_F32 = struct.Struct("<f")
+_TRIAL_COUNTS = struct.Struct("<I2I2II?")  # trial, start, end, hits, ok
+
+
+def _header_of(data: bytes) -> tuple[_Header, int]:
+    """A std_msgs/Header at the start of a message, and the offset after it."""
+    sec, nsec, frame_id = _STAMP_AND_FRAME_ID.unpack_from(data, 4)
+    if 16 + frame_id > len(data):
+        raise ValueError("a frame_id runs past the end")
+    return _Header(_Stamp(sec, nsec)), 16 + frame_id
+
+
+def _whole(decode: Any) -> Any:
+    """The decoder, giving None (rosbags then reads the message, and names what is wrong) for bytes it cannot read to
+    their end."""
+
+    def read(data: bytes) -> Any:
+        try:
+            msg, end = decode(data)
+        except (struct.error, ValueError, UnicodeDecodeError):
+            return None
+        return msg if end == len(data) else None
+
+    return read
+
+
+@_whole
+def _score_message(data: bytes) -> tuple[_ScoreMessage, int]:
+    header, at = _header_of(data)
+    title, at = _string(data, at)
+    (count,) = _U32.unpack_from(data, at)
+    at += 4
+    beats = []
+    for _ in range(count):
+        sec, nsec = _TIME.unpack_from(data, at)
+        drum, at = _string(data, at + 8)
+        stick, at = _string(data, at)
+        (velocity,) = _F32.unpack_from(data, at)
+        at += 4
+        beats.append(_Beat(_Stamp(sec, nsec), drum, stick, velocity))
+    return _ScoreMessage(header, title, beats), at
+
+
+@_whole
+def _trial_done_message(data: bytes) -> tuple[_TrialDoneMessage, int]:
+    header, at = _header_of(data)
+    trial, start_s, start_ns, end_s, end_ns, hits, ok = _TRIAL_COUNTS.unpack_from(data, at)
+    message, at = _string(data, at + _TRIAL_COUNTS.size)
+    return _TrialDoneMessage(header, trial, _Stamp(start_s, start_ns), _Stamp(end_s, end_ns), hits, ok, message), at
+
+
+@_whole
+def _camera_info_message(data: bytes) -> tuple[_CameraInfoMessage, int]:
+    header, at = _header_of(data)
+    height, width = _TIME.unpack_from(data, at)
+    _, at = _string(data, at + 8)  # distortion_model
+    (count,) = _U32.unpack_from(data, at)
+    at += 4 + 8 * count  # D
+    k = struct.unpack_from("<9d", data, at)
+    at += 8 * (9 + 9 + 12) + 4 * 2 + 4 * 4 + 1  # K, R, P, binning_x and _y, roi (four uint32 and do_rectify)
+    return _CameraInfoMessage(header, height, width, k), at
+
+
+# Messages read here from their bytes one at a time where their definitions are these (md5sums), each to what
+# rosbags would give of it that the streams take (test_bagreader compares them); rosbags' type store reads any other.
+_FROM_BYTES = {
+    ("trajectory_msgs/msg/JointTrajectory", _JOINT_TRAJECTORY_MD5): _uniform_trajectory,
+    ("drum_msgs/msg/Score", "0735d73b7d12602c12538d586cdfc25f"): _score_message,
+    ("drum_msgs/msg/TrialDone", "a601f90e90a5505bdd89365f08dd9a5d"): _trial_done_message,
+    ("sensor_msgs/msg/CameraInfo", "c9a58c1b0b154e0e6da7578cb991d214"): _camera_info_message,
+}
 
 
 def _joint_state_row(msg: Any) -> _JointStateRow:
