@@ -1040,33 +1040,39 @@ _HIT_SPEED_AND_POSITION = struct.Struct("<4d")
 
 
 def _hit_windows_from_bytes(datas: list[bytes]) -> HitWindows | None:
-    """drum_msgs/DrumHits read from their bytes: what _hit_windows makes of them one by one (most windows carry no
-    hit, and rosbags' deserialiser cost each one more than the rest of its reading). None when one does not parse to
-    its end."""
-    windows = []  # (start_ns, end_ns, the offset of its hits, how many)
+    """drum_msgs/DrumHits read from their bytes: what _hit_windows makes of them one by one (rosbags' deserialiser cost
+    each one more than the rest of its reading). Most windows carry no hit: their fields are read for all of them at
+    once, and only the windows with hits one at a time. None when one does not parse to its end."""
     try:
-        for data in datas:
-            _, _, frame_id = _STAMP_AND_FRAME_ID.unpack_from(data, 4)
-            at = 16 + frame_id
-            start_s, start_ns, end_s, end_ns = _WINDOW.unpack_from(data, at)
-            (count,) = _U32.unpack_from(data, at + 16)
-            windows.append((start_s * NS + start_ns, end_s * NS + end_ns, at + 20, count))
-        order = sorted(range(len(datas)), key=lambda i: windows[i][0])  # stable, as _hit_windows sorts
+        sizes = np.fromiter(map(len, datas), np.int64, len(datas))
+        data = np.frombuffer(b"".join(datas), np.uint8)
+        starts = np.cumsum(sizes) - sizes
+
+        def uint32s(at: np.ndarray, count: int) -> np.ndarray:
+            return data[at[:, None] + np.arange(4 * count)].copy().view("<u4").astype(np.int64)
+
+        fields = 16 + uint32s(starts + 12, 1)[:, 0]  # past the header: seq, stamp and frame_id
+        window = uint32s(starts + fields, 5)  # window_start, window_end (sec, nsec each), the number of hits
+        start_ns, end_ns, count = window[:, 0] * NS + window[:, 1], window[:, 2] * NS + window[:, 3], window[:, 4]
+        if ((count == 0) & (fields + 20 != sizes)).any():
+            return None
+        order = np.argsort(start_ns, kind="stable")  # as _hit_windows sorts them
         rows = []
-        for w, i in enumerate(order):
-            data, (_, _, at, count) = datas[i], windows[i]
-            for _ in range(count):
-                sec, nsec = _HIT_STAMP.unpack_from(data, at)
-                drum, at = _string(data, at + 8)
-                stick, at = _string(data, at)
-                speed, *position = _HIT_SPEED_AND_POSITION.unpack_from(data, at)
+        for w in np.flatnonzero(count[order] > 0).tolist():
+            i = int(order[w])
+            message, at = datas[i], int(fields[i]) + 20
+            for _ in range(int(count[i])):
+                sec, nsec = _HIT_STAMP.unpack_from(message, at)
+                drum, at = _string(message, at + 8)
+                stick, at = _string(message, at)
+                speed, *position = _HIT_SPEED_AND_POSITION.unpack_from(message, at)
                 at += _HIT_SPEED_AND_POSITION.size
                 rows.append((sec * NS + nsec, drum, stick, speed, position, w))
-            if at != len(data):
+            if at != len(message):
                 return None
-    except (struct.error, ValueError, UnicodeDecodeError):
+    except (struct.error, ValueError, IndexError, UnicodeDecodeError):
         return None
-    return _hit_windows_of([windows[i][0] for i in order], [windows[i][1] for i in order], rows)
+    return _hit_windows_of(start_ns[order].tolist(), end_ns[order].tolist(), rows)
 
 
 def _audio(msgs: list[Any]) -> AudioStream:
