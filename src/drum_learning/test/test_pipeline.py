@@ -300,6 +300,26 @@ def test_a_workers_master_is_its_pipeline_and_ros_tools_use_it(tmp_path: Path) -
     assert info.returncode == 0 and "drum_msgs/AudioChunk" in info.stdout and "/drum_pipeline" in info.stdout, info
 
 
+@pytest.mark.parametrize(
+    "master_uri, stdin, expected",
+    [
+        ("http://10.1.2.3:11311", "LOAD\n", "serves on 127.0.0.1 only"),  # not the loopback
+        (None, "PLAY\n", "expected LOAD"),  # a request before the parameters are said to be set
+        (None, "", "expected LOAD"),  # stdin ends first
+    ],
+)
+def test_a_pipeline_with_its_own_master_refuses_what_it_cannot_serve(tmp_path: Path, master_uri, stdin, expected):
+    from drum_learning.ros.rosworker import find_executable, free_port
+
+    env = dict(os.environ, ROS_MASTER_URI=master_uri or f"http://127.0.0.1:{free_port()}", ROS_LOG_DIR=str(tmp_path))
+    pipeline = str(find_executable("drum_recording", "trial_pipeline"))
+    done = subprocess.run(
+        [pipeline, "--serve", "--master"], input=stdin, env=env, capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 2 and expected in done.stderr, done.stderr
+    assert "READY" not in done.stdout
+
+
 def test_noise_free_recording_has_every_onset_at_its_sample(tmp_path: Path) -> None:
     bag = tmp_path / "quiet.bag"
     result = run("scripts/record.sh", str(FIXTURES / "short.tab"), str(bag), "--param", "drum_synth/noise_level=0")

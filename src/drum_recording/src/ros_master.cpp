@@ -201,8 +201,8 @@ XmlRpcValue MasterState::dispatch(const std::string& method, XmlRpcValue& p, std
         notifyPublishers(topic, owed);
       return answer(1, "unregistered", count);
     }
-    registerNode(caller_id, api, owed);
     const std::string type = arg(2, "topic_type");
+    registerNode(caller_id, api, owed);
     std::vector<Registration>& now = registry[topic];  // registerNode may have dropped an older registration
     if (std::none_of(now.begin(), now.end(), same))
       now.push_back({ caller_id, api });

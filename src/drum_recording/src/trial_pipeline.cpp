@@ -294,6 +294,37 @@ int serve(TrialDriver& driver, std::FILE* answers)
   return 0;
 }
 
+// The master of `--master`, at ROS_MASTER_URI's port: says MASTER on `answers` once it answers, then waits for the
+// LOAD line that says its parameters are set. Null (the reason on stderr) when it cannot serve or no LOAD comes.
+std::unique_ptr<drum_recording::MasterServer> serveOwnMaster(std::FILE* answers)
+{
+  if (ros::master::getHost() != "127.0.0.1" && ros::master::getHost() != "localhost")
+  {
+    std::cerr << "trial_pipeline: --master serves on 127.0.0.1 only, and ROS_MASTER_URI is " << ros::master::getURI()
+              << "\n";
+    return nullptr;
+  }
+  std::unique_ptr<drum_recording::MasterServer> master;
+  try
+  {
+    master = std::make_unique<drum_recording::MasterServer>(static_cast<int>(ros::master::getPort()));
+  }
+  catch (const std::runtime_error& e)
+  {
+    std::cerr << "trial_pipeline: " << e.what() << "\n";
+    return nullptr;
+  }
+  std::fprintf(answers, "MASTER\n");
+  std::fflush(answers);
+  std::string line;
+  if (!std::getline(std::cin, line) || line != "LOAD")
+  {
+    std::cerr << "trial_pipeline: expected LOAD on stdin once the parameters are set, not '" << line << "'\n";
+    return nullptr;
+  }
+  return master;
+}
+
 int usage()
 {
   std::cerr << "usage: trial_pipeline --tab FILE --bag OUT [--timeout S] | --serve [--master] [--timeout S]\n";
@@ -343,32 +374,8 @@ int main(int argc, char** argv)
   // Its own master: up before the node handle below registers anything. It is never stopped; the process ends with
   // it (finish below).
   std::unique_ptr<drum_recording::MasterServer> master;
-  if (own_master)
-  {
-    if (ros::master::getHost() != "127.0.0.1" && ros::master::getHost() != "localhost")
-    {
-      std::cerr << "trial_pipeline: --master serves on 127.0.0.1 only, and ROS_MASTER_URI is " << ros::master::getURI()
-                << "\n";
-      return 2;
-    }
-    try
-    {
-      master = std::make_unique<drum_recording::MasterServer>(static_cast<int>(ros::master::getPort()));
-    }
-    catch (const std::runtime_error& e)
-    {
-      std::cerr << "trial_pipeline: " << e.what() << "\n";
-      return 1;
-    }
-    std::fprintf(answers, "MASTER\n");
-    std::fflush(answers);
-    std::string line;
-    if (!std::getline(std::cin, line) || line != "LOAD")
-    {
-      std::cerr << "trial_pipeline: expected LOAD on stdin once the parameters are set, not '" << line << "'\n";
-      return 2;
-    }
-  }
+  if (own_master && !(master = serveOwnMaster(answers)))
+    return 2;
 
   // class_loader's debug lines, as the linked nodelet libraries register their classes.
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_WARN);
