@@ -367,10 +367,7 @@ _INDEX_ENTRY = np.dtype([("sec", "<u4"), ("nsec", "<u4"), ("offset", "<u4")])
 _U64 = struct.Struct("<Q")
 # The bytes of _ROSBAG_MSG_HEADER's and _ROSBAG_MSG_HEADER_AT_OP's look, as one pattern over a record's first 34.
 _HEADER_PATTERN = np.frombuffer(_ROSBAG_MSG_HEADER + bytes(4) + _ROSBAG_MSG_HEADER_AT_OP, np.uint8)
-_HEADER_COMPARED = np.flatnonzero(  # all but the connection's id
-    (np.arange(_HEADER_PATTERN.size) < len(_ROSBAG_MSG_HEADER))
-    | (np.arange(_HEADER_PATTERN.size) >= len(_ROSBAG_MSG_HEADER) + 4)
-)
+_HEADER_COMPARED = np.r_[: len(_ROSBAG_MSG_HEADER), len(_ROSBAG_MSG_HEADER) + 4 : _HEADER_PATTERN.size]  # not the id
 
 
 @dataclass(frozen=True)
@@ -526,7 +523,7 @@ class _PlainBag:
         if plain.all():
             return [buf[s : s + n] for s, n in zip((starts + 46).tolist(), size.tolist())]
         return [
-            buf[s + 46 : s + 46 + n] if ok else _message_at(buf[:e], s)
+            buf[s + 46 : s + 46 + n] if ok else _message_at(buf, s, e)
             for s, e, n, ok in zip(starts.tolist(), ends.tolist(), size.tolist(), plain.tolist())
         ]
 
@@ -557,11 +554,13 @@ def _messages_by_connection(reader: Any, connections: Sequence[Any]) -> Iterator
             yield conn, _message_at(chunk, entry.offset)
 
 
-def _message_at(chunk: bytes, at: int) -> bytes:
-    """The data of the message record at `at` in a chunk, past any connection records before it."""
+def _message_at(chunk: bytes, at: int, stop: int | None = None) -> bytes:
+    """The data of the message record at `at` in a chunk, past any connection records before it; stop: where the chunk
+    ends in `chunk` (a whole bag's bytes), its end by default."""
+    stop = len(chunk) if stop is None else stop
     if chunk.startswith(_ROSBAG_MSG_HEADER, at) and chunk.startswith(_ROSBAG_MSG_HEADER_AT_OP, at + 17):
         (data_size,) = _U32.unpack_from(chunk, at + 42)
-        if at + 46 + data_size <= len(chunk):
+        if at + 46 + data_size <= stop:
             return chunk[at + 46 : at + 46 + data_size]
     while True:
         (header_size,) = _U32.unpack_from(chunk, at)
@@ -576,7 +575,7 @@ def _message_at(chunk: bytes, at: int) -> bytes:
         if op != _OP_CONNECTION:
             break
         at = end + 4 + data_size
-    if op != _OP_MSG_DATA or end + 4 + data_size > len(chunk):
+    if op != _OP_MSG_DATA or end + 4 + data_size > stop:
         raise ValueError(f"no whole message record at byte {at} of a chunk")
     return chunk[end + 4 : end + 4 + data_size]
 
@@ -748,7 +747,7 @@ class _CameraInfoMessage:
 
 _TIME = struct.Struct("<2I")
 _F32 = struct.Struct("<f")
-_TRIAL_COUNTS = struct.Struct("<I2I2II?")  # trial, start, end, hits, ok
+_TRIAL_DONE_FIELDS = struct.Struct("<I2I2II?")  # trial, start, end, hits, ok
 
 
 def _header_of(data: bytes) -> tuple[_Header, int]:
@@ -793,8 +792,8 @@ def _score_message(data: bytes) -> tuple[_ScoreMessage, int]:
 @_whole
 def _trial_done_message(data: bytes) -> tuple[_TrialDoneMessage, int]:
     header, at = _header_of(data)
-    trial, start_s, start_ns, end_s, end_ns, hits, ok = _TRIAL_COUNTS.unpack_from(data, at)
-    message, at = _string(data, at + _TRIAL_COUNTS.size)
+    trial, start_s, start_ns, end_s, end_ns, hits, ok = _TRIAL_DONE_FIELDS.unpack_from(data, at)
+    message, at = _string(data, at + _TRIAL_DONE_FIELDS.size)
     return _TrialDoneMessage(header, trial, _Stamp(start_s, start_ns), _Stamp(end_s, end_ns), hits, ok, message), at
 
 
