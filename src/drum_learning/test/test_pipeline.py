@@ -391,6 +391,20 @@ kill -INT -- -$rec; wait $rec || true
     assert np.array_equal(original.samples[:n], again[:n])
 
 
+def test_a_trial_is_planned_before_the_one_prepared_beside_it(tmp_path: Path) -> None:
+    """A trial's PLAY and the next trial's PREPARE come together: the planner plans the trial to play first, and the
+    next one after it (the planner plans one tab at a time)."""
+    from drum_learning.ros.rosworker import DrumWorker
+
+    first, second = (FIXTURES / "short.tab").read_text(), (ROOT / "tabs" / "paper_pattern_a.tab").read_text()
+    with DrumWorker(tmp_path / "logs", seed=3) as worker:
+        worker.play(first, "first", tmp_path / "first.bag", prepare=(second, "second"))
+    log = (tmp_path / "logs" / "trial_pipeline.log").read_text(errors="replace")
+    played, prepared = log.find("drum_planner: playing first"), log.find("drum_planner: second (")
+    assert 0 <= played < prepared, log[-2000:]
+    assert "ahead of its ~play" in log[prepared:], log[-2000:]
+
+
 def test_a_tab_planned_ahead_plays_as_it_would_have(tmp_path: Path) -> None:
     """A worker that hands the planner each next tab during the trial before it records the same trials as one that
     does not, and its planner did plan them ahead."""

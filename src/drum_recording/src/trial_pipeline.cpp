@@ -47,6 +47,7 @@
 #include <cstdlib>
 #include <deque>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -56,6 +57,7 @@
 #include <string>
 #include <thread>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 namespace
@@ -110,7 +112,9 @@ public:
     }
   }
 
-  TrialResult play(const std::string& bag, const std::string& tab_text, const std::string& source)
+  // `planned` is called once the planner has the trial's plan (or has refused it).
+  TrialResult play(const std::string& bag, const std::string& tab_text, const std::string& source,
+                   const std::function<void()>& planned)
   {
     done_queue_.callAvailable();  // every TrialDone so far
     const drum_msgs::StartRecording::Response started = recorder_.start(bag);
@@ -123,10 +127,12 @@ public:
     }
     catch (const std::exception& e)
     {
+      planned();
       ROS_WARN("drum_planner: %s", e.what());
       closeBag(ros::Time(0), 0.0);
       throw TrialFailed(e.what(), true);
     }
+    planned();
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout_s_);
     while (!done_)
     {
@@ -197,7 +203,9 @@ std::vector<std::string> fieldsOf(const std::string& line)
 }
 
 // Reads requests from stdin on a thread of its own: each PREPARE goes to the planner as it comes, while the main
-// thread plays; PLAY lines queue for the main thread.
+// thread plays; PLAY lines queue for the main thread. A PREPARE read after a PLAY waits until that PLAY is planned:
+// the worker sends a trial's PLAY and the next one's PREPARE together, and the planner, which plans one tab at a
+// time, took the PREPARE first and kept the first trial of every worker waiting for a plan it did not need yet.
 class RequestReader
 {
 public:
@@ -208,7 +216,8 @@ public:
       thread_.detach();  // still blocked on stdin when ROS shuts down first; the process ends with it
   }
 
-  // The next line that is not a PREPARE; nothing once stdin has ended.
+  // The next line that is not a PREPARE; nothing once stdin has ended. The caller calls planned() once for each line
+  // it takes, once the line's plan is worked out (or the line is answered without one).
   std::optional<std::string> next()
   {
     std::unique_lock<std::mutex> lock(mutex_);
@@ -221,6 +230,13 @@ public:
     return line;
   }
 
+  void planned()
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++lines_planned_;
+    arrived_.notify_all();
+  }
+
 private:
   void read()
   {
@@ -229,6 +245,11 @@ private:
       const std::vector<std::string> fields = fieldsOf(line);
       if (fields.size() == 3 && fields[0] == "PREPARE")
       {
+        {
+          std::unique_lock<std::mutex> lock(mutex_);
+          while (lines_planned_ < lines_read_ && ros::ok())
+            arrived_.wait_for(lock, std::chrono::milliseconds(100));
+        }
         try
         {
           driver_.prepare(readFile(fields[1]), fields[2]);
@@ -241,7 +262,8 @@ private:
       }
       std::lock_guard<std::mutex> lock(mutex_);
       lines_.push_back(std::move(line));
-      arrived_.notify_one();
+      ++lines_read_;
+      arrived_.notify_all();
     }
     std::lock_guard<std::mutex> lock(mutex_);
     ended_ = true;
@@ -252,6 +274,7 @@ private:
   std::mutex mutex_;
   std::condition_variable arrived_;
   std::deque<std::string> lines_;
+  std::uint64_t lines_read_ = 0, lines_planned_ = 0;  // lines other than PREPAREs
   bool ended_ = false;
   std::thread thread_;  // last: it starts once the rest is built
 };
@@ -267,11 +290,17 @@ int serve(TrialDriver& driver, std::FILE* answers)
     const std::optional<std::string> line = requests.next();
     if (!line)
       break;
-    if (line->empty())
-      continue;
+    bool planned = false;
+    const auto tellPlanned = [&] {
+      if (!std::exchange(planned, true))
+        requests.planned();
+    };
     const std::vector<std::string> fields = fieldsOf(*line);
-    if (fields.size() != 4 || fields[0] != "PLAY")
+    if (line->empty() || fields.size() != 4 || fields[0] != "PLAY")
     {
+      tellPlanned();
+      if (line->empty())
+        continue;
       std::fprintf(answers,
                    "FAILED\tnot a request: '%s' (expected PLAY, BAG, TABFILE, SOURCE or PREPARE, TABFILE, SOURCE, "
                    "tab-separated)\n",
@@ -281,7 +310,7 @@ int serve(TrialDriver& driver, std::FILE* answers)
     }
     try
     {
-      const TrialResult r = driver.play(fields[1], readFile(fields[2]), fields[3]);
+      const TrialResult r = driver.play(fields[1], readFile(fields[2]), fields[3], tellPlanned);
       std::fprintf(answers, "OK\t%llu\t%llu\t%llu\n", static_cast<unsigned long long>(r.start.toNSec()),
                    static_cast<unsigned long long>(r.end.toNSec()), static_cast<unsigned long long>(r.messages));
     }
@@ -289,6 +318,7 @@ int serve(TrialDriver& driver, std::FILE* answers)
     {
       std::fprintf(answers, "%s\t%s\n", e.rejected ? "REJECTED" : "FAILED", oneLine(e.what()).c_str());
     }
+    tellPlanned();  // when it failed before its plan
     std::fflush(answers);
   }
   return 0;
@@ -426,7 +456,7 @@ int main(int argc, char** argv)
     else
       try
       {
-        const TrialResult r = driver.play(bag, readFile(tab), tab);
+        const TrialResult r = driver.play(bag, readFile(tab), tab, [] {});
         ROS_INFO("trial_pipeline: %s recorded to %s (%.3f s to %.3f s of sim time, %llu messages)", tab.c_str(),
                  bag.c_str(), r.start.toSec(), r.end.toSec(), static_cast<unsigned long long>(r.messages));
       }

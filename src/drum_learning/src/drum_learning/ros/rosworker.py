@@ -99,18 +99,18 @@ def package_path(package: str) -> Path:
 @functools.cache
 def find_executable(package: str, executable: str) -> Path | None:
     """Where rosrun would find it, or None: lib/PACKAGE of each workspace on CMAKE_PREFIX_PATH (catkin_find
-    --libexec), then the package's folder."""
+    --libexec), then the package's folder. The package's folder is looked up only when no workspace has it: that
+    look-up crawls ROS_PACKAGE_PATH (20 ms of a worker's start, before its pipeline could start)."""
     prefixes = [p for p in os.environ.get("CMAKE_PREFIX_PATH", "").split(os.pathsep) if p]
-    folders = [Path(p) / "lib" / package for p in prefixes]
-    try:
-        folders.append(package_path(package))
-    except WorkerError:
-        pass
-    for folder in folders:
+    for folder in (Path(p) / "lib" / package for p in prefixes):
         path = folder / executable
         if path.is_file() and os.access(path, os.X_OK):
             return path
-    return None
+    try:
+        path = package_path(package) / executable
+    except WorkerError:
+        return None
+    return path if path.is_file() and os.access(path, os.X_OK) else None
 
 
 def load_yaml(path: Path) -> Any:
