@@ -18,9 +18,9 @@
 // A request is one line, `PLAY<TAB>BAG<TAB>TABFILE<TAB>SOURCE`; its answer one line:
 // `OK<TAB>START_NS<TAB>END_NS<TAB>MESSAGES`, `REJECTED<TAB>WHY` (the planner refused the tab; nothing was
 // recorded) or `FAILED<TAB>WHY` (the trial did not finish, or the bag could not be closed complete).
-// `PREPARE<TAB>TABFILE<TAB>SOURCE`, unanswered, hands the planner a later trial's tab at once (its ~prepare), so
-// that it is planned while the simulator runs the trial before it; requests are read as they come, and PLAYs
-// wait their turn.
+// `PREPARE<TAB>TABFILE<TAB>SOURCE`, unanswered, hands the planner a later trial's tab (its ~prepare), so that it is
+// planned while the simulator runs the trial before it, once every PLAY read before it is planned; requests are
+// read as they come, and PLAYs wait their turn.
 // --timeout: wall seconds a trial may take once its trajectory is published (default 120).
 #include "drum_description/batch_scheduling.h"
 
