@@ -405,6 +405,20 @@ def test_a_trial_is_planned_before_the_one_prepared_beside_it(tmp_path: Path) ->
     assert "ahead of its ~play" in log[prepared:], log[-2000:]
 
 
+def test_a_worker_keeps_the_tab_files_of_its_last_two_requests_only(tmp_path: Path) -> None:
+    """Each request's tabs go to new files (none is written over), and the files of a request are removed once the
+    pipeline has answered the request after it."""
+    from drum_learning.ros.rosworker import DrumWorker
+
+    tab = (FIXTURES / "short.tab").read_text()
+    with DrumWorker(tmp_path / "logs", seed=3) as worker:
+        for n in range(3):
+            worker.play(tab, f"trial {n}", tmp_path / f"{n}.bag", prepare=(tab, f"trial {n + 1}"))
+    tabs = sorted(p.name for p in (tmp_path / "logs").glob("*.tab"))
+    assert tabs == ["play2.tab", "play3.tab", "prepare2.tab", "prepare3.tab"]
+    assert all(p.read_text() == tab for p in (tmp_path / "logs").glob("*.tab"))
+
+
 def test_a_tab_planned_ahead_plays_as_it_would_have(tmp_path: Path) -> None:
     """A worker that hands the planner each next tab during the trial before it records the same trials as one that
     does not, and its planner did plan them ahead."""

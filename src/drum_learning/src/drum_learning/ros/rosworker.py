@@ -206,6 +206,8 @@ class DrumWorker:
         self._rospy = False
         self._done = threading.Event()
         self._last_done: Any = None
+        self._requests = 0  # PLAY requests sent
+        self._tab_files: list[list[Path]] = []  # the tab files of the last two requests, oldest first
 
     # ------------------------------------------------------------------ life cycle
     def __enter__(self) -> DrumWorker:
@@ -256,17 +258,28 @@ class DrumWorker:
         """Records one trial of the tab into bag_partial (left in place even when the trial fails). prepare: the
         (tab text, source) of the trial to come, which the planner then plans while the simulator runs this one."""
         self.check_alive()
-        tab_file = self.log_dir / "trial.tab"
+        # Each request's tabs in files of their own, new ones: a file written over is cut first, and cutting a file
+        # waits for the file system's journal, 8 ms a trial (two files) with the bags being written beside them,
+        # all of it on the way from one trial to the next.
+        self._requests += 1
+        tab_file = self.log_dir / f"play{self._requests}.tab"
         tab_file.write_text(tab_text)
+        files = [tab_file]
         requests = ["\t".join(("PLAY", str(bag_partial), str(tab_file), source.replace("\t", " ")))]
         if prepare is not None:
-            # Its own file: the pipeline may not have read this trial's yet. The pipeline reads it before the next
-            # request line, and the next PREPARE comes after this trial's answer.
-            next_file = self.log_dir / "next.tab"
+            next_file = self.log_dir / f"prepare{self._requests}.tab"
             next_file.write_text(prepare[0])
+            files.append(next_file)
             requests.append("\t".join(("PREPARE", str(next_file), prepare[1].replace("\t", " "))))
         self._pipeline.proc.stdin.write("".join(r + "\n" for r in requests).encode())
         self._pipeline.proc.stdin.flush()
+        # The files of the request two before this one, removed while this trial plays: the pipeline read them before
+        # it answered the request after them (it reads a PLAY's tab before it answers it, and a PREPARE's before the
+        # next request line).
+        self._tab_files.append(files)
+        if len(self._tab_files) > 2:
+            for old in self._tab_files.pop(0):
+                old.unlink(missing_ok=True)
         answer = self._answer(timeout_s + 30.0, f"{source}: the trial did not finish")
         if answer[0] == "OK" and len(answer) == 4:
             return TrialOutcome(start_ns=int(answer[1]), end_ns=int(answer[2]), messages=int(answer[3]))
