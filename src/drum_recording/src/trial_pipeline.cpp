@@ -290,15 +290,10 @@ int serve(TrialDriver& driver, std::FILE* answers)
     const std::optional<std::string> line = requests.next();
     if (!line)
       break;
-    bool planned = false;
-    const auto tellPlanned = [&] {
-      if (!std::exchange(planned, true))
-        requests.planned();
-    };
     const std::vector<std::string> fields = fieldsOf(*line);
     if (line->empty() || fields.size() != 4 || fields[0] != "PLAY")
     {
-      tellPlanned();
+      requests.planned();  // nothing to plan
       if (line->empty())
         continue;
       std::fprintf(answers,
@@ -308,6 +303,11 @@ int serve(TrialDriver& driver, std::FILE* answers)
       std::fflush(answers);
       continue;
     }
+    bool planned = false;  // told once: by the driver once it has the plan, else after a failure before it
+    const auto tellPlanned = [&] {
+      if (!std::exchange(planned, true))
+        requests.planned();
+    };
     try
     {
       const TrialResult r = driver.play(fields[1], readFile(fields[2]), fields[3], tellPlanned);
